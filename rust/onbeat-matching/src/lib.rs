@@ -1,0 +1,1 @@
+//! Order-preserving dynamic-programming assignment of feature points to beats.

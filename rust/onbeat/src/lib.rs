@@ -1,0 +1,1 @@
+//! onbeat pipeline: load, analyse, match and re-time.
