@@ -1,0 +1,127 @@
+"""Every Blender version gate of the add-on, in one place.
+
+Actions changed twice: 4.4 introduced slotted actions (slots, layers, strips,
+channelbags) and kept ``Action.fcurves`` as a proxy for the first slot; 5.0 removed
+``Action.fcurves``, ``Action.groups`` and ``Action.id_root``. Nothing outside this module
+touches those APIs or ``bpy.app.version``.
+"""
+
+import bpy
+
+#: Slotted actions (4.4+).
+HAS_SLOTS = bpy.app.version >= (4, 4, 0)
+#: ``channelbag.fcurves.new(..., group_name=...)`` (5.0+).
+FCURVE_NEW_HAS_GROUP_NAME = bpy.app.version >= (5, 0, 0)
+
+
+def _object_slot(action, obj=None):
+    """The slot of ``action`` that animates ``obj``: the one assigned to it when the
+    action is the object's, else the first slot for objects (or of unspecified type).
+    Slot names differ by version and importer ("Slot", "OBSlot"...): never assume one."""
+    if obj is not None and obj.animation_data is not None:
+        ad = obj.animation_data
+        if ad.action == action and ad.action_slot is not None:
+            return ad.action_slot
+    for slot in action.slots:
+        if slot.target_id_type in {'OBJECT', 'UNSPECIFIED'}:
+            return slot
+    return None
+
+
+def _channelbag(action, slot):
+    for layer in action.layers:
+        for strip in layer.strips:
+            if strip.type == 'KEYFRAME':
+                bag = strip.channelbag(slot)
+                if bag is not None:
+                    return bag
+    return None
+
+
+def action_fcurves(action, obj=None):
+    """The F-curves of ``action`` that animate ``obj`` (an empty list if none)."""
+    if action is None:
+        return []
+    if not HAS_SLOTS:
+        return list(action.fcurves)
+    slot = _object_slot(action, obj)
+    if slot is None:
+        return []
+    bag = _channelbag(action, slot)
+    return list(bag.fcurves) if bag is not None else []
+
+
+class ActionAssignment:
+    """What an object was animated by (action and slot), so that it can be restored
+    exactly after we temporarily evaluate another action on it."""
+
+    def __init__(self, obj):
+        self.obj = obj
+        ad = obj.animation_data
+        self.had_animdata = ad is not None
+        self.action = ad.action if ad is not None else None
+        self.slot_handle = ad.action_slot_handle if (ad is not None and HAS_SLOTS) else None
+
+    def restore(self):
+        ad = self.obj.animation_data
+        if ad is None:
+            if not self.had_animdata:
+                return
+            ad = self.obj.animation_data_create()
+        ad.action = self.action
+        if HAS_SLOTS and self.action is not None and self.slot_handle is not None:
+            for slot in self.action.slots:
+                if slot.handle == self.slot_handle:
+                    ad.action_slot = slot
+                    break
+        if not self.had_animdata and self.action is None:
+            self.obj.animation_data_clear()
+
+
+def assign_action(obj, action):
+    """Animates ``obj`` with ``action`` (and the matching slot from 4.4 on)."""
+    ad = obj.animation_data or obj.animation_data_create()
+    ad.action = action
+    if HAS_SLOTS and action is not None:
+        slot = _object_slot(action, obj)
+        if slot is not None and ad.action_slot != slot:
+            ad.action_slot = slot
+
+
+class ActionWriter:
+    """Creates F-curves on a NEW action for one object, grouped by bone."""
+
+    def __init__(self, obj, name):
+        self.action = bpy.data.actions.new(name)
+        self.obj = obj
+        self._bag = None
+        if HAS_SLOTS:
+            slot = self.action.slots.new(id_type='OBJECT', name=obj.name)
+            self._slot = slot
+            layer = self.action.layers[0] if self.action.layers else self.action.layers.new("Layer")
+            strip = layer.strips[0] if layer.strips else layer.strips.new(type='KEYFRAME')
+            self._bag = strip.channelbag(slot, ensure=True)
+
+    def fcurve(self, data_path, index, group=""):
+        """A new F-curve, in the group ``group`` (a bone name) unless it is empty."""
+        if not HAS_SLOTS:
+            if group:
+                return self.action.fcurves.new(data_path, index=index, action_group=group)
+            return self.action.fcurves.new(data_path, index=index)
+        if FCURVE_NEW_HAS_GROUP_NAME and group:
+            return self._bag.fcurves.new(data_path, index=index, group_name=group)
+        fc = self._bag.fcurves.new(data_path, index=index)
+        if group:
+            fc.group = self._bag.groups.get(group) or self._bag.groups.new(group)
+        return fc
+
+    def discard(self):
+        """Removes the new action again (a failed or cancelled run leaves nothing)."""
+        bpy.data.actions.remove(self.action)
+
+    def assign(self):
+        """Makes the new action the object's active one, on its own slot."""
+        ad = self.obj.animation_data or self.obj.animation_data_create()
+        ad.action = self.action
+        if HAS_SLOTS:
+            ad.action_slot = self._slot
