@@ -1,0 +1,280 @@
+#!/usr/bin/env python3
+"""Headless onbeat: re-time a target armature's action onto a source's beats.
+
+Two ways to run it, with the same options as the add-on's panel:
+
+  blender -b scene.blend --python scripts/onbeat_batch.py -- \\
+      --source OBJ[:ACTION] --target OBJ[:ACTION] --out result.blend
+  python scripts/onbeat_batch.py --source-bvh A.bvh --target-bvh B.bvh \\
+      [--source-fps F] --out result.blend [--export-bvh OUT.bvh] [--report REPORT.json]
+
+(the second with the ``bpy`` module from PyPI; BVH files go through Blender's own
+importer and exporter). The add-on is the installed onbeat extension when there is one,
+else the repository's addon/ folder. On failure: a message on stderr and exit status 1.
+"""
+
+import argparse
+import importlib
+import importlib.util
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+class BatchError(Exception):
+    pass
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="onbeat_batch.py", description=__doc__.split("\n\n")[0])
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--source", metavar="OBJ[:ACTION]", help="source armature in the open .blend")
+    src.add_argument("--source-bvh", metavar="PATH", help="source motion as a BVH file")
+    tgt = p.add_mutually_exclusive_group(required=True)
+    tgt.add_argument("--target", metavar="OBJ[:ACTION]", help="target armature in the open .blend")
+    tgt.add_argument("--target-bvh", metavar="PATH", help="target motion as a BVH file")
+    p.add_argument("--source-fps", type=float, help="true frame rate of the source BVH (headers lie)")
+    p.add_argument("--target-fps", type=float, help="true frame rate of the target BVH")
+    p.add_argument("--scene-fps", type=int, help="scene frame rate for BVH input (default: the source's)")
+    p.add_argument("--source-range", metavar="START:END", help="scene frames of the source to use")
+    p.add_argument("--target-range", metavar="START:END", help="scene frames of the target to use")
+    p.add_argument("--method", choices=["warp", "gpdm"], default="warp")
+    p.add_argument("--preset", choices=["walk", "run", "dance"], default="walk")
+    p.add_argument("--weights", metavar="A1,A2,A3", help="feature weights instead of a preset")
+    p.add_argument("--window", type=int, help="ST-PCA window in analysis frames")
+    p.add_argument("--fps", type=float, default=30.0, help="analysis rate (default 30)")
+    p.add_argument("--tempo-range", metavar="MIN:MAX", help="tempo range of the source in BPM")
+    p.add_argument("--extend-beats", action="store_true", help="extend the beats by the period when short")
+    p.add_argument("--seed", type=int, default=0, help="seed of the GPDM sampler")
+    p.add_argument("--output-name", default="", help="name of the new action")
+    p.add_argument("--no-markers", action="store_true", help="do not add timeline markers")
+    p.add_argument("--out", required=True, metavar="RESULT.blend", help="where to save the scene")
+    p.add_argument("--export-bvh", metavar="OUT.bvh", help="also export the re-timed target as BVH")
+    p.add_argument("--report", metavar="REPORT.json", help="write the run's report as JSON")
+    return p.parse_args(argv)
+
+
+def script_argv():
+    """Arguments for us: after ``--`` under Blender, else the command line's."""
+    if "--" in sys.argv:
+        return sys.argv[sys.argv.index("--") + 1:]
+    return sys.argv[1:]
+
+
+def load_addon():
+    """The installed onbeat extension, or the repository's add-on; registered."""
+    import bpy
+
+    module = None
+    for name in ("bl_ext.user_default.onbeat", "bl_ext.blender_org.onbeat"):
+        try:
+            module = importlib.import_module(name)
+            break
+        except ImportError:
+            continue
+    if module is None:
+        if "onbeat_addon" in sys.modules:
+            module = sys.modules["onbeat_addon"]
+        else:
+            addon = REPO / "addon"
+            spec = importlib.util.spec_from_file_location(
+                "onbeat_addon", addon / "__init__.py", submodule_search_locations=[str(addon)])
+            module = importlib.util.module_from_spec(spec)
+            sys.modules["onbeat_addon"] = module
+            spec.loader.exec_module(module)
+    if not hasattr(bpy.types.Scene, "onbeat"):
+        module.register()
+    return module
+
+
+def _range(text, what):
+    try:
+        a, b = text.split(":")
+        return int(a), int(b)
+    except ValueError:
+        raise BatchError(f"--{what}-range must be START:END (two integers), not '{text}'") from None
+
+
+def _floats(text, sep, n, what):
+    try:
+        vals = [float(v) for v in text.split(sep)]
+    except ValueError:
+        vals = []
+    if len(vals) != n:
+        raise BatchError(f"--{what} takes {n} numbers separated by '{sep}', not '{text}'")
+    return vals
+
+
+def bvh_frame_time(path):
+    if not Path(path).is_file():
+        raise BatchError(f"{path}: no such file")
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for line in f:
+            if line.strip().lower().startswith("frame time:"):
+                try:
+                    return float(line.split(":", 1)[1])
+                except ValueError:
+                    break
+    raise BatchError(f"{path}: no valid 'Frame Time:' line: not a BVH file?")
+
+
+def import_bvh(path, fps, tmpdir):
+    """Imports a BVH through Blender's importer, keys mapped onto the scene's rate from the
+    file's frame time or from ``fps`` when the header is wrong. Returns the armature."""
+    import bpy
+
+    path = Path(path)
+    if not path.is_file():
+        raise BatchError(f"{path}: no such file")
+    bvh_frame_time(path)
+    if fps is not None:
+        if not fps > 0:
+            raise BatchError(f"{path}: frame rate must be positive, not {fps}")
+        text = path.read_text(encoding="utf-8", errors="replace").splitlines(keepends=True)
+        text = [f"Frame Time: {1.0 / fps:.10f}\n" if ln.strip().lower().startswith("frame time:") else ln for ln in text]
+        path = Path(tmpdir) / path.name
+        path.write_text("".join(text), encoding="utf-8")
+    before = set(bpy.data.objects)
+    try:
+        result = bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True, update_scene_fps=False)
+    except RuntimeError as exc:
+        raise BatchError(f"{path}: Blender's BVH importer failed: {exc}") from None
+    new = [o for o in bpy.data.objects if o not in before and o.type == 'ARMATURE']
+    if result != {'FINISHED'} or not new:
+        raise BatchError(f"{path}: Blender's BVH importer made no armature")
+    return new[0]
+
+
+def find_object(spec, role):
+    import bpy
+
+    name, _, action = spec.partition(":")
+    obj = bpy.data.objects.get(name)
+    if obj is None:
+        raise BatchError(f"--{role}: no object '{name}' in the scene")
+    act = None
+    if action:
+        act = bpy.data.actions.get(action)
+        if act is None:
+            raise BatchError(f"--{role}: no action '{action}'")
+    return obj, act
+
+
+def export_bvh(obj, action, path, frame_range):
+    import bpy
+
+    for o in bpy.context.view_layer.objects:
+        o.select_set(False)
+    obj.select_set(True)
+    bpy.context.view_layer.objects.active = obj
+    result = bpy.ops.export_anim.bvh(filepath=str(path), frame_start=frame_range[0], frame_end=frame_range[1])
+    if result != {'FINISHED'}:
+        raise BatchError(f"{path}: Blender's BVH exporter failed")
+
+
+def run(argv):
+    args = parse_args(argv)
+    import bpy  # first: it makes Blender's own modules importable
+    import addon_utils
+
+    if args.source_bvh and args.target_bvh:
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+    addon_utils.enable("io_anim_bvh", default_set=True)
+    addon = load_addon()
+    scene = bpy.context.scene
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.source_bvh:
+            fps = args.source_fps or 1.0 / bvh_frame_time(args.source_bvh)
+            scene.render.fps = args.scene_fps or max(1, int(round(fps)))
+            scene.render.fps_base = 1.0
+            source, source_action = import_bvh(args.source_bvh, args.source_fps, tmp), None
+        else:
+            source, source_action = find_object(args.source, "source")
+        if args.target_bvh:
+            target, target_action = import_bvh(args.target_bvh, args.target_fps, tmp), None
+        else:
+            target, target_action = find_object(args.target, "target")
+
+    p = scene.onbeat
+    p.source_object = source
+    p.target_object = target
+    if source.type != 'ARMATURE' or target.type != 'ARMATURE':
+        bad = source if source.type != 'ARMATURE' else target
+        raise BatchError(f"'{bad.name}' is a {bad.type.lower()}, not an armature")
+    p.source_action = source_action
+    p.target_action = target_action
+    if args.source_range:
+        p.use_source_range = True
+        p.source_start, p.source_end = _range(args.source_range, "source")
+    if args.target_range:
+        p.use_target_range = True
+        p.target_start, p.target_end = _range(args.target_range, "target")
+    p.method = args.method.upper()
+    if args.weights:
+        p.preset = 'CUSTOM'
+        p.weights = _floats(args.weights, ",", 3, "weights")
+    else:
+        p.preset = args.preset.upper()
+    p.window = args.window or 0
+    p.analysis_fps = args.fps
+    if args.tempo_range:
+        p.use_tempo_range = True
+        p.tempo_min, p.tempo_max = _floats(args.tempo_range, ":", 2, "tempo-range")
+    p.extend_beats = args.extend_beats
+    p.seed = args.seed
+    p.output_name = args.output_name
+    p.add_markers = not args.no_markers
+
+    settings = addon.job.Settings.from_props(p)
+    try:
+        run = addon.job.TransferJob(scene, settings).run()
+    except addon.job.OnbeatUserError as exc:
+        raise BatchError(str(exc)) from None
+    report = run.report
+    print(f"onbeat: new action '{run.action.name}' on '{target.name}': {report['output_frames']} frames, "
+          f"{len(report['matches'])} feature points on {len(report['beats'])} beats "
+          f"(read {run.timings['read']:.3f} s, rust {run.timings['rust']:.3f} s, write {run.timings['write']:.3f} s)")
+    out = Path(args.out).resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if args.export_bvh:
+        bvh = Path(args.export_bvh).resolve()
+        bvh.parent.mkdir(parents=True, exist_ok=True)
+        export_bvh(target, run.action, bvh, report["output_range"])
+        report["export_bvh"] = str(bvh)
+    scene.frame_start, scene.frame_end = report["output_range"]
+    bpy.ops.wm.save_as_mainfile(filepath=str(out))
+    report["blend"] = str(out)
+    if args.report:
+        rp = Path(args.report).resolve()
+        rp.parent.mkdir(parents=True, exist_ok=True)
+        rp.write_text(json.dumps(report, indent=1))
+    return 0
+
+
+def main():
+    try:
+        code = run(script_argv())
+    except BatchError as exc:
+        print(f"onbeat: error: {exc}", file=sys.stderr)
+        code = 1
+    except SystemExit as exc:  # argparse
+        code = exc.code if isinstance(exc.code, int) else 1
+    except Exception:  # a bug: show it, and fail
+        import traceback
+
+        traceback.print_exc()
+        print("onbeat: error: internal error (traceback above)", file=sys.stderr)
+        code = 1
+    sys.stdout.flush()
+    sys.stderr.flush()
+    # The bpy module can crash while the interpreter shuts down (a known bug of some
+    # versions): leave now, with our own status, once everything is written.
+    os._exit(code)
+
+
+if __name__ == "__main__":
+    main()
