@@ -1,1 +1,25 @@
-//! Re-timing a motion through matched feature points and beats: monotone time maps and warp resampling.
+//! Re-timing a motion through matched feature points and beats.
+//!
+//! - [`time_map`]: a monotone map from output time to target time through the matched
+//!   pairs (piecewise linear or monotone cubic).
+//! - [`warp`]: resample a target [`onbeat_motion::Motion`] at the mapped times (rotations
+//!   by slerp, translations by lerp, the root's horizontal motion as a velocity in its
+//!   heading frame so that feet do not slide).
+//! - [`channels`]: encode a motion as an N x D matrix of continuous channels (for the GPDM)
+//!   and decode such a matrix back to a motion.
+//! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
+
+pub mod channels;
+pub mod error;
+pub mod heading;
+pub mod time_map;
+pub mod warp;
+
+pub use channels::{ChannelEncoding, Column, RootStart};
+pub use error::RetimeError;
+pub use heading::Heading;
+pub use time_map::{Interpolation, TimeMap};
+pub use warp::{sample_pose, slerp, warp_at, warp_motion, warp_root_translation, WarpParams};
+
+/// Result type of this crate.
+pub type Result<T> = std::result::Result<T, RetimeError>;

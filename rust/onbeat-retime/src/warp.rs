@@ -1,0 +1,259 @@
+//! Warp re-timing: resample a target motion at fractional target times.
+//!
+//! Each output frame shows the target at the time a [`TimeMap`] gives it. Joint rotations
+//! are interpolated by slerp and translations by lerp, except the root's horizontal
+//! motion: it is taken as a per-frame velocity in the root's heading frame (heading = yaw
+//! of the root rotation about the up vector) and integrated back over the target time
+//! each output frame advances. A step shown more slowly therefore covers the same ground
+//! (the root does not drift while the feet are planted), and when the target is held
+//! still (before its start, after its end) the root stands still.
+
+use nalgebra::{UnitQuaternion, Vector2, Vector3};
+
+use onbeat_motion::{Motion, Pose};
+
+use crate::heading::Heading;
+use crate::time_map::TimeMap;
+use crate::{Result, RetimeError};
+
+/// Parameters of [`warp_motion`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarpParams {
+    /// Output frames per second.
+    pub fps: f64,
+    /// World up vector of the target (a [`Motion`] gives `motion.up.unit()`).
+    pub up: Vector3<f64>,
+    /// Output duration in seconds; `None` plays until the map reaches the target's end
+    /// ([`TimeMap::output_end`]).
+    pub duration: Option<f64>,
+}
+
+impl WarpParams {
+    /// Output at `fps`, up vector from the motion, full duration.
+    pub fn new(fps: f64, up: Vector3<f64>) -> Self {
+        Self {
+            fps,
+            up,
+            duration: None,
+        }
+    }
+}
+
+/// Re-times `target` through `map` (output seconds -> target seconds): the output has
+/// `floor(duration * fps) + 1` frames at `params.fps`, frame `k` showing the target at
+/// `map.target_time(k / fps)`.
+pub fn warp_motion(target: &Motion, map: &TimeMap, params: &WarpParams) -> Result<Motion> {
+    if !params.fps.is_finite() || params.fps <= 0.0 {
+        return Err(RetimeError::BadOutputFps(params.fps));
+    }
+    let duration = params.duration.unwrap_or_else(|| map.output_end());
+    if !duration.is_finite() || duration < 0.0 {
+        return Err(RetimeError::BadOutputDuration(duration));
+    }
+    // A tolerance so that a duration of exactly k frames is not lost to rounding.
+    let frames = (duration * params.fps + 1e-9).floor() as usize + 1;
+    let times = map.sample(params.fps, frames);
+    warp_at(target, &times, params.fps, params.up)
+}
+
+/// Resamples `target` at the given target times (seconds, one per output frame; usually
+/// non-decreasing) into a motion at `fps` on the target's own skeleton.
+pub fn warp_at(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
+    check_motion(target)?;
+    if !fps.is_finite() || fps <= 0.0 {
+        return Err(RetimeError::BadOutputFps(fps));
+    }
+    for (frame, &time) in times.iter().enumerate() {
+        if !time.is_finite() {
+            return Err(RetimeError::NonFiniteTime { frame, time });
+        }
+    }
+    let heading = Heading::new(up)?;
+    let frames: Vec<f64> = times.iter().map(|&s| s * target.fps).collect();
+    let mut poses: Vec<Pose> = frames.iter().map(|&f| sample_pose(target, f)).collect();
+
+    let root_positions: Vec<Vector3<f64>> =
+        target.poses.iter().map(|p| p.translations[0]).collect();
+    let root_rotations: Vec<UnitQuaternion<f64>> =
+        target.poses.iter().map(|p| p.rotations[0]).collect();
+    let root = warp_root_translation(&root_positions, &root_rotations, &frames, &heading)?;
+    for (pose, r) in poses.iter_mut().zip(root) {
+        pose.translations[0] = r;
+    }
+    Ok(Motion {
+        name: target.name.clone(),
+        skeleton: target.skeleton.clone(),
+        fps,
+        up: target.up,
+        poses,
+    })
+}
+
+/// The root translation at fractional target frames `frames` (in target frames, not
+/// seconds): height by lerp, horizontal motion by integrating the target's per-frame
+/// velocity expressed in its heading frame.
+///
+/// Over each target frame interval `i -> i + 1` the root moves by `d_i` in the frame of its
+/// heading `yaw_i`; an output frame that advances target time over a part of that interval
+/// moves by the same part of `d_i`, turned back by the heading. With the target's own
+/// headings this retraces the target's ground path exactly at any speed; the same
+/// velocity form is what the channel encoding stores, where the heading may be new.
+pub fn warp_root_translation(
+    positions: &[Vector3<f64>],
+    rotations: &[UnitQuaternion<f64>],
+    frames: &[f64],
+    heading: &Heading,
+) -> Result<Vec<Vector3<f64>>> {
+    if positions.len() != rotations.len() {
+        return Err(RetimeError::LengthMismatch {
+            what: "root positions and root rotations".into(),
+            a: positions.len(),
+            b: rotations.len(),
+        });
+    }
+    let n = positions.len();
+    if n == 0 {
+        return Err(RetimeError::EmptyMotion {
+            name: "root track".into(),
+        });
+    }
+    let horizontal: Vec<Vector2<f64>> = positions.iter().map(|p| heading.horizontal(p)).collect();
+    let yaw: Vec<f64> = rotations.iter().map(|q| heading.yaw(q)).collect();
+    // Per interval: the local velocity and, for the integration, its world form.
+    let world_step: Vec<Vector2<f64>> = (0..n.saturating_sub(1))
+        .map(|i| {
+            let local = heading.to_local(yaw[i], &(horizontal[i + 1] - horizontal[i]));
+            heading.to_world(yaw[i], &local)
+        })
+        .collect();
+    let integrate = |a: f64, b: f64| -> Vector2<f64> {
+        let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
+        let last = (n - 1) as f64;
+        let (lo, hi) = (lo.clamp(0.0, last), hi.clamp(0.0, last));
+        let mut sum = Vector2::zeros();
+        let mut i = lo.floor() as usize;
+        while (i as f64) < hi && i < world_step.len() {
+            let overlap = hi.min(i as f64 + 1.0) - lo.max(i as f64);
+            if overlap > 0.0 {
+                sum += world_step[i] * overlap;
+            }
+            i += 1;
+        }
+        sum * sign
+    };
+
+    let mut out = Vec::with_capacity(frames.len());
+    let mut current = Vector2::zeros();
+    for (k, &f) in frames.iter().enumerate() {
+        if k == 0 {
+            current = lerp_at(&horizontal, f);
+        } else {
+            current += integrate(frames[k - 1], f);
+        }
+        let height = {
+            let (i, u) = split_frame(f, n);
+            let j = (i + 1).min(n - 1);
+            (1.0 - u) * heading.height(&positions[i]) + u * heading.height(&positions[j])
+        };
+        out.push(heading.compose(&current, height));
+    }
+    Ok(out)
+}
+
+/// The pose of `motion` at fractional frame `f` (clamped to the clip): rotations by slerp,
+/// translations by lerp.
+pub fn sample_pose(motion: &Motion, f: f64) -> Pose {
+    let n = motion.poses.len();
+    let (i, u) = split_frame(f, n);
+    let j = (i + 1).min(n - 1);
+    let (a, b) = (&motion.poses[i], &motion.poses[j]);
+    if u == 0.0 || i == j {
+        return a.clone();
+    }
+    Pose {
+        translations: a
+            .translations
+            .iter()
+            .zip(&b.translations)
+            .map(|(p, q)| p.lerp(q, u))
+            .collect(),
+        rotations: a
+            .rotations
+            .iter()
+            .zip(&b.rotations)
+            .map(|(p, q)| slerp(p, q, u))
+            .collect(),
+    }
+}
+
+/// Slerp along the shorter arc that never panics: nalgebra's slerp refuses nearly equal
+/// rotations, where a normalised lerp is exact to rounding.
+pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, u: f64) -> UnitQuaternion<f64> {
+    a.try_slerp(b, u, 1e-9).unwrap_or_else(|| {
+        let qa = a.quaternion();
+        let mut qb = *b.quaternion();
+        if qa.dot(&qb) < 0.0 {
+            qb = -qb;
+        }
+        UnitQuaternion::new_normalize(qa * (1.0 - u) + qb * u)
+    })
+}
+
+/// Integer frame and fraction of a fractional frame, clamped to `0..n`.
+fn split_frame(f: f64, n: usize) -> (usize, f64) {
+    let last = (n.max(1) - 1) as f64;
+    let f = f.clamp(0.0, last);
+    let i = f.floor();
+    (i as usize, f - i)
+}
+
+fn lerp_at(v: &[Vector2<f64>], f: f64) -> Vector2<f64> {
+    let (i, u) = split_frame(f, v.len());
+    let j = (i + 1).min(v.len() - 1);
+    v[i] * (1.0 - u) + v[j] * u
+}
+
+/// Checks that a motion can be resampled: frames, joints, rate, pose sizes, finite values.
+pub fn check_motion(m: &Motion) -> Result<()> {
+    if m.poses.is_empty() {
+        return Err(RetimeError::EmptyMotion {
+            name: m.name.clone(),
+        });
+    }
+    if m.skeleton.joints.is_empty() {
+        return Err(RetimeError::NoJoints {
+            name: m.name.clone(),
+        });
+    }
+    if !m.fps.is_finite() || m.fps <= 0.0 {
+        return Err(RetimeError::BadFps {
+            name: m.name.clone(),
+            fps: m.fps,
+        });
+    }
+    let expected = m.skeleton.joints.len();
+    for (frame, p) in m.poses.iter().enumerate() {
+        for got in [p.translations.len(), p.rotations.len()] {
+            if got != expected {
+                return Err(RetimeError::PoseSize {
+                    name: m.name.clone(),
+                    frame,
+                    got,
+                    expected,
+                });
+            }
+        }
+        for j in 0..expected {
+            let ok = p.translations[j].iter().all(|x| x.is_finite())
+                && p.rotations[j].coords.iter().all(|x| x.is_finite());
+            if !ok {
+                return Err(RetimeError::NonFiniteMotion {
+                    name: m.name.clone(),
+                    frame,
+                    joint: m.skeleton.joints[j].name.clone(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
