@@ -1,1 +1,24 @@
-//! Procedural sample motions with a known answer: a walker and a dancer bouncing at a known tempo.
+//! Procedural motions with a known answer, for tests and the built-in demo.
+//!
+//! - [`walker`]: a walk cycle whose feature points (the low-effort moments of each step)
+//!   are at a known phase, given by [`walker_step_frames`].
+//! - [`dancer`]: a bouncing dancer whose hips dip on every beat of a slowly drifting
+//!   tempo, the true beats given by [`dancer_beat_frames`].
+//!
+//! Both are full [`onbeat_motion::Motion`]s on a 21-joint human skeleton in metres, Y-up,
+//! facing +Z ([`human_skeleton`]), so they go through the same FK, analysis and writers
+//! as real mocap. Parameters are validated when built ([`WalkerParams::builder`],
+//! [`DancerParams::builder`]), so generating a motion cannot fail. Noise is seeded
+//! (ChaCha8): the same parameters give the same motion.
+
+mod dancer;
+mod error;
+mod noise;
+mod rig;
+mod skeleton;
+mod walker;
+
+pub use dancer::{dancer, dancer_beat_frames, DancerParams, DancerParamsBuilder};
+pub use error::SampleError;
+pub use skeleton::{human_skeleton, joint};
+pub use walker::{walker, walker_step_frames, WalkerParams, WalkerParamsBuilder};

@@ -1,0 +1,354 @@
+//! A procedural dancer bouncing on the beats of a slowly drifting tempo.
+//!
+//! The beat phase is `theta(t) = theta0 + 2 pi f0 (t + drift T / (2 pi) (cos psi -
+//! cos(2 pi t / T + psi)))`, so the instantaneous tempo is
+//! `bpm (1 + drift sin(2 pi t / T + psi))`: it wanders by +-`drift` around `bpm` over a
+//! period of `drift_period` seconds, as a real dancer's does. A beat is `theta = 2 pi k`.
+//! On each beat the hips dip (the knees bend with the feet planted), the torso leans and
+//! the head nods, and the arms pump, all shaped by a sharp bump of the beat phase that
+//! peaks on the beat. A gentle sway of the torso and pelvis at half the tempo (every two
+//! beats) keeps the motion from being a pure metronome.
+
+use std::f64::consts::TAU;
+
+use nalgebra::Vector3;
+use onbeat_motion::{Axis, Motion};
+
+use crate::error::{check_range, SampleError};
+use crate::noise::Jitter;
+use crate::rig::{rest_pose, rx, ry, rz};
+use crate::skeleton::{human_skeleton, joint, HIP_HEIGHT, SHIN, THIGH};
+
+/// Parameters of [`dancer`]; build them with [`DancerParams::builder`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DancerParams {
+    fps: f64,
+    seconds: f64,
+    bpm: f64,
+    drift: f64,
+    drift_period: f64,
+    depth: f64,
+    sway: f64,
+    noise: f64,
+    seed: u64,
+}
+
+impl Default for DancerParams {
+    /// 20 s at 30 fps, 120 BPM drifting by +-3 % over 8 s, 8 cm dips, 0.08 rad sway.
+    fn default() -> Self {
+        DancerParams {
+            fps: 30.0,
+            seconds: 20.0,
+            bpm: 120.0,
+            drift: 0.03,
+            drift_period: 8.0,
+            depth: 0.08,
+            sway: 0.08,
+            noise: 0.0,
+            seed: 0,
+        }
+    }
+}
+
+impl DancerParams {
+    /// A builder starting from the defaults.
+    pub fn builder() -> DancerParamsBuilder {
+        DancerParamsBuilder {
+            p: DancerParams::default(),
+        }
+    }
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+    /// Length of the clip, seconds.
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+    /// Number of frames: `round(seconds * fps)`.
+    pub fn frames(&self) -> usize {
+        (self.seconds * self.fps).round() as usize
+    }
+    /// Base tempo, beats per minute.
+    pub fn bpm(&self) -> f64 {
+        self.bpm
+    }
+    /// Relative tempo drift amplitude (0.03 = +-3 %).
+    pub fn drift(&self) -> f64 {
+        self.drift
+    }
+    /// Period of the tempo drift, seconds.
+    pub fn drift_period(&self) -> f64 {
+        self.drift_period
+    }
+    /// How far the hips dip on a beat, metres.
+    pub fn depth(&self) -> f64 {
+        self.depth
+    }
+    /// Amplitude of the half-tempo torso sway, radians.
+    pub fn sway(&self) -> f64 {
+        self.sway
+    }
+    /// Standard deviation of the per-frame rotation jitter, radians.
+    pub fn noise(&self) -> f64 {
+        self.noise
+    }
+    /// Seed of the beat and drift phases and of the jitter.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+}
+
+/// Builder of [`DancerParams`]; [`DancerParamsBuilder::build`] validates.
+#[derive(Debug, Clone)]
+pub struct DancerParamsBuilder {
+    p: DancerParams,
+}
+
+impl DancerParamsBuilder {
+    pub fn fps(mut self, fps: f64) -> Self {
+        self.p.fps = fps;
+        self
+    }
+    pub fn seconds(mut self, seconds: f64) -> Self {
+        self.p.seconds = seconds;
+        self
+    }
+    pub fn bpm(mut self, bpm: f64) -> Self {
+        self.p.bpm = bpm;
+        self
+    }
+    pub fn drift(mut self, fraction: f64) -> Self {
+        self.p.drift = fraction;
+        self
+    }
+    pub fn drift_period(mut self, seconds: f64) -> Self {
+        self.p.drift_period = seconds;
+        self
+    }
+    pub fn depth(mut self, metres: f64) -> Self {
+        self.p.depth = metres;
+        self
+    }
+    pub fn sway(mut self, radians: f64) -> Self {
+        self.p.sway = radians;
+        self
+    }
+    pub fn noise(mut self, radians: f64) -> Self {
+        self.p.noise = radians;
+        self
+    }
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.p.seed = seed;
+        self
+    }
+    /// Validate: fps in (0, 1000], at least 2 frames, bpm in [20, 400], drift in
+    /// [0, 0.5] (beyond that the tempo could stall), a positive drift period, a dip in
+    /// [0, 0.4] m (what the bent legs can reach), sway in [0, 1] rad, noise in [0, 0.5].
+    pub fn build(self) -> Result<DancerParams, SampleError> {
+        let p = self.p;
+        check_range("fps", p.fps, f64::MIN_POSITIVE, 1000.0, "in (0, 1000]")?;
+        check_range("seconds", p.seconds, 0.0, 1e6, "in [0, 1e6]")?;
+        check_range(
+            "seconds * fps",
+            (p.seconds * p.fps).round(),
+            2.0,
+            f64::MAX,
+            "at least 2 frames",
+        )?;
+        check_range("bpm", p.bpm, 20.0, 400.0, "in [20, 400]")?;
+        check_range("drift", p.drift, 0.0, 0.5, "in [0, 0.5]")?;
+        check_range(
+            "drift_period",
+            p.drift_period,
+            1e-3,
+            1e6,
+            "in [0.001, 1e6] s",
+        )?;
+        check_range("depth", p.depth, 0.0, 0.4, "in [0, 0.4] metres")?;
+        check_range("sway", p.sway, 0.0, 1.0, "in [0, 1] radians")?;
+        check_range("noise", p.noise, 0.0, 0.5, "in [0, 0.5] radians")?;
+        Ok(p)
+    }
+}
+
+/// The seeded phases of the beat (`theta0`) and of the drift (`psi`).
+fn phases(params: &DancerParams) -> (f64, f64, Jitter) {
+    let mut jitter = Jitter::new(params.seed, params.noise);
+    let theta0 = TAU * jitter.unit();
+    let psi = TAU * jitter.unit();
+    (theta0, psi, jitter)
+}
+
+/// Beat phase at `t` seconds (see the module documentation).
+fn beat_phase(params: &DancerParams, theta0: f64, psi: f64, t: f64) -> f64 {
+    let f0 = params.bpm / 60.0;
+    let w = TAU / params.drift_period;
+    theta0 + TAU * f0 * (t + params.drift / w * (psi.cos() - (w * t + psi).cos()))
+}
+
+/// A sharp bump of the beat phase: 1 on the beat, 0 half-way between beats, flat (zero
+/// velocity) at both, so the lowest point of each dip is exactly on the beat.
+fn bump(theta: f64) -> f64 {
+    ((1.0 + theta.cos()) / 2.0).powi(4)
+}
+
+/// A bouncing dancer at a slowly drifting tempo, standing in place, facing +Z.
+/// Deterministic given the parameters (seed included).
+pub fn dancer(params: &DancerParams) -> Motion {
+    let skeleton = human_skeleton();
+    let (theta0, psi, mut jitter) = phases(params);
+    let leg_len = (THIGH + SHIN) / 2.0;
+    let poses = (0..params.frames())
+        .map(|i| {
+            let t = i as f64 / params.fps;
+            let theta = beat_phase(params, theta0, psi, t);
+            let b = bump(theta);
+            let sway = params.sway * (theta / 2.0).sin();
+            let mut pose = rest_pose(&skeleton);
+
+            // Dip with the feet planted: thigh forward by a, knee back by 2a, ankle
+            // forward by a drops the hip by 2 L (1 - cos a) and keeps it over the foot.
+            let drop = params.depth * b;
+            let a = (1.0 - drop / (2.0 * leg_len)).clamp(-1.0, 1.0).acos();
+            pose.translations[joint::HIPS] = Vector3::new(0.0, HIP_HEIGHT - drop, 0.0);
+            pose.rotations[joint::HIPS] = ry(0.5 * sway);
+            for (up, low, foot) in [
+                (joint::LEFT_UP_LEG, joint::LEFT_LEG, joint::LEFT_FOOT),
+                (joint::RIGHT_UP_LEG, joint::RIGHT_LEG, joint::RIGHT_FOOT),
+            ] {
+                pose.rotations[up] = ry(-0.5 * sway) * rx(-a);
+                pose.rotations[low] = rx(2.0 * a);
+                pose.rotations[foot] = rx(-a);
+            }
+
+            pose.rotations[joint::SPINE] = rz(0.5 * sway);
+            pose.rotations[joint::CHEST] = ry(sway) * rx(0.15 * b);
+            pose.rotations[joint::HEAD] = rx(0.2 * b);
+            for (side, shoulder, arm, fore) in [
+                (
+                    1.0,
+                    joint::LEFT_SHOULDER,
+                    joint::LEFT_ARM,
+                    joint::LEFT_FORE_ARM,
+                ),
+                (
+                    -1.0,
+                    joint::RIGHT_SHOULDER,
+                    joint::RIGHT_ARM,
+                    joint::RIGHT_FORE_ARM,
+                ),
+            ] {
+                pose.rotations[shoulder] = rz(side * 0.1 * b);
+                pose.rotations[arm] = rz(side * (0.2 + 0.15 * b)) * rx(-(0.3 + 0.6 * b));
+                pose.rotations[fore] = rx(-(0.7 + 0.7 * b));
+            }
+            jitter.apply(&mut pose);
+            pose
+        })
+        .collect();
+    Motion {
+        name: "dancer".to_string(),
+        skeleton,
+        fps: params.fps,
+        up: Axis::Y,
+        poses,
+    }
+}
+
+/// The true beats of [`dancer`] as fractional frames, in the clip `[0, frames - 1]`:
+/// the instants where the beat phase crosses a multiple of 2 pi (the bottom of each dip),
+/// found by bisection on the monotone phase to 1e-9 frames.
+pub fn dancer_beat_frames(params: &DancerParams) -> Vec<f64> {
+    let (theta0, psi, _) = phases(params);
+    let end = (params.frames() - 1) as f64 / params.fps;
+    let phase = |t: f64| beat_phase(params, theta0, psi, t);
+    let first = (phase(0.0) / TAU).ceil() as i64;
+    let last = (phase(end) / TAU).floor() as i64;
+    (first..=last)
+        .map(|k| {
+            let target = TAU * k as f64;
+            let (mut lo, mut hi) = (0.0, end);
+            while (hi - lo) * params.fps > 1e-9 {
+                let mid = 0.5 * (lo + hi);
+                if phase(mid) < target {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi) * params.fps
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beats_follow_the_drifting_tempo() {
+        let p = DancerParams::default();
+        let beats = dancer_beat_frames(&p);
+        let period = p.fps() * 60.0 / p.bpm();
+        // 20 s at 120 BPM: 40 beats, give or take one at the ends.
+        assert!((39..=41).contains(&beats.len()), "{}", beats.len());
+        for w in beats.windows(2) {
+            let d = w[1] - w[0];
+            // The interval stays within the drift band (a little slack for the
+            // averaging over one interval).
+            assert!(d > period / (1.0 + p.drift()) - 1e-6, "{d}");
+            assert!(d < period / (1.0 - p.drift()) + 1e-6, "{d}");
+        }
+        // And it does drift: not every interval is the same.
+        let min = beats
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::MAX, f64::min);
+        let max = beats.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+        assert!(max - min > 0.02 * period, "{min} {max}");
+    }
+
+    #[test]
+    fn hips_are_lowest_on_the_beats() {
+        let p = DancerParams::builder().drift(0.0).build().unwrap();
+        let m = dancer(&p);
+        let h: Vec<f64> = m
+            .poses
+            .iter()
+            .map(|q| q.translations[joint::HIPS].y)
+            .collect();
+        for &b in &dancer_beat_frames(&p) {
+            let i = b.round() as usize;
+            if i == 0 || i + 1 >= h.len() {
+                continue;
+            }
+            assert!(
+                h[i] <= h[i - 1] && h[i] <= h[i + 1],
+                "beat {b}: {:?}",
+                &h[i - 1..=i + 1]
+            );
+            assert!(h[i] < HIP_HEIGHT - 0.5 * p.depth());
+        }
+    }
+
+    #[test]
+    fn builder_rejects_bad_values() {
+        assert!(DancerParams::builder().bpm(0.0).build().is_err());
+        assert!(DancerParams::builder().drift(0.9).build().is_err());
+        assert!(DancerParams::builder()
+            .seconds(f64::INFINITY)
+            .build()
+            .is_err());
+        assert!(DancerParams::builder().seconds(0.01).build().is_err());
+        assert!(DancerParams::builder().build().is_ok());
+    }
+
+    #[test]
+    fn same_seed_same_motion_other_seed_other_phase() {
+        let p = DancerParams::builder().noise(0.01).seed(5).build().unwrap();
+        assert_eq!(dancer(&p), dancer(&p));
+        let q = DancerParams::builder().noise(0.01).seed(6).build().unwrap();
+        assert_ne!(dancer_beat_frames(&p)[0], dancer_beat_frames(&q)[0]);
+    }
+}
