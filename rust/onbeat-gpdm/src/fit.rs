@@ -1,0 +1,209 @@
+//! MAP learning: the `GpdmParams` builder and the training loop.
+//!
+//! Training alternates L-BFGS over (X, ln kernel parameters) with the closed-form scale
+//! update `w_k = sqrt(N / (y_k^T K_Y^-1 y_k + 1/kappa^2))`, as the reference code
+//! alternates SCG with the same W step. The curvature memory is kept across W steps (W
+//! only changes the data term's weights, the curvature in X barely moves).
+//!
+//! Stopping rule. The MAP objective has no finite minimum in the noise precisions (they
+//! grow while the latent points spread), so "run to convergence" means "run until the
+//! relative decrease per cycle is negligible". We stop a cycle of `cycle_iterations`
+//! L-BFGS steps when it lowered the objective by less than `tolerance` relative to
+//! `|objective|`, or when the projected gradient vanishes, or at `max_iterations`.
+//! The default tolerance was chosen by measuring held-out interpolation error (see the
+//! crate README and `examples/bench.rs`).
+
+use crate::error::GpdmError;
+use crate::init::{centre, pca_latent};
+use crate::kernels::{DynamicsKernel, PoseKernel, PARAM_MAX, PARAM_MIN};
+use crate::lbfgs::{Lbfgs, LbfgsOptions, StopReason};
+use crate::model::{matrix_to_rows, Gpdm, GpdmModel};
+use crate::objective::{pack, unpack, Objective};
+use nalgebra::DMatrix;
+use std::time::Instant;
+
+/// Learning parameters (validated by [`GpdmParams::fit`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpdmParams {
+    latent_dim: usize,
+    balanced: bool,
+    max_iterations: usize,
+    cycle_iterations: usize,
+    tolerance: f64,
+    memory: usize,
+    optimize_scales: bool,
+}
+
+impl Default for GpdmParams {
+    fn default() -> Self {
+        GpdmParams {
+            latent_dim: 3,
+            balanced: false,
+            max_iterations: 1000,
+            cycle_iterations: 25,
+            tolerance: 1e-4,
+            memory: 10,
+            optimize_scales: true,
+        }
+    }
+}
+
+impl GpdmParams {
+    /// Defaults: d = 3, plain GPDM, 1000 iterations, W step every 25, tolerance 1e-4.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Latent dimension d (>= 1).
+    pub fn latent_dim(mut self, d: usize) -> Self {
+        self.latent_dim = d;
+        self
+    }
+
+    /// Balanced GPDM: weight the dynamics term by D/d (smoother latent paths).
+    pub fn balanced(mut self, on: bool) -> Self {
+        self.balanced = on;
+        self
+    }
+
+    /// Total L-BFGS iteration budget (0 = return the initial point).
+    pub fn max_iterations(mut self, n: usize) -> Self {
+        self.max_iterations = n;
+        self
+    }
+
+    /// L-BFGS iterations between two closed-form W steps (>= 1).
+    pub fn cycle_iterations(mut self, n: usize) -> Self {
+        self.cycle_iterations = n;
+        self
+    }
+
+    /// Relative objective decrease per cycle below which training stops (>= 0; 0 runs
+    /// the whole budget).
+    pub fn tolerance(mut self, t: f64) -> Self {
+        self.tolerance = t;
+        self
+    }
+
+    /// L-BFGS memory (>= 1).
+    pub fn memory(mut self, m: usize) -> Self {
+        self.memory = m;
+        self
+    }
+
+    /// Whether to run the W steps (off: W = 1 throughout, for comparisons).
+    pub fn optimize_scales(mut self, on: bool) -> Self {
+        self.optimize_scales = on;
+        self
+    }
+
+    fn validate(&self, y: &DMatrix<f64>) -> Result<(), GpdmError> {
+        if self.latent_dim == 0 {
+            return Err(GpdmError::InvalidParameter {
+                name: "latent_dim",
+                problem: "must be at least 1".into(),
+            });
+        }
+        if self.cycle_iterations == 0 || self.memory == 0 {
+            return Err(GpdmError::InvalidParameter {
+                name: "cycle_iterations/memory",
+                problem: "must be at least 1".into(),
+            });
+        }
+        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
+            return Err(GpdmError::InvalidParameter {
+                name: "tolerance",
+                problem: format!("{} is not a finite number >= 0", self.tolerance),
+            });
+        }
+        if y.nrows() < self.latent_dim + 2 || y.nrows() < 3 {
+            return Err(GpdmError::Shape(format!(
+                "{} training frames are too few for {} latent dimensions",
+                y.nrows(),
+                self.latent_dim
+            )));
+        }
+        Ok(())
+    }
+
+    /// Learn a GPDM of the poses `y` (N x D, one frame a row, not necessarily centred).
+    pub fn fit(&self, y: &DMatrix<f64>) -> Result<Gpdm, GpdmError> {
+        self.validate(y)?;
+        let start = Instant::now();
+        let (yc, mean) = centre(y);
+        let q = self.latent_dim;
+        let n = yc.nrows();
+        let balance = if self.balanced {
+            yc.ncols() as f64 / q as f64
+        } else {
+            1.0
+        };
+        let x0 = pca_latent(&yc, q)?;
+        let mut objective = Objective::new(yc, q, balance)?;
+        let mut z = pack(&x0, &PoseKernel::default(), &DynamicsKernel::default());
+        let len = z.len();
+        let mut lower = vec![f64::NEG_INFINITY; len];
+        let mut upper = vec![f64::INFINITY; len];
+        for i in n * q..len {
+            lower[i] = PARAM_MIN.ln();
+            upper[i] = PARAM_MAX.ln();
+        }
+        let initial = objective.evaluate(&z, None)?;
+        let mut trace = vec![[0.0, start.elapsed().as_secs_f64(), initial]];
+        let mut optimiser = Lbfgs::new(LbfgsOptions {
+            memory: self.memory,
+            ..LbfgsOptions::default()
+        });
+        let mut iterations = 0usize;
+        let mut value = initial;
+        let mut reason = StopReason::MaxIterations;
+        while iterations < self.max_iterations {
+            let cycle_start = value;
+            let budget = self.cycle_iterations.min(self.max_iterations - iterations);
+            let mut record = |v: f64| {
+                iterations += 1;
+                trace.push([iterations as f64, start.elapsed().as_secs_f64(), v]);
+            };
+            let mut f = |zz: &[f64], g: &mut [f64]| objective.evaluate(zz, Some(g));
+            let run = optimiser.run(&mut f, &mut z, &lower, &upper, budget, &mut record)?;
+            value = run.value;
+            if self.optimize_scales {
+                value = objective.update_scales(&z)?;
+            }
+            let decrease = cycle_start - value;
+            if run.reason == StopReason::Gradient && decrease.abs() <= 1e-12 * value.abs() {
+                reason = StopReason::Gradient;
+                break;
+            }
+            if run.reason == StopReason::LineSearch && decrease <= 0.0 {
+                reason = StopReason::LineSearch;
+                break;
+            }
+            if decrease <= self.tolerance * value.abs().max(1.0) {
+                reason = StopReason::Objective;
+                break;
+            }
+        }
+        let final_value = objective.evaluate(&z, None)?;
+        if let Some(last) = trace.last_mut() {
+            last[2] = final_value;
+        }
+        let (x, pose, dynamics) = unpack(&z, n, q);
+        let model = GpdmModel {
+            data: matrix_to_rows(objective.data()),
+            mean: mean.iter().copied().collect(),
+            latent: matrix_to_rows(&x),
+            kernel_pose: pose,
+            kernel_dynamics: dynamics,
+            scales: objective.scales().iter().copied().collect(),
+            balance,
+            objective: final_value,
+            objective_initial: initial,
+            iterations,
+            seconds: start.elapsed().as_secs_f64(),
+            trace,
+            stop_reason: Some(reason),
+        };
+        Gpdm::from_model(model)
+    }
+}

@@ -1,0 +1,245 @@
+//! A learned GPDM: its parameters, the JSON model format, and mean/variance prediction.
+
+use crate::error::GpdmError;
+use crate::kernels::{DynamicsKernel, PoseKernel};
+use crate::lbfgs::StopReason;
+use crate::linalg::{cholesky_in_place, gemm, spd_inverse_from_cholesky};
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+/// The JSON model of the issue (field names are part of the CLI's interface).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct GpdmModel {
+    /// The N x D centred training matrix, one frame a row.
+    pub data: Vec<Vec<f64>>,
+    /// The column means removed from the data.
+    pub mean: Vec<f64>,
+    /// Latent points, N x d, one frame a row.
+    pub latent: Vec<Vec<f64>>,
+    pub kernel_pose: PoseKernel,
+    pub kernel_dynamics: DynamicsKernel,
+    /// Per-dimension scales w (length D).
+    pub scales: Vec<f64>,
+    /// Dynamics weight lambda (1 = GPDM, D/d = balanced).
+    pub balance: f64,
+    /// Objective at the returned parameters.
+    pub objective: f64,
+    /// Objective at the initial point.
+    pub objective_initial: f64,
+    /// Optimiser iterations.
+    pub iterations: usize,
+    /// Training wall-clock seconds.
+    pub seconds: f64,
+    /// `[iteration, seconds since start, objective]` for every iteration (0 = start).
+    pub trace: Vec<[f64; 3]>,
+    /// Why training stopped.
+    #[serde(default)]
+    pub stop_reason: Option<StopReason>,
+}
+
+/// A learned GPDM ready for prediction.
+#[derive(Clone, Debug)]
+pub struct Gpdm {
+    model: GpdmModel,
+    /// Centred data, N x D.
+    y: DMatrix<f64>,
+    mean: DVector<f64>,
+    latent: DMatrix<f64>,
+    /// K_Y^-1.
+    kinv: DMatrix<f64>,
+    /// K_Y^-1 Y (N x D).
+    alpha: DMatrix<f64>,
+}
+
+fn rows_to_matrix(rows: &[Vec<f64>], what: &'static str) -> Result<DMatrix<f64>, GpdmError> {
+    let n = rows.len();
+    let c = rows.first().map_or(0, |r| r.len());
+    let mut m = DMatrix::zeros(n, c);
+    for (i, r) in rows.iter().enumerate() {
+        if r.len() != c {
+            return Err(GpdmError::Shape(format!(
+                "{what}: row {i} has {} values, row 0 has {c}",
+                r.len()
+            )));
+        }
+        for (j, v) in r.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(GpdmError::NonFinite {
+                    what,
+                    row: i,
+                    column: j,
+                });
+            }
+            m[(i, j)] = *v;
+        }
+    }
+    Ok(m)
+}
+
+/// Rows of a matrix as vectors (for the JSON model).
+pub(crate) fn matrix_to_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+impl Gpdm {
+    /// Build from a model (validates shapes and values, factorises K_Y once).
+    pub fn from_model(model: GpdmModel) -> Result<Self, GpdmError> {
+        let y = rows_to_matrix(&model.data, "data")?;
+        let latent = rows_to_matrix(&model.latent, "latent")?;
+        let (n, d) = (y.nrows(), y.ncols());
+        if latent.nrows() != n || n < 2 || latent.ncols() == 0 {
+            return Err(GpdmError::Shape(format!(
+                "{} latent rows for {n} data rows",
+                latent.nrows()
+            )));
+        }
+        if model.mean.len() != d || model.scales.len() != d {
+            return Err(GpdmError::Shape(format!(
+                "mean has {} and scales {} values for {d} pose dimensions",
+                model.mean.len(),
+                model.scales.len()
+            )));
+        }
+        if !model.kernel_pose.is_valid() || !model.kernel_dynamics.is_valid() {
+            return Err(GpdmError::InvalidParameter {
+                name: "kernel",
+                problem: "kernel parameters must be finite and in [1e-6, 1e6]".into(),
+            });
+        }
+        let mut k = pose_gram(&latent, &model.kernel_pose);
+        cholesky_in_place(&mut k, n).ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
+        let mut linv = DMatrix::zeros(n, n);
+        let mut kinv = DMatrix::zeros(n, n);
+        spd_inverse_from_cholesky(&k, n, &mut linv, &mut kinv);
+        let mut alpha = DMatrix::zeros(n, d);
+        gemm(1.0, &kinv, &y, 0.0, &mut alpha);
+        let mean = DVector::from_column_slice(&model.mean);
+        Ok(Gpdm {
+            model,
+            y,
+            mean,
+            latent,
+            kinv,
+            alpha,
+        })
+    }
+
+    /// Read a JSON model.
+    pub fn from_json(text: &str) -> Result<Self, GpdmError> {
+        Self::from_model(serde_json::from_str(text)?)
+    }
+
+    /// The JSON model.
+    pub fn to_json(&self) -> Result<String, GpdmError> {
+        Ok(serde_json::to_string(&self.model)?)
+    }
+
+    /// The model's parameters and training record.
+    pub fn model(&self) -> &GpdmModel {
+        &self.model
+    }
+
+    /// Latent points (N x d).
+    pub fn latent(&self) -> &DMatrix<f64> {
+        &self.latent
+    }
+
+    /// Centred training data (N x D).
+    pub fn data(&self) -> &DMatrix<f64> {
+        &self.y
+    }
+
+    /// Data mean (length D).
+    pub fn mean(&self) -> &DVector<f64> {
+        &self.mean
+    }
+
+    /// Latent dimension d.
+    pub fn latent_dim(&self) -> usize {
+        self.latent.ncols()
+    }
+
+    /// Pose dimension D.
+    pub fn pose_dim(&self) -> usize {
+        self.y.ncols()
+    }
+
+    /// K_Y^-1 (for samplers that need the predictive variance's gradient).
+    pub(crate) fn kinv(&self) -> &DMatrix<f64> {
+        &self.kinv
+    }
+
+    /// Mean pose `mu(x) = mean + Y^T K^-1 k(x)` and predictive variance
+    /// `sigma^2(x) = k(x, x) - k(x)^T K^-1 k(x)` (the per-frame reliability) at `x`.
+    pub fn predict(&self, x: &[f64]) -> Result<(DVector<f64>, f64), GpdmError> {
+        let xs = DMatrix::from_row_slice(1, x.len(), x);
+        let (poses, var) = self.predict_many(&xs)?;
+        Ok((poses.row(0).transpose(), var[0]))
+    }
+
+    /// [`Gpdm::predict`] for many latent points (rows of `xs`); poses one a row.
+    pub fn predict_many(&self, xs: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>), GpdmError> {
+        let q = self.latent_dim();
+        if xs.ncols() != q {
+            return Err(GpdmError::Shape(format!(
+                "latent points have {} coordinates, the model {q}",
+                xs.ncols()
+            )));
+        }
+        for i in 0..xs.nrows() {
+            for c in 0..q {
+                if !xs[(i, c)].is_finite() {
+                    return Err(GpdmError::NonFinite {
+                        what: "latent point",
+                        row: i,
+                        column: c,
+                    });
+                }
+            }
+        }
+        let kx = self.cross_kernel(xs);
+        // poses = Kx^T alpha  (T x D).
+        let poses = kx.transpose() * &self.alpha;
+        let mut out = poses;
+        for (k, mut col) in out.column_iter_mut().enumerate() {
+            col.add_scalar_mut(self.mean[k]);
+        }
+        let v = &self.kinv * &kx;
+        let s0 = self.model.kernel_pose.self_variance();
+        let var = (0..xs.nrows())
+            .map(|t| (s0 - kx.column(t).dot(&v.column(t))).max(0.0))
+            .collect();
+        Ok((out, var))
+    }
+
+    /// `k_Y(x_i, xs_t)` for all training points i and query rows t (N x T).
+    pub(crate) fn cross_kernel(&self, xs: &DMatrix<f64>) -> DMatrix<f64> {
+        let pose = &self.model.kernel_pose;
+        let (n, t, q) = (self.latent.nrows(), xs.nrows(), self.latent_dim());
+        DMatrix::from_fn(n, t, |i, j| {
+            let mut s = 0.0;
+            for c in 0..q {
+                let d = self.latent[(i, c)] - xs[(j, c)];
+                s += d * d;
+            }
+            pose.rbf(s)
+        })
+    }
+}
+
+/// K_Y over latent points (with noise on the diagonal).
+pub(crate) fn pose_gram(x: &DMatrix<f64>, pose: &PoseKernel) -> DMatrix<f64> {
+    let (n, q) = (x.nrows(), x.ncols());
+    let mut k = DMatrix::from_fn(n, n, |i, j| {
+        let mut s = 0.0;
+        for c in 0..q {
+            let d = x[(i, c)] - x[(j, c)];
+            s += d * d;
+        }
+        pose.rbf(s)
+    });
+    for i in 0..n {
+        k[(i, i)] += 1.0 / pose.noise_precision;
+    }
+    k
+}
