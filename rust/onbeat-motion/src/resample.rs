@@ -1,0 +1,130 @@
+//! Sampling a motion between frames, resampling it to another rate, and cutting it.
+//!
+//! Translations are interpolated linearly and rotations by slerp (on the shorter arc),
+//! per joint in local space, so bone lengths stay exact at every sampled time.
+
+use std::ops::Range;
+
+use nalgebra::{Quaternion, UnitQuaternion};
+
+use crate::{Motion, MotionError, Pose};
+
+/// Spherical linear interpolation on the shorter arc; nlerp where the two are nearly
+/// equal (there slerp's division is ill-conditioned and nlerp is as exact).
+pub(crate) fn slerp(
+    a: &UnitQuaternion<f64>,
+    b: &UnitQuaternion<f64>,
+    t: f64,
+) -> UnitQuaternion<f64> {
+    let qa = a.quaternion();
+    let mut qb = *b.quaternion();
+    let mut dot = qa.dot(&qb);
+    if dot < 0.0 {
+        qb = -qb;
+        dot = -dot;
+    }
+    if dot > 0.9995 {
+        let q: Quaternion<f64> = qa * (1.0 - t) + qb * t;
+        return UnitQuaternion::new_normalize(q);
+    }
+    let theta = dot.min(1.0).acos();
+    let s = theta.sin();
+    let wa = ((1.0 - t) * theta).sin() / s;
+    let wb = (t * theta).sin() / s;
+    UnitQuaternion::new_normalize(qa * wa + qb * wb)
+}
+
+impl Motion {
+    /// The pose at fractional frame `t_frames` (0 = first frame), clamped to the clip.
+    /// A non-finite time gives the first frame. An empty motion gives an empty pose.
+    pub fn sample_at(&self, t_frames: f64) -> Pose {
+        let n = self.frames();
+        if n == 0 {
+            return Pose {
+                translations: Vec::new(),
+                rotations: Vec::new(),
+            };
+        }
+        let t = if t_frames.is_finite() {
+            t_frames.clamp(0.0, (n - 1) as f64)
+        } else {
+            0.0
+        };
+        let i0 = (t.floor() as usize).min(n - 1);
+        let a = t - i0 as f64;
+        if i0 + 1 >= n || a == 0.0 {
+            return self.poses[i0].clone();
+        }
+        let (p0, p1) = (&self.poses[i0], &self.poses[i0 + 1]);
+        Pose {
+            translations: p0
+                .translations
+                .iter()
+                .zip(&p1.translations)
+                .map(|(x, y)| x + (y - x) * a)
+                .collect(),
+            rotations: p0
+                .rotations
+                .iter()
+                .zip(&p1.rotations)
+                .map(|(x, y)| slerp(x, y, a))
+                .collect(),
+        }
+    }
+
+    /// The motion at `fps` frames per second: frames at exactly `i / fps` seconds for
+    /// every such time within the clip. At the motion's own rate an exact copy is
+    /// returned (no interpolation round-off).
+    pub fn resample(&self, fps: f64) -> Result<Motion, MotionError> {
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(MotionError::invalid(
+                &self.name,
+                format!("cannot resample to {fps} fps: the rate must be finite and positive"),
+            ));
+        }
+        if self.frames() == 0 {
+            return Err(MotionError::NoFrames {
+                file: self.name.clone(),
+            });
+        }
+        if fps == self.fps {
+            return Ok(self.clone());
+        }
+        let ratio = self.fps / fps; // source frames per output frame
+        let last = (self.frames() - 1) as f64;
+        // Output frame count: every i with i * ratio <= last (with round-off slack).
+        let count = ((last / ratio) * (1.0 + 1e-12) + 1e-9).floor() as usize + 1;
+        let poses = (0..count)
+            .map(|i| self.sample_at((i as f64 * ratio).min(last)))
+            .collect();
+        Ok(Motion {
+            name: self.name.clone(),
+            skeleton: self.skeleton.clone(),
+            fps,
+            up: self.up,
+            poses,
+        })
+    }
+
+    /// The frames in `range` (frame indices), as a motion of its own.
+    pub fn slice(&self, range: Range<usize>) -> Result<Motion, MotionError> {
+        if range.start >= range.end || range.end > self.frames() {
+            return Err(MotionError::invalid(
+                &self.name,
+                format!(
+                    "cannot slice frames {}..{} of a motion with {} frames",
+                    range.start,
+                    range.end,
+                    self.frames()
+                ),
+            ));
+        }
+        Ok(Motion {
+            name: self.name.clone(),
+            skeleton: self.skeleton.clone(),
+            fps: self.fps,
+            up: self.up,
+            poses: self.poses[range].to_vec(),
+        })
+    }
+}
