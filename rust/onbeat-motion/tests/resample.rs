@@ -1,0 +1,76 @@
+//! Resampling, fractional sampling and slicing.
+
+mod common;
+
+#[test]
+fn resample_at_own_rate_is_an_exact_copy() {
+    let m = common::load_clip("02_01.amc");
+    assert_eq!(m.resample(120.0).unwrap(), m);
+}
+
+#[test]
+fn resample_120_to_30_takes_every_fourth_frame() {
+    let m = common::load_clip("02_01.amc"); // 343 frames: 0, 4, ..., 340
+    let r = m.resample(30.0).unwrap();
+    assert_eq!(r.fps, 30.0);
+    assert_eq!(r.frames(), 86);
+    let (a, b) = (m.positions(), r.positions());
+    let nj = a.joints();
+    for i in 0..r.frames() {
+        for j in 0..nj {
+            let d = (b.data[i * nj + j] - a.data[4 * i * nj + j]).norm();
+            assert!(d < 1e-9, "frame {i} joint {j}: {d}");
+        }
+    }
+    // Duration kept within one output frame.
+    assert!((m.duration() - r.duration()).abs() < 1.0 / 30.0);
+    // Upsampling: every output frame lies within the clip.
+    let up = m.resample(200.0).unwrap();
+    assert!(up.duration() <= m.duration() + 1e-12);
+    assert!(m.duration() - up.duration() < 1.0 / 200.0);
+    assert!(m.resample(0.0).is_err() && m.resample(f64::NAN).is_err());
+}
+
+#[test]
+fn sample_at_interpolates_and_clamps() {
+    let m = common::load_clip("60_10_scaled.bvh");
+    assert_eq!(m.sample_at(-3.0), m.poses[0]);
+    assert_eq!(m.sample_at(1e9), m.poses[m.frames() - 1]);
+    assert_eq!(m.sample_at(7.0), m.poses[7]);
+    let half = m.sample_at(10.5);
+    for j in 0..m.skeleton.len() {
+        let t = (m.poses[10].translations[j] + m.poses[11].translations[j]) / 2.0;
+        assert!((half.translations[j] - t).norm() < 1e-12);
+        // The slerp midpoint is equally far from both ends.
+        let (a, b) = (&m.poses[10].rotations[j], &m.poses[11].rotations[j]);
+        let (da, db) = (half.rotations[j].angle_to(a), half.rotations[j].angle_to(b));
+        assert!((da - db).abs() < 1e-9 && (da + db - a.angle_to(b)).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn slice_cuts_frames() {
+    let m = common::load_clip("02_01.amc");
+    let s = m.slice(14..150).unwrap();
+    assert_eq!(s.frames(), 136);
+    assert_eq!(s.poses[0], m.poses[14]);
+    assert!(m.slice(10..10).is_err() && m.slice(0..344).is_err());
+}
+
+#[test]
+fn validate_catches_broken_motions() {
+    let m = common::load_clip("02_01.amc");
+    let mut bad = m.clone();
+    bad.poses[3].translations[0].x = f64::NAN;
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("frame 3") && err.contains("root"), "{err}");
+    let mut bad = m.clone();
+    bad.poses[5].rotations.pop();
+    assert!(bad.validate().unwrap_err().to_string().contains("frame 5"));
+    let mut bad = m.clone();
+    bad.skeleton.joints[2].parent = Some(7);
+    assert!(bad.validate().is_err());
+    let mut bad = m;
+    bad.fps = 0.0;
+    assert!(bad.validate().is_err());
+}
