@@ -129,14 +129,14 @@ fn skeleton_of(asf: &Asf) -> Skeleton {
     Skeleton { joints }
 }
 
-/// `C * M * C^-1` with M the rotation of `values` about `dofs` (first dof applied first).
+/// `C * M * C^-1` with M the rotation of the (axis, radians) pairs, first pair applied
+/// first.
 fn local_rotation(
     axis: &UnitQuaternion<f64>,
-    dofs: &[usize],
-    values: &[f64],
+    dofs: impl Iterator<Item = (usize, f64)>,
 ) -> UnitQuaternion<f64> {
     let mut m = UnitQuaternion::identity();
-    for (&a, &v) in dofs.iter().zip(values) {
+    for (a, v) in dofs {
         m = crate::euler::axis_rotation(a, v) * m;
     }
     axis * m * axis.inverse()
@@ -209,17 +209,21 @@ pub fn parse_amc(
                 t[d.axis()] += root_vals[k];
             }
         }
-        let axes: Vec<usize> = root_rot.iter().map(|&(_, a)| a).collect();
-        let vals: Vec<f64> = root_rot.iter().map(|&(k, _)| conv(root_vals[k])).collect();
         translations.push(t);
-        rotations.push(local_rotation(&asf.root_axis, &axes, &vals));
+        rotations.push(local_rotation(
+            &asf.root_axis,
+            root_rot.iter().map(|&(k, a)| (a, conv(root_vals[k]))),
+        ));
         for (b, bone) in asf.bones.iter().enumerate() {
             translations.push(skeleton.joints[b + 1].offset);
             if bone.dofs.is_empty() {
                 rotations.push(UnitQuaternion::identity());
             } else {
-                let vals: Vec<f64> = bone_vals[b].iter().map(|&v| conv(v)).collect();
-                rotations.push(local_rotation(&bone.axis, &bone_dofs[b], &vals));
+                let pairs = bone_dofs[b].iter().zip(&bone_vals[b]);
+                rotations.push(local_rotation(
+                    &bone.axis,
+                    pairs.map(|(&a, &v)| (a, conv(v))),
+                ));
             }
         }
         poses.push(Pose {

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 /// The rotation by `angle` radians about coordinate axis `axis` (0 = X, 1 = Y, 2 = Z).
 #[inline]
-pub(crate) fn axis_rotation(axis: usize, angle: f64) -> UnitQuaternion<f64> {
+pub fn axis_rotation(axis: usize, angle: f64) -> UnitQuaternion<f64> {
     let (s, c) = (0.5 * angle).sin_cos();
     let mut v = [0.0; 3];
     v[axis] = s;
@@ -16,7 +16,7 @@ pub(crate) fn axis_rotation(axis: usize, angle: f64) -> UnitQuaternion<f64> {
 
 /// `R_{a1}(t1) * R_{a2}(t2) * ...`: the product in the given order, which is how BVH
 /// defines a joint's rotation from its channels.
-pub(crate) fn compose(axes: &[usize], angles: &[f64]) -> UnitQuaternion<f64> {
+pub fn compose(axes: &[usize], angles: &[f64]) -> UnitQuaternion<f64> {
     let mut q = UnitQuaternion::identity();
     for (&a, &t) in axes.iter().zip(angles) {
         q *= axis_rotation(a, t);
@@ -67,11 +67,7 @@ fn tait_bryan(
 /// can represent, exact when `q` was made from them). Among the equivalent solutions the
 /// one nearest `previous` (the last frame's angles) is returned, so that angle curves stay
 /// continuous: no 360 degree jumps and no flips between the two Euler branches.
-pub(crate) fn decompose(
-    q: &UnitQuaternion<f64>,
-    axes: &[usize],
-    previous: Option<&[f64]>,
-) -> Vec<f64> {
+pub fn decompose(q: &UnitQuaternion<f64>, axes: &[usize], previous: Option<&[f64]>) -> Vec<f64> {
     let prev = |n: usize| previous.map_or(0.0, |p| p[n]);
     match axes.len() {
         0 => Vec::new(),
@@ -116,8 +112,7 @@ pub(crate) fn decompose(
 }
 
 /// Unit vector of coordinate axis `axis`.
-#[allow(dead_code)]
-pub(crate) fn unit_axis(axis: usize) -> Unit<Vector3<f64>> {
+pub fn unit_axis(axis: usize) -> Unit<Vector3<f64>> {
     let mut v = Vector3::zeros();
     v[axis] = 1.0;
     Unit::new_unchecked(v)

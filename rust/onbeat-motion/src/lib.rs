@@ -13,7 +13,7 @@ pub mod asf;
 pub mod bvh;
 pub mod bvh_write;
 pub mod error;
-mod euler;
+pub mod euler;
 pub mod fk;
 mod lex;
 pub mod load;

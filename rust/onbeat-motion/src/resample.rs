@@ -11,11 +11,7 @@ use crate::{Motion, MotionError, Pose};
 
 /// Spherical linear interpolation on the shorter arc; nlerp where the two are nearly
 /// equal (there slerp's division is ill-conditioned and nlerp is as exact).
-pub(crate) fn slerp(
-    a: &UnitQuaternion<f64>,
-    b: &UnitQuaternion<f64>,
-    t: f64,
-) -> UnitQuaternion<f64> {
+pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, t: f64) -> UnitQuaternion<f64> {
     let qa = a.quaternion();
     let mut qb = *b.quaternion();
     let mut dot = qa.dot(&qb);

@@ -37,8 +37,13 @@ pub fn detect_up(motion: &Motion) -> Axis {
 
     // A few frames spread over the clip: FK on them only.
     let picks: Vec<usize> = (0..8).map(|k| k * (frames - 1) / 7).collect();
-    let mut sub = motion.clone();
-    sub.poses = picks.iter().map(|&i| motion.poses[i].clone()).collect();
+    let sub = Motion {
+        name: String::new(),
+        skeleton: motion.skeleton.clone(),
+        fps: motion.fps,
+        up: motion.up,
+        poses: picks.iter().map(|&i| motion.poses[i].clone()).collect(),
+    };
     let pos = sub.positions();
     let joints = pos.joints();
 

@@ -183,3 +183,27 @@ fn asf_is_found_beside_the_amc_or_reported() {
     let default = common::load_clip("charleston1.amc");
     assert!(common::max_position_diff(&m, &default) < 1e-9);
 }
+
+#[test]
+fn every_asf_parses_with_its_bones_and_units() {
+    for path in common::clips("asf") {
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let asf = onbeat_motion::parse_asf(&std::fs::read(&path).unwrap(), &name)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(asf.bones.len(), 30, "{name}");
+        assert_eq!(asf.length_unit, 0.45, "{name}");
+        assert!(asf.degrees);
+        let femur = &asf.bones[asf.find("lfemur").unwrap()];
+        assert_eq!(femur.dofs.len(), 3);
+        assert_eq!(femur.limits.len(), 3);
+        assert!(
+            (femur.limits[0].0 + 160f64.to_radians()).abs() < 1e-12,
+            "{name}"
+        );
+        assert!((femur.direction.norm() - 1.0).abs() < 1e-6);
+        // Parents come first.
+        for (i, b) in asf.bones.iter().enumerate() {
+            assert!(b.parent.is_none_or(|p| p < i), "{name}: {}", b.name);
+        }
+    }
+}
