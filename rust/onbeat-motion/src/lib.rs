@@ -4,7 +4,7 @@
 //! Readers (BVH, ASF/AMC) turn files into a [`Motion`]; forward kinematics turns a
 //! [`Motion`] into [`JointPositions`]; writers turn a [`Motion`] back into a file.
 //!
-//! Entry points: [`load`] (any format, by extension, with [`LoadOptions`]),
+//! Entry points: [`load()`] (any format, by extension, with [`LoadOptions`]),
 //! [`Motion::positions`] (FK), [`Motion::resample`], [`Motion::sample_at`],
 //! [`Motion::slice`], [`Motion::validate`], [`save_bvh`] / [`write_bvh`].
 
@@ -20,6 +20,7 @@ pub mod load;
 pub mod model;
 pub mod positions;
 pub mod resample;
+pub mod scale;
 pub mod up;
 pub mod validate;
 

@@ -74,3 +74,23 @@ fn validate_catches_broken_motions() {
     bad.fps = 0.0;
     assert!(bad.validate().is_err());
 }
+
+#[test]
+fn scaling_scales_positions_only() {
+    let m = common::load_clip("02_01.amc");
+    let asf = onbeat_motion::parse_asf(&common::read("02.asf"), "02.asf").unwrap();
+    let k = asf.metres_per_unit();
+    assert!((k - 0.0254 / 0.45).abs() < 1e-15);
+    let s = m.scaled(k).unwrap();
+    let (a, b) = (m.positions(), s.positions());
+    for (p, q) in a.data.iter().zip(&b.data) {
+        assert!((p * k - q).norm() < 1e-12);
+    }
+    // Subject 02 is about 1.7 m tall: hips roughly 0.9 m above the lowest toe.
+    let up = 1;
+    let f0 = b.frame(0);
+    let lowest = f0.iter().map(|p| p[up]).fold(f64::INFINITY, f64::min);
+    let hips = f0[0][up] - lowest;
+    assert!(hips > 0.7 && hips < 1.1, "{hips}");
+    assert!(m.scaled(0.0).is_err() && m.scaled(f64::INFINITY).is_err());
+}
