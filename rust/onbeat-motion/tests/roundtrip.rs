@@ -93,3 +93,58 @@ fn save_bvh_writes_a_loadable_file() {
     assert!(common::max_position_diff(&m, &back) < 1e-6);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Blender's BVH importer reads by line position, not by grammar: after `ROOT`/`JOINT`
+/// it skips one line (`{`) and reads OFFSET, then reads CHANNELS from the next line;
+/// after `End Site` it skips `{` and reads OFFSET; `}` must stand alone; `Frames:` has
+/// two words and `Frame Time:` three; every joint with rotation channels needs all three.
+#[test]
+fn written_layout_is_what_blenders_line_based_importer_expects() {
+    for name in ["02_01.amc", "131_01.bvh"] {
+        let m = common::load_clip(name);
+        let mut buf = Vec::new();
+        write_bvh(&m, &mut buf).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let lines: Vec<Vec<&str>> = text
+            .lines()
+            .map(|l| l.split_whitespace().collect())
+            .collect();
+        assert_eq!(lines[0], ["HIERARCHY"]);
+        let motion = lines.iter().position(|l| l == &["MOTION"]).unwrap();
+        let mut depth = 0i64;
+        for (i, l) in lines[..motion].iter().enumerate() {
+            match l[0] {
+                "ROOT" | "JOINT" => {
+                    assert_eq!(lines[i + 1], ["{"], "{name} line {}", i + 2);
+                    assert_eq!(lines[i + 2][0], "OFFSET");
+                    assert_eq!(lines[i + 2].len(), 4);
+                    assert_eq!(lines[i + 3][0], "CHANNELS");
+                    let n: usize = lines[i + 3][1].parse().unwrap();
+                    assert_eq!(lines[i + 3].len(), n + 2);
+                    let rot = lines[i + 3][2..]
+                        .iter()
+                        .filter(|c| c.ends_with("rotation"))
+                        .count();
+                    assert!(rot == 0 || rot == 3, "{name}: {l:?}");
+                }
+                "End" => {
+                    assert_eq!(l, &["End", "Site"]);
+                    assert_eq!(lines[i + 1], ["{"]);
+                    assert_eq!(lines[i + 2][0], "OFFSET");
+                }
+                "{" => depth += 1,
+                "}" => {
+                    assert_eq!(l.len(), 1);
+                    depth -= 1;
+                }
+                _ => {}
+            }
+        }
+        assert_eq!(depth, 0);
+        assert_eq!(lines[motion + 1].len(), 2);
+        assert_eq!(lines[motion + 1][0], "Frames:");
+        assert_eq!(lines[motion + 2][..2], ["Frame", "Time:"]);
+        assert_eq!(lines[motion + 2].len(), 3);
+        assert_eq!(lines.len() - motion - 3, m.frames());
+    }
+}
