@@ -18,6 +18,10 @@ from .rig import RigTree
 
 MARKER_PREFIX = "onbeat "
 
+#: The report of the operator's last successful run (scripts and tests read it; it is
+#: not saved in the .blend).
+LAST_REPORT = {}
+
 
 class OnbeatUserError(Exception):
     """A problem the user can fix; its message is shown as is."""

@@ -43,11 +43,8 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
             f"({run.report['output_frames']} frames, {len(run.report['matches'])} feature points on beats; "
             f"read {t['read']:.2f} s, rust {t['rust']:.2f} s, write {t['write']:.2f} s)",
         )
-        context_scene = run.scene
-        context_scene["onbeat_last_report"] = {
-            "action": run.action.name,
-            "read_s": t["read"], "rust_s": t["rust"], "write_s": t["write"],
-        }
+        job.LAST_REPORT.clear()
+        job.LAST_REPORT.update(run.report)
         return {'FINISHED'}
 
     def execute(self, context):

@@ -1,0 +1,254 @@
+//! numpy arrays <-> onbeat's motion model.
+//!
+//! Blender hands us plain float arrays (it reads them in bulk with `foreach_get`), so the
+//! binding's whole interface is arrays of a fixed layout, checked here once: shapes,
+//! finiteness (naming the frame and joint of the first bad value) and the joint tree.
+//! Everything downstream can then trust its input.
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use numpy::ndarray::{Array3, ArrayView2, ArrayView3};
+use onbeat_motion::{Axis, ChannelKind, Joint, JointPositions, Motion, Pose, Skeleton};
+
+/// An input problem, reported to Python as `OnbeatError` with this message.
+pub type InputError = String;
+
+/// Parses an up axis given as "x", "y" or "z" (either case).
+pub fn parse_axis(name: &str, what: &str) -> Result<Axis, InputError> {
+    match name.to_ascii_lowercase().as_str() {
+        "x" => Ok(Axis::X),
+        "y" => Ok(Axis::Y),
+        "z" => Ok(Axis::Z),
+        other => Err(format!(
+            "{what}: up axis must be 'x', 'y' or 'z', not '{other}'"
+        )),
+    }
+}
+
+/// Checks that a rate is a positive finite number.
+pub fn check_fps(fps: f64, what: &str) -> Result<f64, InputError> {
+    if fps.is_finite() && fps > 0.0 {
+        Ok(fps)
+    } else {
+        Err(format!(
+            "{what}: frame rate must be a positive number, got {fps}"
+        ))
+    }
+}
+
+fn joint_name(names: &[String], j: usize) -> &str {
+    names.get(j).map(String::as_str).unwrap_or("?")
+}
+
+/// The first non-finite value of a (frames, joints, k) array, named by frame and joint.
+fn check_finite3(a: &ArrayView3<f64>, names: &[String], what: &str) -> Result<(), InputError> {
+    for ((f, j, _), v) in a.indexed_iter() {
+        if !v.is_finite() {
+            return Err(format!(
+                "{what}: value {v} at frame {f}, joint {j} ('{}') is not finite",
+                joint_name(names, j)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Global joint positions from a (frames, joints, 3) array.
+pub fn positions_from_array(
+    a: ArrayView3<f64>,
+    names: Vec<String>,
+    fps: f64,
+    up: Axis,
+    root: usize,
+    what: &str,
+) -> Result<JointPositions, InputError> {
+    let (frames, joints, k) = a.dim();
+    if k != 3 {
+        return Err(format!(
+            "{what}: positions must have shape (frames, joints, 3), got last axis {k}"
+        ));
+    }
+    if frames == 0 || joints == 0 {
+        return Err(format!(
+            "{what}: positions are empty ({frames} frames, {joints} joints)"
+        ));
+    }
+    if names.len() != joints {
+        return Err(format!(
+            "{what}: {} joint names for {joints} joints",
+            names.len()
+        ));
+    }
+    if root >= joints {
+        return Err(format!(
+            "{what}: root index {root} is out of range (0..{joints})"
+        ));
+    }
+    let fps = check_fps(fps, what)?;
+    check_finite3(&a, &names, what)?;
+    let data = a
+        .outer_iter()
+        .flat_map(|frame| {
+            frame
+                .outer_iter()
+                .map(|p| Vector3::new(p[0], p[1], p[2]))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    Ok(JointPositions {
+        fps,
+        up,
+        root,
+        names,
+        data,
+    })
+}
+
+/// The joint tree and the per-frame channels of a motion, as arrays.
+pub struct MotionArrays<'a> {
+    pub names: Vec<String>,
+    /// Parent index per joint, -1 for the root; a parent comes before its children.
+    pub parents: Vec<i64>,
+    /// (joints, 3) rest offsets in the parent's frame.
+    pub offsets: ArrayView2<'a, f64>,
+    /// (frames, joints, 4) local rotations as unit quaternions w, x, y, z.
+    pub rotations: ArrayView3<'a, f64>,
+    /// (frames, joints, 3) local translations.
+    pub translations: ArrayView3<'a, f64>,
+    pub fps: f64,
+    pub up: Axis,
+}
+
+/// Builds a [`Motion`] from arrays, checking the tree, the shapes and every value.
+pub fn motion_from_arrays(m: MotionArrays, what: &str) -> Result<Motion, InputError> {
+    let joints = m.names.len();
+    if joints == 0 {
+        return Err(format!("{what}: the skeleton has no joints"));
+    }
+    if m.parents.len() != joints {
+        return Err(format!(
+            "{what}: {} parents for {joints} joints",
+            m.parents.len()
+        ));
+    }
+    if m.offsets.dim() != (joints, 3) {
+        return Err(format!(
+            "{what}: offsets must have shape ({joints}, 3), got {:?}",
+            m.offsets.dim()
+        ));
+    }
+    let (frames, rj, rk) = m.rotations.dim();
+    if rj != joints || rk != 4 {
+        return Err(format!(
+            "{what}: rotations must have shape (frames, {joints}, 4) (w, x, y, z), got ({frames}, {rj}, {rk})"
+        ));
+    }
+    if m.translations.dim() != (frames, joints, 3) {
+        return Err(format!(
+            "{what}: translations must have shape ({frames}, {joints}, 3), got {:?}",
+            m.translations.dim()
+        ));
+    }
+    if frames == 0 {
+        return Err(format!("{what}: the motion has no frames"));
+    }
+    let fps = check_fps(m.fps, what)?;
+    check_finite3(&m.rotations, &m.names, &format!("{what} rotations"))?;
+    check_finite3(&m.translations, &m.names, &format!("{what} translations"))?;
+    let mut skeleton = Vec::with_capacity(joints);
+    for (j, name) in m.names.iter().enumerate() {
+        let parent = match m.parents[j] {
+            -1 if j == 0 => None,
+            -1 => {
+                return Err(format!(
+                "{what}: joint {j} ('{name}') is a second root; only joint 0 may have no parent"
+            ))
+            }
+            p if p >= 0 && (p as usize) < j => Some(p as usize),
+            p => {
+                return Err(format!(
+                "{what}: joint {j} ('{name}') has parent {p}; a parent must come before its child"
+            ))
+            }
+        };
+        if j == 0 && parent.is_some() {
+            return Err(format!(
+                "{what}: joint 0 ('{name}') must be the root (parent -1)"
+            ));
+        }
+        let o = m.offsets.row(j);
+        if !o.iter().all(|v| v.is_finite()) {
+            return Err(format!(
+                "{what}: rest offset of joint {j} ('{name}') is not finite"
+            ));
+        }
+        let channels = if parent.is_none() {
+            use ChannelKind::*;
+            vec![
+                Xposition, Yposition, Zposition, Zrotation, Xrotation, Yrotation,
+            ]
+        } else {
+            use ChannelKind::*;
+            vec![Zrotation, Xrotation, Yrotation]
+        };
+        skeleton.push(Joint {
+            name: name.clone(),
+            parent,
+            offset: Vector3::new(o[0], o[1], o[2]),
+            channels,
+            end_site: None,
+        });
+    }
+    let mut poses = Vec::with_capacity(frames);
+    for f in 0..frames {
+        let mut translations = Vec::with_capacity(joints);
+        let mut rotations = Vec::with_capacity(joints);
+        for j in 0..joints {
+            let t = m.translations.slice(numpy::ndarray::s![f, j, ..]);
+            translations.push(Vector3::new(t[0], t[1], t[2]));
+            let q = m.rotations.slice(numpy::ndarray::s![f, j, ..]);
+            let q = Quaternion::new(q[0], q[1], q[2], q[3]);
+            let norm = q.norm();
+            if !(norm > 1e-9) {
+                return Err(format!(
+                    "{what}: rotation of joint {j} ('{}') at frame {f} is a zero quaternion",
+                    m.names[j]
+                ));
+            }
+            rotations.push(UnitQuaternion::from_quaternion(q));
+        }
+        poses.push(Pose {
+            translations,
+            rotations,
+        });
+    }
+    Ok(Motion {
+        name: what.to_string(),
+        skeleton: Skeleton { joints: skeleton },
+        fps,
+        up: m.up,
+        poses,
+    })
+}
+
+/// A motion's channels as arrays: (frames, joints, 4) rotations w, x, y, z and
+/// (frames, joints, 3) translations.
+pub fn motion_to_arrays(m: &Motion) -> (Array3<f64>, Array3<f64>) {
+    let joints = m.skeleton.len();
+    let frames = m.frames();
+    let mut rot = Array3::zeros((frames, joints, 4));
+    let mut tra = Array3::zeros((frames, joints, 3));
+    for (f, pose) in m.poses.iter().enumerate() {
+        for j in 0..joints {
+            let q = pose.rotations[j].quaternion();
+            rot[[f, j, 0]] = q.w;
+            rot[[f, j, 1]] = q.i;
+            rot[[f, j, 2]] = q.j;
+            rot[[f, j, 3]] = q.k;
+            let t = pose.translations[j];
+            for k in 0..3 {
+                tra[[f, j, k]] = t[k];
+            }
+        }
+    }
+    (rot, tra)
+}

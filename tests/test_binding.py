@@ -1,0 +1,88 @@
+"""The native module on its own: errors, argument checks, and known answers."""
+
+import numpy as np
+import pytest
+
+from conftest import bpy, import_bvh, native_or_skip
+from helpers import world_positions
+
+
+@pytest.fixture
+def nat():
+    return native_or_skip()
+
+
+def test_error_is_a_value_error(nat):
+    assert issubclass(nat.OnbeatError, ValueError)
+    assert nat.OnbeatError.__module__.startswith("onbeat_native")
+
+
+def test_nan_is_rejected_with_frame_and_joint(nat):
+    pos = np.zeros((100, 4, 3))
+    pos[..., 1] = np.linspace(0, 1, 100)[:, None]
+    pos[37, 2, 0] = np.nan
+    with pytest.raises(nat.OnbeatError, match=r"frame 37, joint 2"):
+        nat.rhythm(pos, input_fps=30.0)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(input_fps=0.0), "frame rate"),
+        (dict(input_fps=30.0, up="w"), "up axis"),
+        (dict(input_fps=30.0, root=9), "root index"),
+    ],
+)
+def test_bad_arguments(nat, kwargs, message):
+    with pytest.raises(nat.OnbeatError, match=message):
+        nat.rhythm(np.zeros((50, 3, 3)), **kwargs)
+
+
+def test_bad_shape(nat):
+    with pytest.raises(nat.OnbeatError, match="shape"):
+        nat.features(np.zeros((50, 3, 2)), input_fps=30.0)
+
+
+def test_bad_weights(nat):
+    pos = np.random.default_rng(1).normal(size=(120, 5, 3))
+    with pytest.raises(nat.OnbeatError):
+        nat.features(pos, input_fps=30.0, weights=[0.5, 0.5, 0.5])
+
+
+def test_match_points_known_answer(nat):
+    beats = [0, 10, 20, 30, 40]
+    points = [9, 31]
+    assert nat.match_points(beats, points) == [(9, 10), (31, 30)]
+    with pytest.raises(nat.OnbeatError):
+        nat.match_points([5], [1, 2, 3])
+    extended = nat.match_points([0, 10], [1, 11, 21, 29], extend_beats=True, period=10.0)
+    assert [b for _, b in extended] == [0, 10, 20, 30]
+
+
+def test_sample_dancer_tempo(nat, addon, tmp_path):
+    """The built-in dancer at 100 BPM, through Blender's importer: its beats come out at
+    100 BPM (within 4 %), read through the add-on's own reader."""
+    path = nat.sample("dancer", str(tmp_path / "dancer.bvh"), bpm=100.0)
+    bpy.context.scene.render.fps = 30
+    bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True)
+    obj = bpy.context.object
+    start, end = (int(round(f)) for f in obj.animation_data.action.frame_range)
+    pos, root = world_positions(obj, obj.animation_data.action, range(start, end + 1))
+    r = nat.rhythm(pos, input_fps=30.0, root=root)
+    assert abs(r["tempo_bpm"] - 100.0) / 100.0 < 0.04, r["tempo_bpm"]
+    assert abs(r["afpr"] - 18.0) / 18.0 < 0.04, r["afpr"]
+    assert isinstance(r["curve"], np.ndarray) and r["curve"].dtype == np.float64
+    with pytest.raises(nat.OnbeatError, match="unknown sample"):
+        nat.sample("robot", str(tmp_path / "x.bvh"))
+
+
+def test_rhythm_accepts_float32_and_lists(nat, addon):
+    obj = import_bvh("60_10_scaled.bvh", fps_scale=False, scene_fps=60)
+    pos, root = world_positions(obj, obj.animation_data.action, range(1, 601))
+    a = nat.rhythm(pos, input_fps=60.0, root=root)
+    b = nat.rhythm(pos.astype(np.float32), input_fps=60.0, root=root)
+    assert len(a["beats"]) >= 5
+    assert np.all(np.diff(a["beats"]) > 0)
+    # float32 rounding may move an extremum by a frame, not more.
+    assert len(a["beats"]) == len(b["beats"])
+    assert np.max(np.abs(np.subtract(a["beats"], b["beats"]))) <= 1

@@ -1,0 +1,58 @@
+"""The same retiming through the add-on and through the CLI gives the same motion."""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import CMU, ROOT, bpy, native_or_skip
+from helpers import scene_with, world_positions
+
+
+def cli():
+    path = Path(os.environ.get("ONBEAT_CLI", ROOT / "target" / "release" / "onbeat"))
+    if not path.exists():
+        if os.environ.get("ONBEAT_REQUIRE_NATIVE"):
+            pytest.fail(f"the onbeat CLI is not built: {path}")
+        pytest.skip(f"the onbeat CLI is not built: {path}")
+    return path
+
+
+def test_addon_and_cli_agree(addon, tmp_path):
+    native_or_skip()
+    exe = cli()
+    out_bvh, rep = tmp_path / "cli.bvh", tmp_path / "cli.json"
+    res = subprocess.run(
+        [str(exe), "transfer", str(CMU / "60_10_scaled.bvh"), str(CMU / "131_01.bvh"), "-o", str(out_bvh),
+         "--source-fps", "60", "--preset", "walk", "--report", str(rep)],
+        capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    cli_report = json.loads(rep.read_text())
+
+    src, tgt = scene_with(target="131_01.bvh")
+    assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+    ours = dict(addon.job.LAST_REPORT)
+    # Same analysis: Blender stores keys as float32, so an extremum may move by a frame.
+    assert len(ours["beats"]) == len(cli_report["beats"])
+    assert np.max(np.abs(np.subtract(ours["beats"], cli_report["beats"]))) <= 1
+    assert len(ours["matches"]) == len(cli_report["matches"])
+    assert np.max(np.abs(np.subtract(ours["matches"], cli_report["matches"]))) <= 1
+
+    # Same motion: the CLI's BVH, imported by the same importer, against our action,
+    # compared in world space at the CLI's output times.
+    start, end = ours["output_range"]
+    a_pos, _ = world_positions(tgt, tgt.animation_data.action, range(start, end + 1))
+    bpy.ops.import_anim.bvh(filepath=str(out_bvh), use_fps_scale=True)
+    other = bpy.context.object
+    o_start, o_end = (int(round(f)) for f in other.animation_data.action.frame_range)
+    b_pos, _ = world_positions(other, other.animation_data.action, range(o_start, o_end + 1))
+    n = min(len(a_pos), len(b_pos))
+    assert n > 0.9 * max(len(a_pos), len(b_pos))
+    height = np.ptp(a_pos[..., 2])
+    err = np.linalg.norm(a_pos[:n] - b_pos[:n], axis=-1)
+    print(f"add-on vs CLI: mean {err.mean() / height:.4f}, max {err.max() / height:.4f} of body height")
+    assert err.mean() < 0.01 * height
+    assert err.max() < 0.05 * height

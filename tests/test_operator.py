@@ -1,0 +1,114 @@
+"""The operator anim.onbeat_transfer on real CMU clips, through real Blender."""
+
+import numpy as np
+import pytest
+
+from conftest import bpy, native_or_skip
+from helpers import fcurve_snapshot, scene_with, world_positions
+
+
+@pytest.mark.parametrize("target", ["131_01.bvh", "002_01.bvh"])
+def test_transfer_on_cmu(addon, target):
+    nat = native_or_skip()
+    src, tgt = scene_with(target=target)
+    original = tgt.animation_data.action
+    before = fcurve_snapshot(original, tgt)
+    actions_before = set(bpy.data.actions)
+    assert bpy.ops.anim.onbeat_transfer.poll()
+
+    assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+
+    report = dict(addon.job.LAST_REPORT)
+    new = set(bpy.data.actions) - actions_before
+    assert len(new) == 1
+    action = new.pop()
+    assert action.name == report["action"]
+    assert tgt.animation_data.action == action
+    # The original is untouched, value for value, and kept alive.
+    assert original.name in bpy.data.actions and original.use_fake_user
+    after = fcurve_snapshot(original, tgt)
+    assert after.keys() == before.keys()
+    for key, co in before.items():
+        assert np.array_equal(after[key], co), f"original F-curve {key} changed"
+    # A key on every output frame, on every F-curve of the new action.
+    start, end = report["output_range"]
+    assert end - start + 1 == report["output_frames"] > 0
+    frames = np.arange(start, end + 1, dtype=np.float64)
+    snap = fcurve_snapshot(action, tgt)
+    assert snap, "the new action has no F-curves"
+    for key, co in snap.items():
+        assert np.array_equal(co[:, 0], frames), f"{key}: keys are not on every output frame"
+    # The output's feature points, found again with the same weights, sit on the beats.
+    pos, root = world_positions(tgt, action, range(start, end + 1))
+    feats = nat.features(pos, input_fps=60.0, fps=report["fps"], preset="walk", root=root)
+    points = np.asarray(feats["points"])
+    offsets = [np.min(np.abs(points - beat)) for _, beat in report["matches"]]
+    assert len(offsets) >= 3
+    print(f"{target}: {len(offsets)} matched beats, offsets mean {np.mean(offsets):.2f} max {np.max(offsets)}")
+    assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
+    # Markers for the beats, on the source's timeline.
+    names = [m.name for m in bpy.context.scene.timeline_markers]
+    assert sum(n.startswith("onbeat ") for n in names) == len(report["beats"])
+
+
+def test_undo_restores_scene(addon):
+    native_or_skip()
+    src, tgt = scene_with(target="002_01.bvh")
+    original = tgt.animation_data.action.name
+    tgt_name = tgt.name
+    actions = sorted(a.name for a in bpy.data.actions)
+    bpy.ops.ed.undo_push(message="before onbeat")
+    assert bpy.ops.anim.onbeat_transfer('EXEC_DEFAULT', True) == {'FINISHED'}
+    assert len(bpy.data.actions) == len(actions) + 1
+    bpy.ops.ed.undo()
+    assert sorted(a.name for a in bpy.data.actions) == actions
+    assert bpy.data.objects[tgt_name].animation_data.action.name == original
+    assert not [m for m in bpy.context.scene.timeline_markers if m.name.startswith("onbeat ")]
+
+
+def _no_new_data(actions_before, markers_before):
+    assert set(bpy.data.actions) == actions_before
+    assert len(bpy.context.scene.timeline_markers) == markers_before
+
+
+def test_source_too_short_fails_cleanly(addon):
+    native_or_skip()
+    src, tgt = scene_with(target="002_01.bvh")
+    p = bpy.context.scene.onbeat
+    p.use_source_range = True
+    p.source_start, p.source_end = 1, 12
+    actions, markers = set(bpy.data.actions), len(bpy.context.scene.timeline_markers)
+    with pytest.raises(RuntimeError, match="onbeat"):
+        bpy.ops.anim.onbeat_transfer()
+    _no_new_data(actions, markers)
+    assert tgt.animation_data.action.name == "002_01"
+
+
+def test_target_without_animation_is_refused(addon):
+    src, tgt = scene_with(target="002_01.bvh")
+    tgt.animation_data.action = bpy.data.actions.new("empty")
+    actions = set(bpy.data.actions)
+    why = addon.job.missing(addon.job.Settings.from_props(bpy.context.scene.onbeat))
+    assert why and "no animation" in why
+    assert not bpy.ops.anim.onbeat_transfer.poll()
+    with pytest.raises(RuntimeError):
+        bpy.ops.anim.onbeat_transfer()
+    _no_new_data(actions, 0)
+    tgt.animation_data_clear()
+    why = addon.job.missing(addon.job.Settings.from_props(bpy.context.scene.onbeat))
+    assert why and "has no action" in why
+
+
+def test_mesh_instead_of_armature_is_refused(addon):
+    src, tgt = scene_with(target="002_01.bvh")
+    mesh = bpy.data.objects.new("Cube", bpy.data.meshes.new("Cube"))
+    bpy.context.scene.collection.objects.link(mesh)
+    p = bpy.context.scene.onbeat
+    p.target_object = mesh
+    actions = set(bpy.data.actions)
+    why = addon.job.missing(addon.job.Settings.from_props(p))
+    assert why and "not an armature" in why
+    assert not bpy.ops.anim.onbeat_transfer.poll()
+    with pytest.raises(RuntimeError):
+        bpy.ops.anim.onbeat_transfer()
+    _no_new_data(actions, 0)
