@@ -34,7 +34,7 @@ impl Jitter {
         for r in pose.rotations.iter_mut() {
             let mut g = || -> f64 { StandardNormal.sample(&mut self.rng) };
             let axis = Vector3::new(g(), g(), g()) * self.std;
-            *r = *r * UnitQuaternion::from_scaled_axis(axis);
+            *r *= UnitQuaternion::from_scaled_axis(axis);
         }
     }
 }

@@ -58,8 +58,9 @@ pub fn human_skeleton() -> Skeleton {
     ];
     let v = Vector3::new;
     // (name, parent, offset, end site)
+    type Row = (&'static str, Option<usize>, Vector3<f64>, Option<Vector3<f64>>);
     #[rustfmt::skip]
-    let table: [(&str, Option<usize>, Vector3<f64>, Option<Vector3<f64>>); joint::COUNT] = [
+    let table: [Row; joint::COUNT] = [
         ("Hips", None, v(0.0, 0.0, 0.0), None),
         ("Spine", Some(joint::HIPS), v(0.0, 0.10, 0.0), None),
         ("Chest", Some(joint::SPINE), v(0.0, 0.15, 0.0), None),

@@ -1,0 +1,96 @@
+//! Measures how well the feature points of real walks and jogs match their steps, for
+//! several key-moment filters. The reference steps are the maxima of the horizontal
+//! distance between the two feet (the double-support moments, legs widest apart), found
+//! by `tests/common/steps.rs`. Each variant runs with the clip's preset weights.
+//!
+//! Run: `cargo run --release -p onbeat-features --example measure_real`
+
+use std::path::Path;
+
+use onbeat_features::{FeatureParams, Preset};
+use onbeat_motion::{load, LoadOptions};
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+
+#[path = "../tests/common/steps.rs"]
+mod reference;
+use reference::reference_steps as steps;
+
+fn main() {
+    let clips = [
+        ("02_01.amc", Preset::Walk),
+        ("35_18.amc", Preset::Run),
+        ("131_01.bvh", Preset::Walk),
+        ("02_03.amc", Preset::Run),
+        ("02_02.amc", Preset::Walk),
+        ("35_01.amc", Preset::Walk),
+        ("35_17.amc", Preset::Run),
+    ];
+    // (name, smoothing in frames at 30 fps, min prominence, min separation in s)
+    let variants: [(&str, f64, f64, f64); 12] = [
+        ("raw", 0.0, 0.0, 0.0),
+        ("prom 0.05", 0.0, 0.05, 0.0),
+        ("prom 0.10", 0.0, 0.10, 0.0),
+        ("prom 0.20", 0.0, 0.20, 0.0),
+        ("sep 0.20s", 0.0, 0.0, 0.2),
+        ("smooth 1f", 1.0, 0.0, 0.0),
+        ("smooth 2f", 2.0, 0.0, 0.0),
+        ("sm2f+prom.1", 2.0, 0.1, 0.0),
+        ("sm1.5f+prom.1", 1.5, 0.1, 0.0),
+        ("sm3f+prom.1", 3.0, 0.1, 0.0),
+        ("prom.1+sep.2", 0.0, 0.1, 0.2),
+        ("prom.2+sep.2", 0.0, 0.2, 0.2),
+    ];
+    for (file, preset) in clips {
+        let path = Path::new(DATA).join(file);
+        let mut opts = LoadOptions::default();
+        if file.ends_with(".bvh") {
+            opts.input_fps = Some(120.0);
+        }
+        let motion = match load(&path, &opts).and_then(|m| m.resample(30.0)) {
+            Ok(m) => m,
+            Err(e) => {
+                println!("{file}: {e}");
+                continue;
+            }
+        };
+        let pos = motion.positions();
+        let st = steps(&pos);
+        println!(
+            "\n{file} ({preset}): {} frames at 30 fps, {} reference steps (ends extended) {:?}",
+            pos.frames(),
+            st.len(),
+            st
+        );
+        for &(name, smoothing, prominence, separation) in &variants {
+            let params = FeatureParams::preset(preset)
+                .with_smoothing(smoothing / 30.0)
+                .and_then(|p| p.with_min_prominence(prominence))
+                .and_then(|p| p.with_min_separation(separation))
+                .expect("valid filter settings");
+            match params.extract(&pos) {
+                Ok(feat) => {
+                    // Distance from each point to the nearest step, and steps hit.
+                    let dist: Vec<usize> = feat
+                        .points
+                        .iter()
+                        .map(|&v| st.iter().map(|&s| s.abs_diff(v)).min().unwrap_or(99))
+                        .collect();
+                    let mean = dist.iter().sum::<usize>() as f64 / dist.len() as f64;
+                    let extra = dist.iter().filter(|&&d| d > 3).count();
+                    let hit = st
+                        .iter()
+                        .filter(|&&s| feat.points.iter().any(|&v| v.abs_diff(s) <= 3))
+                        .count();
+                    println!(
+                        "  {name:>13}: {:2} points ({extra} > 3 f from a step), mean |point - step| {mean:4.1} f, steps hit (<= 3 f): {hit}/{}  {:?}",
+                        feat.points.len(),
+                        st.len(),
+                        feat.points
+                    );
+                }
+                Err(e) => println!("  {name:>13}: {e}"),
+            }
+        }
+    }
+}

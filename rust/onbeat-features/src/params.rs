@@ -1,0 +1,240 @@
+//! Feature parameters (weights and key-moment filters) and the extraction itself.
+
+use onbeat_motion::JointPositions;
+use serde::Serialize;
+
+use crate::minima::{filter_minima, local_minima, smooth};
+use crate::raw::{normalise, raw_features};
+use crate::{FeatureError, Preset};
+
+/// Default Gaussian smoothing of the feature curve, seconds: none. Measured on the CMU
+/// walks and jogs (see the crate documentation), smoothing by 1-3 frames removes no
+/// more spurious minima than the prominence filter does, moves points by a frame, loses
+/// the key moments near the clip's ends, and makes `curve` differ from the paper's `y`.
+pub const DEFAULT_SMOOTHING: f64 = 0.0;
+/// Default minimum time between two feature points, seconds: 0.2 s. Real walks show a
+/// second, shallow minimum 3-4 frames after each step's main one (35_01: 10 raw minima
+/// for 6 steps); no real step, run stride or dance beat (up to 300 BPM) is that short.
+pub const DEFAULT_MIN_SEPARATION: f64 = 0.2;
+/// Default minimum prominence of a feature point, as a fraction of the curve's range:
+/// 0.1. Mocap jitter during still stretches makes many tiny minima (131_01, which starts
+/// and ends standing: 28 raw minima, 10 with this filter); a step's valley rises by
+/// 30-90 % of the range.
+pub const DEFAULT_MIN_PROMINENCE: f64 = 0.1;
+
+/// How to turn joint positions into feature points: the weights `a1, a2, a3` of weight
+/// effort, motion span and motion density, and the filters that keep only the real key
+/// moments among the local minima of the combined curve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FeatureParams {
+    weights: [f64; 3],
+    smoothing: f64,
+    min_separation: f64,
+    min_prominence: f64,
+}
+
+/// The features of a clip and its feature points.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Features {
+    /// Frame rate of the analysed positions.
+    pub fps: f64,
+    /// Number of frames.
+    pub frames: usize,
+    /// Weight effort per frame, normalised to [0, 1].
+    pub effort: Vec<f64>,
+    /// Motion span per frame, normalised to [0, 1].
+    pub span: Vec<f64>,
+    /// Motion density per frame, normalised to [0, 1].
+    pub density: Vec<f64>,
+    /// `y(i) = a1 we'(i) + a2 ms'(i) + a3 md'(i)`, smoothed when the parameters ask for
+    /// it: the curve whose minima are `points`.
+    pub curve: Vec<f64>,
+    /// The feature points: local minima of `curve` that pass the filters (0-based frames,
+    /// increasing).
+    pub points: Vec<usize>,
+    /// The weights used.
+    pub weights: [f64; 3],
+}
+
+fn check_weights(a: [f64; 3]) -> Result<(), FeatureError> {
+    let sum: f64 = a.iter().sum();
+    let each_ok = a.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w));
+    if each_ok && (sum - 1.0).abs() <= 1e-6 {
+        Ok(())
+    } else {
+        Err(FeatureError::Weights { weights: a, sum })
+    }
+}
+
+fn check_param(
+    name: &'static str,
+    value: f64,
+    hi: f64,
+    expected: &'static str,
+) -> Result<(), FeatureError> {
+    if value.is_finite() && (0.0..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(FeatureError::Param {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+impl FeatureParams {
+    /// The weights of a preset, with the default filters.
+    ///
+    /// - walk `[0.6, 0.1, 0.3]`: effort leads (ALGORITHM.md: a walk wants a larger a1);
+    ///   density second, since a walk's steps are also its speed minima;
+    /// - run `[0.3, 0.1, 0.6]`: density leads (a jog wants more a3): a jog's limbs sweep
+    ///   large angles throughout, its flight and landing show best in travel per span;
+    /// - dance `[0.6, 0.2, 0.2]`: a1 above 0.5 as the paper finds, with span for the
+    ///   poses a dance holds.
+    ///
+    /// Span gets little weight in walk and run: it peaks where the limbs are widest
+    /// apart, i.e. *at* the steps, so it works against the two other features there.
+    pub fn preset(p: Preset) -> Self {
+        let weights = match p {
+            Preset::Walk => [0.6, 0.1, 0.3],
+            Preset::Run => [0.3, 0.1, 0.6],
+            Preset::Dance => [0.6, 0.2, 0.2],
+        };
+        FeatureParams {
+            weights,
+            smoothing: DEFAULT_SMOOTHING,
+            min_separation: DEFAULT_MIN_SEPARATION,
+            min_prominence: DEFAULT_MIN_PROMINENCE,
+        }
+    }
+
+    /// User weights `[a1, a2, a3]` (effort, span, density), with the default filters.
+    /// Each must be finite and in [0, 1], and they must sum to 1 within 1e-6.
+    pub fn weights(a: [f64; 3]) -> Result<Self, FeatureError> {
+        check_weights(a)?;
+        Ok(FeatureParams {
+            weights: a,
+            ..Self::preset(Preset::Walk)
+        })
+    }
+
+    /// The weights `[a1, a2, a3]`.
+    pub fn weights_of(&self) -> [f64; 3] {
+        self.weights
+    }
+
+    /// Gaussian smoothing of the curve before its minima are taken, as a standard
+    /// deviation in seconds (0 = none; at most 1 s).
+    pub fn with_smoothing(mut self, seconds: f64) -> Result<Self, FeatureError> {
+        check_param("smoothing", seconds, 1.0, "in [0, 1] seconds")?;
+        self.smoothing = seconds;
+        Ok(self)
+    }
+
+    /// Minimum time between two feature points, seconds (0 = none; at most 5 s): of two
+    /// closer minima only the lower is kept.
+    pub fn with_min_separation(mut self, seconds: f64) -> Result<Self, FeatureError> {
+        check_param("min_separation", seconds, 5.0, "in [0, 5] seconds")?;
+        self.min_separation = seconds;
+        Ok(self)
+    }
+
+    /// Minimum prominence of a feature point as a fraction of the curve's range
+    /// (0 = none; at most 1).
+    pub fn with_min_prominence(mut self, fraction: f64) -> Result<Self, FeatureError> {
+        check_param("min_prominence", fraction, 1.0, "in [0, 1]")?;
+        self.min_prominence = fraction;
+        Ok(self)
+    }
+
+    /// The smoothing, seconds.
+    pub fn smoothing(&self) -> f64 {
+        self.smoothing
+    }
+
+    /// The minimum separation, seconds.
+    pub fn min_separation(&self) -> f64 {
+        self.min_separation
+    }
+
+    /// The minimum prominence, fraction of the curve's range.
+    pub fn min_prominence(&self) -> f64 {
+        self.min_prominence
+    }
+
+    /// Extract the features and feature points of `positions` (global positions at the
+    /// analysis rate; the root is removed here with
+    /// [`JointPositions::relative_to_root`]).
+    pub fn extract(&self, positions: &JointPositions) -> Result<Features, FeatureError> {
+        const NEEDED: usize = 3;
+        let joints = positions.joints();
+        if joints == 0 {
+            return Err(FeatureError::Malformed("no joints".to_string()));
+        }
+        if !positions.data.len().is_multiple_of(joints) {
+            return Err(FeatureError::Malformed(format!(
+                "{} positions are not a whole number of frames of {joints} joints",
+                positions.data.len()
+            )));
+        }
+        if positions.root >= joints {
+            return Err(FeatureError::Malformed(format!(
+                "root index {} is not one of the {joints} joints",
+                positions.root
+            )));
+        }
+        if !(positions.fps.is_finite() && positions.fps > 0.0) {
+            return Err(FeatureError::Fps(positions.fps));
+        }
+        let frames = positions.frames();
+        if frames < NEEDED {
+            return Err(FeatureError::TooFewFrames {
+                frames,
+                needed: NEEDED,
+            });
+        }
+        if let Some(k) = positions
+            .data
+            .iter()
+            .position(|p| !p.iter().all(|v| v.is_finite()))
+        {
+            let p = positions.data[k];
+            return Err(FeatureError::NonFinite {
+                frame: k / joints,
+                joint: positions.names[k % joints].clone(),
+                value: [p.x, p.y, p.z],
+            });
+        }
+
+        let relative = positions.relative_to_root();
+        let raw = raw_features(&relative.data, joints, frames);
+        let effort = normalise(&raw.effort);
+        let span = normalise(&raw.span);
+        let density = normalise(&raw.density);
+        let [a1, a2, a3] = self.weights;
+        let combined: Vec<f64> = (0..frames)
+            .map(|i| a1 * effort[i] + a2 * span[i] + a3 * density[i])
+            .collect();
+        let curve = smooth(&combined, self.smoothing * positions.fps);
+
+        let lo = curve.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = curve.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let separation = (self.min_separation * positions.fps).round() as usize;
+        let minima = local_minima(&curve);
+        let points = filter_minima(&curve, &minima, self.min_prominence * (hi - lo), separation);
+        if points.is_empty() {
+            return Err(FeatureError::NoMinima { frames });
+        }
+        Ok(Features {
+            fps: positions.fps,
+            frames,
+            effort,
+            span,
+            density,
+            curve,
+            points,
+            weights: self.weights,
+        })
+    }
+}

@@ -1,0 +1,78 @@
+//! Feature points of the procedural walker sit at its known step phase.
+
+use onbeat_features::{FeatureParams, Preset};
+use onbeat_samples::{walker, walker_step_frames, WalkerParams};
+
+/// Every feature point within `tol` frames of a step key moment (steps just outside the
+/// clip included, as `step_period * (k + 1/2)` for any integer `k`), no two points on one
+/// step, and every step at least 2 frames inside the clip with its point.
+fn check(params: &WalkerParams, preset: Preset, tol: f64) {
+    let pos = walker(params).positions();
+    let f = FeatureParams::preset(preset).extract(&pos).unwrap();
+    let period = params.step_period();
+    let last = (params.frames() - 1) as f64;
+    let mut seen = Vec::new();
+    for &v in &f.points {
+        let k = (v as f64 / period - 0.5).round();
+        let t = period * (k + 0.5);
+        assert!(
+            (v as f64 - t).abs() <= tol,
+            "{preset}: point {v}, nearest step {t}"
+        );
+        assert!(
+            !seen.contains(&k),
+            "{preset}: two points on step {t}: {:?}",
+            f.points
+        );
+        seen.push(k);
+    }
+    for t in walker_step_frames(params) {
+        if t < 2.0 || t > last - 2.0 {
+            continue;
+        }
+        assert!(
+            f.points.iter().any(|&v| (v as f64 - t).abs() <= tol),
+            "{preset}: step {t} has no point in {:?}",
+            f.points
+        );
+    }
+}
+
+#[test]
+fn points_on_the_step_phase_without_noise() {
+    for period in [12.0, 15.5, 16.0, 18.25] {
+        let p = WalkerParams::builder()
+            .frames(200)
+            .step_period(period)
+            .build()
+            .unwrap();
+        // The nearest frame: half a frame at most.
+        check(&p, Preset::Walk, 0.5 + 1e-9);
+        check(&p, Preset::Run, 0.5 + 1e-9);
+    }
+}
+
+#[test]
+fn points_on_the_step_phase_with_noise() {
+    for seed in 0..4 {
+        let p = WalkerParams::builder()
+            .frames(240)
+            .step_period(16.5)
+            .noise(0.005)
+            .seed(seed)
+            .build()
+            .unwrap();
+        check(&p, Preset::Walk, 2.0);
+    }
+}
+
+#[test]
+fn at_sixty_fps_the_phase_holds_in_frames() {
+    let p = WalkerParams::builder()
+        .fps(60.0)
+        .frames(300)
+        .step_period(33.0)
+        .build()
+        .unwrap();
+    check(&p, Preset::Walk, 0.5 + 1e-9);
+}
