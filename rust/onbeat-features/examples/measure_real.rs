@@ -93,4 +93,43 @@ fn main() {
             }
         }
     }
+
+    // The presets' weights, with the default filters, on every clip.
+    println!("\nPresets with the default filters: points, mean |point - step|, steps hit (<= 3 f)");
+    for (file, _) in clips {
+        let mut opts = LoadOptions::default();
+        if file.ends_with(".bvh") {
+            opts.input_fps = Some(120.0);
+        }
+        let Ok(motion) = load(&Path::new(DATA).join(file), &opts).and_then(|m| m.resample(30.0))
+        else {
+            continue;
+        };
+        let pos = motion.positions();
+        let st = steps(&pos);
+        let mut line = format!("  {file:>11} ({} steps):", st.len());
+        for preset in Preset::ALL {
+            match FeatureParams::preset(preset).extract(&pos) {
+                Ok(f) => {
+                    let dist: Vec<usize> = f
+                        .points
+                        .iter()
+                        .map(|&v| st.iter().map(|&s| s.abs_diff(v)).min().unwrap_or(99))
+                        .collect();
+                    let mean = dist.iter().sum::<usize>() as f64 / dist.len() as f64;
+                    let hit = st
+                        .iter()
+                        .filter(|&&s| f.points.iter().any(|&v| v.abs_diff(s) <= 3))
+                        .count();
+                    line += &format!(
+                        "  {preset}: {:2} pts {mean:4.1} f {hit}/{}",
+                        f.points.len(),
+                        st.len()
+                    );
+                }
+                Err(e) => line += &format!("  {preset}: {e}"),
+            }
+        }
+        println!("{line}");
+    }
 }

@@ -58,7 +58,12 @@ pub fn human_skeleton() -> Skeleton {
     ];
     let v = Vector3::new;
     // (name, parent, offset, end site)
-    type Row = (&'static str, Option<usize>, Vector3<f64>, Option<Vector3<f64>>);
+    type Row = (
+        &'static str,
+        Option<usize>,
+        Vector3<f64>,
+        Option<Vector3<f64>>,
+    );
     #[rustfmt::skip]
     let table: [Row; joint::COUNT] = [
         ("Hips", None, v(0.0, 0.0, 0.0), None),
