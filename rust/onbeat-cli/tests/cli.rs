@@ -1,0 +1,294 @@
+//! The command line from outside: the built binary on generated files, good and bad.
+//! Every bad input must give a non-zero exit status and a message naming the file (and
+//! where possible the line or frame) and the problem, never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_onbeat");
+
+/// A fresh scratch directory per test.
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("onbeat-cli-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(BIN).args(args).output().unwrap()
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+/// Runs a command that must fail; returns its stderr after checking the common rules.
+fn fails(args: &[&str]) -> String {
+    let out = run(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{args:?} succeeded; stderr: {err}");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    assert!(!err.contains("RUST_BACKTRACE"), "{args:?}: {err}");
+    assert!(!err.trim().is_empty(), "{args:?}: no message");
+    err
+}
+
+fn succeeds(args: &[&str]) -> Output {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn json(out: &Output) -> serde_json::Value {
+    serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
+}
+
+fn dancer(dir: &Path, seconds: &str) -> PathBuf {
+    let path = dir.join(format!("dancer{seconds}.bvh"));
+    succeeds(&[
+        "sample",
+        "dancer",
+        "--bpm",
+        "120",
+        "--seconds",
+        seconds,
+        "-o",
+        p(&path),
+    ]);
+    path
+}
+
+fn walker(dir: &Path, seconds: &str) -> PathBuf {
+    let path = dir.join(format!("walker{seconds}.bvh"));
+    succeeds(&["sample", "walker", "--seconds", seconds, "-o", p(&path)]);
+    path
+}
+
+#[test]
+fn good_inputs_give_the_contract_fields() {
+    let dir = scratch("good");
+    let d = dancer(&dir, "20");
+    let w = walker(&dir, "10");
+    let beats = json(&succeeds(&["beats", p(&d), "--json"]));
+    for key in ["fps", "frames", "candidates", "beats", "period", "afpr"] {
+        assert!(beats.get(key).is_some(), "beats --json lacks {key}");
+    }
+    assert_eq!(beats["fps"], 30.0);
+    let features = json(&succeeds(&[
+        "features",
+        p(&w),
+        "--preset",
+        "walk",
+        "--json",
+    ]));
+    for key in ["fps", "frames", "points", "curve"] {
+        assert!(features.get(key).is_some(), "features --json lacks {key}");
+    }
+    let out = dir.join("out.bvh");
+    let report = dir.join("report.json");
+    succeeds(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--method",
+        "warp",
+        "--report",
+        p(&report),
+        "--seed",
+        "1",
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for key in [
+        "beats",
+        "feature_points",
+        "matches",
+        "output_frames",
+        "output_fps",
+        "seconds",
+    ] {
+        assert!(r.get(key).is_some(), "report lacks {key}");
+    }
+    for stage in ["rhythm", "features", "matching", "retime"] {
+        assert!(r["seconds"][stage].as_f64().unwrap() >= 0.0);
+    }
+    // The output is a readable BVH with the announced number of frames.
+    let again = json(&succeeds(&["features", p(&out), "--json"]));
+    assert_eq!(again["frames"], r["output_frames"]);
+}
+
+#[test]
+fn missing_and_unknown_files_are_named() {
+    let dir = scratch("missing");
+    let none = dir.join("nope.bvh");
+    let err = fails(&["beats", p(&none), "--json"]);
+    assert!(err.contains("nope.bvh"), "{err}");
+    let txt = dir.join("motion.txt");
+    std::fs::write(&txt, "hello").unwrap();
+    let err = fails(&["features", p(&txt)]);
+    assert!(
+        err.contains("motion.txt") && err.contains("format"),
+        "{err}"
+    );
+    let amc = dir.join("07_01.amc");
+    std::fs::write(&amc, ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\n").unwrap();
+    let err = fails(&["features", p(&amc)]);
+    assert!(err.contains("07_01.amc") && err.contains("asf"), "{err}");
+}
+
+#[test]
+fn malformed_bvh_names_file_and_line() {
+    let dir = scratch("malformed");
+    let d = dancer(&dir, "4");
+    let text = std::fs::read_to_string(&d).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+
+    // Truncated: the header announces more frames than there are.
+    let cut = dir.join("truncated.bvh");
+    std::fs::write(&cut, lines[..lines.len() - 20].join("\n")).unwrap();
+    let err = fails(&["beats", p(&cut)]);
+    assert!(
+        err.contains("truncated.bvh") && err.contains("line"),
+        "{err}"
+    );
+
+    // A NaN in the motion.
+    let nan = dir.join("nan.bvh");
+    let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    let last = l.len() - 5;
+    let mut values: Vec<&str> = l[last].split_whitespace().collect();
+    values[3] = "nan";
+    l[last] = values.join(" ");
+    std::fs::write(&nan, l.join("\n")).unwrap();
+    let err = fails(&["beats", p(&nan)]);
+    assert!(err.contains("nan.bvh") && err.contains("line"), "{err}");
+
+    // Zero frames.
+    let zero = dir.join("zero.bvh");
+    let motion = lines.iter().position(|s| s.trim() == "MOTION").unwrap();
+    let mut z: Vec<String> = lines[..=motion].iter().map(|s| s.to_string()).collect();
+    z.push("Frames: 0".into());
+    z.push("Frame Time: 0.0333333".into());
+    std::fs::write(&zero, z.join("\n")).unwrap();
+    let err = fails(&["features", p(&zero)]);
+    assert!(err.contains("zero.bvh") && err.contains("frames"), "{err}");
+
+    // Unknown rotation channel.
+    let order = dir.join("order.bvh");
+    let bad = text.replacen("Zrotation", "Qrotation", 1);
+    std::fs::write(&order, bad).unwrap();
+    let err = fails(&["beats", p(&order)]);
+    assert!(err.contains("order.bvh") && err.contains("line"), "{err}");
+}
+
+#[test]
+fn motion_the_analysis_cannot_use_is_explained() {
+    let dir = scratch("analysis");
+    // Shorter than one analysis window (2 s).
+    let short = dancer(&dir, "1");
+    let err = fails(&["beats", p(&short)]);
+    assert!(
+        err.contains("dancer1.bvh") && err.contains("window"),
+        "{err}"
+    );
+
+    // A motion that never moves: no extrema.
+    let d = dancer(&dir, "4");
+    let text = std::fs::read_to_string(&d).unwrap();
+    let motion = text.find("Frame Time:").unwrap();
+    let header_end = motion + text[motion..].find('\n').unwrap() + 1;
+    let first = text[header_end..].lines().next().unwrap().to_string();
+    let frames = 120;
+    let mut still = text[..header_end].replace(
+        &text[text.find("Frames:").unwrap()..motion],
+        &format!("Frames: {frames}\n"),
+    );
+    for _ in 0..frames {
+        still.push_str(&first);
+        still.push('\n');
+    }
+    let still_path = dir.join("still.bvh");
+    std::fs::write(&still_path, still).unwrap();
+    let err = fails(&["beats", p(&still_path)]);
+    assert!(err.contains("still.bvh"), "{err}");
+}
+
+#[test]
+fn bad_options_are_named() {
+    let dir = scratch("options");
+    let d = dancer(&dir, "6");
+    let w = walker(&dir, "4");
+    let out = dir.join("o.bvh");
+    let err = fails(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--weights",
+        "0.5,0.5,0.5",
+    ]);
+    assert!(err.contains("weights"), "{err}");
+    let err = fails(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--method",
+        "spline",
+    ]);
+    assert!(err.contains("method") && err.contains("warp"), "{err}");
+    let err = fails(&["beats", p(&d), "--fps", "nan"]);
+    assert!(err.contains("fps"), "{err}");
+    let err = fails(&["beats", p(&d), "--tempo-range", "150:90"]);
+    assert!(err.contains("tempo-range"), "{err}");
+    let err = fails(&["beats", p(&d), "--input-fps=-3"]);
+    assert!(err.contains("fps"), "{err}");
+    let err = fails(&["features", p(&w), "--preset", "tango"]);
+    assert!(err.contains("tango"), "{err}");
+    let err = fails(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&dir.join("no/such/dir/o.bvh")),
+    ]);
+    assert!(err.contains("o.bvh"), "{err}");
+}
+
+#[test]
+fn too_few_beats_fails_unless_extended() {
+    let dir = scratch("extend");
+    let d = dancer(&dir, "3");
+    let w = walker(&dir, "12");
+    let out = dir.join("o.bvh");
+    let err = fails(&["transfer", p(&d), p(&w), "-o", p(&out)]);
+    assert!(
+        err.contains("beats") && err.contains("--extend-beats"),
+        "{err}"
+    );
+    let report = dir.join("r.json");
+    succeeds(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--extend-beats",
+        "--report",
+        p(&report),
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let beats = r["beats"].as_array().unwrap().len();
+    let points = r["feature_points"].as_array().unwrap().len();
+    assert!(beats >= points && r["matches"].as_array().unwrap().len() == points);
+}

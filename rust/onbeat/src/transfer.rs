@@ -1,0 +1,259 @@
+//! The whole transfer on in-memory data: rhythm of the source, features of the target,
+//! matching, time map, re-timing.
+
+use std::time::Instant;
+
+use onbeat_features::Features;
+use onbeat_matching::{extend_beats, match_points};
+use onbeat_motion::{JointPositions, Motion};
+use onbeat_retime::{warp_motion, TimeMap, WarpParams};
+use onbeat_rhythm::Rhythm;
+
+use crate::error::{Error, Result};
+use crate::options::{Method, TransferOptions};
+use crate::stages::{analyse_features, analyse_rhythm};
+
+/// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Timings(pub Vec<(String, f64)>);
+
+impl Timings {
+    /// Runs `f` and records its wall time under `stage`.
+    pub fn time<T>(&mut self, stage: &str, f: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let out = f();
+        self.0
+            .push((stage.to_string(), start.elapsed().as_secs_f64()));
+        out
+    }
+
+    /// Seconds of `stage`, if it ran.
+    pub fn get(&self, stage: &str) -> Option<f64> {
+        self.0.iter().find(|(s, _)| s == stage).map(|(_, t)| *t)
+    }
+
+    /// Sum over every stage.
+    pub fn total(&self) -> f64 {
+        self.0.iter().map(|(_, t)| t).sum()
+    }
+}
+
+/// The result of [`transfer`].
+#[derive(Debug, Clone)]
+pub struct Transfer {
+    /// The re-timed target, on the target's skeleton, on the source's timeline (output
+    /// time t is source time t) at [`Transfer::output_fps`].
+    pub motion: Motion,
+    /// The source's rhythm (beats in analysis frames).
+    pub rhythm: Rhythm,
+    /// The target's features (points in analysis frames).
+    pub features: Features,
+    /// The beats matched against: the source's, extended by its period when
+    /// `extend_beats` was needed.
+    pub beats: Vec<usize>,
+    /// Pairs `(target feature frame, source beat frame)`, analysis frames.
+    pub matches: Vec<(usize, usize)>,
+    /// Output seconds -> target seconds.
+    pub time_map: TimeMap,
+    /// Target time (seconds) shown at every output frame.
+    pub target_times: Vec<f64>,
+    /// Per-frame predictive variance (GPDM only).
+    pub variance: Option<Vec<f64>>,
+    /// The analysis rate R.
+    pub fps: f64,
+    /// Seconds per stage.
+    pub timings: Timings,
+}
+
+impl Transfer {
+    pub(crate) fn assemble(
+        rhythm: Rhythm,
+        features: Features,
+        matched: Matched,
+        retimed: Retimed,
+        fps: f64,
+        timings: Timings,
+    ) -> Self {
+        Transfer {
+            motion: retimed.motion,
+            rhythm,
+            features,
+            beats: matched.beats,
+            matches: matched.matches,
+            time_map: retimed.time_map,
+            target_times: retimed.target_times,
+            variance: retimed.variance,
+            fps,
+            timings,
+        }
+    }
+
+    /// Number of output frames.
+    pub fn output_frames(&self) -> usize {
+        self.motion.frames()
+    }
+    /// Output frames per second.
+    pub fn output_fps(&self) -> f64 {
+        self.motion.fps
+    }
+}
+
+/// Re-times `target` onto the beats of `source`.
+///
+/// `source` and `target_positions` are global joint positions at any rate (brought to the
+/// analysis rate R); `target` is the target's motion (its channels, at its own rate) that
+/// is re-timed. `target_positions` must cover the same time span as `target` (the FK of
+/// it, or Blender's bone heads). Names in errors: "source" and the target motion's name.
+pub fn transfer(
+    source: &JointPositions,
+    target_positions: &JointPositions,
+    target: &Motion,
+    options: &TransferOptions,
+) -> Result<Transfer> {
+    let mut timings = Timings::default();
+    let rhythm = timings.time("rhythm", || analyse_rhythm(source, options, "source"))?;
+    let tname = if target.name.is_empty() {
+        "target"
+    } else {
+        target.name.as_str()
+    };
+    let features = timings.time("features", || {
+        analyse_features(target_positions, options, tname)
+    })?;
+    let matched = timings.time("matching", || {
+        match_to_beats(&rhythm, &features, options, "source", tname)
+    })?;
+    let retimed = timings.time("retime", || {
+        retime(target, &matched.matches, options, tname)
+    })?;
+    Ok(Transfer::assemble(
+        rhythm,
+        features,
+        matched,
+        retimed,
+        options.fps(),
+        timings,
+    ))
+}
+
+/// Feature points matched to beats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matched {
+    /// The beats matched against (the source's, extended when allowed and needed).
+    pub beats: Vec<usize>,
+    /// Pairs `(target feature frame, beat frame)`, analysis frames.
+    pub matches: Vec<(usize, usize)>,
+}
+
+/// The re-timed target and how it was re-timed.
+#[derive(Debug, Clone)]
+pub struct Retimed {
+    pub motion: Motion,
+    pub time_map: TimeMap,
+    /// Target time (seconds) shown at every output frame.
+    pub target_times: Vec<f64>,
+    /// Per-frame predictive variance, for methods that have one (GPDM).
+    pub variance: Option<Vec<f64>>,
+}
+
+/// The beats to match against (extended when allowed and needed) and the matches
+/// `(feature point, beat)`.
+pub fn match_to_beats(
+    rhythm: &Rhythm,
+    features: &Features,
+    options: &TransferOptions,
+    source_name: &str,
+    target_name: &str,
+) -> Result<Matched> {
+    let points = &features.points;
+    let beats = if options.extend_beats() && rhythm.beats.len() < points.len() {
+        extend_beats(&rhythm.beats, rhythm.period, points.len())
+    } else {
+        rhythm.beats.clone()
+    };
+    let matches = match_points(&beats, points).map_err(|source| Error::Matching {
+        source_name: source_name.to_string(),
+        target: target_name.to_string(),
+        source,
+    })?;
+    Ok(Matched { beats, matches })
+}
+
+/// The time map through `matches` (analysis frames) and the re-timed target, with the
+/// target time of each output frame and, for methods that have one, a per-frame variance.
+pub fn retime(
+    target: &Motion,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    target_name: &str,
+) -> Result<Retimed> {
+    let r = options.fps();
+    let wrap = |source| Error::Retime {
+        input: target_name.to_string(),
+        source,
+    };
+    let pairs: Vec<(f64, f64)> = matches
+        .iter()
+        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
+        .collect();
+    let map = TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
+    match options.method() {
+        Method::Warp => {
+            let params = WarpParams::new(options.output_fps(), target.up.unit());
+            let motion = warp_motion(target, &map, &params).map_err(wrap)?;
+            let target_times = map.sample(params.fps, motion.frames());
+            Ok(Retimed {
+                motion,
+                time_map: map,
+                target_times,
+                variance: None,
+            })
+        }
+    }
+}
+
+/// How close the re-timed feature points land on their beats.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BeatHits {
+    /// The feature points found again on the output (analysis frames).
+    pub points: Vec<usize>,
+    /// Per match: output feature point nearest to the matched beat minus that beat.
+    pub offsets: Vec<i64>,
+    /// Mean |offset| in frames.
+    pub mean: f64,
+    /// Max |offset| in frames.
+    pub max: i64,
+}
+
+/// Finds the feature points again on `output` (same weights, same analysis rate) and
+/// measures, for every matched beat, the offset of the nearest one.
+pub fn beat_hits(
+    output: &JointPositions,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+) -> Result<BeatHits> {
+    let features = analyse_features(output, options, "output")?;
+    let points = features.points;
+    let offsets: Vec<i64> = matches
+        .iter()
+        .map(|&(_, u)| {
+            points
+                .iter()
+                .map(|&p| p as i64 - u as i64)
+                .min_by_key(|d| d.abs())
+                .unwrap_or(i64::MAX)
+        })
+        .collect();
+    let mean = if offsets.is_empty() {
+        0.0
+    } else {
+        offsets.iter().map(|d| d.abs() as f64).sum::<f64>() / offsets.len() as f64
+    };
+    let max = offsets.iter().map(|d| d.abs()).max().unwrap_or(0);
+    Ok(BeatHits {
+        points,
+        offsets,
+        mean,
+        max,
+    })
+}

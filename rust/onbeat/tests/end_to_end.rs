@@ -1,0 +1,114 @@
+//! End to end: the feature points found again on the re-timed output (same weights, same
+//! analysis rate) land on the beats they were matched to.
+
+use std::path::{Path, PathBuf};
+
+use onbeat::files::{analysis_positions, load_motion, transfer_files};
+use onbeat::sample::{make_sample, Sample};
+use onbeat::{beat_hits, transfer, Interpolation, Preset, TransferOptions};
+
+const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+
+fn cmu(name: &str) -> PathBuf {
+    Path::new(CMU).join(name)
+}
+
+fn scratch(test: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("onbeat-e2e-{}-{test}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn salsa_onto_walk_puts_feature_points_on_beats() {
+    for interpolation in [Interpolation::MonotoneCubic, Interpolation::Linear] {
+        let options = TransferOptions::builder()
+            .source_fps(60.0)
+            .preset(Preset::Walk)
+            .interpolation(interpolation)
+            .build()
+            .unwrap();
+        let dir = scratch("salsa");
+        let out = dir.join("out.bvh");
+        let t = transfer_files(
+            &cmu("60_10_scaled.bvh"),
+            &cmu("02_01.amc"),
+            Some(&out),
+            &options,
+        )
+        .unwrap();
+        assert!(t.matches.len() >= 3, "only {} matches", t.matches.len());
+        assert_eq!(t.output_fps(), 30.0);
+        // The output shares the source's timeline: the last matched beat is inside it.
+        let last_beat = t.matches.last().unwrap().1;
+        assert!(t.output_frames() > last_beat);
+
+        // Found again on the output as written to disk and read back.
+        let written = load_motion(&out, None, None, None).unwrap();
+        assert_eq!(written.frames(), t.output_frames());
+        let positions = analysis_positions(&written, options.fps()).unwrap();
+        let hits = beat_hits(&positions, &t.matches, &options).unwrap();
+        eprintln!(
+            "60_10 -> 02_01 ({interpolation:?}): {} matches, beat-hit offsets {:?}, mean {:.2}, max {}",
+            t.matches.len(),
+            hits.offsets,
+            hits.mean,
+            hits.max
+        );
+        assert!(hits.max <= 1, "offsets {:?}", hits.offsets);
+    }
+}
+
+#[test]
+fn written_output_reads_back_as_the_same_motion() {
+    let options = TransferOptions::builder().source_fps(60.0).build().unwrap();
+    let dir = scratch("readback");
+    let out = dir.join("out.bvh");
+    let t = transfer_files(
+        &cmu("60_10_scaled.bvh"),
+        &cmu("02_01.amc"),
+        Some(&out),
+        &options,
+    )
+    .unwrap();
+    let back = load_motion(&out, None, None, None).unwrap();
+    assert_eq!(back.frames(), t.motion.frames());
+    assert!((back.fps - t.motion.fps).abs() < 1e-6);
+    let (a, b) = (t.motion.positions(), back.positions());
+    let worst = a
+        .data
+        .iter()
+        .zip(&b.data)
+        .map(|(p, q)| (p - q).norm())
+        .fold(0.0, f64::max);
+    // ASF units (0.45 m per unit scaled to metres or kept): far below a millimetre.
+    assert!(worst < 1e-4, "FK differs by {worst}");
+}
+
+#[test]
+fn in_memory_transfer_of_samples_hits_the_beats() {
+    let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(16.0), None, 3).unwrap();
+    let walker = make_sample(Sample::Walker, Some(10.0), Some(60.0), 3).unwrap();
+    let options = TransferOptions::builder().build().unwrap();
+    let t = transfer(&dancer.positions(), &walker.positions(), &walker, &options).unwrap();
+    assert!(t.matches.len() >= 5);
+    // Time map exact at every matched pair.
+    for &(v, u) in &t.matches {
+        let s = t.time_map.target_time(u as f64 / 30.0);
+        assert!((s - v as f64 / 30.0).abs() < 1e-9);
+    }
+    assert_eq!(t.target_times.len(), t.output_frames());
+    let positions = analysis_positions(&t.motion, 30.0).unwrap();
+    let hits = beat_hits(&positions, &t.matches, &options).unwrap();
+    eprintln!(
+        "dancer -> walker: {} matches, offsets {:?}, mean {:.2}",
+        t.matches.len(),
+        hits.offsets,
+        hits.mean
+    );
+    assert!(hits.max <= 1, "offsets {:?}", hits.offsets);
+    for stage in ["rhythm", "features", "matching", "retime"] {
+        assert!(t.timings.get(stage).is_some(), "no timing for {stage}");
+    }
+}
