@@ -142,7 +142,7 @@ pub fn parse_bvh(data: &[u8], name: &str, options: &LoadOptions) -> Result<Motio
     }
     let fps = input_fps.unwrap_or_else(|| snap_rate(1.0 / frame_time));
 
-    let values = parse_frames(&mut lines, name, &skeleton, frames)?;
+    let values = parse_frames(&mut lines, name, &skeleton, frames, data.len())?;
     let poses = build_poses(&skeleton, &values, frames);
     let mut motion = Motion {
         name: name.to_string(),
@@ -464,9 +464,12 @@ fn parse_frames(
     name: &str,
     skeleton: &Skeleton,
     frames: usize,
+    file_len: usize,
 ) -> Result<Vec<f64>, MotionError> {
     let channels: usize = skeleton.joints.iter().map(|j| j.channels.len()).sum();
-    let mut values = Vec::with_capacity(frames * channels);
+    // A lying `Frames:` header must not make us allocate more than the file can hold
+    // (every value takes at least two bytes).
+    let mut values = Vec::with_capacity(frames.saturating_mul(channels).min(file_len / 2 + 1));
     let mut frame = 0;
     let mut last_line = lines.line();
     for (line, content) in lines.by_ref() {
