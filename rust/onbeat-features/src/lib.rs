@@ -7,6 +7,47 @@
 //! local minima, the calm key moments of the motion, are the feature points that the
 //! re-timing puts on the source's beats.
 //!
+//! # Choices
+//!
+//! - Features are computed on `positions.relative_to_root()`; joints at the origin (the
+//!   root, and joints that coincide with it) are skipped in the effort sum.
+//! - Effort and density are defined on frame intervals; each frame gets the mean of its
+//!   two adjacent intervals (one at the clip's ends), which keeps a still instant on its
+//!   nearest frame instead of half a frame early.
+//! - A frame is a feature point when it is an interior local minimum of the curve (a flat
+//!   run counts once, at its middle; the first and last frames never), with a
+//!   prominence of at least 10 % of the curve's range and at least 0.2 s from a lower
+//!   kept point. No smoothing by default. All three filters are settable.
+//!
+//! # Why those filters: measurements
+//!
+//! `cargo run --release -p onbeat-features --example measure_real` compares the points
+//! with reference steps (maxima of the feet's horizontal separation, at 30 fps):
+//!
+//! | clip (preset) | ref. steps | raw minima | prominence 0.1 + separation 0.2 s | mean \|point - step\| |
+//! |---|---|---|---|---|
+//! | 02_01 walk | 5 (one at frame 2) | 5 | 4, one per step inside | 2.0 frames |
+//! | 35_18 jog (run) | 4 | 4 | 4 | 0.2 frames |
+//! | 02_03 jog (run) | 4 (one at frame 0) | 3 | 3 | 1.3 frames |
+//! | 131_01 start-walk-stop | ~9 | 28 | 10 | one per step while walking |
+//! | 35_01 walk | 6 | 10 | 5 | 1.0 frames |
+//! | 02_02 walk | 5 | 5 | 5 | 0.4 frames |
+//!
+//! - Steady walks and jogs (02_01, 35_18, 02_03, 02_02) have about one raw minimum per
+//!   step already; the filters change nothing there.
+//! - 35_01 shows a second, shallow minimum 3-4 frames after each step (10 raw minima for
+//!   6 steps): the 0.2 s separation removes it.
+//! - 131_01 starts and ends standing: mocap jitter makes 28 raw minima; the prominence
+//!   filter leaves 10 (one per step of the walk, one at the start, one in the still end).
+//! - Gaussian smoothing of 1-3 frames did no better than the prominence filter
+//!   (131_01: 8-15 points), moved points by a frame and lost key moments near the clip's
+//!   ends (35_01: 4 of 6 steps; 02_02: 4 of 5), so it is off by default.
+//! - On 02_01 the points sit consistently 2 frames before the feet's widest separation:
+//!   the calmest instant of the limbs comes just before the heel strike.
+//! - The preset weights hardly matter on steady walks and jogs (all three presets give
+//!   the same points on 02_01, 35_18, 02_03, 35_01, 35_17); on 131_01 the run weights
+//!   gave 9 points against 10.
+//!
 //! ```no_run
 //! # fn f(positions: &onbeat_motion::JointPositions) -> Result<(), onbeat_features::FeatureError> {
 //! use onbeat_features::{FeatureParams, Preset};

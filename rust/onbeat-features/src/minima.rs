@@ -26,7 +26,8 @@ pub(crate) fn local_minima(y: &[f64]) -> Vec<usize> {
     out
 }
 
-/// Prominence of the minimum at `i`: how far the curve must rise before it can reach a
+/// Prominence of the minimum at `i` (cost: the distance to the nearest lower point on
+/// each side, so at worst linear in the clip per minimum): how far the curve must rise before it can reach a
 /// lower point. A dip of mocap jitter inside a slope has a tiny prominence; the valley of
 /// a step a large one. Each side is searched up to the first lower point; a side that
 /// reaches the end of the clip first says nothing (the clip cut the rise short, so a key
@@ -71,14 +72,16 @@ pub(crate) fn filter_minima(
         .filter(|&i| prominence(y, i) >= min_prominence)
         .collect();
     candidates.sort_by(|&a, &b| y[a].total_cmp(&y[b]).then(a.cmp(&b)));
-    let mut kept: Vec<usize> = Vec::with_capacity(candidates.len());
+    // Kept frames in order, so the neighbour check is a range query: O(K log K).
+    let mut kept = std::collections::BTreeSet::new();
     for i in candidates {
-        if kept.iter().all(|&k| k.abs_diff(i) >= min_separation) {
-            kept.push(i);
+        let lo = (i + 1).saturating_sub(min_separation);
+        let hi = i.saturating_add(min_separation);
+        if min_separation == 0 || kept.range(lo..hi).next().is_none() {
+            kept.insert(i);
         }
     }
-    kept.sort_unstable();
-    kept
+    kept.into_iter().collect()
 }
 
 /// Gaussian smoothing with standard deviation `sigma` frames (edges mirrored, so the ends
