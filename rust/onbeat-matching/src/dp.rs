@@ -38,9 +38,9 @@ fn check(seq: &[usize], which: Sequence) -> Result<(), MatchError> {
 /// with `M >= N`. Returns one `(feature point frame, beat frame)` pair per feature point,
 /// in order; the beats of consecutive pairs are strictly increasing.
 ///
-/// Cost: `O(M N)` time; memory `O(N)` for the costs (one row of the table is kept) and
-/// `M N` bytes of back-pointers. Only the feasible band `N - (M - i) <= j <= i` of the
-/// table is visited.
+/// Cost: only the feasible band `N - (M - i) <= j <= i` of the table is visited, so
+/// `O(M (M - N + 1))` time, at most `O(M N)`; memory `O(N)` for the costs (one row of the
+/// table is kept) and `M (M - N + 1)` bytes of back-pointers.
 /// Ties are broken towards the earlier beat, so the result is deterministic.
 pub fn match_points(beats: &[usize], points: &[usize]) -> Result<Vec<(usize, usize)>, MatchError> {
     check(beats, Sequence::Beats)?;
@@ -57,14 +57,16 @@ pub fn match_points(beats: &[usize], points: &[usize]) -> Result<Vec<(usize, usi
     // cost[j] = D[i][j]: least cost of matching the first j points to the first i beats.
     let mut cost = vec![INF; n + 1];
     cost[0] = 0;
-    // take[(i - 1) * n + (j - 1)]: whether D[i][j] matched point j to beat i.
-    let mut take = vec![false; m * n];
+    // Point j can only be matched among beats i with j <= i and enough beats left for
+    // the remaining n - j points: j >= n - (m - i). So row i of the table has at most
+    // w = m - n + 1 feasible cells, j in lo(i)..=hi(i).
+    let w = m - n + 1;
+    let lo = |i: usize| (n + i).saturating_sub(m).max(1);
+    // take[(i - 1) * w + (j - lo(i))]: whether D[i][j] matched point j to beat i.
+    let mut take = vec![false; m * w];
     for i in 1..=m {
         let u = beats[i - 1];
-        // Point j can only be matched among beats i with j <= i and enough beats left
-        // for the remaining n - j points: j >= n - (m - i).
-        let lo = (n + i).saturating_sub(m).max(1);
-        let hi = i.min(n);
+        let (lo, hi) = (lo(i), i.min(n));
         // Descending j, so cost[j - 1] still holds row i - 1.
         for j in (lo..=hi).rev() {
             let prev = cost[j - 1];
@@ -75,7 +77,7 @@ pub fn match_points(beats: &[usize], points: &[usize]) -> Result<Vec<(usize, usi
             // Strictly less: on a tie keep the earlier beat already in cost[j].
             if with < cost[j] {
                 cost[j] = with;
-                take[(i - 1) * n + (j - 1)] = true;
+                take[(i - 1) * w + (j - lo)] = true;
             }
         }
     }
@@ -83,9 +85,9 @@ pub fn match_points(beats: &[usize], points: &[usize]) -> Result<Vec<(usize, usi
     let mut pairs = Vec::with_capacity(n);
     let (mut i, mut j) = (m, n);
     while j > 0 {
-        // The band guarantees a path: i never drops below j.
-        debug_assert!(i >= j);
-        if take[(i - 1) * n + (j - 1)] {
+        // The band guarantees a path: lo(i) <= j <= i all the way down.
+        debug_assert!(lo(i) <= j && j <= i);
+        if take[(i - 1) * w + (j - lo(i))] {
             pairs.push((points[j - 1], beats[i - 1]));
             j -= 1;
         }
