@@ -1,1 +1,25 @@
-//! Rhythm points of a motion: short-term PCA, candidate extrema, and beats refined around a reference period.
+//! Rhythm points of a motion: short-term PCA, candidate extrema, and beats refined around
+//! a reference period (ALGORITHM.md section 1).
+//!
+//! ```text
+//! positions -> (root horizontal removed) -> ST-PCA curve -> candidates (extrema)
+//!           -> motion signals -> tempogram + prior -> reference period P
+//!           -> beat strength envelope -> DP beats -> AFPR
+//! ```
+//!
+//! Entry point: [`RhythmParams::extract`].
+
+pub mod beats;
+pub mod error;
+pub mod extract;
+pub mod extrema;
+pub mod params;
+pub mod signals;
+mod stpca;
+pub mod tempo;
+pub mod tempogram;
+
+pub use error::RhythmError;
+pub use extract::Rhythm;
+pub use params::RhythmParams;
+pub use tempo::{TempoCandidate, TempoEstimate};

@@ -1,0 +1,109 @@
+//! Rhythm of every dance clip in `../shared/data/cmu`: tempo, AFPR, the tempo candidates
+//! and their scores, and the time of `extract` on the longest clip.
+//!
+//! `cargo run --release -p onbeat-rhythm --example dances`
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use onbeat_motion::{load, JointPositions, LoadOptions};
+use onbeat_rhythm::RhythmParams;
+
+/// (clip, file, ASF skeleton, real frame rate)
+const DANCES: &[(&str, &str, Option<&str>, f64)] = &[
+    ("salsa 60_10", "60_10_scaled.bvh", None, 60.0),
+    ("salsa 61_10", "61_10_scaled.bvh", None, 60.0),
+    (
+        "charleston1",
+        "charleston1.amc",
+        Some("charleston.asf"),
+        120.0,
+    ),
+    (
+        "charleston2",
+        "charleston2.amc",
+        Some("charleston.asf"),
+        120.0,
+    ),
+    ("lambada", "lambada.amc", Some("lambada.asf"), 120.0),
+    ("modern 05_02", "05_02.amc", Some("05.asf"), 120.0),
+    ("modern 05_03", "05_03.amc", Some("05.asf"), 120.0),
+    ("modern 05_04", "05_04.amc", Some("05.asf"), 120.0),
+    ("modern 05_05", "05_05.amc", Some("05.asf"), 120.0),
+    ("modern 05_11", "05_11.amc", Some("05.asf"), 120.0),
+    ("modern 05_16", "05_16.amc", Some("05.asf"), 120.0),
+];
+
+fn data_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/cmu")
+}
+
+fn positions(file: &str, asf: Option<&str>, fps: f64) -> Result<JointPositions, String> {
+    let dir = data_dir();
+    let options = LoadOptions {
+        input_fps: Some(fps),
+        asf: asf.map(|a| dir.join(a)),
+        up: None,
+    };
+    let motion = load(&dir.join(file), &options).map_err(|e| e.to_string())?;
+    let motion = motion.resample(30.0).map_err(|e| e.to_string())?;
+    Ok(motion.positions())
+}
+
+fn main() {
+    let params = RhythmParams::new();
+    println!(
+        "{:13} {:>6} {:>8} {:>7} {:>8} {:>7} {:>5}  tempo candidates (BPM:salience*prior)",
+        "clip", "frames", "P", "BPM", "AFPR", "BPM", "beats"
+    );
+    let mut longest: Option<(String, JointPositions)> = None;
+    for &(name, file, asf, fps) in DANCES {
+        let pos = match positions(file, asf, fps) {
+            Ok(p) => p,
+            Err(e) => {
+                println!("{name:13} cannot load: {e}");
+                continue;
+            }
+        };
+        match params.extract(&pos) {
+            Ok(r) => {
+                let cands: Vec<String> = r
+                    .tempo_candidates
+                    .iter()
+                    .take(5)
+                    .map(|c| format!("{:.0}:{:.2}*{:.2}", c.bpm, c.salience, c.prior))
+                    .collect();
+                println!(
+                    "{name:13} {:>6} {:>8.2} {:>7.1} {:>8.2} {:>7.1} {:>5}  {}",
+                    r.frames,
+                    r.period,
+                    r.tempo_bpm,
+                    r.afpr,
+                    60.0 * r.fps / r.afpr,
+                    r.beats.len(),
+                    cands.join("  ")
+                );
+            }
+            Err(e) => println!("{name:13} {e}"),
+        }
+        if longest
+            .as_ref()
+            .is_none_or(|(_, l)| l.frames() < pos.frames())
+        {
+            longest = Some((name.to_string(), pos));
+        }
+    }
+    if let Some((name, pos)) = longest {
+        let runs = 20;
+        let start = Instant::now();
+        for _ in 0..runs {
+            let _ = params.extract(&pos);
+        }
+        let ms = start.elapsed().as_secs_f64() * 1e3 / runs as f64;
+        println!(
+            "extract on the longest dance ({name}, {} frames at {} fps): {ms:.2} ms per call (mean of {runs})",
+            pos.frames(),
+            pos.fps
+        );
+    }
+}

@@ -1,0 +1,176 @@
+//! Beats by dynamic programming around the reference period (Kim et al. 2003, in the
+//! form of Ellis 2007's beat tracker).
+//!
+//! Each frame has a beat strength `o(t)` (see [`strength_envelope`]); a beat sequence
+//! scores `sum o(b_i) - tightness * sum ln((b_{i+1} - b_i) / P)^2`. Intervals from `P/2`
+//! to `2P` are allowed, so the tempo may drift and a beat may be placed where no
+//! candidate is (a missing candidate is bridged at the cost of a low strength).
+
+use crate::extrema::Extremum;
+
+/// Beat strength per frame: pulses at the candidate extrema of the rhythm curve (their
+/// prominence) and at the dips of the joints' speed (the moments a movement stops or
+/// turns, the "motion beats" of Kim et al.), each source normalised by its median pulse
+/// and clipped, so no single source dominates; then smoothed over three frames so that a
+/// one-frame disagreement between sources still adds up.
+pub(crate) fn strength_envelope(
+    frames: usize,
+    candidates: &[Extremum],
+    speeds: &[&[f64]],
+) -> Vec<f64> {
+    let mut env = vec![0.0; frames];
+    add_pulses(
+        &mut env,
+        &candidates
+            .iter()
+            .map(|c| (c.frame, c.strength))
+            .collect::<Vec<_>>(),
+    );
+    for s in speeds {
+        add_pulses(&mut env, &dips(s));
+    }
+    let mut out = vec![0.0; frames];
+    for t in 0..frames {
+        let a = if t > 0 { env[t - 1] } else { 0.0 };
+        let c = if t + 1 < frames { env[t + 1] } else { 0.0 };
+        out[t] = 0.25 * a + 0.5 * env[t] + 0.25 * c;
+    }
+    out
+}
+
+/// Local minima of a speed signal with their depth (mean rise to the neighbouring maxima).
+fn dips(speed: &[f64]) -> Vec<(usize, f64)> {
+    let scale = speed.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let ex = crate::extrema::local_extrema(speed, 1e-9 * scale.max(1e-300));
+    ex.iter()
+        .filter(|e| !e.maximum)
+        .map(|e| (e.frame, e.strength))
+        .collect()
+}
+
+/// Add pulses normalised by their median strength and clipped at 3.
+fn add_pulses(env: &mut [f64], pulses: &[(usize, f64)]) {
+    let mut s: Vec<f64> = pulses.iter().map(|p| p.1).filter(|v| *v > 0.0).collect();
+    if s.is_empty() {
+        return;
+    }
+    s.sort_by(|a, b| a.total_cmp(b));
+    let median = s[s.len() / 2];
+    for &(f, v) in pulses {
+        if f < env.len() {
+            env[f] += (v / median).min(3.0);
+        }
+    }
+}
+
+/// The beat sequence maximising strength minus interval penalty. `period` in frames.
+pub(crate) fn track(envelope: &[f64], period: f64, tightness: f64) -> Vec<usize> {
+    let n = envelope.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    // Normalise the envelope to unit standard deviation so `tightness` has one meaning.
+    let mean = envelope.iter().sum::<f64>() / n as f64;
+    let sd = (envelope
+        .iter()
+        .map(|v| (v - mean) * (v - mean))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
+    let o: Vec<f64> = envelope
+        .iter()
+        .map(|v| if sd > 1e-12 { v / sd } else { 0.0 })
+        .collect();
+    let lo = ((period / 2.0).round() as usize).max(1);
+    let hi = ((2.0 * period).round() as usize).max(lo);
+    let start_zone = (1.5 * period).ceil() as usize;
+    let mut score = vec![f64::NEG_INFINITY; n];
+    let mut back: Vec<Option<usize>> = vec![None; n];
+    for t in 0..n {
+        let mut best = if t <= start_zone {
+            0.0
+        } else {
+            f64::NEG_INFINITY
+        };
+        let mut arg = None;
+        if t >= lo {
+            let from = t.saturating_sub(hi);
+            for (tau, &prev) in score.iter().enumerate().take(t - lo + 1).skip(from) {
+                if prev == f64::NEG_INFINITY {
+                    continue;
+                }
+                let r = ((t - tau) as f64 / period).ln();
+                let v = prev - tightness * r * r;
+                if v > best {
+                    best = v;
+                    arg = Some(tau);
+                }
+            }
+        }
+        if best > f64::NEG_INFINITY {
+            score[t] = o[t] + best;
+            back[t] = arg;
+        }
+    }
+    // Last beat: the best score within the final 1.5 periods.
+    let end_from = n.saturating_sub(start_zone + 1);
+    let mut last = None;
+    let mut best = f64::NEG_INFINITY;
+    for (t, &s) in score.iter().enumerate().skip(end_from) {
+        if s > best {
+            best = s;
+            last = Some(t);
+        }
+    }
+    let mut beats = Vec::new();
+    let mut cur = last;
+    while let Some(t) = cur {
+        beats.push(t);
+        cur = back[t];
+    }
+    beats.reverse();
+    beats
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tracks_a_regular_pulse_train_and_bridges_a_gap() {
+        let mut env = vec![0.0; 200];
+        for k in 0..20 {
+            if k != 7 {
+                env[5 + k * 10] = 1.0;
+            }
+        }
+        let beats = track(&env, 10.0, 100.0);
+        assert!(
+            beats.contains(&75),
+            "the missing beat is bridged: {beats:?}"
+        );
+        for k in 0..20 {
+            assert!(beats.contains(&(5 + k * 10)), "{beats:?}");
+        }
+    }
+
+    #[test]
+    fn follows_a_drifting_tempo() {
+        // Intervals growing from 10 to 13 frames.
+        let mut env = vec![0.0; 400];
+        let mut t = 3.0;
+        let mut truth = Vec::new();
+        while t < 395.0 {
+            env[t as usize] = 1.0;
+            truth.push(t as usize);
+            t += 10.0 + 3.0 * t / 400.0;
+        }
+        let beats = track(&env, 11.5, 100.0);
+        let hits = truth.iter().filter(|b| beats.contains(b)).count();
+        assert!(
+            hits as f64 >= 0.95 * truth.len() as f64,
+            "{hits}/{}",
+            truth.len()
+        );
+    }
+}

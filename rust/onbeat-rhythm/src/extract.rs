@@ -1,0 +1,147 @@
+//! The pipeline of [`RhythmParams::extract`] and its result [`Rhythm`].
+
+use onbeat_motion::JointPositions;
+use serde::Serialize;
+
+use crate::error::RhythmError;
+use crate::extrema::local_extrema;
+use crate::params::RhythmParams;
+use crate::signals::motion_signals;
+use crate::tempo::{self, TempoCandidate, TempoSearch};
+use crate::{beats, stpca};
+
+/// Rhythm points of a motion.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Rhythm {
+    /// Frame rate of the analysed positions.
+    pub fps: f64,
+    /// Number of frames.
+    pub frames: usize,
+    /// The joined ST-PCA curve (one value per frame).
+    pub curve: Vec<f64>,
+    /// Local extrema of the curve (frame numbers, 0-based).
+    pub candidates: Vec<usize>,
+    /// Final beats (frames, increasing).
+    pub beats: Vec<usize>,
+    /// Reference beat period P, in frames.
+    pub period: f64,
+    /// Mean interval between consecutive beats, in frames.
+    pub afpr: f64,
+    /// `60 * fps / period`.
+    pub tempo_bpm: f64,
+    /// ST-PCA window length used, in frames.
+    pub window: usize,
+    /// The tempo candidates considered (best first), to judge the metrical level.
+    pub tempo_candidates: Vec<TempoCandidate>,
+    /// Per-signal octave-folded salience at the chosen period (signal name, value).
+    pub tempo_votes: Vec<(String, f64)>,
+}
+
+impl RhythmParams {
+    /// Extract the rhythm of `positions` (global joint positions at the analysis rate).
+    pub fn extract(&self, positions: &JointPositions) -> Result<Rhythm, RhythmError> {
+        self.validate()?;
+        check_positions(positions)?;
+        let fps = positions.fps;
+        let frames = positions.frames();
+        let window = self.window_for(fps);
+        if frames < window {
+            return Err(RhythmError::TooShort {
+                frames,
+                window,
+                seconds: window as f64 / fps,
+                fps,
+            });
+        }
+        let pos = positions.without_root_horizontal();
+        let dim = 3 * pos.joints();
+        let flat: Vec<f64> = pos.data.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        let curve = stpca::stpca_curve(&flat, dim, window);
+        let scale = curve.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let pos_scale = flat.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let extrema = if scale > 1e-9 * pos_scale {
+            local_extrema(&curve, 1e-9 * scale)
+        } else {
+            Vec::new()
+        };
+        if extrema.is_empty() {
+            return Err(RhythmError::NoExtrema { frames });
+        }
+        let signals = motion_signals(&pos, &curve);
+        let (min_bpm, max_bpm, center) = self.search_range();
+        let search = TempoSearch {
+            fps,
+            min_bpm,
+            max_bpm,
+            prior_center_bpm: center,
+            prior_sigma_oct: self.prior_sigma_oct,
+        };
+        let estimate = tempo::estimate(&signals, &search, frames);
+        let period = estimate.period;
+        let speeds: Vec<&[f64]> = signals
+            .iter()
+            .filter(|s| matches!(s.name, "speed" | "feet"))
+            .map(|s| s.values.as_slice())
+            .collect();
+        let envelope = beats::strength_envelope(frames, &extrema, &speeds);
+        let beats = beats::track(&envelope, period, self.tightness);
+        if beats.len() < 2 {
+            return Err(RhythmError::TooFewBeats {
+                beats: beats.len(),
+                frames,
+                min_bpm,
+                max_bpm,
+            });
+        }
+        let afpr = (beats[beats.len() - 1] - beats[0]) as f64 / (beats.len() - 1) as f64;
+        Ok(Rhythm {
+            fps,
+            frames,
+            curve,
+            candidates: extrema.iter().map(|e| e.frame).collect(),
+            beats,
+            period,
+            afpr,
+            tempo_bpm: 60.0 * fps / period,
+            window,
+            tempo_candidates: estimate.candidates,
+            tempo_votes: estimate.votes,
+        })
+    }
+}
+
+/// Reject malformed or non-finite input with a message naming the frame and joint.
+fn check_positions(p: &JointPositions) -> Result<(), RhythmError> {
+    if !(p.fps.is_finite() && p.fps > 0.0) {
+        return Err(RhythmError::BadFps { fps: p.fps });
+    }
+    let joints = p.joints();
+    if joints == 0 {
+        return Err(RhythmError::Malformed("no joints".into()));
+    }
+    if !p.data.len().is_multiple_of(joints) {
+        return Err(RhythmError::Malformed(format!(
+            "{} positions is not a whole number of frames of {joints} joints",
+            p.data.len()
+        )));
+    }
+    if p.root >= joints {
+        return Err(RhythmError::Malformed(format!(
+            "root index {} out of range for {joints} joints",
+            p.root
+        )));
+    }
+    if let Some(i) = p
+        .data
+        .iter()
+        .position(|v| !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()))
+    {
+        let joint = i % joints;
+        return Err(RhythmError::NonFinite {
+            frame: i / joints,
+            joint,
+            name: p.names[joint].clone(),
+        });
+    }
+    Ok(())
+}

@@ -1,0 +1,141 @@
+//! The settings of rhythm extraction: a builder whose defaults are the paper's choices
+//! (and ours where the paper is silent), validated before use.
+
+use crate::error::RhythmError;
+use crate::tempo::{DEFAULT_PRIOR_CENTER_BPM, DEFAULT_PRIOR_SIGMA_OCT};
+
+/// Window length in seconds when none is given: W = 60 frames at the paper's 30 fps.
+pub const DEFAULT_WINDOW_SECONDS: f64 = 2.0;
+/// Tempo search range when the user gives none, in BPM: wide enough for any dance.
+pub const DEFAULT_MIN_BPM: f64 = 40.0;
+/// Upper end of the default tempo search range, in BPM.
+pub const DEFAULT_MAX_BPM: f64 = 320.0;
+/// Interval penalty weight of the beat DP (Ellis 2007 uses 100 on a unit-variance
+/// strength envelope: a 20 % longer interval costs as much as a strong beat gains).
+pub const DEFAULT_TIGHTNESS: f64 = 100.0;
+
+/// Parameters of [`RhythmParams::extract`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RhythmParams {
+    pub(crate) window: Option<usize>,
+    pub(crate) tempo_range: Option<(f64, f64)>,
+    pub(crate) tightness: f64,
+    pub(crate) prior_center_bpm: f64,
+    pub(crate) prior_sigma_oct: f64,
+}
+
+impl Default for RhythmParams {
+    fn default() -> Self {
+        Self {
+            window: None,
+            tempo_range: None,
+            tightness: DEFAULT_TIGHTNESS,
+            prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
+            prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
+        }
+    }
+}
+
+impl RhythmParams {
+    /// The defaults: W = 2 s of frames, tempo searched in 40-320 BPM with the prior of
+    /// [`crate::tempo`].
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// ST-PCA window length W in frames (default: 2 s at the clip's rate, 60 at 30 fps).
+    pub fn window(mut self, frames: usize) -> Self {
+        self.window = Some(frames);
+        self
+    }
+
+    /// The user's tempo range in BPM: the beat period is searched only in it, and the
+    /// tempo prior is centred at its geometric middle.
+    pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
+        self.tempo_range = Some((min_bpm, max_bpm));
+        self
+    }
+
+    /// Interval penalty weight of the beat DP (default [`DEFAULT_TIGHTNESS`]); larger
+    /// keeps beats closer to the reference period, smaller follows the candidates.
+    pub fn tightness(mut self, tightness: f64) -> Self {
+        self.tightness = tightness;
+        self
+    }
+
+    /// The log-normal tempo prior: centre in BPM and spread in octaves.
+    pub fn tempo_prior(mut self, center_bpm: f64, sigma_octaves: f64) -> Self {
+        self.prior_center_bpm = center_bpm;
+        self.prior_sigma_oct = sigma_octaves;
+        self
+    }
+
+    /// The window length for a clip at `fps`.
+    pub(crate) fn window_for(&self, fps: f64) -> usize {
+        self.window
+            .unwrap_or_else(|| (DEFAULT_WINDOW_SECONDS * fps).round() as usize)
+    }
+
+    /// The tempo search range and prior centre in BPM.
+    pub(crate) fn search_range(&self) -> (f64, f64, f64) {
+        match self.tempo_range {
+            Some((lo, hi)) => (lo, hi, (lo * hi).sqrt()),
+            None => (DEFAULT_MIN_BPM, DEFAULT_MAX_BPM, self.prior_center_bpm),
+        }
+    }
+
+    /// Check every parameter; `extract` calls this first.
+    pub fn validate(&self) -> Result<(), RhythmError> {
+        let bad = |name: &'static str, reason: String| Err(RhythmError::BadParam { name, reason });
+        if let Some(w) = self.window {
+            if w < 4 {
+                return bad("window", format!("{w} frames; at least 4 are needed"));
+            }
+        }
+        if let Some((lo, hi)) = self.tempo_range {
+            if !(lo.is_finite() && hi.is_finite()) || lo <= 0.0 {
+                return bad(
+                    "tempo_range",
+                    format!("{lo}-{hi} BPM; both ends must be positive and finite"),
+                );
+            }
+            if lo >= hi {
+                return bad(
+                    "tempo_range",
+                    format!("{lo}-{hi} BPM; the minimum must be below the maximum"),
+                );
+            }
+            if lo < 10.0 || hi > 1000.0 {
+                return bad(
+                    "tempo_range",
+                    format!("{lo}-{hi} BPM; supported tempi are 10-1000 BPM"),
+                );
+            }
+        }
+        if !(self.tightness.is_finite() && self.tightness >= 0.0) {
+            return bad(
+                "tightness",
+                format!("{}; it must be finite and >= 0", self.tightness),
+            );
+        }
+        if !(self.prior_center_bpm.is_finite() && self.prior_center_bpm > 0.0) {
+            return bad(
+                "tempo_prior",
+                format!(
+                    "centre {} BPM; it must be positive and finite",
+                    self.prior_center_bpm
+                ),
+            );
+        }
+        if !(self.prior_sigma_oct.is_finite() && self.prior_sigma_oct > 0.0) {
+            return bad(
+                "tempo_prior",
+                format!(
+                    "spread {} octaves; it must be positive and finite",
+                    self.prior_sigma_oct
+                ),
+            );
+        }
+        Ok(())
+    }
+}

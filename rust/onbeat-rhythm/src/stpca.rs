@@ -1,0 +1,158 @@
+//! Short-term PCA (Xu, Takagi & Yoneyama 2009): the rhythm curve of a motion.
+//!
+//! The motion is cut into windows of `W` frames with 50 % overlap. In each window the 3J-dim
+//! pose vectors are centred on the window mean and projected on their first principal
+//! direction. The first principal direction is taken from the `W x W` Gram matrix
+//! `X X^T` (W = 60 is smaller than 3J for any real skeleton, so this is the cheaper
+//! eigenproblem): its top eigenvector `u` with eigenvalue `s^2` gives the coefficient
+//! curve `C = s u` and the direction `B = X^T u / s`.
+//!
+//! Consecutive directions are kept consistent (`B_k . B_{k-1} >= 0`, else both `B_k` and
+//! `C_k` are negated), and the curves are joined by overlap-add with a Hann cross-fade
+//! whose weights sum to one in every overlap, so the joined curve has no jump (and hence
+//! no false extremum) at a window border. The first half of the first window and the last
+//! half of the last window get full weight, where no other window covers them.
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+/// The start frame of every window: hop `W/2`, and a last window aligned to the clip's
+/// end so that every frame is covered by a full window.
+pub(crate) fn window_starts(frames: usize, window: usize) -> Vec<usize> {
+    let hop = (window / 2).max(1);
+    let mut starts = Vec::new();
+    let mut s = 0;
+    while s + window <= frames {
+        starts.push(s);
+        s += hop;
+    }
+    if let Some(&last) = starts.last() {
+        if last + window < frames {
+            starts.push(frames - window);
+        }
+    }
+    starts
+}
+
+/// The joined ST-PCA curve: one value per frame. `poses` is frame-major with `dim`
+/// values per frame. Callers guarantee `frames >= window >= 2`.
+pub(crate) fn stpca_curve(poses: &[f64], dim: usize, window: usize) -> Vec<f64> {
+    let frames = poses.len() / dim;
+    let starts = window_starts(frames, window);
+    let mut acc = vec![0.0; frames];
+    let mut wsum = vec![0.0; frames];
+    let mut prev_dir: Option<DVector<f64>> = None;
+    let n_windows = starts.len();
+    for (k, &start) in starts.iter().enumerate() {
+        let (mut coeffs, mut dir) =
+            first_component(&poses[start * dim..(start + window) * dim], dim, window);
+        if let Some(prev) = &prev_dir {
+            if dir.dot(prev) < 0.0 {
+                dir.neg_mut();
+                coeffs.iter_mut().for_each(|c| *c = -*c);
+            }
+        }
+        for (n, c) in coeffs.iter().enumerate() {
+            let w = hann_weight(n, window, k == 0, k + 1 == n_windows);
+            acc[start + n] += w * c;
+            wsum[start + n] += w;
+        }
+        prev_dir = Some(dir);
+    }
+    acc.iter()
+        .zip(&wsum)
+        .map(|(a, w)| if *w > 1e-12 { a / w } else { 0.0 })
+        .collect()
+}
+
+/// Periodic Hann weight `sin^2(pi (n + 1/2) / W)`: with hop `W/2` the weights of two
+/// overlapping windows sum to one. The outer half of the first and of the last window
+/// get weight one (no other window covers those frames).
+fn hann_weight(n: usize, window: usize, first: bool, last: bool) -> f64 {
+    let half = window as f64 / 2.0;
+    let x = n as f64 + 0.5;
+    if (first && x < half) || (last && x > half) {
+        return 1.0;
+    }
+    let s = (std::f64::consts::PI * x / window as f64).sin();
+    // Keep a small floor so that a frame covered by one window only (an irregular last
+    // hop) is never divided by zero.
+    (s * s).max(1e-6)
+}
+
+/// First principal component of one window: the coefficient curve (length `window`) and
+/// the unit direction (length `dim`). A window without motion gives zeros.
+fn first_component(block: &[f64], dim: usize, window: usize) -> (Vec<f64>, DVector<f64>) {
+    let mut mean = vec![0.0; dim];
+    for row in block.chunks(dim) {
+        for (m, v) in mean.iter_mut().zip(row) {
+            *m += v;
+        }
+    }
+    mean.iter_mut().for_each(|m| *m /= window as f64);
+    let x = DMatrix::from_fn(window, dim, |i, j| block[i * dim + j] - mean[j]);
+    let gram = &x * x.transpose();
+    let eig = SymmetricEigen::new(gram);
+    let (best, &lambda) = eig
+        .eigenvalues
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap_or((0, &0.0));
+    // Relative threshold: rounding noise of a still pose is not a movement.
+    let energy: f64 = block.iter().map(|v| v * v).sum();
+    if lambda <= 1e-20 * energy.max(1e-300) {
+        return (vec![0.0; window], DVector::zeros(dim));
+    }
+    let s = lambda.sqrt();
+    let u = eig.eigenvectors.column(best).into_owned();
+    let dir = x.transpose() * &u / s;
+    let coeffs = (u * s).iter().copied().collect();
+    (coeffs, dir)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_cover_every_frame() {
+        for frames in [60, 61, 89, 90, 91, 200] {
+            let starts = window_starts(frames, 60);
+            assert_eq!(starts[0], 0);
+            assert_eq!(starts.last().map(|s| s + 60), Some(frames));
+        }
+    }
+
+    #[test]
+    fn hann_weights_sum_to_one_in_overlap() {
+        for n in 0..30 {
+            let a = hann_weight(n + 30, 60, false, false);
+            let b = hann_weight(n, 60, false, false);
+            assert!((a + b - 1.0).abs() < 1e-12, "n={n}: {a}+{b}");
+        }
+    }
+
+    #[test]
+    fn curve_follows_a_one_dimensional_oscillation() {
+        // One joint moving along a fixed direction: the curve is the oscillation itself
+        // (up to sign and offset), with no break at window borders.
+        let frames = 300;
+        let dim = 3;
+        let poses: Vec<f64> = (0..frames)
+            .flat_map(|i| {
+                let v = (i as f64 * 0.3).sin();
+                [v, 2.0 * v, 0.5]
+            })
+            .collect();
+        let curve = stpca_curve(&poses, dim, 60);
+        let truth: Vec<f64> = (0..frames).map(|i| (i as f64 * 0.3).sin()).collect();
+        let dot: f64 = curve.iter().zip(&truth).map(|(a, b)| a * b).sum();
+        let na: f64 = curve.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let nb: f64 = truth.iter().map(|a| a * a).sum::<f64>().sqrt();
+        assert!(
+            dot.abs() / (na * nb) > 0.99,
+            "correlation {}",
+            dot / (na * nb)
+        );
+    }
+}

@@ -1,0 +1,238 @@
+//! The reference beat period P: which periodicity of the motion is the music's beat.
+//!
+//! # The decision, and why
+//!
+//! Dance shows its rhythm at several metrical levels at once: a salsa dancer's basic
+//! figure repeats every 8 beats, each foot lifts about every 2 beats, the hips sway every
+//! 4; a charleston dancer swings the arms on every beat and kicks every 4. A single
+//! signal's strongest periodicity therefore lands on any of these levels, and naive
+//! period estimates jump between them. We settle the level in two steps:
+//!
+//! 1. **Salience per signal** (several signals, see [`crate::signals`]): for a trial
+//!    period `p` (fractional frames), the comb contrast
+//!    `mean_k acf(k p) - mean_k acf((k - 1/2) p)` of the signal's windowed
+//!    autocorrelation ([`crate::tempogram`]). It is high when the signal repeats every `p`
+//!    and *not* every `p / 2`, so it marks a signal's fundamental period, with none of the
+//!    bias towards long lags of the raw autocorrelation.
+//! 2. **Octave folding and a tempo prior**: the saliences of all signals at `p 2^k`
+//!    (k = -4..4) are summed into one score per tempo *class*, so the 8-beat figure, the
+//!    2-beat step and the 1-beat swing all vote for the same class. The octave inside the
+//!    class is chosen by a log-normal prior on tempo, centred at
+//!    [`DEFAULT_PRIOR_CENTER_BPM`] with [`DEFAULT_PRIOR_SIGMA_OCT`] octaves of spread, as
+//!    audio beat trackers do (Ellis 2007; librosa centres at 120 BPM with one octave).
+//!
+//! We centre the prior higher than audio trackers, at 155 BPM, and tighter (half an
+//! octave), because the motion, unlike audio, rarely shows the beat level itself: on the
+//! CMU salsa pair (60_10/61_10) the strongest regular events are foot lifts every ~18
+//! analysis frames and a figure of ~72 frames, i.e. a ~100 BPM pulse, while salsa music
+//! runs at 160-220 BPM with steps on the beats (8 beats per figure: 200 BPM); on the
+//! lambada clip the hips and feet repeat every ~27 frames (67 BPM) in a 54-frame figure,
+//! which at 4 beats per figure is 133 BPM; the charleston clips swing on every beat at
+//! 190-200 BPM. A centre of 155 BPM puts the chosen octave in roughly 110-220 BPM, which
+//! holds all three; a centre of 120 would halve salsa and charleston. The price: a motion
+//! that truly moves once per beat below ~110 BPM (a slow hip-hop bounce at 90) is
+//! reported at double tempo unless the user gives [`crate::RhythmParams::tempo_range`],
+//! which restricts the search to the user's range and centres the prior inside it.
+
+use crate::signals::Signal;
+use crate::tempogram::{detrend, interp, windowed_acf};
+use serde::Serialize;
+
+/// Centre of the log-normal tempo prior, in BPM (see the module doc for the choice).
+pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 155.0;
+/// Spread of the tempo prior, in octaves (standard deviation of log2 tempo).
+pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 0.5;
+
+/// One local maximum of the tempo score, for diagnostics and for the user's judgement.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TempoCandidate {
+    /// Tempo in beats per minute.
+    pub bpm: f64,
+    /// Beat period in frames.
+    pub period: f64,
+    /// Octave-folded salience summed over the signals.
+    pub salience: f64,
+    /// Tempo prior at this tempo, in (0, 1].
+    pub prior: f64,
+    /// `salience * prior`: the chosen candidate has the largest.
+    pub score: f64,
+}
+
+/// Result of the tempo analysis.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct TempoEstimate {
+    /// The reference beat period P, in frames.
+    pub period: f64,
+    /// Local maxima of the score, best first.
+    pub candidates: Vec<TempoCandidate>,
+    /// Per-signal salience at the chosen period's class (name, folded salience).
+    pub votes: Vec<(String, f64)>,
+}
+
+/// Settings of the tempo search, derived from [`crate::RhythmParams`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TempoSearch {
+    pub fps: f64,
+    pub min_bpm: f64,
+    pub max_bpm: f64,
+    pub prior_center_bpm: f64,
+    pub prior_sigma_oct: f64,
+}
+
+/// Salience of one signal over the period grid.
+pub struct Salience {
+    /// Lag grid start (frames) and step.
+    p0: f64,
+    step: f64,
+    values: Vec<f64>,
+}
+
+impl Salience {
+    fn at(&self, p: f64) -> f64 {
+        if p < self.p0 {
+            return 0.0;
+        }
+        let x = (p - self.p0) / self.step;
+        if x > (self.values.len() - 1) as f64 {
+            return 0.0;
+        }
+        interp(&self.values, x)
+    }
+}
+
+/// Sub-divisions checked by the harmonic sieve of [`comb_contrast`].
+const SIEVE: std::ops::RangeInclusive<usize> = 2..=7;
+
+/// Comb-contrast salience of an autocorrelation at period `p`, using multiples up to
+/// `max_lag`: the mean correlation at the multiples of `p`, minus the largest mean
+/// correlation at the `d`-th subdivisions between them (d = 2..7). A signal that repeats
+/// every `q` scores high at `q` only: at `m q` (m = 2..7) the subdivisions by `m` hit the
+/// peaks of `q` and cancel the multiples (a harmonic sieve), so folding octaves
+/// afterwards cannot credit a 3- or 5-beat multiple to a wrong tempo class. At the true
+/// period the subdivisions fall between the peaks (for a sinusoid their mean is
+/// `-1/(d-1)`).
+fn comb_contrast(acf: &[f64], p: f64, max_lag: f64) -> f64 {
+    let mut on = 0.0;
+    let mut sub = [0.0; 8];
+    let mut count = 0.0;
+    let mut k = 1.0;
+    while k * p <= max_lag {
+        on += interp(acf, k * p);
+        for d in SIEVE {
+            let mean: f64 = (1..d)
+                .map(|j| interp(acf, (k - j as f64 / d as f64) * p))
+                .sum::<f64>()
+                / (d - 1) as f64;
+            sub[d] += mean;
+        }
+        count += 1.0;
+        k += 1.0;
+    }
+    if count == 0.0 {
+        return 0.0;
+    }
+    let worst = SIEVE.map(|d| sub[d]).fold(f64::NEG_INFINITY, f64::max);
+    (on - worst) / count
+}
+
+pub fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
+    // Longest lag: 4 s (a full salsa figure is ~2.5 s), at most half the clip.
+    let max_lag = ((4.0 * fps).round() as usize).min(frames / 2).max(4);
+    let x = detrend(signal, max_lag);
+    let win = ((8.0 * fps).round() as usize).max(2 * max_lag);
+    let acf = windowed_acf(&x, max_lag, win);
+    let p0 = 2.0;
+    let step = 0.02 * (fps / 30.0).max(1.0);
+    let n = ((max_lag as f64 - p0) / step).floor().max(0.0) as usize + 1;
+    let values = (0..n)
+        .map(|i| comb_contrast(&acf, p0 + i as f64 * step, max_lag as f64).max(0.0))
+        .collect();
+    Salience { p0, step, values }
+}
+
+/// Sum of a salience over the octaves of `p`.
+pub fn folded(s: &Salience, p: f64) -> f64 {
+    (-4..=4).map(|k| s.at(p * 2f64.powi(k))).sum()
+}
+
+fn prior(bpm: f64, center: f64, sigma_oct: f64) -> f64 {
+    let z = (bpm / center).log2() / sigma_oct;
+    (-0.5 * z * z).exp()
+}
+
+/// Estimate the reference beat period of a clip from its signals.
+pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) -> TempoEstimate {
+    let fps = search.fps;
+    let sal: Vec<(&Signal, Salience)> = signals
+        .iter()
+        .map(|s| (s, salience(&s.values, fps, frames)))
+        .collect();
+    let p_min = 60.0 * fps / search.max_bpm;
+    let p_max = 60.0 * fps / search.min_bpm;
+    // Grid in log-period: 0.2 % steps, fine enough for a 4 % tolerance.
+    let ratio: f64 = 1.002;
+    let n = ((p_max / p_min).ln() / ratio.ln()).ceil() as usize + 1;
+    let grid: Vec<f64> = (0..n).map(|i| p_min * ratio.powi(i as i32)).collect();
+    let total: f64 = signals.iter().map(|s| s.weight).sum::<f64>().max(1e-12);
+    let scored: Vec<(f64, f64, f64)> = grid
+        .iter()
+        .map(|&p| {
+            let f: f64 = sal
+                .iter()
+                .map(|(s, v)| s.weight * folded(v, p))
+                .sum::<f64>()
+                / total;
+            let pr = prior(
+                60.0 * fps / p,
+                search.prior_center_bpm,
+                search.prior_sigma_oct,
+            );
+            (p, f, pr)
+        })
+        .collect();
+    let mut cands: Vec<TempoCandidate> = Vec::new();
+    for i in 0..scored.len() {
+        let s = scored[i].1 * scored[i].2;
+        let left = if i > 0 {
+            scored[i - 1].1 * scored[i - 1].2
+        } else {
+            f64::NEG_INFINITY
+        };
+        let right = if i + 1 < scored.len() {
+            scored[i + 1].1 * scored[i + 1].2
+        } else {
+            f64::NEG_INFINITY
+        };
+        if s > left && s >= right {
+            let (p, f, pr) = scored[i];
+            cands.push(TempoCandidate {
+                bpm: 60.0 * fps / p,
+                period: p,
+                salience: f,
+                prior: pr,
+                score: s,
+            });
+        }
+    }
+    cands.sort_by(|a, b| b.score.total_cmp(&a.score));
+    let period = match cands.first() {
+        Some(c) if c.score > 0.0 => c.period,
+        // No periodicity at all: fall back on the prior's centre, clamped to the range.
+        _ => {
+            60.0 * fps
+                / search
+                    .prior_center_bpm
+                    .clamp(search.min_bpm, search.max_bpm)
+        }
+    };
+    let votes = sal
+        .iter()
+        .map(|(s, v)| (s.name.to_string(), folded(v, period)))
+        .collect();
+    cands.truncate(8);
+    TempoEstimate {
+        period,
+        candidates: cands,
+        votes,
+    }
+}
