@@ -25,6 +25,17 @@ fn main() {
         ("02_02.amc", Preset::Walk),
         ("35_01.amc", Preset::Walk),
         ("35_17.amc", Preset::Run),
+        ("35_02.amc", Preset::Walk),
+        ("35_03.amc", Preset::Walk),
+        ("35_04.amc", Preset::Walk),
+        ("35_05.amc", Preset::Walk),
+        ("35_20.amc", Preset::Run),
+        ("35_21.amc", Preset::Run),
+        ("35_22.amc", Preset::Run),
+        ("35_23.amc", Preset::Run),
+        ("03_01.amc", Preset::Walk),
+        ("05_01.amc", Preset::Walk),
+        ("131_02.bvh", Preset::Walk),
     ];
     // (name, smoothing in frames at 30 fps, min prominence, min separation in s)
     let variants: [(&str, f64, f64, f64); 12] = [

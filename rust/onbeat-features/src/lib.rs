@@ -22,31 +22,32 @@
 //! # Why those filters: measurements
 //!
 //! `cargo run --release -p onbeat-features --example measure_real` compares the points
-//! with reference steps (maxima of the feet's horizontal separation, at 30 fps):
+//! with reference steps (maxima of the feet's horizontal separation, at 30 fps, extended
+//! by one period at a clip end where a step is cut off), with the clip's preset weights:
 //!
-//! | clip (preset) | ref. steps | raw minima | prominence 0.1 + separation 0.2 s | mean \|point - step\| |
-//! |---|---|---|---|---|
-//! | 02_01 walk | 5 (one at frame 2) | 5 | 4, one per step inside | 2.0 frames |
-//! | 35_18 jog (run) | 4 | 4 | 4 | 0.2 frames |
-//! | 02_03 jog (run) | 4 (one at frame 0) | 3 | 3 | 1.3 frames |
-//! | 131_01 start-walk-stop | ~9 | 28 | 10 | one per step while walking |
-//! | 35_01 walk | 6 | 10 | 5 | 1.0 frames |
-//! | 02_02 walk | 5 | 5 | 5 | 0.4 frames |
+//! | clip (preset) | ref. steps | raw minima | default filters | steps hit (<= 3 f) | mean \|point - step\| |
+//! |---|---|---|---|---|---|
+//! | 02_01 walk | 5 (one at frame 2) | 5 | 4 | 4/5 | 2.0 frames |
+//! | 35_18 jog (run) | 4 | 4 | 4 | 4/4 | 0.2 frames |
+//! | 02_03 jog (run) | 4 (one at frame 0) | 3 | 3 | 3/4 | 0.7 frames |
+//! | 131_01 start-walk-stop | ~9 | 27 | 9 | 6/9 | 4.4 frames |
+//! | 35_01 walk | 6 | 9 | 5 | 5/6 | 1.0 frames |
+//! | 02_02 walk | 5 | 5 | 5 | 5/5 | 0.4 frames |
 //!
 //! - Steady walks and jogs (02_01, 35_18, 02_03, 02_02) have about one raw minimum per
-//!   step already; the filters change nothing there.
-//! - 35_01 shows a second, shallow minimum 3-4 frames after each step (10 raw minima for
+//!   step already; the filters change nothing there but a cut-off minimum at a clip end.
+//! - 35_01 shows a second, shallow minimum 3-4 frames after each step (9 raw minima for
 //!   6 steps): the 0.2 s separation removes it.
-//! - 131_01 starts and ends standing: mocap jitter makes 28 raw minima; the prominence
-//!   filter leaves 10 (one per step of the walk, one at the start, one in the still end).
+//! - 131_01 starts and ends standing: mocap jitter makes 27 raw minima; the prominence
+//!   filter leaves 9 (one per step of the walk, one in the still start).
 //! - Gaussian smoothing of 1-3 frames did no better than the prominence filter
-//!   (131_01: 8-15 points), moved points by a frame and lost key moments near the clip's
-//!   ends (35_01: 4 of 6 steps; 02_02: 4 of 5), so it is off by default.
+//!   (131_01: 8-16 points), moved points by a frame and lost key moments near the clip's
+//!   ends (35_01: 4 of 6 steps; 02_02: 4 of 5; 35_18: 3 of 4), so it is off by default.
 //! - On 02_01 the points sit consistently 2 frames before the feet's widest separation:
 //!   the calmest instant of the limbs comes just before the heel strike.
-//! - The preset weights hardly matter on steady walks and jogs (all three presets give
-//!   the same points on 02_01, 35_18, 02_03, 35_01, 35_17); on 131_01 the run weights
-//!   gave 9 points against 10.
+//! - Harder walks are weaker: 03_01 (uneven terrain) 7 points for 4 steps, 3 hit;
+//!   05_01 (a dancer's walk) 9 points for 8 steps, 6 hit.
+//! - The preset weights: see [`FeatureParams::preset`] and `--example weights_sweep`.
 //!
 //! ```no_run
 //! # fn f(positions: &onbeat_motion::JointPositions) -> Result<(), onbeat_features::FeatureError> {

@@ -86,19 +86,23 @@ fn check_param(
 impl FeatureParams {
     /// The weights of a preset, with the default filters.
     ///
-    /// - walk `[0.6, 0.1, 0.3]`: effort leads (ALGORITHM.md: a walk wants a larger a1);
-    ///   density second, since a walk's steps are also its speed minima;
-    /// - run `[0.3, 0.1, 0.6]`: density leads (a jog wants more a3): a jog's limbs sweep
-    ///   large angles throughout, its flight and landing show best in travel per span;
-    /// - dance `[0.6, 0.2, 0.2]`: a1 above 0.5 as the paper finds, with span for the
-    ///   poses a dance holds.
+    /// - walk `[0.3, 0.1, 0.6]` and run `[0.1, 0.1, 0.8]`: the walk has the larger a1, the
+    ///   jog more a3, as ALGORITHM.md says, but both lead with density. Measured with
+    ///   `--example weights_sweep` on 10 CMU walks (62 reference steps): `[0.3, 0.1, 0.6]`
+    ///   puts a point within 3 frames of 53 steps with 12 points off-step, where an
+    ///   effort-led `[0.6, 0.1, 0.3]` hits 48 with 18 off-step (every a1 >= 0.4 is
+    ///   that bad; a1 <= 0.3 gives 53-55 hits). On 7 jogs (26 steps) every weight triple
+    ///   with a2 <= 0.1 hits 23 with none off-step; a1 <= 0.1 is closest (0.5 frames mean).
+    /// - dance `[0.6, 0.2, 0.2]`: a1 above 0.5, as the paper finds for dance "almost
+    ///   always" (not measured here: we have no dance clips with annotated key moments).
     ///
-    /// Span gets little weight in walk and run: it peaks where the limbs are widest
-    /// apart, i.e. *at* the steps, so it works against the two other features there.
+    /// Span gets little weight: it peaks where the limbs are widest apart, i.e. *at* the
+    /// steps, so it works against the two other features there (a2 = 0.2 adds off-step
+    /// points on the jogs).
     pub fn preset(p: Preset) -> Self {
         let weights = match p {
-            Preset::Walk => [0.6, 0.1, 0.3],
-            Preset::Run => [0.3, 0.1, 0.6],
+            Preset::Walk => [0.3, 0.1, 0.6],
+            Preset::Run => [0.1, 0.1, 0.8],
             Preset::Dance => [0.6, 0.2, 0.2],
         };
         FeatureParams {
