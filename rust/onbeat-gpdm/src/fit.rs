@@ -10,14 +10,28 @@
 //! relative decrease per cycle is negligible". We stop a cycle of `cycle_iterations`
 //! L-BFGS steps when it lowered the objective by less than `tolerance` relative to
 //! `|objective|`, or when the projected gradient vanishes, or at `max_iterations`.
-//! The default tolerance was chosen by measuring held-out interpolation error (see the
-//! crate README and `examples/bench.rs`).
+//! A second guard stops *before* the model degenerates: on noise-free data the pose noise
+//! precision hits its bound and the latent points then drift apart until consecutive
+//! frames are uncorrelated under the pose kernel, and poses between them collapse to the
+//! mean (measured on a synthetic periodic motion: held-out error 0.021 at 50 iterations,
+//! 0.028 at 100, 0.099 at 300, 1.14 = the data rms at 500, with the mean correlation
+//! `exp(-inverse_width/2 |x_{t+1}-x_t|^2)` of consecutive points 0.95, 0.92, 0.48, 0.00).
+//! When that correlation falls, and below `min_neighbour_correlation` (0.95), training
+//! stops and returns the previous cycle's parameters. On the real walk it stays at
+//! ~0.99 throughout, so the guard does not fire there.
+//!
+//! The default tolerance (1e-2 per 25-iteration cycle) was chosen by measuring held-out
+//! interpolation error (`examples/stopping.rs`, numbers in the crate README): on the
+//! paper's walk the error of poses predicted between two learned latent points is flat
+//! from ~25 iterations on for the plain GPDM (0.0083-0.0095) and *grows* for the
+//! balanced GPDM beyond ~200 iterations (0.0086 -> 0.014 at 1000) while the objective
+//! keeps falling; 1e-2 stops at 100-150 iterations, at the low end of both curves.
 
 use crate::error::GpdmError;
 use crate::init::{centre, pca_latent};
 use crate::kernels::{DynamicsKernel, PoseKernel, PARAM_MAX, PARAM_MIN};
 use crate::lbfgs::{Lbfgs, LbfgsOptions, StopReason};
-use crate::model::{matrix_to_rows, Gpdm, GpdmModel};
+use crate::model::{matrix_to_rows, neighbour_correlation, Gpdm, GpdmModel};
 use crate::objective::{pack, unpack, Objective};
 use nalgebra::DMatrix;
 use std::time::Instant;
@@ -32,6 +46,7 @@ pub struct GpdmParams {
     tolerance: f64,
     memory: usize,
     optimize_scales: bool,
+    min_neighbour_correlation: f64,
 }
 
 impl Default for GpdmParams {
@@ -41,15 +56,16 @@ impl Default for GpdmParams {
             balanced: false,
             max_iterations: 1000,
             cycle_iterations: 25,
-            tolerance: 1e-4,
+            tolerance: 1e-2,
             memory: 10,
             optimize_scales: true,
+            min_neighbour_correlation: 0.95,
         }
     }
 }
 
 impl GpdmParams {
-    /// Defaults: d = 3, plain GPDM, 1000 iterations, W step every 25, tolerance 1e-4.
+    /// Defaults: d = 3, plain GPDM, 1000 iterations, W step every 25, tolerance 1e-2.
     pub fn new() -> Self {
         Self::default()
     }
@@ -97,7 +113,23 @@ impl GpdmParams {
         self
     }
 
+    /// Overfitting guard: stop (keeping the previous cycle) when the mean pose-kernel
+    /// correlation of consecutive latent points falls below this (in [0, 1); 0 = off).
+    pub fn min_neighbour_correlation(mut self, c: f64) -> Self {
+        self.min_neighbour_correlation = c;
+        self
+    }
+
     fn validate(&self, y: &DMatrix<f64>) -> Result<(), GpdmError> {
+        for j in 0..y.ncols() {
+            if let Some(i) = y.column(j).iter().position(|v| !v.is_finite()) {
+                return Err(GpdmError::NonFinite {
+                    what: "training matrix",
+                    row: i,
+                    column: j,
+                });
+            }
+        }
         if self.latent_dim == 0 {
             return Err(GpdmError::InvalidParameter {
                 name: "latent_dim",
@@ -108,6 +140,12 @@ impl GpdmParams {
             return Err(GpdmError::InvalidParameter {
                 name: "cycle_iterations/memory",
                 problem: "must be at least 1".into(),
+            });
+        }
+        if !(0.0..1.0).contains(&self.min_neighbour_correlation) {
+            return Err(GpdmError::InvalidParameter {
+                name: "min_neighbour_correlation",
+                problem: format!("{} is not in [0, 1)", self.min_neighbour_correlation),
             });
         }
         if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
@@ -157,8 +195,21 @@ impl GpdmParams {
         let mut iterations = 0usize;
         let mut value = initial;
         let mut reason = StopReason::MaxIterations;
+        let correlation = |z: &[f64]| {
+            neighbour_correlation(
+                &DMatrix::from_column_slice(n, q, &z[..n * q]),
+                z[n * q + 1].exp(),
+            )
+        };
+        let mut last_correlation = correlation(&z);
         while iterations < self.max_iterations {
             let cycle_start = value;
+            let saved = (
+                z.clone(),
+                objective.scales().clone(),
+                iterations,
+                trace.len(),
+            );
             let budget = self.cycle_iterations.min(self.max_iterations - iterations);
             let mut record = |v: f64| {
                 iterations += 1;
@@ -170,6 +221,17 @@ impl GpdmParams {
             if self.optimize_scales {
                 value = objective.update_scales(&z)?;
             }
+            let c = correlation(&z);
+            if c < self.min_neighbour_correlation && c < last_correlation {
+                let (z0, w0, it0, len0) = saved;
+                z = z0;
+                objective.set_scales(&w0)?;
+                iterations = it0;
+                trace.truncate(len0);
+                reason = StopReason::Correlation;
+                break;
+            }
+            last_correlation = c;
             let decrease = cycle_start - value;
             if run.reason == StopReason::Gradient && decrease.abs() <= 1e-12 * value.abs() {
                 reason = StopReason::Gradient;

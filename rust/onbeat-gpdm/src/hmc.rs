@@ -1,1 +1,394 @@
-pub struct SegmentSampler;
+//! Re-timing in latent space: a seeded hybrid (Hamiltonian) Monte Carlo sampler of the
+//! latent points of a segment whose length changes.
+//!
+//! A segment of the target runs from latent time `from` to `to` (training frames, may be
+//! fractional) and must become `frames` output frames. Its endpoints are fixed at the
+//! learned latent points of `from` and `to` (so consecutive segments join without a
+//! jump), and the `frames - 2` interior points start *equally spaced in time along the
+//! learned latent path* (linear interpolation between the latent points of neighbouring
+//! training frames): the anchors `a_k`. HMC then samples the interior points `u_k` from
+//!
+//! ```text
+//! E(u) = sum_k |u_k - a_k|^2 / (2 tau^2)                     stay on the learned path
+//!      + rho * sum_k 1/2 ln sigma^2(u_k)                       where the model is reliable
+//!      + sum_k |(u_{k+1} - 2u_k + u_{k-1}) - (a_{k+1} - 2a_k + a_{k-1})|^2 / (2 tau_a^2)
+//! ```
+//!
+//! with `sigma^2` the pose predictive variance, `tau` and `tau_a` fractions of the mean
+//! anchor step. The second term is the GP-LVM's latent likelihood of a new point (up to
+//! its data term): it pulls points away from regions the model cannot reconstruct; the
+//! third keeps the sampled path as smooth as the anchor path (no acceleration spikes).
+//! The returned path is the mean of the post-burn-in samples: a single draw carries
+//! frame-to-frame jitter that would show as shaking, the mean is the MCMC estimate of
+//! the posterior mean path. Sampling runs in whitened coordinates `v = (u - a)/tau`, with
+//! leapfrog integration of the exact energy gradient and a Metropolis correction; the
+//! generator is ChaCha8 seeded from `(seed, stream)`, so the same inputs and seed give the
+//! same output.
+
+use crate::error::GpdmError;
+use crate::linalg::gemm;
+use crate::model::Gpdm;
+use nalgebra::DMatrix;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// HMC sampler settings (builder; validated when sampling).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentSampler {
+    seed: u64,
+    samples: usize,
+    burn_in: usize,
+    leapfrog_steps: usize,
+    step_size: f64,
+    anchor_scale: f64,
+    smooth_scale: f64,
+    reliability_weight: f64,
+}
+
+impl Default for SegmentSampler {
+    fn default() -> Self {
+        SegmentSampler {
+            seed: 0,
+            samples: 60,
+            burn_in: 20,
+            leapfrog_steps: 12,
+            step_size: 0.12,
+            anchor_scale: 0.5,
+            smooth_scale: 0.2,
+            reliability_weight: 1.0,
+        }
+    }
+}
+
+/// One sampled segment.
+#[derive(Clone, Debug)]
+pub struct SegmentSample {
+    /// Latent points, `frames x d`, endpoints included.
+    pub latent: DMatrix<f64>,
+    /// Fraction of HMC proposals accepted.
+    pub acceptance: f64,
+}
+
+impl SegmentSampler {
+    /// Defaults: seed 0, 60 samples after 20 burn-in, 12 leapfrog steps of 0.12.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Seed of the generator.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Samples averaged (>= 1).
+    pub fn samples(mut self, n: usize) -> Self {
+        self.samples = n;
+        self
+    }
+    /// Samples discarded first.
+    pub fn burn_in(mut self, n: usize) -> Self {
+        self.burn_in = n;
+        self
+    }
+    /// Leapfrog steps per proposal (>= 1).
+    pub fn leapfrog_steps(mut self, n: usize) -> Self {
+        self.leapfrog_steps = n;
+        self
+    }
+    /// Leapfrog step size in whitened units (> 0).
+    pub fn step_size(mut self, eps: f64) -> Self {
+        self.step_size = eps;
+        self
+    }
+    /// `tau` as a fraction of the mean anchor step (> 0).
+    pub fn anchor_scale(mut self, s: f64) -> Self {
+        self.anchor_scale = s;
+        self
+    }
+    /// `tau_a` as a fraction of the mean anchor step (> 0).
+    pub fn smooth_scale(mut self, s: f64) -> Self {
+        self.smooth_scale = s;
+        self
+    }
+    /// Weight `rho` of the reliability term (>= 0).
+    pub fn reliability_weight(mut self, w: f64) -> Self {
+        self.reliability_weight = w;
+        self
+    }
+
+    fn validate(&self) -> Result<(), GpdmError> {
+        let bad =
+            |name: &'static str, problem: String| GpdmError::InvalidParameter { name, problem };
+        if self.samples == 0 || self.leapfrog_steps == 0 {
+            return Err(bad("samples/leapfrog_steps", "must be at least 1".into()));
+        }
+        for (name, v) in [
+            ("step_size", self.step_size),
+            ("anchor_scale", self.anchor_scale),
+            ("smooth_scale", self.smooth_scale),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(bad(name, format!("{v} is not positive and finite")));
+            }
+        }
+        if !(self.reliability_weight.is_finite() && self.reliability_weight >= 0.0) {
+            return Err(bad(
+                "reliability_weight",
+                format!("{} is not finite and >= 0", self.reliability_weight),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Latent point of (fractional) training frame `t` on the learned path.
+    pub fn path_point(gpdm: &Gpdm, t: f64) -> Vec<f64> {
+        let x = gpdm.latent();
+        let n = x.nrows();
+        let t = t.clamp(0.0, (n - 1) as f64);
+        let i = (t.floor() as usize).min(n - 2);
+        let f = t - i as f64;
+        (0..x.ncols())
+            .map(|c| (1.0 - f) * x[(i, c)] + f * x[(i + 1, c)])
+            .collect()
+    }
+
+    /// Sample the `frames` latent points of the segment from training time `from` to `to`
+    /// (`stream` separates the random streams of different segments of one clip).
+    pub fn sample(
+        &self,
+        gpdm: &Gpdm,
+        from: f64,
+        to: f64,
+        frames: usize,
+        stream: u64,
+    ) -> Result<SegmentSample, GpdmError> {
+        self.validate()?;
+        let n = gpdm.latent().nrows();
+        let last = (n - 1) as f64;
+        for (name, t) in [("from", from), ("to", to)] {
+            if !(t.is_finite() && (0.0..=last).contains(&t)) {
+                return Err(GpdmError::InvalidParameter {
+                    name: "segment",
+                    problem: format!("{name} = {t} is outside the training frames 0..={last}"),
+                });
+            }
+        }
+        if frames < 2 {
+            return Err(GpdmError::InvalidParameter {
+                name: "frames",
+                problem: format!("a segment needs at least its 2 endpoints, got {frames}"),
+            });
+        }
+        let q = gpdm.latent_dim();
+        let anchors = DMatrix::from_fn(frames, q, |_, _| 0.0);
+        let mut anchors = anchors;
+        for k in 0..frames {
+            let t = from + (to - from) * k as f64 / (frames - 1) as f64;
+            let p = Self::path_point(gpdm, t);
+            for c in 0..q {
+                anchors[(k, c)] = p[c];
+            }
+        }
+        let interior = frames - 2;
+        if interior == 0 {
+            return Ok(SegmentSample {
+                latent: anchors,
+                acceptance: 1.0,
+            });
+        }
+        let mean_step = (0..frames - 1)
+            .map(|k| (anchors.row(k + 1) - anchors.row(k)).norm())
+            .sum::<f64>()
+            / (frames - 1) as f64;
+        let h = mean_step.max(1e-6);
+        let energy = Energy {
+            gpdm,
+            anchors: &anchors,
+            tau: self.anchor_scale * h,
+            smooth: (self.anchor_scale / self.smooth_scale).powi(2),
+            rho: self.reliability_weight,
+        };
+        let dim = interior * q;
+        let mut rng =
+            ChaCha8Rng::seed_from_u64(self.seed ^ stream.wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let mut v = vec![0.0; dim];
+        let mut grad = vec![0.0; dim];
+        let mut e = energy.eval(&v, &mut grad);
+        let mut sum = vec![0.0; dim];
+        let mut accepted = 0usize;
+        let total = self.burn_in + self.samples;
+        let (mut v1, mut g1, mut p) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
+        for it in 0..total {
+            for pi in p.iter_mut() {
+                *pi = standard_normal(&mut rng);
+            }
+            let k0: f64 = p.iter().map(|x| 0.5 * x * x).sum();
+            v1.copy_from_slice(&v);
+            g1.copy_from_slice(&grad);
+            let eps = self.step_size;
+            let mut e1 = e;
+            for _ in 0..self.leapfrog_steps {
+                for i in 0..dim {
+                    p[i] -= 0.5 * eps * g1[i];
+                    v1[i] += eps * p[i];
+                }
+                e1 = energy.eval(&v1, &mut g1);
+                for i in 0..dim {
+                    p[i] -= 0.5 * eps * g1[i];
+                }
+                if !e1.is_finite() {
+                    break;
+                }
+            }
+            let k1: f64 = p.iter().map(|x| 0.5 * x * x).sum();
+            let log_accept = (e + k0) - (e1 + k1);
+            let u: f64 = rng.random::<f64>();
+            if e1.is_finite() && (log_accept >= 0.0 || u.ln() < log_accept) {
+                v.copy_from_slice(&v1);
+                grad.copy_from_slice(&g1);
+                e = e1;
+                accepted += 1;
+            }
+            if it >= self.burn_in {
+                for i in 0..dim {
+                    sum[i] += v[i];
+                }
+            }
+        }
+        let mut latent = anchors.clone();
+        for k in 0..interior {
+            for c in 0..q {
+                latent[(k + 1, c)] += energy.tau * sum[k * q + c] / self.samples as f64;
+            }
+        }
+        Ok(SegmentSample {
+            latent,
+            acceptance: accepted as f64 / total as f64,
+        })
+    }
+
+    /// Sample a whole re-timed clip: `keys` are `(training time, output frame)` pairs with
+    /// both increasing strictly; the result has the latent points of output frames
+    /// `keys[0].1 ..= keys.last().1` (segments share their key frames).
+    pub fn sample_path(
+        &self,
+        gpdm: &Gpdm,
+        keys: &[(f64, usize)],
+    ) -> Result<DMatrix<f64>, GpdmError> {
+        if keys.len() < 2 {
+            return Err(GpdmError::InvalidParameter {
+                name: "keys",
+                problem: format!("need at least 2 key frames, got {}", keys.len()),
+            });
+        }
+        for (j, w) in keys.windows(2).enumerate() {
+            if !(w[1].0 > w[0].0 && w[1].1 > w[0].1) {
+                return Err(GpdmError::InvalidParameter {
+                    name: "keys",
+                    problem: format!(
+                        "key {} ({}, {}) does not follow key {j} ({}, {}) in both times",
+                        j + 1,
+                        w[1].0,
+                        w[1].1,
+                        w[0].0,
+                        w[0].1
+                    ),
+                });
+            }
+        }
+        let q = gpdm.latent_dim();
+        let total = keys[keys.len() - 1].1 - keys[0].1 + 1;
+        let mut out = DMatrix::zeros(total, q);
+        for (s, w) in keys.windows(2).enumerate() {
+            let frames = w[1].1 - w[0].1 + 1;
+            let seg = self.sample(gpdm, w[0].0, w[1].0, frames, s as u64)?;
+            let offset = w[0].1 - keys[0].1;
+            for k in 0..frames {
+                for c in 0..q {
+                    out[(offset + k, c)] = seg.latent[(k, c)];
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    // Box-Muller (rand_distr is not needed for one distribution).
+    let u1: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// The sampler's energy in whitened coordinates.
+struct Energy<'a> {
+    gpdm: &'a Gpdm,
+    anchors: &'a DMatrix<f64>,
+    tau: f64,
+    /// (tau / tau_a)^2.
+    smooth: f64,
+    rho: f64,
+}
+
+impl Energy<'_> {
+    /// Energy at whitened interior offsets `v` (`interior x q`, row-major) and its gradient.
+    fn eval(&self, v: &[f64], grad: &mut [f64]) -> f64 {
+        let q = self.anchors.ncols();
+        let frames = self.anchors.nrows();
+        let interior = frames - 2;
+        let mut e = 0.0;
+        for i in 0..v.len() {
+            e += 0.5 * v[i] * v[i];
+            grad[i] = v[i];
+        }
+        // Smoothness: second differences of v with v = 0 at both endpoints.
+        let at = |k: usize, c: usize| -> f64 {
+            if k == 0 || k == frames - 1 {
+                0.0
+            } else {
+                v[(k - 1) * q + c]
+            }
+        };
+        for k in 1..frames - 1 {
+            for c in 0..q {
+                let d2 = at(k + 1, c) - 2.0 * at(k, c) + at(k - 1, c);
+                e += 0.5 * self.smooth * d2 * d2;
+                let s = self.smooth * d2;
+                if k >= 2 {
+                    grad[(k - 2) * q + c] += s;
+                }
+                grad[(k - 1) * q + c] -= 2.0 * s;
+                if k < interior {
+                    grad[k * q + c] += s;
+                }
+            }
+        }
+        if self.rho > 0.0 {
+            let u = DMatrix::from_fn(interior, q, |k, c| {
+                self.anchors[(k + 1, c)] + self.tau * v[k * q + c]
+            });
+            let kx = self.gpdm.cross_kernel(&u);
+            let kinv = self.gpdm.kinv();
+            let mut w = DMatrix::zeros(kx.nrows(), kx.ncols());
+            gemm(1.0, kinv, &kx, 0.0, &mut w);
+            let pose = &self.gpdm.model().kernel_pose;
+            let s0 = pose.self_variance();
+            let x = self.gpdm.latent();
+            for k in 0..interior {
+                let kc = kx.column(k);
+                let wc = w.column(k);
+                let var = (s0 - kc.dot(&wc)).max(1e-300);
+                e += self.rho * 0.5 * var.ln();
+                // d var/du = 2 gamma sum_i w_i k_i (u - x_i).
+                let f = self.rho * 0.5 / var * 2.0 * pose.inverse_width * self.tau;
+                for c in 0..q {
+                    let mut s = 0.0;
+                    for i in 0..x.nrows() {
+                        s += wc[i] * kc[i] * (u[(k, c)] - x[(i, c)]);
+                    }
+                    grad[k * q + c] += f * s;
+                }
+            }
+        }
+        e
+    }
+}

@@ -43,7 +43,8 @@ pub fn pca_latent(y: &DMatrix<f64>, d: usize) -> Result<DMatrix<f64>, GpdmError>
     let mut x = DMatrix::zeros(n, d);
     for (c, &k) in order.iter().take(d).enumerate() {
         let ev = eig.eigenvalues[k];
-        if !(ev > 1e-12 * eig.eigenvalues[order[0]].abs().max(1e-300)) {
+        let floor = 1e-12 * eig.eigenvalues[order[0]].abs().max(1e-300);
+        if ev.is_nan() || ev <= floor {
             return Err(GpdmError::Shape(format!(
                 "the training poses span fewer than {d} dimensions (principal variance {c} is {ev:e})"
             )));

@@ -53,6 +53,9 @@ pub enum StopReason {
     MaxIterations,
     /// No step satisfying the Wolfe conditions was found (at the limit of precision).
     LineSearch,
+    /// The trainer's overfitting guard: consecutive latent points were becoming
+    /// uncorrelated under the pose kernel; the previous cycle's parameters were kept.
+    Correlation,
 }
 
 /// L-BFGS state that persists across calls (so the W updates of the trainer can keep
@@ -301,7 +304,7 @@ impl Lbfgs {
             zb.copy_from_slice(zt);
             gb.copy_from_slice(gt);
         };
-        if !(first > 0.0) {
+        if first.is_nan() || first <= 0.0 {
             return None;
         }
         let mut prev = Trial {

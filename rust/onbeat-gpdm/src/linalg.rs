@@ -93,54 +93,138 @@ pub fn gemm_nt(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mu
     }
 }
 
-/// In-place lower Cholesky factorisation of the leading `n x n` block of `a`
-/// (column-major, leading dimension `a.nrows()`); the strict upper triangle is left as is.
-/// Returns the log-determinant, or `None` when the matrix is not positive definite.
-pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<f64> {
-    let ld = a.nrows();
-    assert!(n <= ld && n <= a.ncols());
-    let data = a.as_mut_slice();
+/// Scratch of the blocked factorisation: the inverses of the diagonal blocks of L (kept
+/// for the inverse) and a panel copy. Allocate once per matrix size.
+pub struct CholeskyScratch {
+    /// Row block I holds inv(L[I, I]) in its first `BLOCK` columns (n x BLOCK).
+    diag_inv: DMatrix<f64>,
+    /// Panel copy (n x BLOCK).
+    panel: DMatrix<f64>,
+}
+
+impl CholeskyScratch {
+    /// Scratch for matrices up to `n x n`.
+    pub fn new(n: usize) -> Self {
+        CholeskyScratch {
+            diag_inv: DMatrix::zeros(n.max(1), BLOCK),
+            panel: DMatrix::zeros(n.max(1), BLOCK),
+        }
+    }
+}
+
+/// Unblocked Cholesky of the `nb x nb` diagonal block at `k0` (in place, lower).
+fn factor_diagonal_block(data: &mut [f64], ld: usize, k0: usize, nb: usize) -> Option<f64> {
     let mut logdet = 0.0;
-    let mut k0 = 0;
-    while k0 < n {
-        let k1 = (k0 + BLOCK).min(n);
-        // Unblocked right-looking factorisation of the panel (rows k0..n, cols k0..k1).
-        for j in k0..k1 {
-            let ajj = data[j + j * ld];
-            if ajj.is_nan() || ajj <= 0.0 {
-                return None;
-            }
-            let ljj = ajj.sqrt();
-            logdet += 2.0 * ljj.ln();
-            data[j + j * ld] = ljj;
-            let inv = 1.0 / ljj;
-            for v in &mut data[j + 1 + j * ld..n + j * ld] {
-                *v *= inv;
-            }
-            for c in j + 1..k1 {
-                let f = data[c + j * ld];
-                if f != 0.0 {
-                    let (left, right) = data.split_at_mut(c * ld);
-                    let src = &left[c + j * ld..n + j * ld];
-                    let dst = &mut right[c..n];
-                    for (d, s) in dst.iter_mut().zip(src) {
-                        *d -= f * s;
-                    }
+    let k1 = k0 + nb;
+    for j in k0..k1 {
+        let ajj = data[j + j * ld];
+        if ajj.is_nan() || ajj <= 0.0 {
+            return None;
+        }
+        let ljj = ajj.sqrt();
+        logdet += 2.0 * ljj.ln();
+        data[j + j * ld] = ljj;
+        let inv = 1.0 / ljj;
+        for v in &mut data[j + 1 + j * ld..k1 + j * ld] {
+            *v *= inv;
+        }
+        for c in j + 1..k1 {
+            let f = data[c + j * ld];
+            if f != 0.0 {
+                let (left, right) = data.split_at_mut(c * ld);
+                let src = &left[c + j * ld..k1 + j * ld];
+                let dst = &mut right[c..k1];
+                for (d, s) in dst.iter_mut().zip(src) {
+                    *d -= f * s;
                 }
             }
         }
-        // Trailing update A22 -= L21 L21^T (both triangles: GEMM is faster than SYRK here).
+    }
+    Some(logdet)
+}
+
+/// Inverse of the lower triangular `nb x nb` block of `data` at `k0` into rows
+/// `k0..k0+nb`, columns `0..nb` of `out` (zero above the diagonal).
+fn invert_diagonal_block(data: &[f64], ld: usize, k0: usize, nb: usize, out: &mut DMatrix<f64>) {
+    let ldo = out.nrows();
+    let o = out.as_mut_slice();
+    for j in 0..nb {
+        let col = &mut o[k0 + j * ldo..k0 + nb + j * ldo];
+        col.fill(0.0);
+        col[j] = 1.0;
+        for k in j..nb {
+            let vk = col[k] / data[k0 + k + (k0 + k) * ld];
+            col[k] = vk;
+            if vk != 0.0 {
+                let lcol = &data[k0 + k + 1 + (k0 + k) * ld..k0 + nb + (k0 + k) * ld];
+                for (c, lv) in col[k + 1..].iter_mut().zip(lcol) {
+                    *c -= vk * lv;
+                }
+            }
+        }
+    }
+}
+
+/// In-place lower Cholesky factorisation of the leading `n x n` block of `a`
+/// (column-major, leading dimension `a.nrows()`); the strict upper triangle is left as is.
+/// Returns the log-determinant, or `None` when the matrix is not positive definite.
+///
+/// Blocked right-looking: only the `BLOCK x BLOCK` diagonal blocks are factorised and
+/// inverted unblocked; the panel solve `L21 = A21 inv(L11)^T` and the trailing update
+/// `A22 -= L21 L21^T` are GEMMs.
+pub fn cholesky_in_place(
+    a: &mut DMatrix<f64>,
+    n: usize,
+    scratch: &mut CholeskyScratch,
+) -> Option<f64> {
+    let ld = a.nrows();
+    assert!(n <= ld && n <= a.ncols() && n <= scratch.panel.nrows());
+    let data = a.as_mut_slice();
+    let mut logdet = 0.0;
+    let mut k0 = 0;
+    let ldp = scratch.panel.nrows();
+    while k0 < n {
+        let k1 = (k0 + BLOCK).min(n);
+        let nb = k1 - k0;
+        logdet += factor_diagonal_block(data, ld, k0, nb)?;
+        invert_diagonal_block(data, ld, k0, nb, &mut scratch.diag_inv);
         if k1 < n {
             let m = n - k1;
+            // Panel copy, then L21 = A21 inv(L11)^T.
+            {
+                let p = scratch.panel.as_mut_slice();
+                for c in 0..nb {
+                    p[c * ldp..c * ldp + m]
+                        .copy_from_slice(&data[k1 + (k0 + c) * ld..n + (k0 + c) * ld]);
+                }
+            }
+            let ldd = scratch.diag_inv.nrows();
             let base = data.as_mut_ptr();
-            // SAFETY: L21 occupies columns k0..k1, C = A22 columns k1..n: disjoint regions
-            // of the same allocation, all inside the n x n leading block.
+            // SAFETY: panel and diag_inv are separate allocations; the output is the
+            // panel's rows of `a`; the trailing update reads columns k0..k1 and writes
+            // columns k1..n of `a`, disjoint regions; all inside the n x n block.
             unsafe {
+                dgemm_raw(
+                    m,
+                    nb,
+                    nb,
+                    1.0,
+                    scratch.panel.as_ptr(),
+                    1,
+                    ldp as isize,
+                    scratch.diag_inv.as_ptr().add(k0),
+                    ldd as isize,
+                    1,
+                    0.0,
+                    base.add(k1 + k0 * ld),
+                    1,
+                    ld as isize,
+                );
                 let l21 = base.add(k1 + k0 * ld) as *const f64;
                 dgemm_raw(
                     m,
                     m,
-                    k1 - k0,
+                    nb,
                     -1.0,
                     l21,
                     1,
@@ -160,48 +244,118 @@ pub fn cholesky_in_place(a: &mut DMatrix<f64>, n: usize) -> Option<f64> {
     Some(logdet)
 }
 
-/// Inverse of an SPD matrix from its lower Cholesky factor `l` (leading `n x n` block):
-/// `inv = L^-T L^-1`. `linv` is scratch (same size as `inv`) and ends up holding `L^-1`.
+/// Inverse of an SPD matrix from its lower Cholesky factor `l` (leading `n x n` block)
+/// and the scratch of that factorisation: `inv = L^-T L^-1`. `linv` ends up holding `L^-1`.
 pub fn spd_inverse_from_cholesky(
     l: &DMatrix<f64>,
     n: usize,
+    scratch: &CholeskyScratch,
     linv: &mut DMatrix<f64>,
     inv: &mut DMatrix<f64>,
 ) {
     let ld = l.nrows();
     let ldi = linv.nrows();
     assert!(n <= ldi && inv.nrows() == ldi);
-    let ls = l.as_slice();
-    let li = linv.as_mut_slice();
-    // Column j of L^-1 by forward substitution in axpy form (contiguous inner loops).
-    for j in 0..n {
-        let col = &mut li[j * ldi..j * ldi + n];
-        for v in &mut col[..j] {
-            *v = 0.0;
-        }
-        col[j] = 1.0;
-        for v in &mut col[j + 1..] {
-            *v = 0.0;
-        }
-        for k in j..n {
-            let vk = col[k] / ls[k + k * ld];
-            col[k] = vk;
-            if vk != 0.0 {
-                let lcol = &ls[k + 1 + k * ld..n + k * ld];
-                for (c, lv) in col[k + 1..].iter_mut().zip(lcol) {
-                    *c -= vk * lv;
-                }
-            }
+    let ldd = scratch.diag_inv.nrows();
+    let dinv = scratch.diag_inv.as_ptr();
+    let lp = l.as_ptr();
+    // Blocked forward substitution L Z = I, one column block J at a time:
+    // Z[J,J] = inv(L[J,J]); below, R = -L[.., J] Z[J,J], then for each row block I:
+    // Z[I,J] = inv(L[I,I]) R[I] and R[below I] -= L[below I, I] Z[I,J].
+    {
+        let li = linv.as_mut_slice();
+        for j in 0..n {
+            li[j * ldi..j * ldi + n].fill(0.0);
         }
     }
-    // inv = L^-T L^-1, exploiting that row blocks of L^-1 below the diagonal vanish:
-    // inv[:, J] = sum over row blocks P >= J of (L^-1[P, :])^T L^-1[P, J].
+    let mut tmp = [0.0f64; BLOCK * BLOCK];
+    let lip = linv.as_mut_ptr();
+    let mut j0 = 0;
+    while j0 < n {
+        let j1 = (j0 + BLOCK).min(n);
+        let nj = j1 - j0;
+        // SAFETY: every pointer below addresses the n x n leading blocks of l, linv,
+        // diag_inv (n x BLOCK) or the local tmp (BLOCK x BLOCK); outputs never overlap
+        // their inputs (different matrices, or disjoint row ranges of linv).
+        unsafe {
+            for c in 0..nj {
+                for r in c..nj {
+                    *lip.add(j0 + r + (j0 + c) * ldi) = *dinv.add(j0 + r + c * ldd);
+                }
+            }
+            if j1 < n {
+                dgemm_raw(
+                    n - j1,
+                    nj,
+                    nj,
+                    -1.0,
+                    lp.add(j1 + j0 * ld),
+                    1,
+                    ld as isize,
+                    lip.add(j0 + j0 * ldi),
+                    1,
+                    ldi as isize,
+                    0.0,
+                    lip.add(j1 + j0 * ldi),
+                    1,
+                    ldi as isize,
+                );
+            }
+            let mut i0 = j1;
+            while i0 < n {
+                let i1 = (i0 + BLOCK).min(n);
+                let ni = i1 - i0;
+                for c in 0..nj {
+                    for r in 0..ni {
+                        tmp[r + c * BLOCK] = *lip.add(i0 + r + (j0 + c) * ldi);
+                    }
+                }
+                dgemm_raw(
+                    ni,
+                    nj,
+                    ni,
+                    1.0,
+                    dinv.add(i0),
+                    1,
+                    ldd as isize,
+                    tmp.as_ptr(),
+                    1,
+                    BLOCK as isize,
+                    0.0,
+                    lip.add(i0 + j0 * ldi),
+                    1,
+                    ldi as isize,
+                );
+                if i1 < n {
+                    dgemm_raw(
+                        n - i1,
+                        nj,
+                        ni,
+                        -1.0,
+                        lp.add(i1 + i0 * ld),
+                        1,
+                        ld as isize,
+                        lip.add(i0 + j0 * ldi),
+                        1,
+                        ldi as isize,
+                        1.0,
+                        lip.add(i1 + j0 * ldi),
+                        1,
+                        ldi as isize,
+                    );
+                }
+                i0 = i1;
+            }
+        }
+        j0 = j1;
+    }
+    // inv = L^-T L^-1, exploiting that row blocks of L^-1 above the diagonal vanish:
+    // inv[:, J] = (L^-1[J.., :])^T L^-1[J.., J].
     let lip = linv.as_ptr();
     let ip = inv.as_mut_ptr();
     let mut j0 = 0;
     while j0 < n {
         let j1 = (j0 + BLOCK).min(n);
-        // Rows j0..n of L^-1 are the only ones with nonzeros in columns j0..j1.
         // SAFETY: linv and inv are distinct matrices; all indices are inside n x n.
         unsafe {
             dgemm_raw(
@@ -236,10 +390,11 @@ mod tests {
 
     #[test]
     fn blocked_cholesky_and_inverse_match_nalgebra() {
-        for n in [1, 5, 64, 65, 150] {
+        for n in [1, 5, 64, 65, 150, 200] {
             let a = spd(n);
             let mut l = a.clone();
-            let logdet = cholesky_in_place(&mut l, n).unwrap();
+            let mut scratch = CholeskyScratch::new(n);
+            let logdet = cholesky_in_place(&mut l, n, &mut scratch).unwrap();
             let reference = a.clone().cholesky().unwrap();
             let lref = reference.l();
             for j in 0..n {
@@ -251,7 +406,7 @@ mod tests {
             assert!((logdet - det_ref).abs() < 1e-9);
             let mut linv = DMatrix::zeros(n, n);
             let mut inv = DMatrix::zeros(n, n);
-            spd_inverse_from_cholesky(&l, n, &mut linv, &mut inv);
+            spd_inverse_from_cholesky(&l, n, &scratch, &mut linv, &mut inv);
             let err = (&a * &inv - DMatrix::identity(n, n)).amax();
             assert!(err < 1e-9, "n={n} err={err}");
         }
@@ -260,6 +415,6 @@ mod tests {
     #[test]
     fn cholesky_rejects_indefinite() {
         let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(cholesky_in_place(&mut a, 2).is_none());
+        assert!(cholesky_in_place(&mut a, 2, &mut CholeskyScratch::new(2)).is_none());
     }
 }

@@ -3,7 +3,7 @@
 use crate::error::GpdmError;
 use crate::kernels::{DynamicsKernel, PoseKernel};
 use crate::lbfgs::StopReason;
-use crate::linalg::{cholesky_in_place, gemm, spd_inverse_from_cholesky};
+use crate::linalg::{cholesky_in_place, gemm, spd_inverse_from_cholesky, CholeskyScratch};
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
@@ -107,10 +107,12 @@ impl Gpdm {
             });
         }
         let mut k = pose_gram(&latent, &model.kernel_pose);
-        cholesky_in_place(&mut k, n).ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
+        let mut scratch = CholeskyScratch::new(n);
+        cholesky_in_place(&mut k, n, &mut scratch)
+            .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
         let mut linv = DMatrix::zeros(n, n);
         let mut kinv = DMatrix::zeros(n, n);
-        spd_inverse_from_cholesky(&k, n, &mut linv, &mut kinv);
+        spd_inverse_from_cholesky(&k, n, &scratch, &mut linv, &mut kinv);
         let mut alpha = DMatrix::zeros(n, d);
         gemm(1.0, &kinv, &y, 0.0, &mut alpha);
         let mean = DVector::from_column_slice(&model.mean);
@@ -162,6 +164,13 @@ impl Gpdm {
     /// Pose dimension D.
     pub fn pose_dim(&self) -> usize {
         self.y.ncols()
+    }
+
+    /// Mean pose-kernel correlation `exp(-inverse_width/2 |x_{t+1} - x_t|^2)` of
+    /// consecutive latent points: near 1 when the model can interpolate between frames
+    /// (what re-timing does), near 0 when consecutive frames have become unrelated.
+    pub fn neighbour_correlation(&self) -> f64 {
+        neighbour_correlation(&self.latent, self.model.kernel_pose.inverse_width)
     }
 
     /// K_Y^-1 (for samplers that need the predictive variance's gradient).
@@ -242,4 +251,16 @@ pub(crate) fn pose_gram(x: &DMatrix<f64>, pose: &PoseKernel) -> DMatrix<f64> {
         k[(i, i)] += 1.0 / pose.noise_precision;
     }
     k
+}
+
+/// See [`Gpdm::neighbour_correlation`].
+pub(crate) fn neighbour_correlation(x: &DMatrix<f64>, inverse_width: f64) -> f64 {
+    let n = x.nrows();
+    if n < 2 {
+        return 1.0;
+    }
+    (0..n - 1)
+        .map(|t| (-0.5 * inverse_width * (x.row(t + 1) - x.row(t)).norm_squared()).exp())
+        .sum::<f64>()
+        / (n - 1) as f64
 }

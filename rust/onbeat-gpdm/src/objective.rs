@@ -20,7 +20,7 @@
 
 use crate::error::GpdmError;
 use crate::kernels::{DynamicsKernel, PoseKernel};
-use crate::linalg::{cholesky_in_place, gemm, gemm_nt, spd_inverse_from_cholesky};
+use crate::linalg::{cholesky_in_place, gemm, gemm_nt, spd_inverse_from_cholesky, CholeskyScratch};
 use nalgebra::{DMatrix, DVector};
 
 /// Variance of the Gaussian prior on each scale w_k (the reference code's kappa^2).
@@ -73,6 +73,8 @@ struct Workspace {
     b: DMatrix<f64>,
     /// G_X X_in, (N-1) x d.
     gx_xin: DMatrix<f64>,
+    /// Cholesky scratch (shared by both kernels: they are factorised one after the other).
+    chol: CholeskyScratch,
 }
 
 /// The GPDM objective for one training matrix, with the current scales `w`.
@@ -148,6 +150,7 @@ impl Objective {
             x_out: DMatrix::zeros(m, q),
             b: DMatrix::zeros(m, q),
             gx_xin: DMatrix::zeros(m, q),
+            chol: CholeskyScratch::new(n),
         };
         Ok(Objective {
             yw: y.clone(),
@@ -273,9 +276,9 @@ impl Objective {
         }
         let ws = &mut self.ws;
 
-        // Squared distances between all latent points.
+        // Squared distances between all latent points (symmetric: half computed).
         for j in 0..n {
-            for i in 0..n {
+            for i in j..n {
                 let mut s = 0.0;
                 for c in 0..q {
                     let t = xs[i + c * n] - xs[j + c * n];
@@ -284,20 +287,24 @@ impl Objective {
                 ws.sq[(i, j)] = s;
             }
         }
+        mirror_lower(&mut ws.sq, n);
 
         // ---- pose term ----
         let half_gamma = -0.5 * pose.inverse_width;
-        for (r, s) in ws.rbf_y.iter_mut().zip(ws.sq.iter()) {
-            *r = pose.amplitude * (half_gamma * s).exp();
+        for j in 0..n {
+            for i in j..n {
+                ws.rbf_y[(i, j)] = pose.amplitude * (half_gamma * ws.sq[(i, j)]).exp();
+            }
         }
+        mirror_lower(&mut ws.rbf_y, n);
         ws.k_y.copy_from(&ws.rbf_y);
         let noise_y = 1.0 / pose.noise_precision;
         for i in 0..n {
             ws.k_y[(i, i)] += noise_y;
         }
-        let logdet_y = cholesky_in_place(&mut ws.k_y, n)
+        let logdet_y = cholesky_in_place(&mut ws.k_y, n, &mut ws.chol)
             .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
-        spd_inverse_from_cholesky(&ws.k_y, n, &mut ws.linv, &mut ws.kinv_y);
+        spd_inverse_from_cholesky(&ws.k_y, n, &ws.chol, &mut ws.linv, &mut ws.kinv_y);
         gemm(1.0, &ws.kinv_y, &self.yw, 0.0, &mut ws.a);
         let mut fit = 0.0;
         for k in 0..d {
@@ -354,19 +361,23 @@ impl Objective {
         gemm_nt(1.0, &ws.x_in, &ws.x_in, 0.0, &mut ws.dot_x);
         let half_gamma_x = -0.5 * dynk.inverse_width;
         for j in 0..m {
+            for i in j..m {
+                ws.rbf_x[(i, j)] = dynk.amplitude * (half_gamma_x * ws.sq[(i, j)]).exp();
+            }
+        }
+        mirror_lower(&mut ws.rbf_x, m);
+        for j in 0..m {
             for i in 0..m {
-                let r = dynk.amplitude * (half_gamma_x * ws.sq[(i, j)]).exp();
-                ws.rbf_x[(i, j)] = r;
-                ws.k_x[(i, j)] = r + dynk.linear * ws.dot_x[(i, j)];
+                ws.k_x[(i, j)] = ws.rbf_x[(i, j)] + dynk.linear * ws.dot_x[(i, j)];
             }
         }
         let noise_x = 1.0 / dynk.noise_precision;
         for i in 0..m {
             ws.k_x[(i, i)] += noise_x;
         }
-        let logdet_x = cholesky_in_place(&mut ws.k_x, m)
+        let logdet_x = cholesky_in_place(&mut ws.k_x, m, &mut ws.chol)
             .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
-        spd_inverse_from_cholesky(&ws.k_x, m, &mut ws.linv_x, &mut ws.kinv_x);
+        spd_inverse_from_cholesky(&ws.k_x, m, &ws.chol, &mut ws.linv_x, &mut ws.kinv_x);
         gemm(1.0, &ws.kinv_x, &ws.x_out, 0.0, &mut ws.b);
         let fit_x: f64 = ws.x_out.iter().zip(ws.b.iter()).map(|(u, v)| u * v).sum();
         let x1_sq: f64 = (0..q).map(|c| xs[c * n] * xs[c * n]).sum();
@@ -419,6 +430,15 @@ impl Objective {
             pose: pose_value,
             dynamics: dyn_value,
         })
+    }
+}
+
+/// Copy the lower triangle of the leading `n x n` block onto the upper one.
+fn mirror_lower(a: &mut DMatrix<f64>, n: usize) {
+    for j in 0..n {
+        for i in j + 1..n {
+            a[(j, i)] = a[(i, j)];
+        }
     }
 }
 

@@ -1,0 +1,105 @@
+//! Speed and scale figures for the GPDM trainer (run with `--release`):
+//!
+//! `cargo run --release -p onbeat-gpdm --example bench [-- N...]`
+//!
+//! For each N (default 136, 500, 1000): time per objective+gradient evaluation and its
+//! flop count, iterations and seconds to reach the reference code's 100-outer-iteration
+//! objective on the paper's walk (-39284.895, N = 136 only), and the final objective
+//! under the default stopping rule. Longer training sets are built from the walk cycle
+//! by repeating it with a small deterministic perturbation (a longer walk).
+
+use nalgebra::DMatrix;
+use onbeat_gpdm::init::{centre, pca_latent};
+use onbeat_gpdm::objective::{pack, Objective};
+use onbeat_gpdm::{read_matrix_csv, DynamicsKernel, GpdmParams, PoseKernel};
+use std::time::Instant;
+
+const WALK: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
+);
+const REFERENCE_100: f64 = -39284.895;
+
+fn training_set(base: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
+    let (m, d) = (base.nrows(), base.ncols());
+    DMatrix::from_fn(n, d, |i, j| {
+        let cycle = i / m;
+        let wobble = 0.02 * ((i as f64) * 0.37 + j as f64).sin() * (cycle as f64).min(1.0);
+        base[(i % m, j)] * (1.0 + 0.01 * cycle as f64) + wobble
+    })
+}
+
+fn flops(n: usize, d: usize) -> f64 {
+    let (n, d, m) = (n as f64, d as f64, (n - 1) as f64);
+    // Cholesky n^3/3, blocked trailing GEMM ~ doubles it; L^-1 n^3/3; inverse GEMM ~ n^3;
+    // K^-1 (YW) 2 n^2 D; A A^T 2 n^2 D; the dynamics block the same with D -> d.
+    let pose = 2.0 / 3.0 * n.powi(3) + n.powi(3) / 3.0 + n.powi(3) + 4.0 * n * n * d;
+    let dynamics = 2.0 / 3.0 * m.powi(3) + m.powi(3) / 3.0 + m.powi(3) + 4.0 * m * m * 3.0;
+    pose + dynamics
+}
+
+fn main() {
+    let sizes: Vec<usize> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
+    let sizes = if sizes.is_empty() {
+        vec![136, 500, 1000]
+    } else {
+        sizes
+    };
+    let walk = read_matrix_csv(WALK).expect("shared walk matrix");
+    for &n in &sizes {
+        let y = if n == walk.nrows() {
+            walk.clone()
+        } else {
+            training_set(&walk, n)
+        };
+        let (yc, _) = centre(&y);
+        let x = pca_latent(&yc, 3).expect("pca");
+        let z = pack(&x, &PoseKernel::default(), &DynamicsKernel::default());
+        let mut obj = Objective::new(yc.clone(), 3, 1.0).expect("objective");
+        let mut g = vec![0.0; z.len()];
+        let reps = (2e9 / flops(n, y.ncols())).clamp(3.0, 2000.0) as usize;
+        obj.evaluate(&z, Some(&mut g)).expect("eval");
+        let t = Instant::now();
+        for _ in 0..reps {
+            obj.evaluate(&z, Some(&mut g)).expect("eval");
+        }
+        let per = t.elapsed().as_secs_f64() / reps as f64;
+        let fl = flops(n, y.ncols());
+        println!(
+            "N={n} D={}: {:.3} ms per objective+gradient, {:.1} Mflop, {:.2} Gflop/s",
+            y.ncols(),
+            per * 1e3,
+            fl / 1e6,
+            fl / per / 1e9
+        );
+        // Full budget run to read the time to the reference objective off the trace.
+        let budget = if n <= 200 { 3000 } else { 600 };
+        let model = GpdmParams::new()
+            .max_iterations(budget)
+            .tolerance(0.0)
+            .fit(&y)
+            .expect("fit");
+        let m = model.model();
+        if let Some(hit) = m.trace.iter().find(|t| t[2] <= REFERENCE_100) {
+            println!(
+                "  reached {REFERENCE_100} at iteration {} after {:.3} s",
+                hit[0], hit[1]
+            );
+        } else {
+            println!("  did not reach {REFERENCE_100} in {budget} iterations");
+        }
+        println!(
+            "  budget {budget}: objective {:.3} after {} iterations, {:.3} s",
+            m.objective, m.iterations, m.seconds
+        );
+        let stop = GpdmParams::new().fit(&y).expect("fit");
+        let s = stop.model();
+        println!(
+            "  default stopping rule: objective {:.3} after {} iterations, {:.3} s ({:?})",
+            s.objective, s.iterations, s.seconds, s.stop_reason
+        );
+    }
+}
