@@ -2,7 +2,7 @@
 //!
 //! `cargo run --release -p onbeat-gpdm --example bench [-- N...]`
 //!
-//! For each N (default 136, 500, 1000): time per objective+gradient evaluation and its
+//! For each N (default 136, 500, 1000, 2000): time per objective+gradient evaluation and its
 //! flop count, iterations and seconds to reach the reference code's 100-outer-iteration
 //! objective on the paper's walk (-39284.895, N = 136 only), and the final objective
 //! under the default stopping rule. Longer training sets are built from the walk cycle
@@ -38,13 +38,32 @@ fn flops(n: usize, d: usize) -> f64 {
     pose + dynamics
 }
 
+/// Process CPU seconds (user + system) from /proc: the machine is shared, so wall time
+/// alone overstates our cost.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let tick = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    (tick(11) + tick(12)) / 100.0
+}
+
 fn main() {
     let sizes: Vec<usize> = std::env::args()
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
     let sizes = if sizes.is_empty() {
-        vec![136, 500, 1000]
+        vec![136, 500, 1000, 2000]
     } else {
         sizes
     };
@@ -62,27 +81,44 @@ fn main() {
         let mut g = vec![0.0; z.len()];
         let reps = (2e9 / flops(n, y.ncols())).clamp(3.0, 2000.0) as usize;
         obj.evaluate(&z, Some(&mut g)).expect("eval");
-        let t = Instant::now();
+        let (t, c) = (Instant::now(), cpu_seconds());
         for _ in 0..reps {
             obj.evaluate(&z, Some(&mut g)).expect("eval");
         }
         let per = t.elapsed().as_secs_f64() / reps as f64;
+        let per_cpu = (cpu_seconds() - c) / reps as f64;
         let fl = flops(n, y.ncols());
         println!(
-            "N={n} D={}: {:.3} ms per objective+gradient, {:.1} Mflop, {:.2} Gflop/s",
+            "N={n} D={}: {:.3} ms wall ({:.3} ms cpu) per objective+gradient, {:.1} Mflop, {:.2} Gflop/s (cpu), {reps} reps",
             y.ncols(),
             per * 1e3,
+            per_cpu * 1e3,
             fl / 1e6,
-            fl / per / 1e9
+            fl / per_cpu.max(1e-12) / 1e9
         );
+        if n > 1000 {
+            let sub = GpdmParams::new().fit(&y).expect("fit");
+            let s = sub.model();
+            println!(
+                "  dense training beyond 1000 frames is not run; subsampled to {} frames (stride {}): objective {:.3} after {} iterations, {:.3} s",
+                s.latent.len(),
+                s.frame_stride,
+                s.objective,
+                s.iterations,
+                s.seconds
+            );
+            continue;
+        }
         // Full budget run to read the time to the reference objective off the trace.
-        let budget = if n <= 200 { 3000 } else { 600 };
+        let budget = if n <= 200 { 1000 } else { 300 };
+        let c0 = cpu_seconds();
         let model = GpdmParams::new()
             .max_iterations(budget)
             .tolerance(0.0)
             .fit(&y)
             .expect("fit");
         let m = model.model();
+        let cpu = cpu_seconds() - c0;
         if let Some(hit) = m.trace.iter().find(|t| t[2] <= REFERENCE_100) {
             println!(
                 "  reached {REFERENCE_100} at iteration {} after {:.3} s",
@@ -92,14 +128,16 @@ fn main() {
             println!("  did not reach {REFERENCE_100} in {budget} iterations");
         }
         println!(
-            "  budget {budget}: objective {:.3} after {} iterations, {:.3} s",
-            m.objective, m.iterations, m.seconds
+            "  budget {budget}: objective {:.3} after {} iterations, {:.3} s wall, {:.3} s cpu",
+            m.objective, m.iterations, m.seconds, cpu
         );
+        let c0 = cpu_seconds();
         let stop = GpdmParams::new().fit(&y).expect("fit");
+        let cpu = cpu_seconds() - c0;
         let s = stop.model();
         println!(
-            "  default stopping rule: objective {:.3} after {} iterations, {:.3} s ({:?})",
-            s.objective, s.iterations, s.seconds, s.stop_reason
+            "  default stopping rule: objective {:.3} after {} iterations, {:.3} s wall, {:.3} s cpu ({:?})",
+            s.objective, s.iterations, s.seconds, cpu, s.stop_reason
         );
     }
 }

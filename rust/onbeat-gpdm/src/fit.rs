@@ -47,6 +47,7 @@ pub struct GpdmParams {
     memory: usize,
     optimize_scales: bool,
     min_neighbour_correlation: f64,
+    max_training_frames: usize,
 }
 
 impl Default for GpdmParams {
@@ -60,6 +61,7 @@ impl Default for GpdmParams {
             memory: 10,
             optimize_scales: true,
             min_neighbour_correlation: 0.95,
+            max_training_frames: 1000,
         }
     }
 }
@@ -120,6 +122,15 @@ impl GpdmParams {
         self
     }
 
+    /// Longest training set trained densely. A longer clip is subsampled to every k-th
+    /// frame (k the smallest stride that fits), because the dense GPDM costs `O(N^3)` time
+    /// and `O(N^2)` memory per evaluation (measured in the crate README: N = 1000 is
+    /// about 50x the cost of N = 136 per evaluation). Must be >= 3.
+    pub fn max_training_frames(mut self, n: usize) -> Self {
+        self.max_training_frames = n;
+        self
+    }
+
     fn validate(&self, y: &DMatrix<f64>) -> Result<(), GpdmError> {
         for j in 0..y.ncols() {
             if let Some(i) = y.column(j).iter().position(|v| !v.is_finite()) {
@@ -140,6 +151,12 @@ impl GpdmParams {
             return Err(GpdmError::InvalidParameter {
                 name: "cycle_iterations/memory",
                 problem: "must be at least 1".into(),
+            });
+        }
+        if self.max_training_frames < 3 {
+            return Err(GpdmError::InvalidParameter {
+                name: "max_training_frames",
+                problem: format!("{} is below 3", self.max_training_frames),
             });
         }
         if !(0.0..1.0).contains(&self.min_neighbour_correlation) {
@@ -168,6 +185,15 @@ impl GpdmParams {
     pub fn fit(&self, y: &DMatrix<f64>) -> Result<Gpdm, GpdmError> {
         self.validate(y)?;
         let start = Instant::now();
+        let stride = y.nrows().div_ceil(self.max_training_frames).max(1);
+        let subsampled;
+        let y = if stride > 1 {
+            let rows = y.nrows().div_ceil(stride);
+            subsampled = DMatrix::from_fn(rows, y.ncols(), |i, j| y[(i * stride, j)]);
+            &subsampled
+        } else {
+            y
+        };
         let (yc, mean) = centre(y);
         let q = self.latent_dim;
         let n = yc.nrows();
@@ -265,6 +291,7 @@ impl GpdmParams {
             seconds: start.elapsed().as_secs_f64(),
             trace,
             stop_reason: Some(reason),
+            frame_stride: stride,
         };
         Gpdm::from_model(model)
     }

@@ -1,8 +1,7 @@
 //! Re-timing in latent space: a seeded hybrid (Hamiltonian) Monte Carlo sampler of the
 //! latent points of a segment whose length changes.
 //!
-//! A segment of the target runs from latent time `from` to `to` (training frames, may be
-//! fractional) and must become `frames` output frames. Its endpoints are fixed at the
+//! A segment of the target runs from clip frame `from` to `to` (may be fractional) and must become `frames` output frames. Its endpoints are fixed at the
 //! learned latent points of `from` and `to` (so consecutive segments join without a
 //! jump), and the `frames - 2` interior points start *equally spaced in time along the
 //! learned latent path* (linear interpolation between the latent points of neighbouring
@@ -139,11 +138,12 @@ impl SegmentSampler {
         Ok(())
     }
 
-    /// Latent point of (fractional) training frame `t` on the learned path.
+    /// Latent point of (fractional) clip frame `t` on the learned path (clip frames are
+    /// training frames times the model's frame stride).
     pub fn path_point(gpdm: &Gpdm, t: f64) -> Vec<f64> {
         let x = gpdm.latent();
         let n = x.nrows();
-        let t = t.clamp(0.0, (n - 1) as f64);
+        let t = (t / gpdm.frame_stride() as f64).clamp(0.0, (n - 1) as f64);
         let i = (t.floor() as usize).min(n - 2);
         let f = t - i as f64;
         (0..x.ncols())
@@ -151,7 +151,7 @@ impl SegmentSampler {
             .collect()
     }
 
-    /// Sample the `frames` latent points of the segment from training time `from` to `to`
+    /// Sample the `frames` latent points of the segment from clip frame `from` to `to`
     /// (`stream` separates the random streams of different segments of one clip).
     pub fn sample(
         &self,
@@ -162,13 +162,12 @@ impl SegmentSampler {
         stream: u64,
     ) -> Result<SegmentSample, GpdmError> {
         self.validate()?;
-        let n = gpdm.latent().nrows();
-        let last = (n - 1) as f64;
+        let last = gpdm.last_clip_frame();
         for (name, t) in [("from", from), ("to", to)] {
             if !(t.is_finite() && (0.0..=last).contains(&t)) {
                 return Err(GpdmError::InvalidParameter {
                     name: "segment",
-                    problem: format!("{name} = {t} is outside the training frames 0..={last}"),
+                    problem: format!("{name} = {t} is outside the trained clip frames 0..={last}"),
                 });
             }
         }
@@ -266,7 +265,7 @@ impl SegmentSampler {
         })
     }
 
-    /// Sample a whole re-timed clip: `keys` are `(training time, output frame)` pairs with
+    /// Sample a whole re-timed clip: `keys` are `(clip frame, output frame)` pairs with
     /// both increasing strictly; the result has the latent points of output frames
     /// `keys[0].1 ..= keys.last().1` (segments share their key frames).
     pub fn sample_path(

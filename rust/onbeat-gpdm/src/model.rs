@@ -35,6 +35,14 @@ pub struct GpdmModel {
     /// Why training stopped.
     #[serde(default)]
     pub stop_reason: Option<StopReason>,
+    /// Clip frames per training frame: training frame i is clip frame `i * frame_stride`
+    /// (1 unless a long clip was subsampled to bound training cost).
+    #[serde(default = "one")]
+    pub frame_stride: usize,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// A learned GPDM ready for prediction.
@@ -100,6 +108,12 @@ impl Gpdm {
                 model.scales.len()
             )));
         }
+        if model.frame_stride == 0 {
+            return Err(GpdmError::InvalidParameter {
+                name: "frame_stride",
+                problem: "must be at least 1".into(),
+            });
+        }
         if !model.kernel_pose.is_valid() || !model.kernel_dynamics.is_valid() {
             return Err(GpdmError::InvalidParameter {
                 name: "kernel",
@@ -154,6 +168,16 @@ impl Gpdm {
     /// Data mean (length D).
     pub fn mean(&self) -> &DVector<f64> {
         &self.mean
+    }
+
+    /// Clip frames per training frame (see [`GpdmModel::frame_stride`]).
+    pub fn frame_stride(&self) -> usize {
+        self.model.frame_stride
+    }
+
+    /// Last clip frame covered by the training frames.
+    pub fn last_clip_frame(&self) -> f64 {
+        ((self.latent.nrows() - 1) * self.model.frame_stride) as f64
     }
 
     /// Latent dimension d.

@@ -158,3 +158,26 @@ fn rejects_bad_input() {
         .sample(&model, 0.0, 5.0, 10, 0)
         .is_err());
 }
+
+#[test]
+fn long_clips_are_subsampled_and_sampled_in_clip_frames() {
+    let y = periodic(90);
+    let model = GpdmParams::new()
+        .max_training_frames(30)
+        .max_iterations(30)
+        .fit(&y)
+        .unwrap();
+    assert_eq!(model.frame_stride(), 3);
+    assert_eq!(model.latent().nrows(), 30);
+    assert_eq!(model.last_clip_frame(), 87.0);
+    let path = SegmentSampler::new()
+        .sample_path(&model, &[(0.0, 0), (45.0, 20), (87.0, 40)])
+        .unwrap();
+    let p = SegmentSampler::path_point(&model, 45.0);
+    assert!((path[(20, 0)] - p[0]).abs() < 1e-12);
+    // Clip frame 45 is training frame 15.
+    assert!((p[1] - model.latent()[(15, 1)]).abs() < 1e-12);
+    assert!(SegmentSampler::new()
+        .sample(&model, 0.0, 88.0, 5, 0)
+        .is_err());
+}
