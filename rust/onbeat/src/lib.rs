@@ -9,6 +9,7 @@
 
 pub mod error;
 pub mod files;
+pub mod gpdm_method;
 pub mod options;
 pub mod report;
 pub mod sample;

@@ -111,12 +111,13 @@ pub fn transfer(
     options: &TransferOptions,
 ) -> Result<Transfer> {
     let mut timings = Timings::default();
-    let rhythm = timings.time("rhythm", || analyse_rhythm(source, options, "source"))?;
     let tname = if target.name.is_empty() {
         "target"
     } else {
         target.name.as_str()
     };
+    check_same_span(target_positions, target, tname)?;
+    let rhythm = timings.time("rhythm", || analyse_rhythm(source, options, "source"))?;
     let features = timings.time("features", || {
         analyse_features(target_positions, options, tname)
     })?;
@@ -154,6 +155,40 @@ pub struct Retimed {
     pub target_times: Vec<f64>,
     /// Per-frame predictive variance, for methods that have one (GPDM).
     pub variance: Option<Vec<f64>>,
+}
+
+/// The feature points are found on `positions` and applied to `motion`: both must cover
+/// the same time span (to within a frame of either), or the matches would point at the
+/// wrong moments.
+fn check_same_span(positions: &JointPositions, motion: &Motion, name: &str) -> Result<()> {
+    crate::stages::check_positions(positions, name)?;
+    if motion.frames() == 0 || !(motion.fps.is_finite() && motion.fps > 0.0) {
+        return Err(Error::Positions {
+            input: name.to_string(),
+            reason: format!(
+                "the target motion has {} frames at {} fps",
+                motion.frames(),
+                motion.fps
+            ),
+        });
+    }
+    let a = (positions.frames() - 1) as f64 / positions.fps;
+    let b = motion.duration();
+    let tolerance = 1.0 / positions.fps.min(motion.fps) + 1e-9;
+    if (a - b).abs() > tolerance {
+        return Err(Error::Positions {
+            input: name.to_string(),
+            reason: format!(
+                "the positions span {a:.3} s ({} frames at {} fps) but the motion {b:.3} s \
+                 ({} frames at {} fps): they must be the same clip",
+                positions.frames(),
+                positions.fps,
+                motion.frames(),
+                motion.fps
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The beats to match against (extended when allowed and needed) and the matches

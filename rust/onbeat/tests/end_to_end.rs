@@ -89,7 +89,8 @@ fn written_output_reads_back_as_the_same_motion() {
 #[test]
 fn in_memory_transfer_of_samples_hits_the_beats() {
     let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(16.0), None, 3).unwrap();
-    let walker = make_sample(Sample::Walker, Some(10.0), Some(60.0), 3).unwrap();
+    // At 60 fps (the analysis runs at 30): the walker steps every 16 frames, 3.75 steps/s.
+    let walker = make_sample(Sample::Walker, Some(6.0), Some(60.0), 3).unwrap();
     let options = TransferOptions::builder().build().unwrap();
     let t = transfer(&dancer.positions(), &walker.positions(), &walker, &options).unwrap();
     assert!(t.matches.len() >= 5);
@@ -111,4 +112,8 @@ fn in_memory_transfer_of_samples_hits_the_beats() {
     for stage in ["rhythm", "features", "matching", "retime"] {
         assert!(t.timings.get(stage).is_some(), "no timing for {stage}");
     }
+    // Positions of another clip than the motion are refused.
+    let shorter = make_sample(Sample::Walker, Some(3.0), Some(60.0), 3).unwrap();
+    let err = transfer(&dancer.positions(), &shorter.positions(), &walker, &options).unwrap_err();
+    assert!(err.to_string().contains("same clip"), "{err}");
 }

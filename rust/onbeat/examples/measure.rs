@@ -1,0 +1,114 @@
+//! Prints the figures the issue asks for, measured in-process on the real CMU clips:
+//! transfer wall time 60_10 -> 02_01 (median of runs), parse throughput on the largest
+//! clip, end-to-end beat-hit offsets, and the AFPR of every dance clip.
+//!
+//! `cargo run --release -p onbeat --example measure`
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use onbeat::files::{analysis_positions, beats_file, load_motion, transfer_files};
+use onbeat::{beat_hits, TransferOptions};
+
+const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+
+fn cmu(name: &str) -> PathBuf {
+    Path::new(CMU).join(name)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() -> Result<(), onbeat::Error> {
+    let options = TransferOptions::builder().source_fps(60.0).build()?;
+    let out = std::env::temp_dir().join("onbeat-measure.bvh");
+    let (source, target) = (cmu("60_10_scaled.bvh"), cmu("02_01.amc"));
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..20 {
+        let start = Instant::now();
+        let t = transfer_files(&source, &target, Some(&out), &options)?;
+        times.push(start.elapsed().as_secs_f64());
+        last = Some(t);
+    }
+    let t = last.expect("ran at least once");
+    println!(
+        "transfer 60_10 -> 02_01 (load, analyse, warp, write): median {:.1} ms over 20 runs",
+        1e3 * median(times)
+    );
+    for (stage, s) in &t.timings.0 {
+        println!("  {stage:12} {:.2} ms", 1e3 * s);
+    }
+    let written = load_motion(&out, None, None, None)?;
+    let hits = beat_hits(&analysis_positions(&written, 30.0)?, &t.matches, &options)?;
+    println!(
+        "beat hits: {} matches, offsets {:?}, mean |offset| {:.2}, max {} frames",
+        t.matches.len(),
+        hits.offsets,
+        hits.mean,
+        hits.max
+    );
+
+    // Parse throughput on the largest clip.
+    let largest = std::fs::read_dir(CMU)
+        .map_err(|e| onbeat::Error::Output {
+            path: CMU.into(),
+            reason: e.to_string(),
+        })?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("bvh" | "amc")))
+        .max_by_key(|p| std::fs::metadata(p).map(|m| m.len()).unwrap_or(0))
+        .expect("clips present");
+    let bytes = std::fs::metadata(&largest).map(|m| m.len()).unwrap_or(0) as f64;
+    let mut parse = Vec::new();
+    for _ in 0..10 {
+        let start = Instant::now();
+        load_motion(&largest, None, None, None)?;
+        parse.push(start.elapsed().as_secs_f64());
+    }
+    let p = median(parse);
+    println!(
+        "parse {}: {:.2} MB in {:.1} ms = {:.0} MB/s",
+        largest.display(),
+        bytes / 1e6,
+        1e3 * p,
+        bytes / 1e6 / p
+    );
+
+    // AFPR of every dance clip.
+    let dances: [(&str, Option<f64>); 11] = [
+        ("60_10_scaled.bvh", Some(60.0)),
+        ("61_10_scaled.bvh", Some(60.0)),
+        ("05_02.amc", None),
+        ("05_03.amc", None),
+        ("05_04.amc", None),
+        ("05_05.amc", None),
+        ("05_11.amc", None),
+        ("05_16.amc", None),
+        ("lambada.amc", None),
+        ("charleston1.amc", None),
+        ("charleston2.amc", None),
+    ];
+    println!("dance clips (analysis at 30 fps):");
+    for (name, fps) in dances {
+        let mut b = TransferOptions::builder();
+        if let Some(f) = fps {
+            b = b.source_fps(f);
+        }
+        match beats_file(&cmu(name), &b.build()?) {
+            Ok((r, _)) => println!(
+                "  {name:18} {:4} frames  {:3} beats  period {:6.2}  AFPR {:6.2} frames  {:6.1} BPM",
+                r.frames,
+                r.beats.len(),
+                r.period,
+                r.afpr,
+                r.tempo_bpm
+            ),
+            Err(e) => println!("  {name:18} error: {e}"),
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,232 @@
+//! `--method gpdm`: re-timing in the latent space of a GPDM of the target
+//! (ALGORITHM.md section 4, "gpdm", and section 5).
+//!
+//! 1. The target is brought to the analysis rate R and encoded as channel vectors by
+//!    onbeat-retime's [`ChannelEncoding`] (joint rotations as continuous rotation vectors,
+//!    root height, root velocity in its heading frame, heading rate). Rotation columns are
+//!    in radians; the other columns are rescaled so that their spread matches the mean
+//!    spread of the rotation columns (a root speed in units/s would otherwise dominate the
+//!    kernel), and scaled back after prediction.
+//! 2. A GPDM is learned on that matrix ([`GpdmParams`], default stopping rule).
+//! 3. The time map through the matched pairs gives, for every output frame at R, the
+//!    target frame it shows. Between two consecutive keys (the matched pairs, plus the
+//!    first and last output frames) the segment is re-timed in latent space: endpoints
+//!    fixed at the learned latent points, interior points drawn by the seeded HMC sampler
+//!    equally spaced along the learned path. Consecutive segments share their key frame,
+//!    so the joined latent path has no jump.
+//! 4. Poses by mean prediction, the predictive variance per frame as reliability, decoded
+//!    back to a motion (root motion integrated from the velocity channels), resampled to
+//!    the output rate when it differs from R.
+
+use nalgebra::DMatrix;
+use onbeat_gpdm::{Gpdm, GpdmError, GpdmParams, SegmentSampler};
+use onbeat_motion::{Motion, MotionError};
+use onbeat_retime::{ChannelEncoding, Column, RetimeError, TimeMap};
+use thiserror::Error;
+
+use crate::options::TransferOptions;
+use crate::transfer::Retimed;
+
+/// What can go wrong in the GPDM re-timing.
+#[derive(Debug, Error)]
+pub enum GpdmMethodError {
+    /// Resampling the target failed.
+    #[error(transparent)]
+    Motion(#[from] MotionError),
+    /// Encoding, time map or decoding failed on `input`.
+    #[error("{input}: re-timing: {source}")]
+    Retime {
+        input: String,
+        #[source]
+        source: RetimeError,
+    },
+    /// Learning or sampling the GPDM failed on `input`.
+    #[error("{input}: GPDM: {source}")]
+    Gpdm {
+        input: String,
+        #[source]
+        source: GpdmError,
+    },
+    /// The matches do not describe a re-timing.
+    #[error("{input}: GPDM re-timing: {reason}")]
+    Matches { input: String, reason: String },
+}
+
+/// The re-timed target and the GPDM that produced it.
+#[derive(Debug, Clone)]
+pub struct GpdmRetimed {
+    /// Motion, time map, target times and per-frame variance (at the output rate).
+    pub retimed: Retimed,
+    /// The learned model (its `model()` has the objective, iterations and seconds).
+    pub gpdm: Gpdm,
+    /// Per-column scale applied before learning (channel value = model value * scale).
+    pub column_scales: Vec<f64>,
+}
+
+impl GpdmRetimed {
+    /// Objective at the learned parameters.
+    pub fn objective(&self) -> f64 {
+        self.gpdm.model().objective
+    }
+    /// Training wall-clock seconds.
+    pub fn training_seconds(&self) -> f64 {
+        self.gpdm.model().seconds
+    }
+}
+
+/// Column scales: 1 for rotations, mean rotation spread / own spread for the others.
+fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
+    let std = |k: usize| {
+        let c = y.column(k);
+        let m = c.mean();
+        (c.iter().map(|v| (v - m).powi(2)).sum::<f64>() / c.len().max(1) as f64).sqrt()
+    };
+    let rot: Vec<f64> = columns
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| matches!(c, Column::Rotation { .. }))
+        .map(|(k, _)| std(k))
+        .collect();
+    let reference = if rot.is_empty() {
+        1.0
+    } else {
+        rot.iter().sum::<f64>() / rot.len() as f64
+    };
+    columns
+        .iter()
+        .enumerate()
+        .map(|(k, c)| match c {
+            Column::Rotation { .. } => 1.0,
+            _ => {
+                let s = std(k);
+                if s > 1e-12 && reference > 0.0 {
+                    s / reference
+                } else {
+                    1.0
+                }
+            }
+        })
+        .collect()
+}
+
+/// Re-times `target` through `matches` (analysis frames `(feature point, beat)`) in the
+/// latent space of a GPDM learned with `params`.
+pub fn retime_gpdm(
+    target: &Motion,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    params: &GpdmParams,
+    target_name: &str,
+) -> Result<GpdmRetimed, GpdmMethodError> {
+    let r = options.fps();
+    let retime_err = |source| GpdmMethodError::Retime {
+        input: target_name.to_string(),
+        source,
+    };
+    let gpdm_err = |source| GpdmMethodError::Gpdm {
+        input: target_name.to_string(),
+        source,
+    };
+    if matches.is_empty() {
+        return Err(GpdmMethodError::Matches {
+            input: target_name.to_string(),
+            reason: "no matched feature points".into(),
+        });
+    }
+    let at_r = target.resample(r)?;
+    let up = target.up.unit();
+    let encoding = ChannelEncoding::fit(&at_r, up).map_err(retime_err)?;
+    let start = encoding.start_of(&at_r).map_err(retime_err)?;
+    let mut y = encoding.encode(&at_r).map_err(retime_err)?;
+    let scales = column_scales(encoding.columns(), &y);
+    for (k, s) in scales.iter().enumerate() {
+        y.column_mut(k).unscale_mut(*s);
+    }
+    let gpdm = params.fit(&y).map_err(gpdm_err)?;
+
+    // Time map and the target frame (at R) shown at every output frame (at R).
+    let pairs: Vec<(f64, f64)> = matches
+        .iter()
+        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
+        .collect();
+    let map = TimeMap::new(&pairs, options.interpolation(), at_r.duration()).map_err(retime_err)?;
+    let frames = (map.output_end() * r + 1e-9).floor() as usize + 1;
+    let last = gpdm.last_clip_frame();
+    let shown: Vec<f64> = map
+        .sample(r, frames)
+        .iter()
+        .map(|t| (t * r).clamp(0.0, last))
+        .collect();
+    // Keys: first output frame, the matched beats, last output frame.
+    let mut keys: Vec<(f64, usize)> = vec![(shown[0], 0)];
+    for &(v, u) in matches {
+        if u > keys[keys.len() - 1].1 && u < frames {
+            keys.push(((v as f64).min(last), u));
+        }
+    }
+    if frames - 1 > keys[keys.len() - 1].1 {
+        keys.push((shown[frames - 1], frames - 1));
+    }
+    let sampler = SegmentSampler::new().seed(options.seed());
+    let q = gpdm.latent_dim();
+    let mut latent = DMatrix::zeros(frames, q);
+    for (s, w) in keys.windows(2).enumerate() {
+        let ((t0, f0), (t1, f1)) = (w[0], w[1]);
+        let n = f1 - f0 + 1;
+        if t1 > t0 {
+            let seg = sampler
+                .sample(&gpdm, t0, t1, n, s as u64)
+                .map_err(gpdm_err)?;
+            for k in 0..n {
+                latent.row_mut(f0 + k).copy_from(&seg.latent.row(k));
+            }
+        } else {
+            // The time map holds the target still here (clamped at an end): hold the pose.
+            let p = SegmentSampler::path_point(&gpdm, t0);
+            for k in 0..n {
+                for c in 0..q {
+                    latent[(f0 + k, c)] = p[c];
+                }
+            }
+        }
+    }
+    if keys.len() == 1 {
+        let p = SegmentSampler::path_point(&gpdm, keys[0].0);
+        for c in 0..q {
+            latent[(0, c)] = p[c];
+        }
+    }
+    let (mut poses, variance) = gpdm.predict_many(&latent).map_err(gpdm_err)?;
+    for (k, s) in scales.iter().enumerate() {
+        poses.column_mut(k).scale_mut(*s);
+    }
+    let mut motion = encoding.decode(&poses, r, &start).map_err(retime_err)?;
+    motion.name = target.name.clone();
+    let output_fps = options.output_fps();
+    let (motion, variance) = if (output_fps - r).abs() > 1e-9 * r {
+        let out = motion.resample(output_fps)?;
+        let var = (0..out.frames())
+            .map(|i| {
+                let f = (i as f64 * r / output_fps).min((frames - 1) as f64);
+                let a = f.floor() as usize;
+                let b = (a + 1).min(frames - 1);
+                let u = f - a as f64;
+                variance[a] * (1.0 - u) + variance[b] * u
+            })
+            .collect();
+        (out, var)
+    } else {
+        (motion, variance)
+    };
+    let target_times = map.sample(output_fps, motion.frames());
+    Ok(GpdmRetimed {
+        retimed: Retimed {
+            motion,
+            time_map: map,
+            target_times,
+            variance: Some(variance),
+        },
+        gpdm,
+        column_scales: scales,
+    })
+}
