@@ -57,6 +57,7 @@ fn main() {
         "clip", "frames", "P", "BPM", "AFPR", "BPM", "beats"
     );
     let mut longest: Option<(String, JointPositions)> = None;
+    let mut salsa: Vec<Vec<usize>> = Vec::new();
     for &(name, file, asf, fps) in DANCES {
         let pos = match positions(file, asf, fps) {
             Ok(p) => p,
@@ -86,12 +87,30 @@ fn main() {
             }
             Err(e) => println!("{name:13} {e}"),
         }
+        if name.starts_with("salsa") {
+            if let Ok(r) = params.extract(&pos) {
+                salsa.push(r.beats);
+            }
+        }
         if longest
             .as_ref()
             .is_none_or(|(_, l)| l.frames() < pos.frames())
         {
             longest = Some((name.to_string(), pos));
         }
+    }
+    if let [a, b] = salsa.as_slice() {
+        let near = |x: &[usize], y: &[usize]| {
+            x.iter()
+                .filter(|&&u| y.iter().any(|&v| u.abs_diff(v) <= 2))
+                .count() as f64
+                / x.len().max(1) as f64
+        };
+        println!(
+            "salsa partners: {:.0} % of 60_10's beats within 2 frames of 61_10's, {:.0} % the other way",
+            100.0 * near(a, b),
+            100.0 * near(b, a)
+        );
     }
     if let Some((name, pos)) = longest {
         let runs = 20;

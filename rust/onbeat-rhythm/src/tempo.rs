@@ -41,7 +41,7 @@ use serde::Serialize;
 /// Centre of the log-normal tempo prior, in BPM (see the module doc for the choice).
 pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 155.0;
 /// Spread of the tempo prior, in octaves (standard deviation of log2 tempo).
-pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 0.5;
+pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 0.7;
 
 /// One local maximum of the tempo score, for diagnostics and for the user's judgement.
 #[derive(Debug, Clone, Serialize, PartialEq)]

@@ -23,8 +23,8 @@ pub fn detrend(x: &[f64], half: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Mean normalised autocorrelation of `x` for lags `0..=max_lag`, over windows of `win`
-/// frames hopping by `win / 4`. Entry `l` is in [-1, 1]; entry 0 is 1 (or 0 for a signal
+/// Normalised autocorrelation of `x` for lags `0..=max_lag`, pooled over windows of `win`
+/// frames hopping by `win / 4` (covariances and norms summed over windows). Entry `l` is in [-1, 1]; entry 0 is 1 (or 0 for a signal
 /// without variance).
 pub fn windowed_acf(x: &[f64], max_lag: usize, win: usize) -> Vec<f64> {
     let n = x.len();
@@ -47,10 +47,13 @@ pub fn windowed_acf(x: &[f64], max_lag: usize, win: usize) -> Vec<f64> {
                 sxx += u * u;
                 syy += v * v;
             }
+            // Summing covariances and norms over windows (rather than averaging the
+            // per-window coefficients) weights each window by its motion energy: a still
+            // passage (a dancer waiting for the music) adds no noise to the estimate.
             let den = (sxx * syy).sqrt();
             if den > 1e-300 {
-                *a += sxy / den;
-                *w += 1.0;
+                *a += sxy;
+                *w += den;
             }
         }
         if end >= n {

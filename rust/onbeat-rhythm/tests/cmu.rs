@@ -1,0 +1,75 @@
+//! Rhythm of real CMU dances (read from ../shared/data/cmu, never copied here).
+
+mod common;
+
+use common::{agreement, cmu_positions};
+use onbeat_rhythm::RhythmParams;
+
+#[test]
+fn salsa_partners_share_their_rhythm() {
+    // 60_10 and 61_10 dance together; the BVH headers say 120 fps, the data is 60 fps.
+    let a = cmu_positions("60_10_scaled.bvh", None, 60.0);
+    let b = cmu_positions("61_10_scaled.bvh", None, 60.0);
+    let params = RhythmParams::new();
+    let ra = params.extract(&a).expect("60_10");
+    let rb = params.extract(&b).expect("61_10");
+    let rel = (ra.afpr - rb.afpr).abs() / ra.afpr.min(rb.afpr);
+    assert!(
+        rel < 0.05,
+        "AFPR 60_10 {:.2} vs 61_10 {:.2} ({:.1} % apart)",
+        ra.afpr,
+        rb.afpr,
+        100.0 * rel
+    );
+    let ab = agreement(&ra.beats, &rb.beats, 2);
+    let ba = agreement(&rb.beats, &ra.beats, 2);
+    assert!(
+        ab.max(ba) >= 0.8,
+        "beats within 2 frames: {:.0} % of 60_10's, {:.0} % of 61_10's\n{:?}\n{:?}",
+        100.0 * ab,
+        100.0 * ba,
+        ra.beats,
+        rb.beats
+    );
+}
+
+/// The documented metrical-level decision (see `onbeat_rhythm::tempo`): each genre's
+/// beat lands in its music's tempo range, not at half or double.
+#[test]
+fn dances_land_in_their_genre_tempo_range() {
+    let clips = [
+        ("60_10_scaled.bvh", None, 60.0, 160.0, 220.0),
+        ("61_10_scaled.bvh", None, 60.0, 160.0, 220.0),
+        (
+            "charleston1.amc",
+            Some("charleston.asf"),
+            120.0,
+            170.0,
+            300.0,
+        ),
+        (
+            "charleston2.amc",
+            Some("charleston.asf"),
+            120.0,
+            170.0,
+            300.0,
+        ),
+        ("lambada.amc", Some("lambada.asf"), 120.0, 100.0, 160.0),
+    ];
+    for (file, asf, fps, lo, hi) in clips {
+        let pos = cmu_positions(file, asf, fps);
+        let r = RhythmParams::new().extract(&pos).expect(file);
+        assert!(
+            (lo..=hi).contains(&r.tempo_bpm),
+            "{file}: {:.1} BPM outside {lo}-{hi}; candidates {:?}",
+            r.tempo_bpm,
+            r.tempo_candidates
+        );
+        let afpr_bpm = 60.0 * r.fps / r.afpr;
+        assert!(
+            (afpr_bpm - r.tempo_bpm).abs() / r.tempo_bpm < 0.04,
+            "{file}: beats at {afpr_bpm:.1} BPM vs period {:.1} BPM",
+            r.tempo_bpm
+        );
+    }
+}
