@@ -236,19 +236,15 @@ impl ChannelEncoding {
                 name: self.name.clone(),
             });
         }
-        for ((row, column), v) in y.row_iter().enumerate().flat_map(|(r, row)| {
-            row.iter()
-                .copied()
-                .enumerate()
-                .map(move |(c, v)| ((r, c), v))
-                .collect::<Vec<_>>()
-        }) {
-            if !v.is_finite() {
-                return Err(RetimeError::NonFiniteChannel {
-                    row,
-                    column,
-                    what: format!("{:?}", self.columns[column]),
-                });
+        for row in 0..y.nrows() {
+            for column in 0..y.ncols() {
+                if !y[(row, column)].is_finite() {
+                    return Err(RetimeError::NonFiniteChannel {
+                        row,
+                        column,
+                        what: format!("{:?}", self.columns[column]),
+                    });
+                }
             }
         }
         let h = &self.heading;

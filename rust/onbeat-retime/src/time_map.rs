@@ -120,6 +120,9 @@ impl TimeMap {
     /// The target time shown at output time `t` (non-decreasing in `t`, exact at the
     /// pairs, clamped to `[0, target_duration]`). A NaN `t` gives NaN.
     pub fn target_time(&self, t: f64) -> f64 {
+        if t.is_nan() {
+            return f64::NAN;
+        }
         let n = self.output.len();
         let raw = if t <= self.output[0] {
             self.target[0] + (t - self.output[0])
@@ -244,6 +247,14 @@ mod tests {
         assert!((map.target_time(6.0) - 5.0).abs() < 1e-12);
         assert_eq!(map.target_time(100.0), 6.0);
         assert!((map.output_end() - 7.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn nan_and_infinite_times_do_not_panic() {
+        let map = TimeMap::new(&irregular_pairs(), Interpolation::MonotoneCubic, 8.0).unwrap();
+        assert!(map.target_time(f64::NAN).is_nan());
+        assert_eq!(map.target_time(f64::INFINITY), 8.0);
+        assert_eq!(map.target_time(f64::NEG_INFINITY), 0.0);
     }
 
     #[test]

@@ -12,7 +12,11 @@
 //!    target frame it shows. Between two consecutive keys (the matched pairs, plus the
 //!    first and last output frames) the segment is re-timed in latent space: endpoints
 //!    fixed at the learned latent points, interior points drawn by the seeded HMC sampler
-//!    equally spaced along the learned path. Consecutive segments share their key frame,
+//!    around anchors on the learned path at the time map's target frames (equally spaced
+//!    in time for `--interpolation linear`; for the default monotone cubic map the spacing
+//!    follows its continuous speed, which keeps joins free of acceleration spikes: with
+//!    equal spacing the 60_10 -> 02_01 test measured a join acceleration 2 % above the
+//!    walk's own largest). Consecutive segments share their key frame,
 //!    so the joined latent path has no jump.
 //! 4. Poses by mean prediction, the predictive variance per frame as reliability, decoded
 //!    back to a motion (root motion integrated from the velocity channels), resampled to
@@ -174,8 +178,13 @@ pub fn retime_gpdm(
         let ((t0, f0), (t1, f1)) = (w[0], w[1]);
         let n = f1 - f0 + 1;
         if t1 > t0 {
+            // Anchors at the time map's target frames: equally spaced for a linear map,
+            // and with a speed continuous across joins for the monotone cubic one.
+            let mut times: Vec<f64> = shown[f0..=f1].to_vec();
+            times[0] = t0;
+            times[n - 1] = t1;
             let seg = sampler
-                .sample(&gpdm, t0, t1, n, s as u64)
+                .sample_times(&gpdm, &times, s as u64)
                 .map_err(gpdm_err)?;
             for k in 0..n {
                 latent.row_mut(f0 + k).copy_from(&seg.latent.row(k));
