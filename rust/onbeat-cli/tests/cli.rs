@@ -292,3 +292,58 @@ fn too_few_beats_fails_unless_extended() {
     let points = r["feature_points"].as_array().unwrap().len();
     assert!(beats >= points && r["matches"].as_array().unwrap().len() == points);
 }
+
+const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+
+/// The check from outside: transfer 60_10 (60 fps data, header 120) onto the 02_01
+/// walk, then `features` on the written output with the same weights: every matched beat
+/// has an output feature point within 1 frame.
+#[test]
+fn salsa_onto_walk_from_the_command_line() {
+    let dir = scratch("salsa");
+    let (src, tgt) = (
+        format!("{CMU}/60_10_scaled.bvh"),
+        format!("{CMU}/02_01.amc"),
+    );
+    let out = dir.join("salsa-walk.bvh");
+    let report = dir.join("report.json");
+    succeeds(&[
+        "transfer",
+        &src,
+        &tgt,
+        "--source-fps",
+        "60",
+        "--preset",
+        "walk",
+        "-o",
+        p(&out),
+        "--report",
+        p(&report),
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["output_fps"], 30.0);
+    let again = json(&succeeds(&[
+        "features",
+        p(&out),
+        "--preset",
+        "walk",
+        "--json",
+    ]));
+    let points: Vec<i64> = again["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect();
+    let matches = r["matches"].as_array().unwrap();
+    assert!(matches.len() >= 3);
+    for m in matches {
+        let beat = m[1].as_i64().unwrap();
+        let nearest = points.iter().map(|p| (p - beat).abs()).min().unwrap();
+        assert!(
+            nearest <= 1,
+            "beat {beat}: nearest output feature point {nearest} frames away ({points:?})"
+        );
+    }
+}
