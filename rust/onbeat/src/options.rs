@@ -366,7 +366,7 @@ mod tests {
         assert_eq!(parse_tempo_range("90:150").unwrap(), (90.0, 150.0));
         assert!(parse_tempo_range("90-150").is_err());
         assert_eq!("WARP".parse::<Method>().unwrap(), Method::Warp);
-        assert!("gpdm".parse::<Method>().is_err());
+        assert!("spline".parse::<Method>().is_err());
         assert!(parse_preset("dance").is_ok() && parse_preset("tango").is_err());
     }
 }
