@@ -9,14 +9,15 @@
 use crate::extrema::Extremum;
 
 /// Beat strength per frame: pulses at the candidate extrema of the rhythm curve (their
-/// prominence) and at the dips of the joints' speed (the moments a movement stops or
-/// turns, the "motion beats" of Kim et al.), each source normalised by its median pulse
-/// and clipped, so no single source dominates; then smoothed over three frames so that a
+/// prominence) and at the dips of each of `dip_signals` (for the joints' speed, the
+/// moments a movement stops or turns, the "motion beats" of Kim et al.; for the hips'
+/// height, the moments the weight lands), each source normalised by its median pulse and
+/// clipped, so no single source dominates; then smoothed over three frames so that a
 /// one-frame disagreement between sources still adds up.
 pub(crate) fn strength_envelope(
     frames: usize,
     candidates: &[Extremum],
-    speeds: &[&[f64]],
+    dip_signals: &[&[f64]],
 ) -> Vec<f64> {
     let mut env = vec![0.0; frames];
     add_pulses(
@@ -26,7 +27,7 @@ pub(crate) fn strength_envelope(
             .map(|c| (c.frame, c.strength))
             .collect::<Vec<_>>(),
     );
-    for s in speeds {
+    for s in dip_signals {
         add_pulses(&mut env, &dips(s));
     }
     let mut out = vec![0.0; frames];
@@ -38,10 +39,10 @@ pub(crate) fn strength_envelope(
     out
 }
 
-/// Local minima of a speed signal with their depth (mean rise to the neighbouring maxima).
-fn dips(speed: &[f64]) -> Vec<(usize, f64)> {
-    let scale = speed.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let ex = crate::extrema::local_extrema(speed, 1e-9 * scale.max(1e-300));
+/// Local minima of a signal with their depth (mean rise to the neighbouring maxima).
+fn dips(signal: &[f64]) -> Vec<(usize, f64)> {
+    let scale = signal.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let ex = crate::extrema::local_extrema(signal, 1e-9 * scale.max(1e-300));
     ex.iter()
         .filter(|e| !e.maximum)
         .map(|e| (e.frame, e.strength))

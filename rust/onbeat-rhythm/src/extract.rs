@@ -78,12 +78,15 @@ impl RhythmParams {
         };
         let estimate = tempo::estimate(&signals, &search, frames);
         let period = estimate.period;
-        let speeds: Vec<&[f64]> = signals
+        // Dips of the joints' overall speed and of the hips' height mark the beats; the
+        // feet's and hands' own dips made the salsa partners' beats agree less (feet,
+        // speed, hips: 61 %; speed and hips: 83 % within 2 frames).
+        let dip_signals: Vec<&[f64]> = signals
             .iter()
-            .filter(|s| matches!(s.name, "speed" | "feet"))
+            .filter(|s| matches!(s.name, "speed" | "root_h"))
             .map(|s| s.values.as_slice())
             .collect();
-        let envelope = beats::strength_envelope(frames, &extrema, &speeds);
+        let envelope = beats::strength_envelope(frames, &extrema, &dip_signals);
         let beats = beats::track(&envelope, period, self.tightness);
         if beats.len() < 2 {
             return Err(RhythmError::TooFewBeats {

@@ -9,7 +9,7 @@
 //!
 //! Entry point: [`RhythmParams::extract`].
 
-pub mod beats;
+mod beats;
 pub mod error;
 pub mod extract;
 pub mod extrema;

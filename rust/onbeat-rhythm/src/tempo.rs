@@ -21,18 +21,29 @@
 //!    [`DEFAULT_PRIOR_CENTER_BPM`] with [`DEFAULT_PRIOR_SIGMA_OCT`] octaves of spread, as
 //!    audio beat trackers do (Ellis 2007; librosa centres at 120 BPM with one octave).
 //!
-//! We centre the prior higher than audio trackers, at 155 BPM, and tighter (half an
-//! octave), because the motion, unlike audio, rarely shows the beat level itself: on the
-//! CMU salsa pair (60_10/61_10) the strongest regular events are foot lifts every ~18
-//! analysis frames and a figure of ~72 frames, i.e. a ~100 BPM pulse, while salsa music
-//! runs at 160-220 BPM with steps on the beats (8 beats per figure: 200 BPM); on the
-//! lambada clip the hips and feet repeat every ~27 frames (67 BPM) in a 54-frame figure,
-//! which at 4 beats per figure is 133 BPM; the charleston clips swing on every beat at
-//! 190-200 BPM. A centre of 155 BPM puts the chosen octave in roughly 110-220 BPM, which
-//! holds all three; a centre of 120 would halve salsa and charleston. The price: a motion
-//! that truly moves once per beat below ~110 BPM (a slow hip-hop bounce at 90) is
-//! reported at double tempo unless the user gives [`crate::RhythmParams::tempo_range`],
-//! which restricts the search to the user's range and centres the prior inside it.
+//! We centre the prior higher than audio trackers, at 155 BPM, because the motion,
+//! unlike audio, rarely shows the beat level itself, and the classes that the folded
+//! salience leaves open are an octave apart: with the centre at 155 BPM the chosen
+//! octave is, in effect, 110-220 BPM (the prior's spread, 0.7 octave, only decides
+//! between classes of similar salience). Measured on the CMU dances at 30 fps
+//! (`cargo run --release -p onbeat-rhythm --example dances`):
+//!
+//! - salsa 60_10 / 61_10 (partners): the folded salience peaks in the 176-196 BPM class
+//!   on the speed, hands, feet and hip signals (the ST-PCA curve at 168-172); the clips'
+//!   strongest regular events are a figure of 72-87 frames and foot lifts every ~18,
+//!   i.e. a 90-100 BPM pulse if read literally, while salsa music runs at 160-220 BPM
+//!   with steps on the beats. Result: 180 / 176 BPM. A centre of 120 (librosa's) picks
+//!   the 90 BPM octave.
+//! - charleston1/2: arms swing on every beat at 180-197 BPM, the feet kick every 4 beats;
+//!   the 90-100 BPM octave has the same folded salience and loses on the prior.
+//! - lambada: hips and feet repeat every ~27 frames in a 54-frame figure (67 / 33 BPM);
+//!   the class is 133 BPM (4 beats per figure), its octaves 67 and 266 lose on the prior.
+//!
+//! A centre of 155 keeps a 120 BPM bounce at 120 (not 240) and a 180-210 BPM one where
+//! it is. The price: a motion that truly moves once per beat below ~110 BPM (a slow
+//! hip-hop bounce at 90) is reported at double tempo unless the user gives
+//! [`crate::RhythmParams::tempo_range`], which restricts the search to the user's range
+//! and centres the prior inside it.
 
 use crate::signals::Signal;
 use crate::tempogram::{detrend, interp, windowed_acf};
@@ -80,7 +91,7 @@ pub(crate) struct TempoSearch {
 }
 
 /// Salience of one signal over the period grid.
-pub struct Salience {
+struct Salience {
     /// Lag grid start (frames) and step.
     p0: f64,
     step: f64,
@@ -135,7 +146,7 @@ fn comb_contrast(acf: &[f64], p: f64, max_lag: f64) -> f64 {
     (on - worst) / count
 }
 
-pub fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
+fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
     // Longest lag: 4 s (a full salsa figure is ~2.5 s), at most half the clip.
     let max_lag = ((4.0 * fps).round() as usize).min(frames / 2).max(4);
     let x = detrend(signal, max_lag);
@@ -151,7 +162,7 @@ pub fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
 }
 
 /// Sum of a salience over the octaves of `p`.
-pub fn folded(s: &Salience, p: f64) -> f64 {
+fn folded(s: &Salience, p: f64) -> f64 {
     (-4..=4).map(|k| s.at(p * 2f64.powi(k))).sum()
 }
 
