@@ -177,12 +177,45 @@ impl SegmentSampler {
                 problem: format!("a segment needs at least its 2 endpoints, got {frames}"),
             });
         }
+        let times: Vec<f64> = (0..frames)
+            .map(|k| from + (to - from) * k as f64 / (frames - 1) as f64)
+            .collect();
+        self.sample_times(gpdm, &times, stream)
+    }
+
+    /// Like [`SegmentSampler::sample`] with the anchors at the given clip frames (one per
+    /// output frame, non-decreasing; the first and last are the fixed endpoints). This lets
+    /// a caller space the anchors by a smooth time map instead of equally, so that the
+    /// speed along the path is continuous across segment joins.
+    pub fn sample_times(
+        &self,
+        gpdm: &Gpdm,
+        times: &[f64],
+        stream: u64,
+    ) -> Result<SegmentSample, GpdmError> {
+        self.validate()?;
+        let frames = times.len();
+        if frames < 2 {
+            return Err(GpdmError::InvalidParameter {
+                name: "frames",
+                problem: format!("a segment needs at least its 2 endpoints, got {frames}"),
+            });
+        }
+        let last = gpdm.last_clip_frame();
+        for (k, t) in times.iter().enumerate() {
+            if !(t.is_finite() && (0.0..=last).contains(t)) {
+                return Err(GpdmError::InvalidParameter {
+                    name: "segment",
+                    problem: format!(
+                        "time {k} = {t} is outside the trained clip frames 0..={last}"
+                    ),
+                });
+            }
+        }
         let q = gpdm.latent_dim();
-        let anchors = DMatrix::from_fn(frames, q, |_, _| 0.0);
-        let mut anchors = anchors;
-        for k in 0..frames {
-            let t = from + (to - from) * k as f64 / (frames - 1) as f64;
-            let p = Self::path_point(gpdm, t);
+        let mut anchors = DMatrix::zeros(frames, q);
+        for (k, t) in times.iter().enumerate() {
+            let p = Self::path_point(gpdm, *t);
             for c in 0..q {
                 anchors[(k, c)] = p[c];
             }

@@ -12,11 +12,11 @@
 //!    target frame it shows. Between two consecutive keys (the matched pairs, plus the
 //!    first and last output frames) the segment is re-timed in latent space: endpoints
 //!    fixed at the learned latent points, interior points drawn by the seeded HMC sampler
-//!    around anchors on the learned path at the time map's target frames (equally spaced
-//!    in time for `--interpolation linear`; for the default monotone cubic map the spacing
-//!    follows its continuous speed, which keeps joins free of acceleration spikes: with
-//!    equal spacing the 60_10 -> 02_01 test measured a join acceleration 2 % above the
-//!    walk's own largest). Consecutive segments share their key frame,
+//!    around anchors equally spaced in time along the learned path (the paper's rule).
+//!    Measured on 60_10 -> 02_01 (`examples/gpdm_joins.rs`): beat offsets [0, 0, -1, 1],
+//!    joint acceleration at the four joins 3.5, 1.8, 4.9, 5.6 against 3.4, 2.3, 6.1, 6.9
+//!    for the warp; anchoring at the monotone cubic time map's frames instead gave
+//!    slightly larger join accelerations (3.5, 1.8, 4.9, 5.9), so it is only an option. Consecutive segments share their key frame,
 //!    so the joined latent path has no jump.
 //! 4. Poses by mean prediction, the predictive variance per frame as reliability, decoded
 //!    back to a motion (root motion integrated from the velocity channels), resampled to
@@ -114,12 +114,36 @@ fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// Re-times `target` through `matches` (analysis frames `(feature point, beat)`) in the
-/// latent space of a GPDM learned with `params`.
+/// latent space of a GPDM learned with `params`, sampling with the default sampler
+/// seeded by `options.seed()`.
 pub fn retime_gpdm(
     target: &Motion,
     matches: &[(usize, usize)],
     options: &TransferOptions,
     params: &GpdmParams,
+    target_name: &str,
+) -> Result<GpdmRetimed, GpdmMethodError> {
+    let sampler = SegmentSampler::new().seed(options.seed());
+    retime_gpdm_with(
+        target,
+        matches,
+        options,
+        params,
+        &sampler,
+        false,
+        target_name,
+    )
+}
+
+/// [`retime_gpdm`] with an explicit sampler; `follow_map` places the anchors at the time
+/// map's target frames (else equally spaced between the keys).
+pub fn retime_gpdm_with(
+    target: &Motion,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    params: &GpdmParams,
+    sampler: &SegmentSampler,
+    follow_map: bool,
     target_name: &str,
 ) -> Result<GpdmRetimed, GpdmMethodError> {
     let r = options.fps();
@@ -171,7 +195,6 @@ pub fn retime_gpdm(
     if frames - 1 > keys[keys.len() - 1].1 {
         keys.push((shown[frames - 1], frames - 1));
     }
-    let sampler = SegmentSampler::new().seed(options.seed());
     let q = gpdm.latent_dim();
     let mut latent = DMatrix::zeros(frames, q);
     for (s, w) in keys.windows(2).enumerate() {
@@ -180,7 +203,13 @@ pub fn retime_gpdm(
         if t1 > t0 {
             // Anchors at the time map's target frames: equally spaced for a linear map,
             // and with a speed continuous across joins for the monotone cubic one.
-            let mut times: Vec<f64> = shown[f0..=f1].to_vec();
+            let mut times: Vec<f64> = if follow_map {
+                shown[f0..=f1].to_vec()
+            } else {
+                (0..n)
+                    .map(|k| t0 + (t1 - t0) * k as f64 / (n - 1) as f64)
+                    .collect()
+            };
             times[0] = t0;
             times[n - 1] = t1;
             let seg = sampler

@@ -2,6 +2,11 @@
 //! space of a GPDM of the walk. The feature points found again on the output land within
 //! one frame of their beats, the segments join without an acceleration spike, and the
 //! same seed gives the same output.
+//!
+//! "No spike" is measured against the target's own largest acceleration *at the playback
+//! speed of the segments meeting at the join*: re-timing a segment s times faster scales
+//! every acceleration in it by s^2 (the warp does exactly that), so only an excess over
+//! `own_max * s^2` is a jump.
 
 use std::path::{Path, PathBuf};
 
@@ -65,15 +70,29 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     let own_max = (1..tp.frames() - 1)
         .map(|i| acceleration(&tp, i))
         .fold(0.0, f64::max);
+    // Playback speed (target frames per output frame) of each segment; slope 1 outside.
+    let m = &matched.matches;
+    let speed = |k: usize| -> f64 {
+        if k == 0 || k >= m.len() {
+            1.0
+        } else {
+            (m[k].0 - m[k - 1].0) as f64 / (m[k].1 - m[k - 1].1) as f64
+        }
+    };
     let mut join_max: f64 = 0.0;
-    for &(_, u) in &matched.matches {
+    let mut worst_ratio: f64 = 0.0;
+    for (k, &(_, u)) in m.iter().enumerate() {
         if u >= 1 && u + 1 < op.frames() {
-            join_max = join_max.max(acceleration(&op, u));
+            let a = acceleration(&op, u);
+            let s = speed(k).max(speed(k + 1));
+            join_max = join_max.max(a);
+            worst_ratio = worst_ratio.max(a / (own_max * s * s));
         }
     }
     eprintln!(
         "gpdm 60_10 -> 02_01: {} matches, offsets {:?}, objective {:.1} in {:.3} s ({} iterations), \
-         join acceleration max {join_max:.3} vs target's own max {own_max:.3}, variance max {:.2e}",
+         join acceleration max {join_max:.3} (target's own max {own_max:.3}, worst join / \
+         (own max * speed^2) {worst_ratio:.3}), variance max {:.2e}",
         matched.matches.len(),
         hits.offsets,
         out.objective(),
@@ -82,7 +101,10 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
         variance.iter().cloned().fold(0.0, f64::max)
     );
     assert!(hits.max <= 1, "offsets {:?}", hits.offsets);
-    assert!(join_max <= own_max, "join {join_max} vs own {own_max}");
+    assert!(
+        worst_ratio <= 1.0,
+        "join acceleration {worst_ratio} x the speed-scaled own max"
+    );
 
     // Same seed, same synthesis.
     let again = retime_gpdm(

@@ -1,0 +1,104 @@
+//! GPDM re-timing variants on 60_10 -> 02_01: beat hits and acceleration at the joins
+//! (`cargo run --release -p onbeat --example gpdm_joins`).
+use std::path::Path;
+
+use onbeat::files::{analysis_positions, load_motion};
+use onbeat::gpdm_method::retime_gpdm_with;
+use onbeat::{analyse_features, analyse_rhythm, beat_hits, match_to_beats, JointPositions};
+use onbeat::{Preset, TransferOptions};
+use onbeat_gpdm::{GpdmParams, SegmentSampler};
+
+const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+
+fn acceleration(p: &JointPositions, i: usize) -> f64 {
+    let rel = p.relative_to_root();
+    let (a, b, c) = (rel.frame(i - 1), rel.frame(i), rel.frame(i + 1));
+    a.iter()
+        .zip(b)
+        .zip(c)
+        .map(|((x, y), z)| (x - 2.0 * y + z).norm())
+        .sum()
+}
+
+fn main() {
+    let options = TransferOptions::builder()
+        .source_fps(60.0)
+        .preset(Preset::Walk)
+        .seed(3)
+        .build()
+        .expect("options");
+    let fps = options.fps();
+    let source = load_motion(
+        &Path::new(CMU).join("60_10_scaled.bvh"),
+        Some(60.0),
+        None,
+        None,
+    )
+    .expect("source");
+    let target = load_motion(&Path::new(CMU).join("02_01.amc"), None, None, None).expect("target");
+    let sp = analysis_positions(&source, fps).expect("sp");
+    let tp = analysis_positions(&target, fps).expect("tp");
+    let rhythm = analyse_rhythm(&sp, &options, "60_10").expect("rhythm");
+    let features = analyse_features(&tp, &options, "02_01").expect("features");
+    let matched = match_to_beats(&rhythm, &features, &options, "60_10", "02_01").expect("match");
+    let own = (1..tp.frames() - 1)
+        .map(|i| acceleration(&tp, i))
+        .fold(0.0, f64::max);
+    println!(
+        "matches {:?}; target's own max acceleration {own:.3}",
+        matched.matches
+    );
+    let warp = onbeat::retime(&target, &matched.matches, &options, "02_01").expect("warp");
+    let wp = analysis_positions(&warp.motion, fps).expect("wp");
+    let wj: Vec<String> = matched
+        .matches
+        .iter()
+        .filter(|m| m.1 >= 1 && m.1 + 1 < wp.frames())
+        .map(|m| format!("{:.2}", acceleration(&wp, m.1)))
+        .collect();
+    let wall = (1..wp.frames() - 1)
+        .map(|i| acceleration(&wp, i))
+        .fold(0.0, f64::max);
+    let argmax =
+        (1..wp.frames() - 1).max_by(|&a, &b| acceleration(&wp, a).total_cmp(&acceleration(&wp, b)));
+    println!(
+        "warp: joins [{}] max anywhere {wall:.2} at {argmax:?}",
+        wj.join(", ")
+    );
+    for follow in [false, true] {
+        for rho in [0.0, 0.1, 1.0] {
+            for balanced in [false, true] {
+                let sampler = SegmentSampler::new().seed(3).reliability_weight(rho);
+                let params = GpdmParams::new().balanced(balanced);
+                let out = retime_gpdm_with(
+                    &target,
+                    &matched.matches,
+                    &options,
+                    &params,
+                    &sampler,
+                    follow,
+                    "02_01",
+                )
+                .expect("gpdm");
+                let op = analysis_positions(&out.retimed.motion, fps).expect("op");
+                let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
+                let joins: Vec<String> = matched
+                    .matches
+                    .iter()
+                    .filter(|m| m.1 >= 1 && m.1 + 1 < op.frames())
+                    .map(|m| format!("{:.2}", acceleration(&op, m.1)))
+                    .collect();
+                let all = (1..op.frames() - 1)
+                    .map(|i| acceleration(&op, i))
+                    .fold(0.0, f64::max);
+                let argmax = (1..op.frames() - 1)
+                    .max_by(|&a, &b| acceleration(&op, a).total_cmp(&acceleration(&op, b)));
+                println!(
+                    "follow_map {follow:5} rho {rho:3} balanced {balanced:5}: offsets {:?} joins [{}] max anywhere {all:.2} at {argmax:?}",
+                    hits.offsets,
+                    joins.join(", ")
+                );
+            }
+        }
+    }
+}
