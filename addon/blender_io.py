@@ -36,6 +36,20 @@ def analysis_bones(obj):
     return chosen, root
 
 
+def snap_to_root(positions, root, tolerance=1e-5):
+    """Joints that coincide with the root (a BVH "hip joint" with a zero offset) are put
+    exactly on it, in place. Blender keeps keys in float32, so such a joint comes back a
+    few 1e-7 of the clip's size away from the root: the weight effort takes the angle of
+    every joint's direction from the root, and the direction of that rounding noise is
+    random, so it must not count. Returns the indices snapped."""
+    rel = positions - positions[:, root : root + 1]
+    dist = np.linalg.norm(rel, axis=-1).max(axis=0)
+    scale = max(float(dist.max()), 1e-12)
+    snapped = np.flatnonzero(dist <= tolerance * scale)
+    positions[:, snapped] = positions[:, root : root + 1]
+    return snapped
+
+
 class Track:
     """What to read of one object: ``action`` on ``obj`` over scene ``frames``.
 

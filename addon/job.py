@@ -186,6 +186,8 @@ class TransferJob:
                 yield 0.6 * (done + sampler.read) / total
             done += len(sampler.frames)
         t0 = time.perf_counter()
+        blender_io.snap_to_root(src.positions, src_root)
+        blender_io.snap_to_root(tgt.positions, tgt_root)
         tree = RigTree(tgt_obj)
         rotations, translations = tree.motion_channels(tgt.basis)
         self.timings["read"] += time.perf_counter() - t0
@@ -203,6 +205,8 @@ class TransferJob:
                 target_fps=self.fps,
                 source_root=src_root,
                 target_root=tgt_root,
+                source_names=[src_obj.pose.bones[i].name for i in src_bones],
+                target_names=[tgt_obj.pose.bones[i].name for i in tgt_bones],
                 up="z",
                 joint_names=tree.names,
                 parents=tree.parents,

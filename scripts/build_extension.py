@@ -19,13 +19,16 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def blender_ext():
-    import bpy  # noqa: F401  (only to find the wheel's files)
+    import bpy
 
-    root = Path(bpy.__file__).parent
-    found = sorted(root.glob("*/scripts/addons_core/bl_pkg/cli/blender_ext.py"))
-    if not found:
-        sys.exit(f"build_extension: blender_ext.py not found under {root}")
-    return found[-1]
+    rel = Path("addons_core") / "bl_pkg" / "cli" / "blender_ext.py"
+    scripts = bpy.utils.system_resource('SCRIPTS')
+    candidates = [Path(scripts) / rel] if scripts else []
+    candidates += [p / "scripts" / rel for p in Path(bpy.__file__).parents]
+    for c in candidates:
+        if c.is_file():
+            return c
+    sys.exit(f"build_extension: blender_ext.py not found near {bpy.__file__}")
 
 
 def main():

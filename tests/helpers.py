@@ -36,4 +36,13 @@ def world_positions(obj, action, frames):
     bones, root = blender_io.analysis_bones(obj)
     track = blender_io.Track(obj, action, frames, bones)
     blender_io.FrameSampler(bpy.context.scene, [track]).run()
+    blender_io.snap_to_root(track.positions, root)
     return track.positions, root
+
+
+def bone_names(obj):
+    """Names of the analysis bones (the analysis recognises feet and hands by name)."""
+    from onbeat_addon import blender_io
+
+    bones, _ = blender_io.analysis_bones(obj)
+    return [obj.pose.bones[i].name for i in bones]

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import bpy, import_bvh, native_or_skip
-from helpers import world_positions
+from helpers import bone_names, world_positions
 
 
 @pytest.fixture
@@ -60,17 +60,17 @@ def test_match_points_known_answer(nat):
 
 
 def test_sample_dancer_tempo(nat, addon, tmp_path):
-    """The built-in dancer at 100 BPM, through Blender's importer: its beats come out at
-    100 BPM (within 4 %), read through the add-on's own reader."""
-    path = nat.sample("dancer", str(tmp_path / "dancer.bvh"), bpm=100.0)
+    """The built-in dancer at 120 BPM (the demo's source), through Blender's importer and
+    the add-on's reader: its beats come out at 120 BPM (within 4 %)."""
+    path = nat.sample("dancer", str(tmp_path / "dancer.bvh"), bpm=120.0)
     bpy.context.scene.render.fps = 30
     bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True)
     obj = bpy.context.object
     start, end = (int(round(f)) for f in obj.animation_data.action.frame_range)
     pos, root = world_positions(obj, obj.animation_data.action, range(start, end + 1))
-    r = nat.rhythm(pos, input_fps=30.0, root=root)
-    assert abs(r["tempo_bpm"] - 100.0) / 100.0 < 0.04, r["tempo_bpm"]
-    assert abs(r["afpr"] - 18.0) / 18.0 < 0.04, r["afpr"]
+    r = nat.rhythm(pos, input_fps=30.0, root=root, names=bone_names(obj))
+    assert abs(r["tempo_bpm"] - 120.0) / 120.0 < 0.04, r["tempo_bpm"]
+    assert abs(r["afpr"] - 15.0) / 15.0 < 0.04, r["afpr"]
     assert isinstance(r["curve"], np.ndarray) and r["curve"].dtype == np.float64
     with pytest.raises(nat.OnbeatError, match="unknown sample"):
         nat.sample("robot", str(tmp_path / "x.bvh"))
@@ -79,8 +79,9 @@ def test_sample_dancer_tempo(nat, addon, tmp_path):
 def test_rhythm_accepts_float32_and_lists(nat, addon):
     obj = import_bvh("60_10_scaled.bvh", fps_scale=False, scene_fps=60)
     pos, root = world_positions(obj, obj.animation_data.action, range(1, 601))
-    a = nat.rhythm(pos, input_fps=60.0, root=root)
-    b = nat.rhythm(pos.astype(np.float32), input_fps=60.0, root=root)
+    names = bone_names(obj)
+    a = nat.rhythm(pos, input_fps=60.0, root=root, names=names)
+    b = nat.rhythm(pos.astype(np.float32), input_fps=60.0, root=root, names=names)
     assert len(a["beats"]) >= 5
     assert np.all(np.diff(a["beats"]) > 0)
     # float32 rounding may move an extremum by a frame, not more.

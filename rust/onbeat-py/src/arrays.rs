@@ -252,3 +252,80 @@ pub fn motion_to_arrays(m: &Motion) -> (Array3<f64>, Array3<f64>) {
     }
     (rot, tra)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use numpy::ndarray::{Array2, Array3};
+
+    fn names(n: usize) -> Vec<String> {
+        (0..n).map(|j| format!("j{j}")).collect()
+    }
+
+    #[test]
+    fn non_finite_position_is_named_by_frame_and_joint() {
+        let mut a = Array3::<f64>::zeros((10, 3, 3));
+        a[[7, 2, 1]] = f64::INFINITY;
+        let err = positions_from_array(a.view(), names(3), 30.0, Axis::Z, 0, "src").unwrap_err();
+        assert!(err.contains("frame 7, joint 2 ('j2')"), "{err}");
+    }
+
+    #[test]
+    fn positions_keep_frame_major_order() {
+        let a = Array3::from_shape_fn((4, 2, 3), |(f, j, k)| (100 * f + 10 * j + k) as f64);
+        let p = positions_from_array(a.view(), names(2), 30.0, Axis::Y, 1, "src").unwrap();
+        assert_eq!(p.frames(), 4);
+        assert_eq!(p.frame(3)[1], Vector3::new(310.0, 311.0, 312.0));
+        assert_eq!((p.root, p.up), (1, Axis::Y));
+    }
+
+    fn motion(parents: Vec<i64>, rot: &Array3<f64>) -> Result<Motion, InputError> {
+        let j = parents.len();
+        let offsets = Array2::<f64>::zeros((j, 3));
+        let tra = Array3::<f64>::zeros((rot.dim().0, j, 3));
+        motion_from_arrays(
+            MotionArrays {
+                names: names(j),
+                parents,
+                offsets: offsets.view(),
+                rotations: rot.view(),
+                translations: tra.view(),
+                fps: 60.0,
+                up: Axis::Z,
+            },
+            "tgt",
+        )
+    }
+
+    fn identity(frames: usize, joints: usize) -> Array3<f64> {
+        Array3::from_shape_fn(
+            (frames, joints, 4),
+            |(_, _, k)| if k == 0 { 1.0 } else { 0.0 },
+        )
+    }
+
+    #[test]
+    fn tree_is_checked() {
+        assert!(motion(vec![-1, 0, 1], &identity(5, 3)).is_ok());
+        let err = motion(vec![-1, 2, 0], &identity(5, 3)).unwrap_err();
+        assert!(err.contains("parent must come before"), "{err}");
+        let err = motion(vec![-1, -1], &identity(5, 2)).unwrap_err();
+        assert!(err.contains("second root"), "{err}");
+    }
+
+    #[test]
+    fn zero_quaternion_is_rejected_and_rotations_round_trip() {
+        let mut rot = identity(3, 2);
+        rot[[1, 1, 0]] = 0.0;
+        let err = motion(vec![-1, 0], &rot).unwrap_err();
+        assert!(err.contains("joint 1 ('j1') at frame 1"), "{err}");
+        let mut rot = identity(3, 2);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        rot[[2, 1, 0]] = h;
+        rot[[2, 1, 3]] = h;
+        let m = motion(vec![-1, 0], &rot).unwrap();
+        let (back, tra) = motion_to_arrays(&m);
+        assert_eq!(tra.dim(), (3, 2, 3));
+        assert!((back[[2, 1, 0]] - h).abs() < 1e-12 && (back[[2, 1, 3]] - h).abs() < 1e-12);
+    }
+}

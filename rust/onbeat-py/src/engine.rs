@@ -2,7 +2,10 @@
 //! Python types (this code runs with the GIL released).
 
 use std::path::Path;
+use std::str::FromStr;
 
+use onbeat::sample::{make_sample, Sample};
+use onbeat::{parse_preset, Features, Method, Rhythm, TransferOptions};
 use onbeat_motion::{JointPositions, Motion};
 
 /// Options shared by the stages, named as the CLI names them.
@@ -53,25 +56,92 @@ pub struct TransferOut {
     pub timings: Vec<(String, f64)>,
 }
 
-const PENDING: &str = "this stage of onbeat's Rust core is not available in this build yet";
-
-pub fn rhythm(_positions: &JointPositions, _opts: &Options) -> Result<RhythmOut, String> {
-    Err(format!("rhythm: {PENDING}"))
+fn to_options(o: &Options) -> Result<TransferOptions, String> {
+    let err = |e: onbeat::Error| e.to_string();
+    let mut b = TransferOptions::builder()
+        .method(Method::from_str(&o.method).map_err(err)?)
+        .fps(o.fps)
+        .extend_beats(o.extend_beats)
+        .seed(o.seed);
+    b = match &o.weights {
+        Some(w) => {
+            let w: [f64; 3] = w.as_slice().try_into().map_err(|_| {
+                format!("weights: expected 3 numbers (a1, a2, a3), got {}", w.len())
+            })?;
+            b.weights(w)
+        }
+        None => b.preset(parse_preset(&o.preset).map_err(err)?),
+    };
+    if let Some(w) = o.window {
+        b = b.window(w);
+    }
+    if let Some(f) = o.output_fps {
+        b = b.output_fps(f);
+    }
+    if let Some((lo, hi)) = o.tempo_range {
+        b = b.tempo_range(lo, hi);
+    }
+    b.build().map_err(err)
 }
 
-pub fn features(_positions: &JointPositions, _opts: &Options) -> Result<FeaturesOut, String> {
-    Err(format!("features: {PENDING}"))
+fn rhythm_out(r: Rhythm) -> RhythmOut {
+    RhythmOut {
+        fps: r.fps,
+        frames: r.frames,
+        curve: r.curve,
+        candidates: r.candidates,
+        beats: r.beats,
+        period: r.period,
+        afpr: r.afpr,
+        tempo_bpm: r.tempo_bpm,
+    }
+}
+
+fn features_out(f: Features) -> FeaturesOut {
+    FeaturesOut {
+        fps: f.fps,
+        frames: f.frames,
+        curve: f.curve,
+        effort: f.effort,
+        span: f.span,
+        density: f.density,
+        points: f.points,
+        weights: f.weights,
+    }
+}
+
+pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<RhythmOut, String> {
+    let o = to_options(opts)?;
+    onbeat::analyse_rhythm(positions, &o, "positions")
+        .map(rhythm_out)
+        .map_err(|e| e.to_string())
+}
+
+pub fn features(positions: &JointPositions, opts: &Options) -> Result<FeaturesOut, String> {
+    let o = to_options(opts)?;
+    onbeat::analyse_features(positions, &o, "positions")
+        .map(features_out)
+        .map_err(|e| e.to_string())
 }
 
 pub fn transfer(
-    _source: &JointPositions,
-    _target_positions: &JointPositions,
-    _target: &Motion,
-    _opts: &Options,
+    source: &JointPositions,
+    target_positions: &JointPositions,
+    target: &Motion,
+    opts: &Options,
 ) -> Result<TransferOut, String> {
-    Err(format!("transfer: {PENDING}"))
+    let o = to_options(opts)?;
+    let t = onbeat::transfer(source, target_positions, target, &o).map_err(|e| e.to_string())?;
+    Ok(TransferOut {
+        motion: t.motion,
+        rhythm: rhythm_out(t.rhythm),
+        features: features_out(t.features),
+        matches: t.matches,
+        time_map: t.target_times,
+        variance: t.variance,
+        timings: t.timings.0,
+    })
 }
-
 pub fn match_points(
     beats: &[usize],
     points: &[usize],
@@ -100,23 +170,15 @@ pub fn sample(
     seconds: Option<f64>,
     seed: u64,
 ) -> Result<(), String> {
-    let motion = match kind {
-        "dancer" => {
-            let mut b = onbeat_samples::DancerParams::builder().bpm(bpm).seed(seed);
-            if let Some(s) = seconds {
-                b = b.seconds(s);
-            }
-            onbeat_samples::dancer(&b.build().map_err(|e| e.to_string())?)
-        }
-        "walker" => {
-            let b = onbeat_samples::WalkerParams::builder().seed(seed);
-            onbeat_samples::walker(&b.build().map_err(|e| e.to_string())?)
-        }
+    let which = match kind {
+        "dancer" => Sample::Dancer { bpm },
+        "walker" => Sample::Walker,
         other => {
             return Err(format!(
                 "sample: unknown sample '{other}': choose 'dancer' or 'walker'"
             ))
         }
     };
+    let motion = make_sample(which, seconds, None, seed).map_err(|e| e.to_string())?;
     onbeat_motion::bvh_write::save_bvh(&motion, path).map_err(|e| e.to_string())
 }

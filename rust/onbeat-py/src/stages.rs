@@ -169,7 +169,8 @@ fn match_points(
 /// analysis, and the target as local channels for the synthesis: `target_rotations`
 /// (frames, J, 4: w, x, y, z) and `target_translations` (frames, J, 3) of the skeleton
 /// `joint_names`/`parents` (-1 for joint 0; parents first)/`offsets` (J, 3), whose up
-/// axis is `motion_up`. The output shares the source's timeline at `output_fps`
+/// axis is `motion_up`. `source_names`/`target_names` name the joints of the positions
+/// (the analysis recognises feet and hands by name). The output shares the source's timeline at `output_fps`
 /// (default: `fps`). Returns a dict: `rotations`, `translations` (output channels),
 /// `output_frames`, `output_fps`, `fps`, `beats`, `candidates`, `period`, `afpr`,
 /// `tempo_bpm`, `rhythm_curve`, `feature_points`, `feature_curve`, `weights`, `matches`
@@ -179,7 +180,8 @@ fn match_points(
 #[pyo3(signature = (
     source_positions, target_positions, target_rotations, target_translations, *,
     source_fps, target_fps, joint_names, parents, offsets,
-    source_root = 0, target_root = 0, up = "z", motion_up = "z",
+    source_root = 0, target_root = 0, source_names = None, target_names = None,
+    up = "z", motion_up = "z",
     method = "warp", preset = "walk", weights = None, window = None, fps = 30.0,
     output_fps = None, tempo_range = None, extend_beats = false, seed = 0
 ))]
@@ -197,6 +199,8 @@ fn transfer<'py>(
     offsets: PyArrayLike2<'py, f64, AllowTypeChange>,
     source_root: usize,
     target_root: usize,
+    source_names: Option<Vec<String>>,
+    target_names: Option<Vec<String>>,
     up: &str,
     motion_up: &str,
     method: &str,
@@ -213,24 +217,14 @@ fn transfer<'py>(
     let motion_up = arrays::parse_axis(motion_up, "target motion").map_err(onbeat_err)?;
     let sview = source_positions.as_array();
     let tview = target_positions.as_array();
-    let source = arrays::positions_from_array(
-        sview,
-        default_names(sview.dim().1),
-        source_fps,
-        up,
-        source_root,
-        "source",
-    )
-    .map_err(onbeat_err)?;
-    let target_pos = arrays::positions_from_array(
-        tview,
-        default_names(tview.dim().1),
-        target_fps,
-        up,
-        target_root,
-        "target",
-    )
-    .map_err(onbeat_err)?;
+    let source_names = source_names.unwrap_or_else(|| default_names(sview.dim().1));
+    let target_names = target_names.unwrap_or_else(|| default_names(tview.dim().1));
+    let source =
+        arrays::positions_from_array(sview, source_names, source_fps, up, source_root, "source")
+            .map_err(onbeat_err)?;
+    let target_pos =
+        arrays::positions_from_array(tview, target_names, target_fps, up, target_root, "target")
+            .map_err(onbeat_err)?;
     let motion = arrays::motion_from_arrays(
         MotionArrays {
             names: joint_names,
