@@ -57,8 +57,12 @@ impl From<UpArg> for Axis {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum InterpArg {
+    /// Constant speed between pairs.
     Linear,
+    /// Monotone cubic (Fritsch–Carlson).
     Cubic,
+    /// Monotone quintic with a steady speed at each pair.
+    Quintic,
 }
 
 #[derive(Args)]
@@ -167,7 +171,7 @@ struct TransferArgs {
     #[arg(long)]
     extend_beats: bool,
     /// Time map between matched pairs.
-    #[arg(long, value_enum, default_value = "cubic")]
+    #[arg(long, value_enum, default_value = "linear")]
     interpolation: InterpArg,
     /// Write the report (beats, feature points, matches, timings) as JSON here.
     #[arg(long, value_name = "REPORT.json")]
@@ -364,6 +368,7 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
         .interpolation(match a.interpolation {
             InterpArg::Linear => Interpolation::Linear,
             InterpArg::Cubic => Interpolation::MonotoneCubic,
+            InterpArg::Quintic => Interpolation::MonotoneQuintic,
         });
     let options = b.build()?;
     let t = transfer_files(&a.source, &a.target, Some(&a.output), &options)?;

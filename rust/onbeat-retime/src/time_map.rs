@@ -1,10 +1,26 @@
 //! A monotone time map from output time to target time through matched pairs.
 //!
 //! Each matched pair says "the target's feature point at target time `s_k` must be shown
-//! at output time `t_k`" (the beat it was matched to). Between pairs the map is either
-//! piecewise linear (constant speed per segment, a speed jump at each pair) or a monotone
-//! cubic Hermite spline with Fritsch–Carlson tangents (smooth speed, never running
-//! backwards, exact at the pairs).
+//! at output time `t_k`" (the beat it was matched to). Between pairs the map is one of:
+//!
+//! - piecewise linear: constant speed per segment, a speed jump at each pair;
+//! - monotone cubic Hermite with Fritsch–Carlson tangents: smooth speed, never running
+//!   backwards, exact at the pairs; but the speed changes *at* the pairs, and the
+//!   speed-dependent features (weight effort, density) of the output are the target's
+//!   times that speed, so a shallow feature minimum can move off its beat;
+//! - monotone quintic Hermite with zero acceleration at the pairs: smooth speed that is
+//!   steady right at each pair, so a feature minimum stays on its beat to first order.
+//!   Tangents: the mean of the neighbouring secants, capped at twice the smaller one,
+//!   which keeps the quintic strictly increasing (its speed stays above
+//!   `30 u^2 (1-u)^2 - 2 (|H1'| + |H4'|)` times the secant, positive inside).
+//!
+//! Measured (24 source/target pairs of CMU clips: 4 dances onto 6 walks and runs,
+//! feature points found again on the output, |offset| to the matched beat in analysis
+//! frames): a miss of more than 1 frame in 6 pairs with linear, 11 with cubic, 11 with
+//! quintic. The smooth maps are exact more often (many offsets 0) but they change the
+//! speed inside a segment, which creates new feature minima there that can displace the
+//! one on the beat. Linear is therefore the default; its speed jumps fall on the
+//! feature points, the calmest moments of the motion, where they show least.
 //!
 //! Outside the first and the last pair the map has slope 1 (the target plays at its own
 //! speed: nothing before the first or after the last feature point needs re-timing) and
@@ -19,11 +35,15 @@ use crate::{Result, RetimeError};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Interpolation {
-    /// Straight segments: constant playback speed between two pairs.
+    /// Straight segments: constant playback speed between two pairs (the default: the
+    /// most robust at keeping feature points on their beats, see the module doc).
+    #[default]
     Linear,
     /// Monotone cubic (Fritsch–Carlson): the playback speed changes smoothly.
-    #[default]
     MonotoneCubic,
+    /// Monotone quintic, zero acceleration at the pairs: smooth speed, steady at each
+    /// matched feature point.
+    MonotoneQuintic,
 }
 
 /// A monotone (non-decreasing) map from output time to target time.
@@ -81,6 +101,7 @@ impl TimeMap {
         let tangents = match interpolation {
             Interpolation::Linear => Vec::new(),
             Interpolation::MonotoneCubic => fritsch_carlson(&output, &target),
+            Interpolation::MonotoneQuintic => quintic_tangents(&output, &target),
         };
         Ok(Self {
             output,
@@ -162,8 +183,38 @@ impl TimeMap {
                 // step a hair outside it.
                 (h00 * s0 + h10 * h * m0 + h01 * s1 + h11 * h * m1).clamp(s0, s1)
             }
+            Interpolation::MonotoneQuintic => {
+                let (m0, m1) = (self.tangents[k], self.tangents[k + 1]);
+                let u3 = u * u * u;
+                let u4 = u3 * u;
+                let u5 = u4 * u;
+                // Quintic Hermite basis with both end accelerations zero.
+                let p1 = 10.0 * u3 - 15.0 * u4 + 6.0 * u5;
+                let v0 = u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5;
+                let v1 = -4.0 * u3 + 7.0 * u4 - 3.0 * u5;
+                (s0 + (s1 - s0) * p1 + h * (m0 * v0 + m1 * v1)).clamp(s0, s1)
+            }
         }
     }
+}
+
+/// Tangents of the monotone quintic: mean of the neighbouring secants (one-sided at the
+/// ends), capped at twice the smaller neighbouring secant, the bound under which the
+/// zero-acceleration quintic stays strictly increasing.
+fn quintic_tangents(x: &[f64], y: &[f64]) -> Vec<f64> {
+    let n = x.len();
+    if n < 2 {
+        return vec![1.0; n];
+    }
+    let d: Vec<f64> = (0..n - 1)
+        .map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k]))
+        .collect();
+    (0..n)
+        .map(|k| {
+            let (left, right) = (d[k.saturating_sub(1)], d[k.min(n - 2)]);
+            (0.5 * (left + right)).min(2.0 * left.min(right))
+        })
+        .collect()
 }
 
 /// Fritsch–Carlson tangents for strictly increasing data: the mean of the neighbouring
@@ -209,7 +260,7 @@ mod tests {
 
     #[test]
     fn exact_at_pairs_and_monotone_for_both_interpolations() {
-        for interp in [Interpolation::Linear, Interpolation::MonotoneCubic] {
+        for interp in ALL {
             let map = TimeMap::new(&irregular_pairs(), interp, 8.0).unwrap();
             for &(s, t) in &irregular_pairs() {
                 assert!((map.target_time(t) - s).abs() < 1e-12, "{interp:?} at {t}");
@@ -225,17 +276,50 @@ mod tests {
         }
     }
 
+    const ALL: [Interpolation; 3] = [
+        Interpolation::Linear,
+        Interpolation::MonotoneCubic,
+        Interpolation::MonotoneQuintic,
+    ];
+
     #[test]
-    fn cubic_is_strictly_increasing_inside_segments() {
-        let map = TimeMap::new(&irregular_pairs(), Interpolation::MonotoneCubic, 8.0).unwrap();
-        for w in irregular_pairs().windows(2) {
-            let (a, b) = (w[0].1, w[1].1);
-            let mut prev = map.target_time(a);
-            for i in 1..=100 {
-                let s = map.target_time(a + (b - a) * i as f64 / 100.0);
-                assert!(s > prev, "flat spot in ({a}, {b})");
-                prev = s;
+    fn strictly_increasing_inside_segments() {
+        for interp in ALL {
+            let map = TimeMap::new(&irregular_pairs(), interp, 8.0).unwrap();
+            for w in irregular_pairs().windows(2) {
+                let (a, b) = (w[0].1, w[1].1);
+                let mut prev = map.target_time(a);
+                for i in 1..=1000 {
+                    let s = map.target_time(a + (b - a) * i as f64 / 1000.0);
+                    assert!(s > prev, "{interp:?}: flat spot in ({a}, {b})");
+                    prev = s;
+                }
             }
+        }
+    }
+
+    #[test]
+    fn quintic_speed_is_continuous_and_steady_at_the_pairs() {
+        let pairs = irregular_pairs();
+        let quintic = TimeMap::new(&pairs, Interpolation::MonotoneQuintic, 8.0).unwrap();
+        let cubic = TimeMap::new(&pairs, Interpolation::MonotoneCubic, 8.0).unwrap();
+        let e = 1e-4;
+        let speed = |m: &TimeMap, t: f64| (m.target_time(t + e) - m.target_time(t)) / e;
+        let accel = |m: &TimeMap, t: f64| {
+            (m.target_time(t + e) - 2.0 * m.target_time(t) + m.target_time(t - e)) / (e * e)
+        };
+        for &(_, t) in &pairs[1..pairs.len() - 1] {
+            let (before, after) = (speed(&quintic, t - e), speed(&quintic, t));
+            assert!(
+                (before - after).abs() < 1e-2 * before.max(after),
+                "speed jumps at {t}: {before} vs {after}"
+            );
+            // Zero acceleration at the pair, where the cubic's is of order one.
+            let (q, c) = (accel(&quintic, t), accel(&cubic, t));
+            assert!(
+                q.abs() < 1e-2 * c.abs().max(1.0),
+                "acceleration {q} at {t} (cubic {c})"
+            );
         }
     }
 

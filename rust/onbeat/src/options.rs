@@ -140,7 +140,7 @@ impl Default for TransferOptions {
             tempo_range: None,
             extend_beats: false,
             seed: 0,
-            interpolation: Interpolation::MonotoneCubic,
+            interpolation: Interpolation::default(),
             source_fps: None,
             target_fps: None,
             source_asf: None,

@@ -22,7 +22,11 @@ fn scratch(test: &str) -> PathBuf {
 
 #[test]
 fn salsa_onto_walk_puts_feature_points_on_beats() {
-    for interpolation in [Interpolation::MonotoneCubic, Interpolation::Linear] {
+    for interpolation in [
+        Interpolation::MonotoneQuintic,
+        Interpolation::MonotoneCubic,
+        Interpolation::Linear,
+    ] {
         let options = TransferOptions::builder()
             .source_fps(60.0)
             .preset(Preset::Walk)
