@@ -155,4 +155,44 @@ mod tests {
             dot / (na * nb)
         );
     }
+
+    #[test]
+    fn joining_makes_no_false_extrema_at_window_borders() {
+        // Two joints whose principal direction rotates slowly (so every window has its
+        // own direction) oscillating at 1.9 s: every extremum is a real turn, one per
+        // half cycle, none at the window borders (multiples of 30 frames).
+        let frames = 600;
+        let poses: Vec<f64> = (0..frames)
+            .flat_map(|i| {
+                let t = i as f64 / 30.0;
+                let v = (2.0 * std::f64::consts::PI * t / 1.9).sin();
+                let a = 0.3 * t; // direction angle drifts
+                [
+                    v * a.cos(),
+                    v * a.sin(),
+                    0.0,
+                    0.5 * v * a.sin(),
+                    -0.5 * v * a.cos(),
+                    1.0,
+                ]
+            })
+            .collect();
+        let curve = stpca_curve(&poses, 6, 60);
+        let ex = crate::extrema::local_extrema(&curve, 1e-9);
+        let half_cycles = (frames as f64 / 30.0) / (1.9 / 2.0);
+        assert!(
+            (ex.len() as f64 - half_cycles).abs() <= 1.5,
+            "{} extrema for {half_cycles:.1} half cycles",
+            ex.len()
+        );
+        for w in ex.windows(2) {
+            let gap = w[1].frame - w[0].frame;
+            assert!(
+                (24..=33).contains(&gap),
+                "extrema {} and {}: not one half cycle apart",
+                w[0].frame,
+                w[1].frame
+            );
+        }
+    }
 }

@@ -116,3 +116,25 @@ fn bad_frame_rate_and_malformed_positions() {
         Err(RhythmError::Malformed(_))
     ));
 }
+
+#[test]
+fn window_parameter_is_used() {
+    let (pos, _) = dancer(150.0, 0.0, 3.0, 30.0, 0.002, 1); // 90 frames
+    let r = RhythmParams::new()
+        .window(40)
+        .extract(&pos)
+        .expect("40-frame window");
+    assert_eq!(r.window, 40);
+    let err = RhythmParams::new().window(120).extract(&pos).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            RhythmError::TooShort {
+                frames: 90,
+                window: 120,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
