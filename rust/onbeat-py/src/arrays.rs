@@ -208,7 +208,7 @@ pub fn motion_from_arrays(m: MotionArrays, what: &str) -> Result<Motion, InputEr
             let q = m.rotations.slice(numpy::ndarray::s![f, j, ..]);
             let q = Quaternion::new(q[0], q[1], q[2], q[3]);
             let norm = q.norm();
-            if !(norm > 1e-9) {
+            if norm <= 1e-9 {
                 return Err(format!(
                     "{what}: rotation of joint {j} ('{}') at frame {f} is a zero quaternion",
                     m.names[j]
