@@ -1,5 +1,6 @@
-//! The motion signals whose periodicities vote for the beat period, and the beat-strength
-//! envelope that places beats.
+//! The motion signals whose periodicities vote for the beat period (and whose dips feed
+//! the beat-strength envelope): the ST-PCA curve, the joints' overall speed, the hips'
+//! height, the feet's speed and the hands' speed.
 //!
 //! One signal alone is not reliable on real dance: the ST-PCA curve may follow a sway that
 //! spans two beats, the arms may move at half time, and the hips may bounce on every beat
@@ -46,8 +47,7 @@ fn speed_of(pos: &JointPositions, joints: &[usize]) -> Vec<f64> {
     out
 }
 
-/// Indices of the joints selected by name; when the rig names none, the `fallback` joints
-/// with the lowest mean height (for feet) are used instead.
+/// Indices of the non-root joints whose name `pick` accepts.
 fn select(pos: &JointPositions, pick: fn(&str) -> bool) -> Vec<usize> {
     pos.names
         .iter()

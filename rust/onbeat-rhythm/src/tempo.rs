@@ -9,11 +9,14 @@
 //! period estimates jump between them. We settle the level in two steps:
 //!
 //! 1. **Salience per signal** (several signals, see [`crate::signals`]): for a trial
-//!    period `p` (fractional frames), the comb contrast
-//!    `mean_k acf(k p) - mean_k acf((k - 1/2) p)` of the signal's windowed
-//!    autocorrelation ([`crate::tempogram`]). It is high when the signal repeats every `p`
-//!    and *not* every `p / 2`, so it marks a signal's fundamental period, with none of the
-//!    bias towards long lags of the raw autocorrelation.
+//!    period `p` (fractional frames), the comb contrast of the signal's windowed
+//!    autocorrelation ([`crate::tempogram`]): the mean at the multiples `k p` minus the
+//!    largest mean at the `d`-th subdivisions `(k - j/d) p`, d = 2..7 (a harmonic
+//!    sieve). It is high when the signal repeats every `p` and *not* every `p / d`, so it
+//!    marks a signal's fundamental period only, with none of the bias towards long lags
+//!    of the raw autocorrelation. (With halves alone, a 120 BPM dancer's 3-beat multiple
+//!    credited the 160 BPM class; with d up to 3, a 180 BPM dancer's 5-beat multiple
+//!    credited 144 BPM.)
 //! 2. **Octave folding and a tempo prior**: the saliences of all signals at `p 2^k`
 //!    (k = -4..4) are summed into one score per tempo *class*, so the 8-beat figure, the
 //!    2-beat step and the 1-beat swing all vote for the same class. The octave inside the
@@ -34,8 +37,10 @@
 //!   i.e. a 90-100 BPM pulse if read literally, while salsa music runs at 160-220 BPM
 //!   with steps on the beats. Result: 180 / 176 BPM. A centre of 120 (librosa's) picks
 //!   the 90 BPM octave.
-//! - charleston1/2: arms swing on every beat at 180-197 BPM, the feet kick every 4 beats;
-//!   the 90-100 BPM octave has the same folded salience and loses on the prior.
+//! - charleston1/2: arms swing on every beat at 180-197 BPM, the feet kick every 4 beats,
+//!   the hips bounce twice per beat (every ~5 frames in charleston1); the 90-100 BPM
+//!   octave has the same folded salience and loses on the prior, the 350-400 BPM one is
+//!   outside the default search range (40-320 BPM).
 //! - lambada: hips and feet repeat every ~27 frames in a 54-frame figure (67 / 33 BPM);
 //!   the class is 133 BPM (4 beats per figure), its octaves 67 and 266 lose on the prior.
 //!
