@@ -15,6 +15,8 @@ use onbeat::{
     TransferOptions, TransferOptionsBuilder,
 };
 
+mod gpdm_cmd;
+
 #[derive(Parser)]
 #[command(
     name = "onbeat",
@@ -36,6 +38,8 @@ enum Command {
     Transfer(TransferArgs),
     /// Write a procedural sample motion as BVH (a walker or a bouncing dancer).
     Sample(SampleArgs),
+    /// Learn a GPDM of TARGET (a motion or a .csv matrix) and write it as JSON.
+    Gpdm(gpdm_cmd::GpdmArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -229,6 +233,7 @@ fn run(cli: Cli) -> Result<(), Error> {
         Command::Features(a) => features(a),
         Command::Transfer(a) => transfer(a),
         Command::Sample(a) => sample(a),
+        Command::Gpdm(a) => gpdm_cmd::run(a),
     }
 }
 

@@ -22,9 +22,12 @@
 //!    back to a motion (root motion integrated from the velocity channels), resampled to
 //!    the output rate when it differs from R.
 
+use std::path::Path;
+
 use nalgebra::DMatrix;
-use onbeat_gpdm::{Gpdm, GpdmError, GpdmParams, SegmentSampler};
-use onbeat_motion::{Motion, MotionError};
+pub use onbeat_gpdm;
+use onbeat_gpdm::{read_matrix_csv, Gpdm, GpdmError, GpdmParams, SegmentSampler};
+use onbeat_motion::{Axis, Motion, MotionError};
 use onbeat_retime::{ChannelEncoding, Column, RetimeError, TimeMap};
 use thiserror::Error;
 
@@ -54,6 +57,110 @@ pub enum GpdmMethodError {
     /// The matches do not describe a re-timing.
     #[error("{input}: GPDM re-timing: {reason}")]
     Matches { input: String, reason: String },
+    /// Loading a motion file failed.
+    #[error(transparent)]
+    Pipeline(#[from] crate::Error),
+    /// The requested frame range is not inside the clip.
+    #[error("{input}: frames {from}:{to} are not inside its {frames} frames")]
+    Frames {
+        input: String,
+        from: usize,
+        to: usize,
+        frames: usize,
+    },
+}
+
+/// What the GPDM learns from a motion file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Channels {
+    /// The channel vectors of [`ChannelEncoding`] (what `--method gpdm` re-times), with
+    /// the non-rotation columns rescaled as in [`retime_gpdm`].
+    Angles,
+    /// Global joint positions minus the root's, non-root joints, x y z per joint: the
+    /// paper's representation (and that of the shared CSV oracle), for analysis.
+    Positions,
+}
+
+/// Where a GPDM training matrix comes from.
+#[derive(Debug, Clone, Default)]
+pub struct TrainingInput<'a> {
+    /// Inclusive frame range of the file (before any resampling).
+    pub frames: Option<(usize, usize)>,
+    /// The file's real rate, overriding its header.
+    pub input_fps: Option<f64>,
+    /// Rate to resample to (default: the file's own).
+    pub fps: Option<f64>,
+    /// ASF skeleton of an AMC file.
+    pub asf: Option<&'a Path>,
+    /// World up axis override.
+    pub up: Option<Axis>,
+}
+
+/// The training matrix (one frame a row) of a motion file or a `.csv` matrix (taken as
+/// the pose vectors as they are; the trainer centres them).
+pub fn training_matrix(
+    path: &Path,
+    channels: Channels,
+    input: &TrainingInput,
+) -> Result<DMatrix<f64>, GpdmMethodError> {
+    let name = crate::files::display_name(path);
+    let range = |n: usize| -> Result<(usize, usize), GpdmMethodError> {
+        match input.frames {
+            None => Ok((0, n.saturating_sub(1))),
+            Some((a, b)) if a <= b && b < n => Ok((a, b)),
+            Some((a, b)) => Err(GpdmMethodError::Frames {
+                input: name.clone(),
+                from: a,
+                to: b,
+                frames: n,
+            }),
+        }
+    };
+    let is_csv = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
+    if is_csv {
+        let y = read_matrix_csv(path).map_err(|source| GpdmMethodError::Gpdm {
+            input: name.clone(),
+            source,
+        })?;
+        let (a, b) = range(y.nrows())?;
+        return Ok(y.rows(a, b - a + 1).clone_owned());
+    }
+    let mut motion = crate::files::load_motion(path, input.input_fps, input.asf, input.up)?;
+    let (a, b) = range(motion.frames())?;
+    motion.poses = motion.poses[a..=b].to_vec();
+    if let Some(fps) = input.fps {
+        motion = motion.resample(fps)?;
+    }
+    match channels {
+        Channels::Angles => {
+            let encoding = ChannelEncoding::fit(&motion, motion.up.unit()).map_err(|source| {
+                GpdmMethodError::Retime {
+                    input: name.clone(),
+                    source,
+                }
+            })?;
+            let mut y = encoding
+                .encode(&motion)
+                .map_err(|source| GpdmMethodError::Retime {
+                    input: name.clone(),
+                    source,
+                })?;
+            let scales = column_scales(encoding.columns(), &y);
+            for (k, s) in scales.iter().enumerate() {
+                y.column_mut(k).unscale_mut(*s);
+            }
+            Ok(y)
+        }
+        Channels::Positions => {
+            let p = motion.positions().relative_to_root();
+            let joints: Vec<usize> = (0..p.joints()).filter(|&j| j != p.root).collect();
+            Ok(DMatrix::from_fn(p.frames(), 3 * joints.len(), |i, c| {
+                p.frame(i)[joints[c / 3]][c % 3]
+            }))
+        }
+    }
 }
 
 /// The re-timed target and the GPDM that produced it.
