@@ -122,6 +122,10 @@ class FrameSampler:
             self.scene.frame_set(frame)
             for t in self.tracks:
                 t.read(frame)
+                if t.obj.animation_data.action is not None and frame >= t.frames[-1]:
+                    # Done with this track: without its action the object is not
+                    # re-evaluated on the frames still to come (restored on close).
+                    t.obj.animation_data.action = None
         self._next = end
         if self.done:
             self.close()

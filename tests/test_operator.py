@@ -44,7 +44,10 @@ def test_transfer_on_cmu(addon, target):
     points = np.asarray(feats["points"])
     offsets = [np.min(np.abs(points - beat)) for _, beat in report["matches"]]
     assert len(offsets) >= 3
-    print(f"{target}: {len(offsets)} matched beats, offsets mean {np.mean(offsets):.2f} max {np.max(offsets)}")
+    t = report["timings"]
+    print(f"\n{target}: {len(offsets)} matched beats, offsets mean {np.mean(offsets):.2f} max {np.max(offsets)}; "
+          f"operator: read {t['read_s']:.3f} s, rust {t['rust_s']:.3f} s, write {t['write_s']:.3f} s "
+          f"({report['output_frames']} output frames)")
     # Warping changes local speeds, and the features depend on speed, so a re-detected
     # minimum can move; the CLI's own output moves the same way on these clips. Most must
     # land within 1 analysis frame, the typical one on the beat.
@@ -116,3 +119,20 @@ def test_mesh_instead_of_armature_is_refused(addon):
     with pytest.raises(RuntimeError):
         bpy.ops.anim.onbeat_transfer()
     _no_new_data(actions, 0)
+
+
+def test_cancel_midway_leaves_nothing(addon):
+    """What Esc does in the modal run: stop between chunks and undo everything."""
+    src, tgt = scene_with(target="002_01.bvh")
+    scene = bpy.context.scene
+    scene.frame_set(5)
+    actions = set(bpy.data.actions)
+    run = addon.job.TransferJob(scene, addon.job.Settings.from_props(scene.onbeat))
+    steps = run.steps()
+    progress = [next(steps) for _ in range(3)]
+    assert progress == sorted(progress) and 0 < progress[-1] < 1
+    run.cancel()
+    assert set(bpy.data.actions) == actions
+    assert src.animation_data.action.name == "60_10_scaled"
+    assert tgt.animation_data.action.name == "002_01"
+    assert scene.frame_current == 5
