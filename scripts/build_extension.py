@@ -13,6 +13,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -37,9 +38,12 @@ def main():
     wheel, outdir = Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve()
     if not wheel.is_file():
         sys.exit(f"build_extension: {wheel}: no such wheel")
-    stage = outdir / "stage" / "onbeat"
-    if stage.exists():
-        shutil.rmtree(stage)
+    outdir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        build(wheel, outdir, Path(tmp) / "onbeat")
+
+
+def build(wheel, outdir, stage):
     shutil.copytree(REPO / "addon", stage, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "wheels"))
     (stage / "wheels").mkdir()
     shutil.copy2(wheel, stage / "wheels" / wheel.name)

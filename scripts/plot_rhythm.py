@@ -45,6 +45,11 @@ def main():
                      f"{len(report['matches'])} matched")
     bottom.set_xlabel("target time (s)")
     bottom.legend(loc="upper right", fontsize=8)
+    # One time scale for both, so a match's slant shows how far its point moves.
+    lo = min(top.get_xlim()[0], bottom.get_xlim()[0])
+    hi = max(top.get_xlim()[1], bottom.get_xlim()[1])
+    top.set_xlim(lo, hi)
+    bottom.set_xlim(lo, hi)
     fig.tight_layout()
     # Matches: from the feature point (bottom) to its beat (top), across the two axes.
     trans = fig.transFigure.inverted()
