@@ -70,6 +70,58 @@ pub enum GpdmMethodError {
     },
 }
 
+impl From<GpdmMethodError> for crate::Error {
+    /// Until the pipeline's error enum has a GPDM variant, GPDM failures travel as an
+    /// `Output` error whose message is the full GPDM message (it names the input).
+    fn from(e: GpdmMethodError) -> Self {
+        match e {
+            GpdmMethodError::Pipeline(inner) => inner,
+            GpdmMethodError::Motion(m) => crate::Error::Motion(m),
+            other => crate::Error::Output {
+                path: "gpdm".to_string(),
+                reason: other.to_string(),
+            },
+        }
+    }
+}
+
+/// What `transfer --method gpdm` adds to the report.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct GpdmSummary {
+    /// Objective at the learned parameters.
+    pub objective: f64,
+    /// Objective at the PCA start.
+    pub objective_initial: f64,
+    /// L-BFGS iterations.
+    pub iterations: usize,
+    /// Training wall-clock seconds.
+    pub training_seconds: f64,
+    /// Training frames (after subsampling) and pose dimension.
+    pub training_frames: usize,
+    pub pose_dim: usize,
+}
+
+/// The hook for [`crate::transfer::retime`]'s `Method::Gpdm` arm: the same signature as
+/// the warp path, default GPDM parameters, sampler seeded by `options.seed()`.
+pub fn retime_method_gpdm(
+    target: &Motion,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    target_name: &str,
+) -> crate::Result<(Retimed, GpdmSummary)> {
+    let out = retime_gpdm(target, matches, options, &GpdmParams::new(), target_name)?;
+    let m = out.gpdm.model();
+    let summary = GpdmSummary {
+        objective: m.objective,
+        objective_initial: m.objective_initial,
+        iterations: m.iterations,
+        training_seconds: m.seconds,
+        training_frames: out.gpdm.latent().nrows(),
+        pose_dim: out.gpdm.pose_dim(),
+    };
+    Ok((out.retimed, summary))
+}
+
 /// What the GPDM learns from a motion file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Channels {
