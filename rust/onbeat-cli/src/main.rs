@@ -146,7 +146,7 @@ struct TransferArgs {
     /// Output BVH (the target's skeleton, on the source's timeline).
     #[arg(short, long, value_name = "OUT.bvh")]
     output: PathBuf,
-    /// Re-timing method.
+    /// Re-timing method: warp (time map + slerp) or gpdm (latent-space re-synthesis).
     #[arg(long, default_value = "warp")]
     method: String,
     #[command(flatten)]

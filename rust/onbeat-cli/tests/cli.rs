@@ -347,3 +347,34 @@ fn salsa_onto_walk_from_the_command_line() {
         );
     }
 }
+
+#[test]
+fn gpdm_method_reports_its_model_and_variance() {
+    let dir = scratch("gpdm");
+    let d = dancer(&dir, "8");
+    let w = walker(&dir, "4");
+    let out = dir.join("g.bvh");
+    let report = dir.join("g.json");
+    succeeds(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--method",
+        "gpdm",
+        "--seed",
+        "7",
+        "--report",
+        p(&report),
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["method"], "gpdm");
+    let variance = r["variance"].as_array().expect("per-frame variance");
+    assert_eq!(variance.len() as u64, r["output_frames"].as_u64().unwrap());
+    assert!(variance.iter().all(|v| v.as_f64().unwrap() >= 0.0));
+    assert!(r["gpdm"]["iterations"].as_u64().unwrap() > 0);
+    let again = json(&succeeds(&["features", p(&out), "--json"]));
+    assert_eq!(again["frames"], r["output_frames"]);
+}

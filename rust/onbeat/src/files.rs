@@ -10,7 +10,7 @@ use onbeat_rhythm::Rhythm;
 use crate::error::Result;
 use crate::options::TransferOptions;
 use crate::stages::{analyse_features, analyse_rhythm};
-use crate::transfer::{match_to_beats, retime, Timings, Transfer};
+use crate::transfer::{match_to_beats, retime_reporting, Timings, Transfer};
 
 /// Rates closer than this (relative) are the same rate.
 const SAME_RATE: f64 = 1e-9;
@@ -125,8 +125,8 @@ pub fn transfer_files(
     let matched = timings.time("matching", || {
         match_to_beats(&rhythm, &features, options, &sname, &tname)
     })?;
-    let retimed = timings.time("retime", || {
-        retime(&target_motion, &matched.matches, options, &tname)
+    let (retimed, gpdm) = timings.time("retime", || {
+        retime_reporting(&target_motion, &matched.matches, options, &tname)
     })?;
     if let Some(out) = output {
         timings.time("write", || save_bvh(&retimed.motion, out))?;
@@ -135,7 +135,7 @@ pub fn transfer_files(
         rhythm,
         features,
         matched,
-        retimed,
+        (retimed, gpdm),
         options.fps(),
         timings,
     ))

@@ -23,7 +23,8 @@ pub use options::{
 };
 pub use stages::{analyse_features, analyse_rhythm, at_rate, check_positions};
 pub use transfer::{
-    beat_hits, match_to_beats, retime, transfer, BeatHits, Matched, Retimed, Timings, Transfer,
+    beat_hits, match_to_beats, retime, retime_reporting, transfer, BeatHits, Matched, Retimed,
+    Timings, Transfer,
 };
 
 pub use onbeat_features::{Features, Preset};

@@ -9,15 +9,16 @@ use onbeat_retime::Interpolation;
 
 use crate::error::{Error, Result};
 
-/// How the target is re-timed.
-///
-/// This is where `gpdm` plugs in: add a variant here and its arm in
-/// [`crate::transfer::retime`]; until then `warp` is the only method.
+/// How the target is re-timed. A new method is a variant here and its arm in
+/// [`crate::transfer::retime_reporting`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Method {
     /// Monotone time map through the matched pairs, then slerp/lerp resampling.
     #[default]
     Warp,
+    /// A GPDM of the target, segments re-sampled in its latent space
+    /// ([`crate::gpdm_method`]).
+    Gpdm,
 }
 
 impl Method {
@@ -25,11 +26,12 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::Warp => "warp",
+            Method::Gpdm => "gpdm",
         }
     }
 
     /// Every accepted name.
-    pub const NAMES: &'static [&'static str] = &["warp"];
+    pub const NAMES: &'static [&'static str] = &["warp", "gpdm"];
 }
 
 impl FromStr for Method {
@@ -37,6 +39,7 @@ impl FromStr for Method {
     fn from_str(s: &str) -> Result<Self> {
         match s.to_ascii_lowercase().as_str() {
             "warp" => Ok(Method::Warp),
+            "gpdm" => Ok(Method::Gpdm),
             other => Err(Error::option(
                 "method",
                 format!(
@@ -366,6 +369,7 @@ mod tests {
         assert_eq!(parse_tempo_range("90:150").unwrap(), (90.0, 150.0));
         assert!(parse_tempo_range("90-150").is_err());
         assert_eq!("WARP".parse::<Method>().unwrap(), Method::Warp);
+        assert_eq!("gpdm".parse::<Method>().unwrap(), Method::Gpdm);
         assert!("spline".parse::<Method>().is_err());
         assert!(parse_preset("dance").is_ok() && parse_preset("tango").is_err());
     }

@@ -69,6 +69,7 @@ pub fn transfer_json(t: &Transfer, method: &str, source: &str, target: &str) -> 
         "output_fps": t.output_fps(),
         "target_times": t.target_times,
         "variance": t.variance,
+        "gpdm": t.gpdm,
         "seconds": timings_json(&t.timings),
     })
 }

@@ -10,6 +10,7 @@ use onbeat_retime::{warp_motion, TimeMap, WarpParams};
 use onbeat_rhythm::Rhythm;
 
 use crate::error::{Error, Result};
+use crate::gpdm_method::{retime_method_gpdm, GpdmSummary};
 use crate::options::{Method, TransferOptions};
 use crate::stages::{analyse_features, analyse_rhythm};
 
@@ -59,6 +60,8 @@ pub struct Transfer {
     pub target_times: Vec<f64>,
     /// Per-frame predictive variance (GPDM only).
     pub variance: Option<Vec<f64>>,
+    /// The learned model's summary (GPDM only).
+    pub gpdm: Option<GpdmSummary>,
     /// The analysis rate R.
     pub fps: f64,
     /// Seconds per stage.
@@ -70,11 +73,12 @@ impl Transfer {
         rhythm: Rhythm,
         features: Features,
         matched: Matched,
-        retimed: Retimed,
+        (retimed, gpdm): (Retimed, Option<GpdmSummary>),
         fps: f64,
         timings: Timings,
     ) -> Self {
         Transfer {
+            gpdm,
             motion: retimed.motion,
             rhythm,
             features,
@@ -124,14 +128,14 @@ pub fn transfer(
     let matched = timings.time("matching", || {
         match_to_beats(&rhythm, &features, options, "source", tname)
     })?;
-    let retimed = timings.time("retime", || {
-        retime(target, &matched.matches, options, tname)
+    let (retimed, gpdm) = timings.time("retime", || {
+        retime_reporting(target, &matched.matches, options, tname)
     })?;
     Ok(Transfer::assemble(
         rhythm,
         features,
         matched,
-        retimed,
+        (retimed, gpdm),
         options.fps(),
         timings,
     ))
@@ -222,6 +226,16 @@ pub fn retime(
     options: &TransferOptions,
     target_name: &str,
 ) -> Result<Retimed> {
+    Ok(retime_reporting(target, matches, options, target_name)?.0)
+}
+
+/// [`retime`], with the learned model's summary when the method is `gpdm`.
+pub fn retime_reporting(
+    target: &Motion,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    target_name: &str,
+) -> Result<(Retimed, Option<GpdmSummary>)> {
     let r = options.fps();
     let wrap = |source| Error::Retime {
         input: target_name.to_string(),
@@ -237,12 +251,17 @@ pub fn retime(
             let params = WarpParams::new(options.output_fps(), target.up.unit());
             let motion = warp_motion(target, &map, &params).map_err(wrap)?;
             let target_times = map.sample(params.fps, motion.frames());
-            Ok(Retimed {
+            let retimed = Retimed {
                 motion,
                 time_map: map,
                 target_times,
                 variance: None,
-            })
+            };
+            Ok((retimed, None))
+        }
+        Method::Gpdm => {
+            let (retimed, summary) = retime_method_gpdm(target, matches, options, target_name)?;
+            Ok((retimed, Some(summary)))
         }
     }
 }
