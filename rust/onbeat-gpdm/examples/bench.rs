@@ -96,6 +96,19 @@ fn main() {
             fl / 1e6,
             fl / per_cpu.max(1e-12) / 1e9
         );
+        {
+            obj.set_parallel(true);
+            let (t, c) = (Instant::now(), cpu_seconds());
+            for _ in 0..reps {
+                obj.evaluate(&z, Some(&mut g)).expect("eval");
+            }
+            println!(
+                "  two threads: {:.3} ms wall ({:.3} ms cpu) per objective+gradient",
+                t.elapsed().as_secs_f64() * 1e3 / reps as f64,
+                (cpu_seconds() - c) * 1e3 / reps as f64
+            );
+            obj.set_parallel(false);
+        }
         if n > 1000 {
             let sub = GpdmParams::new().fit(&y).expect("fit");
             let s = sub.model();
@@ -119,10 +132,34 @@ fn main() {
             .expect("fit");
         let m = model.model();
         let cpu = cpu_seconds() - c0;
-        if let Some(hit) = m.trace.iter().find(|t| t[2] <= REFERENCE_100) {
+        {
+            // Evaluation cost at the trained point (kernels far from the start).
+            let mut z_end = model.latent().as_slice().to_vec();
+            z_end.extend_from_slice(&m.kernel_pose.to_log());
+            z_end.extend_from_slice(&m.kernel_dynamics.to_log());
+            let reps_end = reps.min(200);
+            let c1 = cpu_seconds();
+            let t1 = Instant::now();
+            for _ in 0..reps_end {
+                obj.evaluate(&z_end, Some(&mut g)).expect("eval");
+            }
             println!(
-                "  reached {REFERENCE_100} at iteration {} after {:.3} s",
-                hit[0], hit[1]
+                "  at the trained point: {:.3} ms wall ({:.3} ms cpu) per objective+gradient; {} evaluations in {} iterations",
+                t1.elapsed().as_secs_f64() * 1e3 / reps_end as f64,
+                (cpu_seconds() - c1) * 1e3 / reps_end as f64,
+                m.evaluations,
+                m.iterations
+            );
+        }
+        if n != walk.nrows() {
+            // The reference value belongs to the 136-frame walk only.
+        } else if let Some(hit) = m.trace.iter().find(|t| t[2] <= REFERENCE_100) {
+            // CPU time to the hit, pro rata of the run's CPU time per wall second.
+            println!(
+                "  reached {REFERENCE_100} at iteration {} after {:.3} s wall (~{:.3} s cpu)",
+                hit[0],
+                hit[1],
+                hit[1] * cpu / m.seconds.max(1e-12)
             );
         } else {
             println!("  did not reach {REFERENCE_100} in {budget} iterations");

@@ -27,9 +27,10 @@ fn main() {
             .expect("fit");
         let hit = m.model().trace.iter().find(|t| t[2] <= -39284.895);
         println!(
-            "cycle {cycle:>3} memory {memory:>3}: reached at {:?}; after 800: {:.1}",
+            "cycle {cycle:>3} memory {memory:>3}: reached at {:?}; after 800: {:.1}, {} evaluations",
             hit.map(|t| (t[0], t[1])),
-            m.model().objective
+            m.model().objective,
+            m.model().evaluations
         );
     }
 }

@@ -16,8 +16,8 @@
 //! mean (measured on a synthetic periodic motion: held-out error 0.021 at 50 iterations,
 //! 0.028 at 100, 0.099 at 300, 1.14 = the data rms at 500, with the mean correlation
 //! `exp(-inverse_width/2 |x_{t+1}-x_t|^2)` of consecutive points 0.95, 0.92, 0.48, 0.00).
-//! When that correlation falls, and below `min_neighbour_correlation` (0.95), training
-//! stops and returns the previous cycle's parameters. On the real walk it stays at
+//! When that correlation falls, and below `min_neighbour_correlation` (0.9), training
+//! stops and returns the previous cycle's parameters (never the untrained start). On the real walk it stays at
 //! ~0.99 throughout, so the guard does not fire there.
 //!
 //! The default tolerance (1e-2 per 25-iteration cycle) was chosen by measuring held-out
@@ -48,6 +48,7 @@ pub struct GpdmParams {
     optimize_scales: bool,
     min_neighbour_correlation: f64,
     max_training_frames: usize,
+    parallel: bool,
 }
 
 impl Default for GpdmParams {
@@ -60,8 +61,9 @@ impl Default for GpdmParams {
             tolerance: 1e-2,
             memory: 10,
             optimize_scales: true,
-            min_neighbour_correlation: 0.95,
+            min_neighbour_correlation: 0.9,
             max_training_frames: 1000,
+            parallel: false,
         }
     }
 }
@@ -128,6 +130,13 @@ impl GpdmParams {
     /// about 50x the cost of N = 136 per evaluation). Must be >= 3.
     pub fn max_training_frames(mut self, n: usize) -> Self {
         self.max_training_frames = n;
+        self
+    }
+
+    /// Evaluate the pose and dynamics terms on two threads (see
+    /// [`Objective::set_parallel`]; same result, faster only on an idle machine).
+    pub fn parallel(mut self, on: bool) -> Self {
+        self.parallel = on;
         self
     }
 
@@ -204,6 +213,7 @@ impl GpdmParams {
         };
         let x0 = pca_latent(&yc, q)?;
         let mut objective = Objective::new(yc, q, balance)?;
+        objective.set_parallel(self.parallel);
         let mut z = pack(&x0, &PoseKernel::default(), &DynamicsKernel::default());
         let len = z.len();
         let mut lower = vec![f64::NEG_INFINITY; len];
@@ -248,7 +258,9 @@ impl GpdmParams {
                 value = objective.update_scales(&z)?;
             }
             let c = correlation(&z);
-            if c < self.min_neighbour_correlation && c < last_correlation {
+            // Never roll back to the untrained start: the guard is against degeneration
+            // late in training, not a verdict on the data.
+            if c < self.min_neighbour_correlation && c < last_correlation && saved.2 > 0 {
                 let (z0, w0, it0, len0) = saved;
                 z = z0;
                 objective.set_scales(&w0)?;
@@ -292,6 +304,7 @@ impl GpdmParams {
             trace,
             stop_reason: Some(reason),
             frame_stride: stride,
+            evaluations: objective.evaluations(),
         };
         Gpdm::from_model(model)
     }

@@ -13,6 +13,19 @@ pub const PARAM_MIN: f64 = 1e-6;
 /// Upper bound of every kernel parameter.
 pub const PARAM_MAX: f64 = 1e6;
 
+/// `exp(a)` with results below `e^-600` (~1e-261) flushed to zero. Such kernel values
+/// are invisible next to the unit-scale diagonal, but glibc's `exp` takes a slow path
+/// near the subnormal range and subnormal operands slow every later product by orders
+/// of magnitude; late in training, when latent points spread, many entries get there.
+#[inline]
+pub fn flushed_exp(a: f64) -> f64 {
+    if a < -600.0 {
+        0.0
+    } else {
+        a.exp()
+    }
+}
+
 /// Pose (latent -> pose) kernel: `amplitude * exp(-inverse_width/2 |x-x'|^2) + delta / noise_precision`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PoseKernel {
@@ -79,7 +92,7 @@ impl PoseKernel {
     /// Noise-free covariance between two latent points at squared distance `sq`.
     #[inline]
     pub fn rbf(&self, sq: f64) -> f64 {
-        self.amplitude * (-0.5 * self.inverse_width * sq).exp()
+        self.amplitude * flushed_exp(-0.5 * self.inverse_width * sq)
     }
 
     /// Prior variance k(x, x) of a new point (signal plus noise).
@@ -122,7 +135,7 @@ impl DynamicsKernel {
     /// Noise-free covariance between x and x' (`dot` = x.x', `sq` = |x-x'|^2).
     #[inline]
     pub fn noise_free(&self, dot: f64, sq: f64) -> f64 {
-        self.linear * dot + self.amplitude * (-0.5 * self.inverse_width * sq).exp()
+        self.linear * dot + self.amplitude * flushed_exp(-0.5 * self.inverse_width * sq)
     }
 
     /// Whether all parameters are finite and inside `[PARAM_MIN, PARAM_MAX]`.

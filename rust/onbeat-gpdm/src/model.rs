@@ -39,6 +39,9 @@ pub struct GpdmModel {
     /// (1 unless a long clip was subsampled to bound training cost).
     #[serde(default = "one")]
     pub frame_stride: usize,
+    /// Objective evaluations (with gradient or not) during training.
+    #[serde(default)]
+    pub evaluations: usize,
 }
 
 fn one() -> usize {
@@ -284,7 +287,11 @@ pub(crate) fn neighbour_correlation(x: &DMatrix<f64>, inverse_width: f64) -> f64
         return 1.0;
     }
     (0..n - 1)
-        .map(|t| (-0.5 * inverse_width * (x.row(t + 1) - x.row(t)).norm_squared()).exp())
+        .map(|t| {
+            crate::kernels::flushed_exp(
+                -0.5 * inverse_width * (x.row(t + 1) - x.row(t)).norm_squared(),
+            )
+        })
         .sum::<f64>()
         / (n - 1) as f64
 }

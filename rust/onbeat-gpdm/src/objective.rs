@@ -19,7 +19,7 @@
 //! data term; every buffer lives in [`Objective`] so evaluations do not allocate.
 
 use crate::error::GpdmError;
-use crate::kernels::{DynamicsKernel, PoseKernel};
+use crate::kernels::{flushed_exp, DynamicsKernel, PoseKernel};
 use crate::linalg::{cholesky_in_place, gemm, gemm_nt, spd_inverse_from_cholesky, CholeskyScratch};
 use nalgebra::{DMatrix, DVector};
 
@@ -47,35 +47,51 @@ pub fn unpack(z: &[f64], n: usize, q: usize) -> (DMatrix<f64>, PoseKernel, Dynam
     (x, pose, dynamics)
 }
 
-/// Per-evaluation buffers (allocated once).
-struct Workspace {
-    /// Squared latent distances, N x N.
-    sq: DMatrix<f64>,
-    /// Pose RBF part alpha*exp(..), N x N; later reused for G_Y o RBF.
-    rbf_y: DMatrix<f64>,
+/// Buffers of the pose term (allocated once).
+struct PoseWs {
+    /// alpha*exp(..), N x N; later G_Y o RBF.
+    rbf: DMatrix<f64>,
     /// K_Y, then its Cholesky factor.
-    k_y: DMatrix<f64>,
+    k: DMatrix<f64>,
     /// K_Y^-1, then G_Y = dL/dK_Y.
-    kinv_y: DMatrix<f64>,
-    /// Scratch for L^-1 (N x N; also used for the dynamics block).
+    kinv: DMatrix<f64>,
+    /// L^-1 scratch.
     linv: DMatrix<f64>,
     /// K_Y^-1 Y W, N x D.
     a: DMatrix<f64>,
-    /// Dynamics blocks, (N-1) x (N-1).
-    rbf_x: DMatrix<f64>,
-    dot_x: DMatrix<f64>,
-    k_x: DMatrix<f64>,
-    kinv_x: DMatrix<f64>,
-    linv_x: DMatrix<f64>,
-    /// X_in, X_out and K_X^-1 X_out, (N-1) x d.
+    chol: CholeskyScratch,
+    /// This term's gradient (full packed length).
+    grad: Vec<f64>,
+}
+
+/// Buffers of the dynamics term, (N-1) x (N-1) and (N-1) x d (allocated once).
+struct DynWs {
+    rbf: DMatrix<f64>,
+    dot: DMatrix<f64>,
+    k: DMatrix<f64>,
+    kinv: DMatrix<f64>,
+    linv: DMatrix<f64>,
     x_in: DMatrix<f64>,
     x_out: DMatrix<f64>,
+    /// K_X^-1 X_out.
     b: DMatrix<f64>,
-    /// G_X X_in, (N-1) x d.
+    /// G_X X_in.
     gx_xin: DMatrix<f64>,
-    /// Cholesky scratch (shared by both kernels: they are factorised one after the other).
     chol: CholeskyScratch,
+    grad: Vec<f64>,
 }
+
+/// Per-evaluation buffers. The two terms share only the (read-only) distances, so they
+/// can run on two threads.
+struct Workspace {
+    /// Squared latent distances, N x N.
+    sq: DMatrix<f64>,
+    pose: PoseWs,
+    dynamics: DynWs,
+}
+
+/// Below this many frames the two terms run on one thread (a thread costs ~20-50 us).
+const PARALLEL_MIN_FRAMES: usize = 48;
 
 /// The GPDM objective for one training matrix, with the current scales `w`.
 pub struct Objective {
@@ -90,6 +106,7 @@ pub struct Objective {
     quad: DVector<f64>,
     ws: Workspace,
     evaluations: usize,
+    parallel: bool,
 }
 
 /// The parts of the objective at one point (for reports and tests).
@@ -134,24 +151,36 @@ impl Objective {
             }
         }
         let m = n - 1;
+        let len = n * q + KERNEL_PARAMS;
         let ws = Workspace {
             sq: DMatrix::zeros(n, n),
-            rbf_y: DMatrix::zeros(n, n),
-            k_y: DMatrix::zeros(n, n),
-            kinv_y: DMatrix::zeros(n, n),
-            linv: DMatrix::zeros(n, n),
-            a: DMatrix::zeros(n, d),
-            rbf_x: DMatrix::zeros(m, m),
-            dot_x: DMatrix::zeros(m, m),
-            k_x: DMatrix::zeros(m, m),
-            kinv_x: DMatrix::zeros(m, m),
-            linv_x: DMatrix::zeros(m, m),
-            x_in: DMatrix::zeros(m, q),
-            x_out: DMatrix::zeros(m, q),
-            b: DMatrix::zeros(m, q),
-            gx_xin: DMatrix::zeros(m, q),
-            chol: CholeskyScratch::new(n),
+            pose: PoseWs {
+                rbf: DMatrix::zeros(n, n),
+                k: DMatrix::zeros(n, n),
+                kinv: DMatrix::zeros(n, n),
+                linv: DMatrix::zeros(n, n),
+                a: DMatrix::zeros(n, d),
+                chol: CholeskyScratch::new(n),
+                grad: vec![0.0; len],
+            },
+            dynamics: DynWs {
+                rbf: DMatrix::zeros(m, m),
+                dot: DMatrix::zeros(m, m),
+                k: DMatrix::zeros(m, m),
+                kinv: DMatrix::zeros(m, m),
+                linv: DMatrix::zeros(m, m),
+                x_in: DMatrix::zeros(m, q),
+                x_out: DMatrix::zeros(m, q),
+                b: DMatrix::zeros(m, q),
+                gx_xin: DMatrix::zeros(m, q),
+                chol: CholeskyScratch::new(m),
+                grad: vec![0.0; len],
+            },
         };
+        // Serial by default: on a loaded machine the second thread waits for a core and
+        // an evaluation takes longer than on one thread (measured: 2.98 ms vs 1.2 ms at
+        // N = 136 under a load of 3 on 2 cores).
+        let parallel = false;
         Ok(Objective {
             yw: y.clone(),
             y,
@@ -161,6 +190,7 @@ impl Objective {
             quad: DVector::zeros(d),
             ws,
             evaluations: 0,
+            parallel,
         })
     }
 
@@ -209,6 +239,12 @@ impl Objective {
         self.evaluations
     }
 
+    /// Run the pose and dynamics terms on two threads (default off; worth it on an idle
+    /// multi-core machine). The result is identical either way.
+    pub fn set_parallel(&mut self, on: bool) {
+        self.parallel = on;
+    }
+
     /// Replace the scales w (all must be positive and finite).
     pub fn set_scales(&mut self, w: &DVector<f64>) -> Result<(), GpdmError> {
         if w.len() != self.pose_dim() {
@@ -252,12 +288,10 @@ impl Objective {
     pub fn evaluate_parts(
         &mut self,
         z: &[f64],
-        mut grad: Option<&mut [f64]>,
+        grad: Option<&mut [f64]>,
     ) -> Result<ObjectiveParts, GpdmError> {
         let n = self.frames();
-        let d = self.pose_dim();
         let q = self.q;
-        let m = n - 1;
         assert_eq!(z.len(), self.len(), "packed parameter vector length");
         self.evaluations += 1;
         if let Some(i) = z.iter().position(|v| !v.is_finite()) {
@@ -268,13 +302,14 @@ impl Objective {
             });
         }
         let xs = &z[..n * q];
-        let pose = PoseKernel::from_log(&z[n * q..n * q + 3]);
-        let dynk = DynamicsKernel::from_log(&z[n * q + 3..n * q + 7]);
-        if let Some(g) = grad.as_deref_mut() {
+        if let Some(g) = grad.as_deref() {
             assert_eq!(g.len(), z.len(), "gradient length");
-            g.fill(0.0);
         }
-        let ws = &mut self.ws;
+        let Workspace {
+            sq,
+            pose: pose_ws,
+            dynamics: dyn_ws,
+        } = &mut self.ws;
 
         // Squared distances between all latent points (symmetric: half computed).
         for j in 0..n {
@@ -284,153 +319,214 @@ impl Objective {
                     let t = xs[i + c * n] - xs[j + c * n];
                     s += t * t;
                 }
-                ws.sq[(i, j)] = s;
+                sq[(i, j)] = s;
             }
         }
-        mirror_lower(&mut ws.sq, n);
-
-        // ---- pose term ----
-        let half_gamma = -0.5 * pose.inverse_width;
-        for j in 0..n {
-            for i in j..n {
-                ws.rbf_y[(i, j)] = pose.amplitude * (half_gamma * ws.sq[(i, j)]).exp();
-            }
-        }
-        mirror_lower(&mut ws.rbf_y, n);
-        ws.k_y.copy_from(&ws.rbf_y);
-        let noise_y = 1.0 / pose.noise_precision;
-        for i in 0..n {
-            ws.k_y[(i, i)] += noise_y;
-        }
-        let logdet_y = cholesky_in_place(&mut ws.k_y, n, &mut ws.chol)
-            .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
-        spd_inverse_from_cholesky(&ws.k_y, n, &ws.chol, &mut ws.linv, &mut ws.kinv_y);
-        gemm(1.0, &ws.kinv_y, &self.yw, 0.0, &mut ws.a);
-        let mut fit = 0.0;
-        for k in 0..d {
-            let qk: f64 = self
-                .yw
-                .column(k)
-                .iter()
-                .zip(ws.a.column(k).iter())
-                .map(|(u, v)| u * v)
-                .sum();
-            fit += qk;
-            let wk = self.scales[k];
-            self.quad[k] = qk / (wk * wk);
-        }
-        let dn = d as f64;
-        let nn = n as f64;
-        let sum_ln_w: f64 = self.scales.iter().map(|w| w.ln()).sum();
-        let sum_w2: f64 = self.scales.iter().map(|w| w * w).sum();
-        let pose_value = dn * nn / 2.0 * LN_2PI + dn / 2.0 * logdet_y + 0.5 * fit - nn * sum_ln_w
-            + sum_w2 / (2.0 * KAPPA_SQUARED)
-            - dn * std::f64::consts::LN_2
-            + dn / 2.0 * (LN_2PI + KAPPA_SQUARED.ln())
-            + z[n * q..n * q + 3].iter().sum::<f64>();
-
-        if let Some(g) = grad.as_deref_mut() {
-            // G_Y = 1/2 (D K^-1 - A A^T), in place of K^-1.
-            ws.kinv_y.scale_mut(0.5 * dn);
-            gemm_nt(-0.5, &ws.a, &ws.a, 1.0, &mut ws.kinv_y);
-            let gy = &ws.kinv_y;
-            // H = G o RBF; dL/dln amplitude = sum H, dL/dln gamma = sum H (-gamma/2 r^2).
-            let mut sum_h = 0.0;
-            let mut sum_hr = 0.0;
-            for ((h, gv), s) in ws.rbf_y.iter_mut().zip(gy.iter()).zip(ws.sq.iter()) {
-                *h *= gv;
-                sum_h += *h;
-                sum_hr += *h * s;
-            }
-            let trace_g: f64 = (0..n).map(|i| gy[(i, i)]).sum();
-            let o = n * q;
-            g[o] = sum_h + 1.0;
-            g[o + 1] = half_gamma * sum_hr + 1.0;
-            g[o + 2] = -trace_g * noise_y + 1.0;
-            // dL/dx_i = -2 gamma sum_j H_ij (x_i - x_j).
-            add_rbf_latent_gradient(&ws.rbf_y, xs, n, n, q, pose.inverse_width, g);
-        }
-
-        // ---- dynamics term ----
-        for c in 0..q {
-            for i in 0..m {
-                ws.x_in[(i, c)] = xs[i + c * n];
-                ws.x_out[(i, c)] = xs[i + 1 + c * n];
-            }
-        }
-        gemm_nt(1.0, &ws.x_in, &ws.x_in, 0.0, &mut ws.dot_x);
-        let half_gamma_x = -0.5 * dynk.inverse_width;
-        for j in 0..m {
-            for i in j..m {
-                ws.rbf_x[(i, j)] = dynk.amplitude * (half_gamma_x * ws.sq[(i, j)]).exp();
-            }
-        }
-        mirror_lower(&mut ws.rbf_x, m);
-        for j in 0..m {
-            for i in 0..m {
-                ws.k_x[(i, j)] = ws.rbf_x[(i, j)] + dynk.linear * ws.dot_x[(i, j)];
-            }
-        }
-        let noise_x = 1.0 / dynk.noise_precision;
-        for i in 0..m {
-            ws.k_x[(i, i)] += noise_x;
-        }
-        let logdet_x = cholesky_in_place(&mut ws.k_x, m, &mut ws.chol)
-            .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
-        spd_inverse_from_cholesky(&ws.k_x, m, &ws.chol, &mut ws.linv_x, &mut ws.kinv_x);
-        gemm(1.0, &ws.kinv_x, &ws.x_out, 0.0, &mut ws.b);
-        let fit_x: f64 = ws.x_out.iter().zip(ws.b.iter()).map(|(u, v)| u * v).sum();
-        let x1_sq: f64 = (0..q).map(|c| xs[c * n] * xs[c * n]).sum();
-        let qf = q as f64;
-        let lambda = self.balance;
-        let dyn_value = lambda
-            * (qf * (m as f64) / 2.0 * LN_2PI
-                + qf / 2.0 * logdet_x
-                + 0.5 * fit_x
-                + qf / 2.0 * LN_2PI
-                + 0.5 * x1_sq)
-            + z[n * q + 3..].iter().sum::<f64>();
-
+        mirror_lower(sq, n);
+        let sq = &*sq;
+        let want = grad.is_some();
+        let pose_ln = &z[n * q..n * q + 3];
+        let dyn_ln = &z[n * q + 3..n * q + 7];
+        let (yw, scales, quad, balance) = (&self.yw, &self.scales, &mut self.quad, self.balance);
+        let (pose_value, dyn_value) = if self.parallel && n >= PARALLEL_MIN_FRAMES {
+            std::thread::scope(|scope| {
+                let handle =
+                    scope.spawn(|| dynamics_term(dyn_ws, sq, xs, dyn_ln, n, q, balance, want));
+                let p = pose_term(pose_ws, sq, xs, pose_ln, yw, scales, quad, n, q, want);
+                let d = match handle.join() {
+                    Ok(d) => d,
+                    Err(panic) => std::panic::resume_unwind(panic),
+                };
+                (p, d)
+            })
+        } else {
+            (
+                pose_term(pose_ws, sq, xs, pose_ln, yw, scales, quad, n, q, want),
+                dynamics_term(dyn_ws, sq, xs, dyn_ln, n, q, balance, want),
+            )
+        };
+        let (pose_value, dyn_value) = (pose_value?, dyn_value?);
         if let Some(g) = grad {
-            // G_X = lambda/2 (d K_X^-1 - B B^T).
-            ws.kinv_x.scale_mut(0.5 * lambda * qf);
-            gemm_nt(-0.5 * lambda, &ws.b, &ws.b, 1.0, &mut ws.kinv_x);
-            let gx = &ws.kinv_x;
-            let mut sum_h = 0.0;
-            let mut sum_hr = 0.0;
-            let mut sum_lin = 0.0;
-            for j in 0..m {
-                for i in 0..m {
-                    let gv = gx[(i, j)];
-                    let h = ws.rbf_x[(i, j)] * gv;
-                    ws.rbf_x[(i, j)] = h;
-                    sum_h += h;
-                    sum_hr += h * ws.sq[(i, j)];
-                    sum_lin += gv * ws.dot_x[(i, j)];
-                }
+            for ((o, a), b) in g.iter_mut().zip(&pose_ws.grad).zip(&dyn_ws.grad) {
+                *o = a + b;
             }
-            let trace_g: f64 = (0..m).map(|i| gx[(i, i)]).sum();
-            let o = n * q + 3;
-            g[o] = dynk.linear * sum_lin + 1.0;
-            g[o + 1] = sum_h + 1.0;
-            g[o + 2] = half_gamma_x * sum_hr + 1.0;
-            g[o + 3] = -trace_g * noise_x + 1.0;
-            // X_out: lambda K_X^-1 X_out; X_in: 2 c G_X X_in + RBF part.
-            gemm(1.0, gx, &ws.x_in, 0.0, &mut ws.gx_xin);
-            for c in 0..q {
-                for i in 0..m {
-                    g[i + 1 + c * n] += lambda * ws.b[(i, c)];
-                    g[i + c * n] += 2.0 * dynk.linear * ws.gx_xin[(i, c)];
-                }
-                g[c * n] += lambda * xs[c * n];
-            }
-            add_rbf_latent_gradient(&ws.rbf_x, xs, n, m, q, dynk.inverse_width, g);
         }
         Ok(ObjectiveParts {
             pose: pose_value,
             dynamics: dyn_value,
         })
     }
+}
+
+/// The pose term (with the W prior and the pose kernel prior); its gradient goes to
+/// `ws.grad` when `want_grad`. Also stores `y_k^T K_Y^-1 y_k` in `quad`.
+#[allow(clippy::too_many_arguments)]
+fn pose_term(
+    ws: &mut PoseWs,
+    sq: &DMatrix<f64>,
+    xs: &[f64],
+    ln_params: &[f64],
+    yw: &DMatrix<f64>,
+    scales: &DVector<f64>,
+    quad: &mut DVector<f64>,
+    n: usize,
+    q: usize,
+    want_grad: bool,
+) -> Result<f64, GpdmError> {
+    let d = yw.ncols();
+    let pose = PoseKernel::from_log(ln_params);
+    let half_gamma = -0.5 * pose.inverse_width;
+    for j in 0..n {
+        for i in j..n {
+            ws.rbf[(i, j)] = pose.amplitude * flushed_exp(half_gamma * sq[(i, j)]);
+        }
+    }
+    mirror_lower(&mut ws.rbf, n);
+    ws.k.copy_from(&ws.rbf);
+    let noise = 1.0 / pose.noise_precision;
+    for i in 0..n {
+        ws.k[(i, i)] += noise;
+    }
+    let logdet = cholesky_in_place(&mut ws.k, n, &mut ws.chol)
+        .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
+    spd_inverse_from_cholesky(&ws.k, n, &ws.chol, &mut ws.linv, &mut ws.kinv);
+    gemm(1.0, &ws.kinv, yw, 0.0, &mut ws.a);
+    let mut fit = 0.0;
+    for k in 0..d {
+        let qk: f64 = yw
+            .column(k)
+            .iter()
+            .zip(ws.a.column(k).iter())
+            .map(|(u, v)| u * v)
+            .sum();
+        fit += qk;
+        let wk = scales[k];
+        quad[k] = qk / (wk * wk);
+    }
+    let dn = d as f64;
+    let nn = n as f64;
+    let sum_ln_w: f64 = scales.iter().map(|w| w.ln()).sum();
+    let sum_w2: f64 = scales.iter().map(|w| w * w).sum();
+    let value = dn * nn / 2.0 * LN_2PI + dn / 2.0 * logdet + 0.5 * fit - nn * sum_ln_w
+        + sum_w2 / (2.0 * KAPPA_SQUARED)
+        - dn * std::f64::consts::LN_2
+        + dn / 2.0 * (LN_2PI + KAPPA_SQUARED.ln())
+        + ln_params.iter().sum::<f64>();
+    if want_grad {
+        let g = &mut ws.grad;
+        g.fill(0.0);
+        // G_Y = 1/2 (D K^-1 - A A^T), in place of K^-1.
+        ws.kinv.scale_mut(0.5 * dn);
+        gemm_nt(-0.5, &ws.a, &ws.a, 1.0, &mut ws.kinv);
+        let gy = &ws.kinv;
+        // H = G o RBF; dL/dln amplitude = sum H, dL/dln gamma = sum H (-gamma/2 r^2).
+        let mut sum_h = 0.0;
+        let mut sum_hr = 0.0;
+        for ((h, gv), s) in ws.rbf.iter_mut().zip(gy.iter()).zip(sq.iter()) {
+            *h *= gv;
+            sum_h += *h;
+            sum_hr += *h * s;
+        }
+        let trace_g: f64 = (0..n).map(|i| gy[(i, i)]).sum();
+        let o = n * q;
+        g[o] = sum_h + 1.0;
+        g[o + 1] = half_gamma * sum_hr + 1.0;
+        g[o + 2] = -trace_g * noise + 1.0;
+        // dL/dx_i = -2 gamma sum_j H_ij (x_i - x_j).
+        add_rbf_latent_gradient(&ws.rbf, xs, n, n, q, pose.inverse_width, g);
+    }
+    Ok(value)
+}
+
+/// The weighted dynamics term (with the dynamics kernel prior); gradient to `ws.grad`.
+#[allow(clippy::too_many_arguments)]
+fn dynamics_term(
+    ws: &mut DynWs,
+    sq: &DMatrix<f64>,
+    xs: &[f64],
+    ln_params: &[f64],
+    n: usize,
+    q: usize,
+    lambda: f64,
+    want_grad: bool,
+) -> Result<f64, GpdmError> {
+    let m = n - 1;
+    let dynk = DynamicsKernel::from_log(ln_params);
+    for c in 0..q {
+        for i in 0..m {
+            ws.x_in[(i, c)] = xs[i + c * n];
+            ws.x_out[(i, c)] = xs[i + 1 + c * n];
+        }
+    }
+    gemm_nt(1.0, &ws.x_in, &ws.x_in, 0.0, &mut ws.dot);
+    let half_gamma = -0.5 * dynk.inverse_width;
+    for j in 0..m {
+        for i in j..m {
+            ws.rbf[(i, j)] = dynk.amplitude * flushed_exp(half_gamma * sq[(i, j)]);
+        }
+    }
+    mirror_lower(&mut ws.rbf, m);
+    for j in 0..m {
+        for i in 0..m {
+            ws.k[(i, j)] = ws.rbf[(i, j)] + dynk.linear * ws.dot[(i, j)];
+        }
+    }
+    let noise = 1.0 / dynk.noise_precision;
+    for i in 0..m {
+        ws.k[(i, i)] += noise;
+    }
+    let logdet = cholesky_in_place(&mut ws.k, m, &mut ws.chol)
+        .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
+    spd_inverse_from_cholesky(&ws.k, m, &ws.chol, &mut ws.linv, &mut ws.kinv);
+    gemm(1.0, &ws.kinv, &ws.x_out, 0.0, &mut ws.b);
+    let fit: f64 = ws.x_out.iter().zip(ws.b.iter()).map(|(u, v)| u * v).sum();
+    let x1_sq: f64 = (0..q).map(|c| xs[c * n] * xs[c * n]).sum();
+    let qf = q as f64;
+    let value = lambda
+        * (qf * (m as f64) / 2.0 * LN_2PI
+            + qf / 2.0 * logdet
+            + 0.5 * fit
+            + qf / 2.0 * LN_2PI
+            + 0.5 * x1_sq)
+        + ln_params.iter().sum::<f64>();
+    if want_grad {
+        let g = &mut ws.grad;
+        g.fill(0.0);
+        // G_X = lambda/2 (d K_X^-1 - B B^T).
+        ws.kinv.scale_mut(0.5 * lambda * qf);
+        gemm_nt(-0.5 * lambda, &ws.b, &ws.b, 1.0, &mut ws.kinv);
+        let gx = &ws.kinv;
+        let mut sum_h = 0.0;
+        let mut sum_hr = 0.0;
+        let mut sum_lin = 0.0;
+        for j in 0..m {
+            for i in 0..m {
+                let gv = gx[(i, j)];
+                let h = ws.rbf[(i, j)] * gv;
+                ws.rbf[(i, j)] = h;
+                sum_h += h;
+                sum_hr += h * sq[(i, j)];
+                sum_lin += gv * ws.dot[(i, j)];
+            }
+        }
+        let trace_g: f64 = (0..m).map(|i| gx[(i, i)]).sum();
+        let o = n * q + 3;
+        g[o] = dynk.linear * sum_lin + 1.0;
+        g[o + 1] = sum_h + 1.0;
+        g[o + 2] = half_gamma * sum_hr + 1.0;
+        g[o + 3] = -trace_g * noise + 1.0;
+        // X_out: lambda K_X^-1 X_out; X_in: 2 c G_X X_in + RBF part.
+        gemm(1.0, gx, &ws.x_in, 0.0, &mut ws.gx_xin);
+        for c in 0..q {
+            for i in 0..m {
+                g[i + 1 + c * n] += lambda * ws.b[(i, c)];
+                g[i + c * n] += 2.0 * dynk.linear * ws.gx_xin[(i, c)];
+            }
+            g[c * n] += lambda * xs[c * n];
+        }
+        add_rbf_latent_gradient(&ws.rbf, xs, n, m, q, dynk.inverse_width, g);
+    }
+    Ok(value)
 }
 
 /// Copy the lower triangle of the leading `n x n` block onto the upper one.

@@ -170,3 +170,19 @@ fn scale_update_is_the_exact_minimiser_in_w() {
         }
     }
 }
+
+#[test]
+fn parallel_and_serial_evaluations_agree() {
+    let y = walk();
+    let x = pca_latent(&y, 3).unwrap();
+    let z = pack(&x, &PoseKernel::default(), &DynamicsKernel::default());
+    let mut a = Objective::new(y.clone(), 3, 1.0).unwrap();
+    let mut b = Objective::new(y, 3, 1.0).unwrap();
+    a.set_parallel(true);
+    b.set_parallel(false);
+    let (mut ga, mut gb) = (vec![0.0; z.len()], vec![0.0; z.len()]);
+    let va = a.evaluate(&z, Some(&mut ga)).unwrap();
+    let vb = b.evaluate(&z, Some(&mut gb)).unwrap();
+    assert_eq!(va, vb);
+    assert_eq!(ga, gb);
+}
