@@ -87,3 +87,26 @@ def test_rhythm_accepts_float32_and_lists(nat, addon):
     # float32 rounding may move an extremum by a frame, not more.
     assert len(a["beats"]) == len(b["beats"])
     assert np.max(np.abs(np.subtract(a["beats"], b["beats"]))) <= 1
+
+
+def test_gpdm_fit_and_predict(nat):
+    """A GPDM of a noisy closed curve in 6-D: training lowers the objective, and the mean
+    prediction at the learned latent points gives the training poses back."""
+    t = np.linspace(0, 4 * np.pi, 80)
+    rng = np.random.default_rng(3)
+    basis = rng.normal(size=(2, 6))
+    y = np.stack((np.cos(t), np.sin(t)), axis=1) @ basis + 0.01 * rng.normal(size=(80, 6))
+    fit = nat.gpdm_fit(y, latent_dim=3, max_iterations=100)
+    assert fit["latent"].shape == (80, 3)
+    assert fit["objective"] < fit["objective_initial"]
+    pred = nat.gpdm_predict(fit["model"], fit["latent"])
+    assert pred["poses"].shape == (80, 6) and pred["variance"].shape == (80,)
+    assert np.all(pred["variance"] > 0)
+    err = np.abs(pred["poses"] - y).mean()
+    assert err < 0.1 * y.std(), err
+    with pytest.raises(nat.OnbeatError, match="columns"):
+        nat.gpdm_predict(fit["model"], np.zeros((2, 5)))
+    bad = y.copy()
+    bad[4, 2] = np.inf
+    with pytest.raises(nat.OnbeatError, match="row 4, column 2"):
+        nat.gpdm_fit(bad)

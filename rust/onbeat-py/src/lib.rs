@@ -1,7 +1,8 @@
 //! Python binding of onbeat: the module `onbeat_native`, loaded by the Blender add-on.
 //!
-//! One function per stage (`rhythm`, `features`, `match_points`, `transfer`, plus
-//! `sample` to make the demo's inputs), keyword arguments named as the CLI names its
+//! One function per stage (`rhythm`, `features`, `match_points`, `gpdm_fit` and
+//! `gpdm_predict`, `transfer`, plus `sample` to make the demo's inputs), keyword
+//! arguments named as the CLI names its
 //! options (`fps` is the analysis rate R, `input_fps` a clip's own rate, `window`,
 //! `preset`, `weights`, `tempo_range`, `extend_beats`, `method`, `seed`), numpy arrays in
 //! (float64 arrays are read in place) and out (moved into numpy, not copied), results as
@@ -11,6 +12,7 @@
 mod arrays;
 mod engine;
 mod error;
+mod gpdm;
 mod stages;
 
 use pyo3::prelude::*;
@@ -22,5 +24,6 @@ fn onbeat_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OnbeatError", m.py().get_type::<OnbeatError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     stages::register(m)?;
+    gpdm::register(m)?;
     Ok(())
 }
