@@ -10,6 +10,7 @@ a failed run leaves no new data behind.
 
 import time
 
+import bpy
 import numpy as np
 from mathutils import Vector
 
@@ -96,20 +97,33 @@ def missing(settings):
             return f"the {role} '{obj.name}' is a {obj.type.lower()}, not an armature"
         if not obj.data.bones:
             return f"the {role} armature '{obj.name}' has no bones"
-        action = getattr(s, f"{role}_action") or (obj.animation_data.action if obj.animation_data else None)
+        action = _action_of(obj, getattr(s, f"{role}_action"))
         if action is None:
             return f"the {role} '{obj.name}' has no action: assign one or choose it"
         if not compat.action_fcurves(action, obj):
             return f"the {role} action '{action.name}' has no animation for '{obj.name}'"
-    if s.source_object == s.target_object and (s.source_action or s.source_object.animation_data.action) == (
-        s.target_action or s.target_object.animation_data.action
+    if s.source_object == s.target_object and _action_of(s.source_object, s.source_action) == _action_of(
+        s.target_object, s.target_action
     ):
         return "source and target are the same action"
     return None
 
 
+#: Custom property on a result action: the name of the action it was made from.
+ORIGINAL_KEY = "onbeat_original"
+
+
 def _action_of(obj, action):
-    return action or obj.animation_data.action
+    """The chosen action, else the object's current one; when that is itself an onbeat
+    result, the original it was made from (running twice must not re-time a re-timing)."""
+    if action is not None:
+        return action
+    current = obj.animation_data.action if obj.animation_data else None
+    if current is not None and ORIGINAL_KEY in current:
+        original = bpy.data.actions.get(current[ORIGINAL_KEY])
+        if original is not None:
+            return original
+    return current
 
 
 def _frames(action, frame_range, what):
@@ -237,6 +251,7 @@ class TransferJob:
         try:
             self._writer = blender_io.write_action(tgt_obj, name, tree, frames, q_basis, loc, keyed, resample)
             self.target_action.use_fake_user = True
+            self._writer.action[ORIGINAL_KEY] = self.target_action.name
             self._writer.assign()
             self.action = self._writer.action
             if s.add_markers:

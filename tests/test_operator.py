@@ -136,3 +136,24 @@ def test_cancel_midway_leaves_nothing(addon):
     assert src.animation_data.action.name == "60_10_scaled"
     assert tgt.animation_data.action.name == "002_01"
     assert scene.frame_current == 5
+
+
+def test_gpdm_method_is_seeded(addon):
+    """--method gpdm through the panel's settings: per-frame variance in the report, and
+    the same seed gives the same keys."""
+    native_or_skip()
+    src, tgt = scene_with(target="002_01.bvh")
+    p = bpy.context.scene.onbeat
+    p.method = 'GPDM'
+    p.seed = 7
+    keys = []
+    for _ in range(2):
+        assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+        report = dict(addon.job.LAST_REPORT)
+        assert report["method"] == "gpdm"
+        var = np.asarray(report["variance"])
+        assert var.shape == (report["output_frames"],) and np.all(np.isfinite(var)) and np.all(var >= 0)
+        keys.append(fcurve_snapshot(tgt.animation_data.action, tgt))
+    assert keys[0].keys() == keys[1].keys()
+    for k in keys[0]:
+        assert np.array_equal(keys[0][k], keys[1][k]), k
