@@ -7,6 +7,7 @@ Two ways to run it, with the same options as the add-on's panel:
       --source OBJ[:ACTION] --target OBJ[:ACTION] --out result.blend
   python scripts/onbeat_batch.py --source-bvh A.bvh --target-bvh B.bvh \\
       [--source-fps F] --out result.blend [--export-bvh OUT.bvh] [--report REPORT.json]
+  python scripts/onbeat_batch.py --blend scene.blend --source OBJ --target OBJ --out result.blend
 
 (the second with the ``bpy`` module from PyPI; BVH files go through Blender's own
 importer and exporter). The add-on is the installed onbeat extension when there is one,
@@ -37,6 +38,7 @@ def parse_args(argv):
     tgt = p.add_mutually_exclusive_group(required=True)
     tgt.add_argument("--target", metavar="OBJ[:ACTION]", help="target armature in the open .blend")
     tgt.add_argument("--target-bvh", metavar="PATH", help="target motion as a BVH file")
+    p.add_argument("--blend", metavar="SCENE.blend", help="open this .blend first (with the bpy module)")
     p.add_argument("--source-fps", type=float, help="true frame rate of the source BVH (headers lie)")
     p.add_argument("--target-fps", type=float, help="true frame rate of the target BVH")
     p.add_argument("--scene-fps", type=int, help="scene frame rate for BVH input (default: the source's)")
@@ -181,7 +183,14 @@ def run(argv):
     import bpy  # first: it makes Blender's own modules importable
     import addon_utils
 
-    if args.source_bvh and args.target_bvh:
+    if args.blend:
+        if not Path(args.blend).is_file():
+            raise BatchError(f"{args.blend}: no such file")
+        try:
+            bpy.ops.wm.open_mainfile(filepath=str(Path(args.blend).resolve()))
+        except RuntimeError as exc:
+            raise BatchError(f"{args.blend}: Blender could not open it: {exc}") from None
+    elif args.source_bvh and args.target_bvh:
         bpy.ops.wm.read_factory_settings(use_empty=True)
     addon_utils.enable("io_anim_bvh", default_set=True)
     addon = load_addon()
