@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Headless onbeat: re-time a target armature's action onto a source's beats.
 
-Two ways to run it, with the same options as the add-on's panel:
+Ways to run it, with the same options as the add-on's panel:
 
   blender -b scene.blend --python scripts/onbeat_batch.py -- \\
       --source OBJ[:ACTION] --target OBJ[:ACTION] --out result.blend
@@ -9,7 +9,7 @@ Two ways to run it, with the same options as the add-on's panel:
       [--source-fps F] --out result.blend [--export-bvh OUT.bvh] [--report REPORT.json]
   python scripts/onbeat_batch.py --blend scene.blend --source OBJ --target OBJ --out result.blend
 
-(the second with the ``bpy`` module from PyPI; BVH files go through Blender's own
+(the last two with the ``bpy`` module from PyPI; BVH files go through Blender's own
 importer and exporter). The add-on is the installed onbeat extension when there is one,
 else the repository's addon/ folder. On failure: a message on stderr and exit status 1.
 """
