@@ -110,3 +110,36 @@ def test_gpdm_fit_and_predict(nat):
     bad[4, 2] = np.inf
     with pytest.raises(nat.OnbeatError, match="row 4, column 2"):
         nat.gpdm_fit(bad)
+
+
+def test_heavy_work_releases_the_gil(nat):
+    """While a GPDM trains in another thread, this thread keeps running Python: the
+    binding released the GIL. Held, this thread could not run a single bytecode between
+    the worker entering the call and leaving it, so it would count (almost) nothing."""
+    import sys
+    import threading
+
+    t = np.linspace(0, 8 * np.pi, 200)
+    y = np.stack((np.cos(t), np.sin(t), np.cos(2 * t), np.sin(3 * t)), axis=1)
+    state = {"in_call": False, "done": False}
+
+    def work():
+        state["in_call"] = True
+        nat.gpdm_fit(y, max_iterations=300, tolerance=0.0)
+        state["done"] = True
+
+    # A long switch interval: this thread gets the GIL only when the worker gives it up,
+    # which a call that holds it never does.
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1.0)
+    try:
+        worker = threading.Thread(target=work)
+        worker.start()
+        spins = 0
+        while not state["done"]:
+            if state["in_call"]:
+                spins += 1
+        worker.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert spins > 10000, spins
