@@ -317,4 +317,5 @@ class TransferJob:
             "candidates": list(out.get("candidates", [])),
             "feature_curve": np.asarray(out["feature_curve"]).tolist(),
             "variance": None if out.get("variance") is None else np.asarray(out["variance"]).tolist(),
+            "target_times": np.asarray(out["time_map"]).tolist(),
         }
