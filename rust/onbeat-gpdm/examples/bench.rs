@@ -31,11 +31,11 @@ fn training_set(base: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
 
 fn flops(n: usize, d: usize) -> f64 {
     let (n, d, m) = (n as f64, d as f64, (n - 1) as f64);
-    // Cholesky n^3/3, blocked trailing GEMM ~ doubles it; L^-1 n^3/3; inverse GEMM ~ n^3;
-    // K^-1 (YW) 2 n^2 D; A A^T 2 n^2 D; the dynamics block the same with D -> d.
-    let pose = 2.0 / 3.0 * n.powi(3) + n.powi(3) / 3.0 + n.powi(3) + 4.0 * n * n * d;
-    let dynamics = 2.0 / 3.0 * m.powi(3) + m.powi(3) / 3.0 + m.powi(3) + 4.0 * m * m * 3.0;
-    pose + dynamics
+    // Cholesky n^3/3, doubled by the full-GEMM trailing update; L^-1 n^3/3; the lower
+    // triangle of L^-T L^-1 ~2 n^3/3; K^-1 (YW) 2 n^2 D; the lower triangle of A A^T
+    // ~n^2 D; the dynamics block the same with N - 1 and d.
+    let cubic = |n: f64| (2.0 / 3.0 + 1.0 / 3.0 + 2.0 / 3.0) * n.powi(3);
+    cubic(n) + 3.0 * n * n * d + cubic(m) + 3.0 * m * m * 3.0
 }
 
 /// Process CPU seconds (user + system) from /proc: the machine is shared, so wall time

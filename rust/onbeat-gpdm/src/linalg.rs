@@ -349,8 +349,8 @@ pub fn spd_inverse_from_cholesky(
         }
         j0 = j1;
     }
-    // inv = L^-T L^-1, exploiting that row blocks of L^-1 above the diagonal vanish:
-    // inv[:, J] = (L^-1[J.., :])^T L^-1[J.., J].
+    // inv = L^-T L^-1, lower triangle by column blocks, then mirrored:
+    // inv[J.., J] = (L^-1[J.., J..])^T L^-1[J.., J] (rows of L^-1 above J vanish in J).
     let lip = linv.as_ptr();
     let ip = inv.as_mut_ptr();
     let mut j0 = 0;
@@ -359,24 +359,69 @@ pub fn spd_inverse_from_cholesky(
         // SAFETY: linv and inv are distinct matrices; all indices are inside n x n.
         unsafe {
             dgemm_raw(
-                n,
+                n - j0,
                 j1 - j0,
                 n - j0,
                 1.0,
-                lip.add(j0),
+                lip.add(j0 + j0 * ldi),
                 ldi as isize,
                 1,
                 lip.add(j0 + j0 * ldi),
                 1,
                 ldi as isize,
                 0.0,
-                ip.add(j0 * ldi),
+                ip.add(j0 + j0 * ldi),
                 1,
                 ldi as isize,
             );
         }
         j0 = j1;
     }
+    mirror_lower_block(inv, n);
+}
+
+/// Copy the lower triangle of the leading `n x n` block onto the upper one.
+pub fn mirror_lower_block(a: &mut DMatrix<f64>, n: usize) {
+    for j in 0..n {
+        for i in j + 1..n {
+            a[(j, i)] = a[(i, j)];
+        }
+    }
+}
+
+/// `C = alpha * A A^T + beta * C` for symmetric C (n x n, A n x k): only the lower block
+/// triangle is multiplied (GEMM per column block), then mirrored: ~2/3 of the full GEMM
+/// at n = 136, 1/2 for large n.
+pub fn syrk_nt(alpha: f64, a: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
+    let (n, k) = (a.nrows(), a.ncols());
+    assert_eq!((c.nrows(), c.ncols()), (n, n));
+    let ap = a.as_ptr();
+    let cp = c.as_mut_ptr();
+    let mut j0 = 0;
+    while j0 < n {
+        let j1 = (j0 + BLOCK).min(n);
+        // SAFETY: a and c are distinct; indices inside their shapes.
+        unsafe {
+            dgemm_raw(
+                n - j0,
+                j1 - j0,
+                k,
+                alpha,
+                ap.add(j0),
+                1,
+                n as isize,
+                ap.add(j0),
+                n as isize,
+                1,
+                beta,
+                cp.add(j0 + j0 * n),
+                1,
+                n as isize,
+            );
+        }
+        j0 = j1;
+    }
+    mirror_lower_block(c, n);
 }
 
 #[cfg(test)]
@@ -409,6 +454,11 @@ mod tests {
             spd_inverse_from_cholesky(&l, n, &scratch, &mut linv, &mut inv);
             let err = (&a * &inv - DMatrix::identity(n, n)).amax();
             assert!(err < 1e-9, "n={n} err={err}");
+            let b = DMatrix::from_fn(n, 7, |i, j| ((i * 3 + j * 5) % 11) as f64 - 5.0);
+            let mut c = a.clone();
+            syrk_nt(-0.5, &b, 2.0, &mut c);
+            let expected = &a * 2.0 - &b * b.transpose() * 0.5;
+            assert!((c - expected).amax() < 1e-9);
         }
     }
 

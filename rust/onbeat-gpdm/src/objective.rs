@@ -20,7 +20,9 @@
 
 use crate::error::GpdmError;
 use crate::kernels::{flushed_exp, DynamicsKernel, PoseKernel};
-use crate::linalg::{cholesky_in_place, gemm, gemm_nt, spd_inverse_from_cholesky, CholeskyScratch};
+use crate::linalg::{
+    cholesky_in_place, gemm, gemm_nt, spd_inverse_from_cholesky, syrk_nt, CholeskyScratch,
+};
 use nalgebra::{DMatrix, DVector};
 
 /// Variance of the Gaussian prior on each scale w_k (the reference code's kappa^2).
@@ -107,6 +109,11 @@ pub struct Objective {
     ws: Workspace,
     evaluations: usize,
     parallel: bool,
+    /// Point and value of the last successful evaluation (for the free W step);
+    /// `last_valid` is false after a failed evaluation or a change of scales.
+    last_z: Vec<f64>,
+    last_value: f64,
+    last_valid: bool,
 }
 
 /// The parts of the objective at one point (for reports and tests).
@@ -191,6 +198,9 @@ impl Objective {
             ws,
             evaluations: 0,
             parallel,
+            last_z: vec![0.0; len],
+            last_value: f64::NAN,
+            last_valid: false,
         })
     }
 
@@ -261,6 +271,8 @@ impl Objective {
             });
         }
         self.scales.copy_from(w);
+        // The cached value belongs to the old scales (update_scales refreshes it).
+        self.last_valid = false;
         for (k, wk) in w.iter().enumerate() {
             let src = self.y.column(k);
             self.yw.column_mut(k).copy_from(&(src * *wk));
@@ -271,12 +283,31 @@ impl Objective {
     /// Closed-form optimal scales at `z` (the W step of the alternation):
     /// `w_k = sqrt(N / (y_k^T K_Y^-1 y_k + 1/kappa^2))`, the exact minimiser of the
     /// objective in w for fixed X and kernels. Applies them and returns the new value.
+    ///
+    /// Costs no evaluation when `z` was the last point evaluated (the usual case after an
+    /// L-BFGS run): `y_k^T K_Y^-1 y_k` does not depend on w, and the objective depends on
+    /// w only through `sum_k (w_k^2 (y_k^T K^-1 y_k + 1/kappa^2)/2 - N ln w_k)`.
     pub fn update_scales(&mut self, z: &[f64]) -> Result<f64, GpdmError> {
-        self.evaluate(z, None)?;
+        let value = if self.last_valid && self.last_z.as_slice() == z {
+            self.last_value
+        } else {
+            self.evaluate(z, None)?
+        };
         let n = self.frames() as f64;
+        let w_terms = |w: &DVector<f64>, quad: &DVector<f64>| -> f64 {
+            w.iter()
+                .zip(quad.iter())
+                .map(|(wk, qk)| 0.5 * wk * wk * (qk + 1.0 / KAPPA_SQUARED) - n * wk.ln())
+                .sum()
+        };
+        let before = w_terms(&self.scales, &self.quad);
         let w = self.quad.map(|qk| (n / (qk + 1.0 / KAPPA_SQUARED)).sqrt());
+        let after = w_terms(&w, &self.quad);
         self.set_scales(&w)?;
-        self.evaluate(z, None)
+        let new_value = value - before + after;
+        self.last_value = new_value;
+        self.last_valid = true;
+        Ok(new_value)
     }
 
     /// Value at `z`, and the gradient into `grad` when given.
@@ -294,6 +325,7 @@ impl Objective {
         let q = self.q;
         assert_eq!(z.len(), self.len(), "packed parameter vector length");
         self.evaluations += 1;
+        self.last_valid = false;
         if let Some(i) = z.iter().position(|v| !v.is_finite()) {
             return Err(GpdmError::NonFinite {
                 what: "parameter vector",
@@ -351,6 +383,9 @@ impl Objective {
                 *o = a + b;
             }
         }
+        self.last_z.copy_from_slice(z);
+        self.last_value = pose_value + dyn_value;
+        self.last_valid = true;
         Ok(ObjectiveParts {
             pose: pose_value,
             dynamics: dyn_value,
@@ -417,7 +452,7 @@ fn pose_term(
         g.fill(0.0);
         // G_Y = 1/2 (D K^-1 - A A^T), in place of K^-1.
         ws.kinv.scale_mut(0.5 * dn);
-        gemm_nt(-0.5, &ws.a, &ws.a, 1.0, &mut ws.kinv);
+        syrk_nt(-0.5, &ws.a, 1.0, &mut ws.kinv);
         let gy = &ws.kinv;
         // H = G o RBF; dL/dln amplitude = sum H, dL/dln gamma = sum H (-gamma/2 r^2).
         let mut sum_h = 0.0;

@@ -160,6 +160,18 @@ fn scale_update_is_the_exact_minimiser_in_w() {
     let before = obj.evaluate(&z, None).unwrap();
     let after = obj.update_scales(&z).unwrap();
     assert!(after < before);
+    // The closed-form value equals a fresh evaluation at the new scales.
+    let fresh = obj.evaluate(&z, None).unwrap();
+    assert!(
+        (after - fresh).abs() < 1e-8 * fresh.abs(),
+        "{after} vs {fresh}"
+    );
+    // And it also holds when the cache cannot be used (a different last point).
+    let mut z2 = z.clone();
+    z2[0] += 0.01;
+    obj.evaluate(&z2, None).unwrap();
+    let again = obj.update_scales(&z).unwrap();
+    assert!((again - obj.evaluate(&z, None).unwrap()).abs() < 1e-8 * fresh.abs());
     let w = obj.scales().clone();
     for k in [0, 7, 50] {
         for f in [0.99, 1.01] {
