@@ -175,6 +175,9 @@ class TransferJob:
         for sampler in self._samplers:
             sampler.close()
         if self._writer is not None:
+            obj = self.s.target_object
+            if obj.animation_data is not None and obj.animation_data.action == self._writer.action:
+                compat.assign_action(obj, self.target_action)
             self._writer.discard()
             self._writer = None
             self.action = None
@@ -250,12 +253,14 @@ class TransferJob:
         name = s.output_name or f"{self.target_action.name}.onbeat"
         try:
             self._writer = blender_io.write_action(tgt_obj, name, tree, frames, q_basis, loc, keyed, resample)
-            self.target_action.use_fake_user = True
             self._writer.action[ORIGINAL_KEY] = self.target_action.name
             self._writer.assign()
             self.action = self._writer.action
             if s.add_markers:
                 self._markers(out)
+            # Nothing can fail past this point: the original stays alive with a fake user
+            # even when the new action replaces it on the object.
+            self.target_action.use_fake_user = True
         except Exception:
             self.cancel()
             raise

@@ -157,3 +157,22 @@ def test_gpdm_method_is_seeded(addon):
     assert keys[0].keys() == keys[1].keys()
     for k in keys[0]:
         assert np.array_equal(keys[0][k], keys[1][k]), k
+
+
+def test_failure_while_writing_leaves_nothing(addon, monkeypatch):
+    """A failure after the new action was written and assigned (here: in the markers)
+    removes it again and gives the target its original action back."""
+    native_or_skip()
+    src, tgt = scene_with(target="002_01.bvh")
+    original = tgt.animation_data.action
+    actions = set(bpy.data.actions)
+
+    def boom(self, out):
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(addon.job.TransferJob, "_markers", boom)
+    with pytest.raises(RuntimeError, match="internal error"):
+        bpy.ops.anim.onbeat_transfer()
+    assert set(bpy.data.actions) == actions
+    assert tgt.animation_data.action == original
+    assert not original.use_fake_user
