@@ -129,7 +129,9 @@ pub enum Channels {
     /// the non-rotation columns rescaled as in [`retime_gpdm`].
     Angles,
     /// Global joint positions minus the root's, non-root joints, x y z per joint: the
-    /// paper's representation (and that of the shared CSV oracle), for analysis.
+    /// paper's representation (and that of the shared CSV oracle), for analysis. For AMC
+    /// files the joint of a bone is its end, as in CMU's data (frames 14:149, 0-based, of
+    /// 02_01.amc give the oracle matrix).
     Positions,
 }
 
@@ -206,10 +208,32 @@ pub fn training_matrix(
             Ok(y)
         }
         Channels::Positions => {
-            let p = motion.positions().relative_to_root();
-            let joints: Vec<usize> = (0..p.joints()).filter(|&j| j != p.root).collect();
+            // ASF/AMC joints sit at their bone's start; CMU's (and the paper's) joint
+            // positions are the bone ends: the first child's start, or the end site.
+            let bone_ends = path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("amc"));
+            let skeleton = &motion.skeleton;
+            let count = skeleton.len();
+            let first_child: Vec<Option<usize>> = (0..count)
+                .map(|j| (0..count).find(|&c| skeleton.joints[c].parent == Some(j)))
+                .collect();
+            let p = motion.positions();
+            let (ends, end_data) = motion.end_site_positions();
+            let joints: Vec<usize> = (0..count).filter(|&j| j != p.root).collect();
             Ok(DMatrix::from_fn(p.frames(), 3 * joints.len(), |i, c| {
-                p.frame(i)[joints[c / 3]][c % 3]
+                let j = joints[c / 3];
+                let frame = p.frame(i);
+                let point = if !bone_ends {
+                    frame[j]
+                } else if let Some(child) = first_child[j] {
+                    frame[child]
+                } else if let Some(k) = ends.iter().position(|&e| e == j) {
+                    end_data[i * ends.len() + k]
+                } else {
+                    frame[j]
+                };
+                point[c % 3] - frame[p.root][c % 3]
             }))
         }
     }
