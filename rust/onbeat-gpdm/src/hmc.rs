@@ -11,12 +11,19 @@
 //! E(u) = sum_k |u_k - a_k|^2 / (2 tau^2)                     stay on the learned path
 //!      + rho * sum_k 1/2 ln sigma^2(u_k)                       where the model is reliable
 //!      + sum_k |(u_{k+1} - 2u_k + u_{k-1}) - (a_{k+1} - 2a_k + a_{k-1})|^2 / (2 tau_a^2)
+//!      + w_d/2 sum_k |u_k - u_{k-1} - r_k (mu_X(u_{k-1}) - u_{k-1})|^2 / tau^2
 //! ```
 //!
 //! with `sigma^2` the pose predictive variance, `tau` and `tau_a` fractions of the mean
 //! anchor step. The second term is the GP-LVM's latent likelihood of a new point (up to
 //! its data term): it pulls points away from regions the model cannot reconstruct; the
-//! third keeps the sampled path as smooth as the anchor path (no acceleration spikes).
+//! third keeps the sampled path as smooth as the anchor path (no acceleration spikes);
+//! the fourth is the learned dynamics: each output step should be the model's one-frame
+//! step `mu_X(u) - u` scaled by the segment's rate `r_k` (training frames per output
+//! frame), so a slowed segment takes proportionally shorter steps along the learned flow.
+//! Measured on 60_10 -> 02_01 (`rust/onbeat/examples/gpdm_joins.rs`): `w_d` 0, 0.1, 1,
+//! 10 give the same beat offsets; join accelerations (3.5, 1.9, 4.8, 5.5), (3.4, 1.9, 5.0,
+//! 5.6), (3.0, 2.0, 4.8, 5.7), (3.0, 1.7, 5.9, 6.7); `w_d = 1` is the default.
 //! The returned path is the mean of the post-burn-in samples: a single draw carries
 //! frame-to-frame jitter that would show as shaking, the mean is the MCMC estimate of
 //! the posterior mean path. Sampling runs in whitened coordinates `v = (u - a)/tau`, with
@@ -42,6 +49,7 @@ pub struct SegmentSampler {
     anchor_scale: f64,
     smooth_scale: f64,
     reliability_weight: f64,
+    dynamics_weight: f64,
 }
 
 impl Default for SegmentSampler {
@@ -55,6 +63,7 @@ impl Default for SegmentSampler {
             anchor_scale: 0.5,
             smooth_scale: 0.2,
             reliability_weight: 1.0,
+            dynamics_weight: 1.0,
         }
     }
 }
@@ -114,6 +123,12 @@ impl SegmentSampler {
         self
     }
 
+    /// Weight of the time-scaled dynamics term (>= 0; 0 = off, see the module doc).
+    pub fn dynamics_weight(mut self, w: f64) -> Self {
+        self.dynamics_weight = w;
+        self
+    }
+
     fn validate(&self) -> Result<(), GpdmError> {
         let bad =
             |name: &'static str, problem: String| GpdmError::InvalidParameter { name, problem };
@@ -128,6 +143,12 @@ impl SegmentSampler {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(name, format!("{v} is not positive and finite")));
             }
+        }
+        if !(self.dynamics_weight.is_finite() && self.dynamics_weight >= 0.0) {
+            return Err(bad(
+                "dynamics_weight",
+                format!("{} is not finite and >= 0", self.dynamics_weight),
+            ));
         }
         if !(self.reliability_weight.is_finite() && self.reliability_weight >= 0.0) {
             return Err(bad(
@@ -238,6 +259,11 @@ impl SegmentSampler {
             tau: self.anchor_scale * h,
             smooth: (self.anchor_scale / self.smooth_scale).powi(2),
             rho: self.reliability_weight,
+            dyn_weight: self.dynamics_weight,
+            rates: times
+                .windows(2)
+                .map(|w| (w[1] - w[0]) / gpdm.frame_stride() as f64)
+                .collect(),
         };
         let dim = interior * q;
         let mut rng =
@@ -359,6 +385,10 @@ struct Energy<'a> {
     /// (tau / tau_a)^2.
     smooth: f64,
     rho: f64,
+    /// Weight of the dynamics term.
+    dyn_weight: f64,
+    /// Training frames advanced per output step, one per consecutive pair of frames.
+    rates: Vec<f64>,
 }
 
 impl Energy<'_> {
@@ -421,6 +451,113 @@ impl Energy<'_> {
                 }
             }
         }
+        if self.dyn_weight > 0.0 {
+            e += self.dynamics_term(v, grad);
+        }
         e
+    }
+
+    /// `w/2 sum_k |u_k - (1 - r_k) u_{k-1} - r_k mu_X(u_{k-1})|^2 / tau^2`: each output step
+    /// should be the learned one-frame step `mu_X(u) - u` scaled by the segment's rate.
+    fn dynamics_term(&self, v: &[f64], grad: &mut [f64]) -> f64 {
+        let q = self.anchors.ncols();
+        let frames = self.anchors.nrows();
+        let point = |k: usize| -> Vec<f64> {
+            (0..q)
+                .map(|c| {
+                    let off = if k == 0 || k == frames - 1 {
+                        0.0
+                    } else {
+                        self.tau * v[(k - 1) * q + c]
+                    };
+                    self.anchors[(k, c)] + off
+                })
+                .collect()
+        };
+        let scale = self.dyn_weight / (self.tau * self.tau);
+        let mut e = 0.0;
+        let mut prev = point(0);
+        for k in 1..frames {
+            let cur = point(k);
+            let r = self.rates[k - 1];
+            let (mu, jac) = self.gpdm.dynamics_mean(&prev);
+            let err: Vec<f64> = (0..q)
+                .map(|c| cur[c] - (1.0 - r) * prev[c] - r * mu[c])
+                .collect();
+            e += 0.5 * scale * err.iter().map(|x| x * x).sum::<f64>();
+            // d/du_k = scale err; d/du_{k-1} = -scale ((1 - r) I + r J)^T err; dv = tau du.
+            if k < frames - 1 {
+                for c in 0..q {
+                    grad[(k - 1) * q + c] += self.tau * scale * err[c];
+                }
+            }
+            if k >= 2 {
+                for c in 0..q {
+                    let mut s = (1.0 - r) * err[c];
+                    for a in 0..q {
+                        s += r * jac[(a, c)] * err[a];
+                    }
+                    grad[(k - 2) * q + c] -= self.tau * scale * s;
+                }
+            }
+            prev = cur;
+        }
+        e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GpdmParams;
+
+    #[test]
+    fn energy_gradient_matches_finite_differences() {
+        let y = DMatrix::from_fn(40, 6, |t, j| {
+            let phi = std::f64::consts::TAU * t as f64 / 20.0;
+            (phi + j as f64).sin() + 0.2 * (2.0 * phi + 0.3 * j as f64).cos()
+        });
+        // Few iterations: with a large noise precision sigma^2 = k(x,x) - k^T K^-1 k
+        // cancels to ~1e-5 and finite differences of ln sigma^2 drown in round-off.
+        let gpdm = GpdmParams::new().max_iterations(5).fit(&y).unwrap();
+        let frames = 9;
+        let times: Vec<f64> = (0..frames).map(|k| 3.0 + 1.7 * k as f64).collect();
+        let mut anchors = DMatrix::zeros(frames, 3);
+        for (k, t) in times.iter().enumerate() {
+            let p = SegmentSampler::path_point(&gpdm, *t);
+            for c in 0..3 {
+                anchors[(k, c)] = p[c];
+            }
+        }
+        for (rho, dyn_weight) in [(0.0, 0.0), (1.0, 0.0), (0.0, 0.7), (1.0, 0.7)] {
+            let energy = Energy {
+                gpdm: &gpdm,
+                anchors: &anchors,
+                tau: 0.05,
+                smooth: 6.0,
+                rho,
+                dyn_weight,
+                rates: vec![1.7; frames - 1],
+            };
+            let dim = (frames - 2) * 3;
+            let v: Vec<f64> = (0..dim).map(|i| ((i * 7) % 5) as f64 * 0.2 - 0.4).collect();
+            let mut g = vec![0.0; dim];
+            energy.eval(&v, &mut g);
+            let mut scratch = vec![0.0; dim];
+            for i in 0..dim {
+                let h = 1e-5;
+                let mut vp = v.clone();
+                vp[i] += h;
+                let fp = energy.eval(&vp, &mut scratch);
+                vp[i] -= 2.0 * h;
+                let fm = energy.eval(&vp, &mut scratch);
+                let fd = (fp - fm) / (2.0 * h);
+                assert!(
+                    (fd - g[i]).abs() <= 1e-4 * g[i].abs().max(1.0),
+                    "rho {rho} dynamics {dyn_weight} component {i}: analytic {} vs finite {fd}",
+                    g[i]
+                );
+            }
+        }
     }
 }

@@ -60,6 +60,8 @@ pub struct Gpdm {
     kinv: DMatrix<f64>,
     /// K_Y^-1 Y (N x D).
     alpha: DMatrix<f64>,
+    /// K_X^-1 X_out ((N-1) x d), for the dynamics mean `mu_X`.
+    dyn_b: DMatrix<f64>,
 }
 
 fn rows_to_matrix(rows: &[Vec<f64>], what: &'static str) -> Result<DMatrix<f64>, GpdmError> {
@@ -132,8 +134,32 @@ impl Gpdm {
         spd_inverse_from_cholesky(&k, n, &scratch, &mut linv, &mut kinv);
         let mut alpha = DMatrix::zeros(n, d);
         gemm(1.0, &kinv, &y, 0.0, &mut alpha);
+        // Dynamics: K_X over x_1..x_{N-1}, B = K_X^-1 X_out.
+        let m = n - 1;
+        let q = latent.ncols();
+        let dk = model.kernel_dynamics;
+        let mut kx = DMatrix::from_fn(m, m, |i, j| {
+            let s: f64 = (0..q)
+                .map(|c| (latent[(i, c)] - latent[(j, c)]).powi(2))
+                .sum();
+            let dot: f64 = (0..q).map(|c| latent[(i, c)] * latent[(j, c)]).sum();
+            dk.noise_free(dot, s)
+        });
+        for i in 0..m {
+            kx[(i, i)] += 1.0 / dk.noise_precision;
+        }
+        let mut scratch_x = CholeskyScratch::new(m);
+        cholesky_in_place(&mut kx, m, &mut scratch_x)
+            .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
+        let mut linv_x = DMatrix::zeros(m, m);
+        let mut kinv_x = DMatrix::zeros(m, m);
+        spd_inverse_from_cholesky(&kx, m, &scratch_x, &mut linv_x, &mut kinv_x);
+        let x_out = latent.rows(1, m).clone_owned();
+        let mut dyn_b = DMatrix::zeros(m, q);
+        gemm(1.0, &kinv_x, &x_out, 0.0, &mut dyn_b);
         let mean = DVector::from_column_slice(&model.mean);
         Ok(Gpdm {
+            dyn_b,
             model,
             y,
             mean,
@@ -198,6 +224,38 @@ impl Gpdm {
     /// (what re-timing does), near 0 when consecutive frames have become unrelated.
     pub fn neighbour_correlation(&self) -> f64 {
         neighbour_correlation(&self.latent, self.model.kernel_pose.inverse_width)
+    }
+
+    /// Dynamics mean `mu_X(x) = X_out^T K_X^-1 k_X(x)` (the expected next latent point,
+    /// one training frame later) and its Jacobian `d mu / dx` (q x q, row = output).
+    pub fn dynamics_mean(&self, x: &[f64]) -> (Vec<f64>, DMatrix<f64>) {
+        let q = self.latent_dim();
+        let m = self.dyn_b.nrows();
+        let dk = &self.model.kernel_dynamics;
+        let mut mu = vec![0.0; q];
+        let mut jac = DMatrix::zeros(q, q);
+        for i in 0..m {
+            let mut sq = 0.0;
+            let mut dot = 0.0;
+            for (c, xc) in x.iter().enumerate().take(q) {
+                let xi = self.latent[(i, c)];
+                sq += (xc - xi).powi(2);
+                dot += xc * xi;
+            }
+            let e = dk.amplitude * crate::kernels::flushed_exp(-0.5 * dk.inverse_width * sq);
+            let k = dk.linear * dot + e;
+            for a in 0..q {
+                let b = self.dyn_b[(i, a)];
+                mu[a] += b * k;
+                for c in 0..q {
+                    // d k_i / d x_c = linear x_i,c - gamma e_i (x_c - x_i,c).
+                    let dk_dc = dk.linear * self.latent[(i, c)]
+                        - dk.inverse_width * e * (x[c] - self.latent[(i, c)]);
+                    jac[(a, c)] += b * dk_dc;
+                }
+            }
+        }
+        (mu, jac)
     }
 
     /// K_Y^-1 (for samplers that need the predictive variance's gradient).

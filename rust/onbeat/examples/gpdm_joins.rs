@@ -65,40 +65,71 @@ fn main() {
         "warp: joins [{}] max anywhere {wall:.2} at {argmax:?}",
         wj.join(", ")
     );
-    for follow in [false, true] {
-        for rho in [0.0, 0.1, 1.0] {
-            for balanced in [false, true] {
-                let sampler = SegmentSampler::new().seed(3).reliability_weight(rho);
-                let params = GpdmParams::new().balanced(balanced);
-                let out = retime_gpdm_with(
-                    &target,
-                    &matched.matches,
-                    &options,
-                    &params,
-                    &sampler,
-                    follow,
-                    "02_01",
-                )
-                .expect("gpdm");
-                let op = analysis_positions(&out.retimed.motion, fps).expect("op");
-                let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
-                let joins: Vec<String> = matched
-                    .matches
-                    .iter()
-                    .filter(|m| m.1 >= 1 && m.1 + 1 < op.frames())
-                    .map(|m| format!("{:.2}", acceleration(&op, m.1)))
-                    .collect();
-                let all = (1..op.frames() - 1)
-                    .map(|i| acceleration(&op, i))
-                    .fold(0.0, f64::max);
-                let argmax = (1..op.frames() - 1)
-                    .max_by(|&a, &b| acceleration(&op, a).total_cmp(&acceleration(&op, b)));
-                println!(
-                    "follow_map {follow:5} rho {rho:3} balanced {balanced:5}: offsets {:?} joins [{}] max anywhere {all:.2} at {argmax:?}",
-                    hits.offsets,
-                    joins.join(", ")
-                );
-            }
+    // Content kept: mean over output frames of the RMS joint distance (root-relative) to
+    // the nearest target frame.
+    let rel_t = tp.relative_to_root();
+    let nearest = |p: &JointPositions| -> f64 {
+        let rel = p.relative_to_root();
+        let mut total = 0.0;
+        for i in 0..rel.frames() {
+            let f = rel.frame(i);
+            let best = (0..rel_t.frames())
+                .map(|j| {
+                    let g = rel_t.frame(j);
+                    (f.iter()
+                        .zip(g)
+                        .map(|(a, b)| (a - b).norm_squared())
+                        .sum::<f64>()
+                        / f.len() as f64)
+                        .sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            total += best;
         }
+        total / rel.frames() as f64
+    };
+    println!("warp: nearest-pose error {:.4}", nearest(&wp));
+    for (follow, rho, balanced, dynamics) in [
+        (false, 1.0, false, 0.0),
+        (false, 1.0, false, 0.1),
+        (false, 1.0, false, 1.0),
+        (false, 1.0, false, 10.0),
+        (false, 0.0, false, 0.0),
+        (true, 1.0, false, 0.0),
+        (false, 1.0, true, 0.0),
+        (false, 1.0, true, 1.0),
+    ] {
+        let sampler = SegmentSampler::new()
+            .seed(3)
+            .reliability_weight(rho)
+            .dynamics_weight(dynamics);
+        let params = GpdmParams::new().balanced(balanced);
+        let out = retime_gpdm_with(
+            &target,
+            &matched.matches,
+            &options,
+            &params,
+            &sampler,
+            follow,
+            "02_01",
+        )
+        .expect("gpdm");
+        let op = analysis_positions(&out.retimed.motion, fps).expect("op");
+        let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
+        let joins: Vec<String> = matched
+            .matches
+            .iter()
+            .filter(|m| m.1 >= 1 && m.1 + 1 < op.frames())
+            .map(|m| format!("{:.2}", acceleration(&op, m.1)))
+            .collect();
+        let all = (1..op.frames() - 1)
+            .map(|i| acceleration(&op, i))
+            .fold(0.0, f64::max);
+        println!(
+            "follow_map {follow:5} rho {rho:3} balanced {balanced:5} dynamics {dynamics:4}: offsets {:?} joins [{}] max anywhere {all:.2} nearest-pose error {:.4}",
+            hits.offsets,
+            joins.join(", "),
+            nearest(&op)
+        );
     }
 }
