@@ -187,7 +187,12 @@ class TransferJob:
         src_obj, tgt_obj = s.source_object, s.target_object
         src_bones, src_root = blender_io.analysis_bones(src_obj)
         tgt_bones, tgt_root = blender_io.analysis_bones(tgt_obj)
-        src = blender_io.Track(src_obj, self.source_action, self.source_frames, src_bones)
+        # The source only feeds the analysis: read it at the analysis rate when the scene's
+        # rate is a whole multiple of it (the same frames the resampling would pick), half
+        # the frame evaluations of a 60 fps scene.
+        ratio = self.fps / s.fps
+        step = int(round(ratio)) if ratio >= 2 and abs(ratio - round(ratio)) < 1e-9 else 1
+        src = blender_io.Track(src_obj, self.source_action, self.source_frames[::step], src_bones)
         tgt = blender_io.Track(tgt_obj, self.target_action, self.target_frames, tgt_bones)
         if src_obj == tgt_obj:
             self._samplers = [blender_io.FrameSampler(self.scene, [src]), blender_io.FrameSampler(self.scene, [tgt])]
@@ -218,7 +223,7 @@ class TransferJob:
                 tgt.positions,
                 rotations,
                 translations,
-                source_fps=self.fps,
+                source_fps=self.fps / step,
                 target_fps=self.fps,
                 source_root=src_root,
                 target_root=tgt_root,
