@@ -101,6 +101,12 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
             self._end(context)
             self.report({'ERROR'}, f"onbeat: {exc}")
             return {'CANCELLED'}
+        except Exception as exc:  # a bug: report it, leave nothing behind
+            traceback.print_exc()
+            self._run.cancel()
+            self._end(context)
+            self.report({'ERROR'}, f"onbeat: internal error ({type(exc).__name__}: {exc})")
+            return {'CANCELLED'}
         context.window_manager.progress_update(int(100 * fraction))
         return {'RUNNING_MODAL'}
 
