@@ -89,6 +89,45 @@ fn main() {
         total / rel.frames() as f64
     };
     println!("warp: nearest-pose error {:.4}", nearest(&wp));
+    // Reference for the GPDM chain itself: identity timing (keys every 10 frames).
+    let identity: Vec<(usize, usize)> = (0..tp.frames()).step_by(10).map(|f| (f, f)).collect();
+    let same = retime_gpdm_with(
+        &target,
+        &identity,
+        &options,
+        &GpdmParams::new(),
+        &SegmentSampler::new().seed(3),
+        false,
+        "02_01",
+    )
+    .expect("identity");
+    let sp_same = analysis_positions(&same.retimed.motion, fps).expect("same");
+    println!(
+        "gpdm at the target's own timing: nearest-pose error {:.4}",
+        nearest(&sp_same)
+    );
+    for iterations in [0, 10, 25, 50, 100, 1000] {
+        let params = GpdmParams::new().max_iterations(iterations).tolerance(0.0);
+        let out = retime_gpdm_with(
+            &target,
+            &matched.matches,
+            &options,
+            &params,
+            &SegmentSampler::new().seed(3),
+            false,
+            "02_01",
+        )
+        .expect("gpdm");
+        let op = analysis_positions(&out.retimed.motion, fps).expect("op");
+        let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
+        println!(
+            "budget {iterations:>4} (tolerance 0): offsets {:?} nearest-pose error {:.4} neighbour correlation {:.4} stop {:?}",
+            hits.offsets,
+            nearest(&op),
+            out.gpdm.neighbour_correlation(),
+            out.gpdm.model().stop_reason
+        );
+    }
     for (follow, rho, balanced, dynamics) in [
         (false, 1.0, false, 0.0),
         (false, 1.0, false, 0.1),

@@ -14,13 +14,16 @@
 //!    fixed at the learned latent points, interior points drawn by the seeded HMC sampler
 //!    around anchors equally spaced in time along the learned path (the paper's rule).
 //!    Measured on 60_10 -> 02_01 (`examples/gpdm_joins.rs`): beat offsets [0, 0, -1, 1],
-//!    joint acceleration at the four joins 3.5, 1.8, 4.9, 5.6 against 3.4, 2.3, 6.1, 6.9
-//!    for the warp; anchoring at the monotone cubic time map's frames instead gave
-//!    slightly larger join accelerations (3.5, 1.8, 4.9, 5.9), so it is only an option. Consecutive segments share their key frame,
+//!    joint acceleration at the four joins 3.0, 2.0, 4.8, 5.6 against 3.4, 2.3, 7.7, 6.6
+//!    for the warp; anchoring at a monotone cubic time map's frames instead gave slightly
+//!    larger join accelerations, so it is only an option (`retime_gpdm_with`). Consecutive segments share their key frame,
 //!    so the joined latent path has no jump.
-//! 4. Poses by mean prediction, the predictive variance per frame as reliability, decoded
-//!    back to a motion (root motion integrated from the velocity channels), resampled to
-//!    the output rate when it differs from R.
+//! 4. Poses by mean prediction, the predictive variance per frame as reliability, the
+//!    rate channels scaled by the local playback speed, decoded back to a motion (root
+//!    motion integrated from the velocity channels: the output's root covers the target's
+//!    ground, 56.22 vs 56.23 units on 60_10 -> 02_01), resampled to the output rate when
+//!    it differs from R. Output poses stay near the target's: mean distance to the
+//!    nearest target pose 0.087 (warp 0.067; 0.22 before the speed scaling).
 
 use std::path::Path;
 
@@ -420,6 +423,28 @@ pub fn retime_gpdm_with(
     let (mut poses, variance) = gpdm.predict_many(&latent).map_err(gpdm_err)?;
     for (k, s) in scales.iter().enumerate() {
         poses.column_mut(k).scale_mut(*s);
+    }
+    // The rate channels (root velocity, heading rate) are per second of the *target*:
+    // an output frame that advances the target by s frames must move and turn s times
+    // as far, so that a slower step covers the same ground and turns by the same angle
+    // (without this, 60_10 -> 02_01 drifted in heading: nearest-pose error 0.22 against
+    // 0.07 for the warp).
+    let speed: Vec<f64> = (0..frames)
+        .map(|k| {
+            let k = k.min(frames.saturating_sub(2));
+            if frames < 2 {
+                1.0
+            } else {
+                shown[k + 1] - shown[k]
+            }
+        })
+        .collect();
+    for (c, column) in encoding.columns().iter().enumerate() {
+        if matches!(column, Column::RootVelocity { .. } | Column::HeadingRate) {
+            for (k, s) in speed.iter().enumerate() {
+                poses[(k, c)] *= s;
+            }
+        }
     }
     let mut motion = encoding.decode(&poses, r, &start).map_err(retime_err)?;
     motion.name = target.name.clone();

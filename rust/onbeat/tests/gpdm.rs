@@ -22,6 +22,34 @@ fn cmu(name: &str) -> PathBuf {
     Path::new(CMU).join(name)
 }
 
+/// Mean over frames of `p` of the RMS joint distance (root-relative) to the nearest frame
+/// of `reference`: are the output poses poses of the target?
+fn nearest_pose_error(p: &JointPositions, reference: &JointPositions) -> f64 {
+    let (a, b) = (p.relative_to_root(), reference.relative_to_root());
+    let mut total = 0.0;
+    for i in 0..a.frames() {
+        let f = a.frame(i);
+        total += (0..b.frames())
+            .map(|j| {
+                let g = b.frame(j);
+                let s: f64 = f.iter().zip(g).map(|(x, y)| (x - y).norm_squared()).sum();
+                (s / f.len() as f64).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min);
+    }
+    total / a.frames() as f64
+}
+
+/// Horizontal path length of the root over frames `from..=to`.
+fn root_travel(p: &JointPositions, from: usize, to: usize) -> f64 {
+    let up = p.up.unit();
+    let h = |i: usize| {
+        let r = p.frame(i)[p.root];
+        r - up * up.dot(&r)
+    };
+    (from..to).map(|i| (h(i + 1) - h(i)).norm()).sum()
+}
+
 /// Sum over joints of |second difference| of root-relative positions at frame i.
 fn acceleration(p: &JointPositions, i: usize) -> f64 {
     let rel = p.relative_to_root();
@@ -101,6 +129,30 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
         variance.iter().cloned().fold(0.0, f64::max)
     );
     assert!(hits.max <= 1, "offsets {:?}", hits.offsets);
+
+    // Content kept: output poses are as close to the walk's poses as the warp's (within
+    // a factor 2; measured 0.087 vs 0.067), and the root covers the ground the walk
+    // covers over the same target span (no sliding from re-timed velocities).
+    let warp = onbeat::retime(&target, &matched.matches, &options, "02_01").unwrap();
+    let wp = analysis_positions(&warp.motion, fps).unwrap();
+    let (gpdm_err, warp_err) = (nearest_pose_error(&op, &tp), nearest_pose_error(&wp, &tp));
+    let times = &out.retimed.target_times;
+    let (t0, t1) = (times[0], times[times.len() - 1]);
+    let target_travel = root_travel(
+        &tp,
+        (t0 * fps).round() as usize,
+        (t1 * fps).round() as usize,
+    );
+    let output_travel = root_travel(&op, 0, op.frames() - 1);
+    eprintln!(
+        "nearest-pose error gpdm {gpdm_err:.4} warp {warp_err:.4}; root travel output {output_travel:.3} \
+         target {target_travel:.3}"
+    );
+    assert!(gpdm_err <= 2.0 * warp_err, "{gpdm_err} vs warp {warp_err}");
+    assert!(
+        (output_travel - target_travel).abs() <= 0.1 * target_travel,
+        "output travels {output_travel}, the target {target_travel}"
+    );
     assert!(
         worst_ratio <= 1.0,
         "join acceleration {worst_ratio} x the speed-scaled own max"
