@@ -77,7 +77,9 @@ fn amc_positions_reproduce_the_paper_training_set() {
         m["latent"].as_array().unwrap()[0].as_array().unwrap().len(),
         3
     );
-    assert!(m["kernel_dynamics"]["linear"].as_f64().is_some_and(|v| v > 0.0));
+    assert!(m["kernel_dynamics"]["linear"]
+        .as_f64()
+        .is_some_and(|v| v > 0.0));
 }
 
 #[test]
