@@ -14,7 +14,13 @@ from mathutils import Quaternion
 from . import compat
 
 LINEAR = 1  # enum value of 'LINEAR' in FCurve keyframe interpolation
-TRANSFORM_PROPS = ("location", "rotation_quaternion", "rotation_euler", "rotation_axis_angle", "scale")
+TRANSFORM_PROPS = (
+    "location",
+    "rotation_quaternion",
+    "rotation_euler",
+    "rotation_axis_angle",
+    "scale",
+)
 
 
 def analysis_bones(obj):
@@ -34,20 +40,6 @@ def analysis_bones(obj):
 
     root = min(range(len(chosen)), key=lambda k: (depth(chosen[k]), k))
     return chosen, root
-
-
-def snap_to_root(positions, root, tolerance=1e-5):
-    """Joints that coincide with the root (a BVH "hip joint" with a zero offset) are put
-    exactly on it, in place. Blender keeps keys in float32, so such a joint comes back a
-    few 1e-7 of the clip's size away from the root: the weight effort takes the angle of
-    every joint's direction from the root, and the direction of that rounding noise is
-    random, so it must not count. Returns the indices snapped."""
-    rel = positions - positions[:, root : root + 1]
-    dist = np.linalg.norm(rel, axis=-1).max(axis=0)
-    scale = max(float(dist.max()), 1e-12)
-    snapped = np.flatnonzero(dist <= tolerance * scale)
-    positions[:, snapped] = positions[:, root : root + 1]
-    return snapped
 
 
 class Track:
@@ -154,7 +146,7 @@ def keyed_bones(obj, action):
         path = fc.data_path
         if not path.startswith('pose.bones["'):
             continue
-        name, _, prop = path[len('pose.bones["'):].partition('"].')
+        name, _, prop = path[len('pose.bones["') :].partition('"].')
         if prop in TRANSFORM_PROPS:
             keyed.setdefault(name.replace('\\"', '"'), set()).add(prop)
     return keyed
@@ -175,9 +167,9 @@ def _put(fc, frames, values):
 def _rotation_values(mode, q):
     """A bone's rotation channels in its own mode from quaternions (frames, 4), kept
     continuous over frames (Euler angles unwrapped with a compatible reference)."""
-    if mode == 'QUATERNION':
+    if mode == "QUATERNION":
         return "rotation_quaternion", q
-    if mode == 'AXIS_ANGLE':
+    if mode == "AXIS_ANGLE":
         out = np.empty((len(q), 4))
         for i, v in enumerate(q):
             axis, angle = Quaternion(v).to_axis_angle()

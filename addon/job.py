@@ -76,7 +76,7 @@ class Settings:
             target_range=(p.target_start, p.target_end) if p.use_target_range else None,
             method=p.method.lower(),
             preset=p.preset.lower(),
-            weights=tuple(p.weights) if p.preset == 'CUSTOM' else None,
+            weights=tuple(p.weights) if p.preset == "CUSTOM" else None,
             window=p.window if p.window > 0 else None,
             fps=p.analysis_fps,
             tempo_range=(p.tempo_min, p.tempo_max) if p.use_tempo_range else None,
@@ -93,7 +93,7 @@ def missing(settings):
     for role, obj in (("source", s.source_object), ("target", s.target_object)):
         if obj is None:
             return f"choose a {role} armature"
-        if obj.type != 'ARMATURE':
+        if obj.type != "ARMATURE":
             return f"the {role} '{obj.name}' is a {obj.type.lower()}, not an armature"
         if not obj.data.bones:
             return f"the {role} armature '{obj.name}' has no bones"
@@ -102,9 +102,9 @@ def missing(settings):
             return f"the {role} '{obj.name}' has no action: assign one or choose it"
         if not compat.action_fcurves(action, obj):
             return f"the {role} action '{action.name}' has no animation for '{obj.name}'"
-    if s.source_object == s.target_object and _action_of(s.source_object, s.source_action) == _action_of(
-        s.target_object, s.target_action
-    ):
+    if s.source_object == s.target_object and _action_of(
+        s.source_object, s.source_action
+    ) == _action_of(s.target_object, s.target_action):
         return "source and target are the same action"
     return None
 
@@ -195,7 +195,10 @@ class TransferJob:
         src = blender_io.Track(src_obj, self.source_action, self.source_frames[::step], src_bones)
         tgt = blender_io.Track(tgt_obj, self.target_action, self.target_frames, tgt_bones)
         if src_obj == tgt_obj:
-            self._samplers = [blender_io.FrameSampler(self.scene, [src]), blender_io.FrameSampler(self.scene, [tgt])]
+            self._samplers = [
+                blender_io.FrameSampler(self.scene, [src]),
+                blender_io.FrameSampler(self.scene, [tgt]),
+            ]
         else:
             self._samplers = [blender_io.FrameSampler(self.scene, [src, tgt])]
         total = sum(len(smp.frames) for smp in self._samplers)
@@ -208,8 +211,6 @@ class TransferJob:
                 yield 0.6 * (done + sampler.read) / total
             done += len(sampler.frames)
         t0 = time.perf_counter()
-        blender_io.snap_to_root(src.positions, src_root)
-        blender_io.snap_to_root(tgt.positions, tgt_root)
         tree = RigTree(tgt_obj)
         rotations, translations = tree.motion_channels(tgt.basis)
         self.timings["read"] += time.perf_counter() - t0
@@ -257,7 +258,9 @@ class TransferJob:
         resample = self._resample_others(out, keyed)
         name = s.output_name or f"{self.target_action.name}.onbeat"
         try:
-            self._writer = blender_io.write_action(tgt_obj, name, tree, frames, q_basis, loc, keyed, resample)
+            self._writer = blender_io.write_action(
+                tgt_obj, name, tree, frames, q_basis, loc, keyed, resample
+            )
             self._writer.action[ORIGINAL_KEY] = self.target_action.name
             self._writer.assign()
             self.action = self._writer.action
@@ -285,7 +288,7 @@ class TransferJob:
         for fc in compat.action_fcurves(self.target_action, self.s.target_object):
             path = fc.data_path
             if path.startswith('pose.bones["'):
-                name, _, prop = path[len('pose.bones["'):].partition('"].')
+                name, _, prop = path[len('pose.bones["') :].partition('"].')
                 if name in keyed and prop in blender_io.TRANSFORM_PROPS and prop != "scale":
                     continue
             others.append((fc, np.array([fc.evaluate(f) for f in tgt_frames])))
@@ -305,10 +308,16 @@ class TransferJob:
 
     def _report(self, out, frames):
         return {
-            "source": {"object": self.s.source_object.name, "action": self.source_action.name,
-                       "frames": [self.source_frames[0], self.source_frames[-1]]},
-            "target": {"object": self.s.target_object.name, "action": self.target_action.name,
-                       "frames": [self.target_frames[0], self.target_frames[-1]]},
+            "source": {
+                "object": self.s.source_object.name,
+                "action": self.source_action.name,
+                "frames": [self.source_frames[0], self.source_frames[-1]],
+            },
+            "target": {
+                "object": self.s.target_object.name,
+                "action": self.target_action.name,
+                "frames": [self.target_frames[0], self.target_frames[-1]],
+            },
             "action": self.action.name,
             "scene_fps": self.fps,
             "fps": out["fps"],
@@ -322,10 +331,15 @@ class TransferJob:
             "output_frames": int(out["output_frames"]),
             "output_fps": out["output_fps"],
             "output_range": [int(frames[0]), int(frames[-1])],
-            "timings": {**{f"{k}_s": v for k, v in self.timings.items()}, "rust_stages": out.get("timings", {})},
+            "timings": {
+                **{f"{k}_s": v for k, v in self.timings.items()},
+                "rust_stages": out.get("timings", {}),
+            },
             "rhythm_curve": np.asarray(out["rhythm_curve"]).tolist(),
             "candidates": list(out.get("candidates", [])),
             "feature_curve": np.asarray(out["feature_curve"]).tolist(),
-            "variance": None if out.get("variance") is None else np.asarray(out["variance"]).tolist(),
+            "variance": None
+            if out.get("variance") is None
+            else np.asarray(out["variance"]).tolist(),
             "target_times": np.asarray(out["time_map"]).tolist(),
         }

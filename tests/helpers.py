@@ -2,7 +2,6 @@
 snapshots, and sampling an armature's world positions through the add-on's reader."""
 
 import numpy as np
-
 from conftest import bpy, import_bvh
 
 
@@ -36,7 +35,6 @@ def world_positions(obj, action, frames):
     bones, root = blender_io.analysis_bones(obj)
     track = blender_io.Track(obj, action, frames, bones)
     blender_io.FrameSampler(bpy.context.scene, [track]).run()
-    blender_io.snap_to_root(track.positions, root)
     return track.positions, root
 
 

@@ -41,9 +41,12 @@ pub(crate) fn raw_features(data: &[Vector3<f64>], joints: usize, frames: usize) 
 
     // Joints at the origin (the root itself, and any joint that coincides with it) have no
     // direction: skip them. "At the origin" is relative to the clip's size, so the test
-    // works in metres and centimetres alike.
+    // works in metres and centimetres alike. 1e-5 of it, because positions that went
+    // through float32 (Blender's keys and bone matrices) put a joint that coincides with
+    // the root a few 1e-7 of the clip's size away, in a random direction whose angle must
+    // not count; no real joint comes within 1e-5 of the body's size of the root.
     let scale = data.iter().map(|p| p.norm()).fold(0.0, f64::max);
-    let eps = 1e-9 * scale;
+    let eps = 1e-5 * scale;
 
     let mut angle = Vec::with_capacity(frames - 1);
     let mut travel = Vec::with_capacity(frames - 1);
@@ -159,6 +162,28 @@ mod tests {
         let chord = 2.0 * r * (0.05f64).sin();
         for (d, s) in raw.density.iter().zip(&raw.span) {
             assert!((d * s - chord).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn float32_rounding_of_a_joint_on_the_root_does_not_count() {
+        // A joint that coincides with the root, moved by float32-sized rounding noise in a
+        // different direction every frame, beside one rotating by 0.1 rad per frame.
+        let r = 0.5;
+        let data: Vec<_> = (0..6)
+            .flat_map(|i| {
+                let a = 0.1 * i as f64;
+                let noise = 3e-8 * Vector3::new((7.0 * a).cos(), (11.0 * a).sin(), 1.0);
+                [
+                    Vector3::zeros(),
+                    noise,
+                    Vector3::new(r * a.cos(), r * a.sin(), 0.0),
+                ]
+            })
+            .collect();
+        let raw = raw_features(&data, 3, 6);
+        for e in &raw.effort {
+            assert!((e - 0.1).abs() < 1e-9, "{e}");
         }
     }
 }
