@@ -23,7 +23,7 @@ def _object_slot(action, obj=None):
         if ad.action == action and ad.action_slot is not None:
             return ad.action_slot
     for slot in action.slots:
-        if slot.target_id_type in {'OBJECT', 'UNSPECIFIED'}:
+        if slot.target_id_type in {"OBJECT", "UNSPECIFIED"}:
             return slot
     return None
 
@@ -31,7 +31,7 @@ def _object_slot(action, obj=None):
 def _channelbag(action, slot):
     for layer in action.layers:
         for strip in layer.strips:
-            if strip.type == 'KEYFRAME':
+            if strip.type == "KEYFRAME":
                 bag = strip.channelbag(slot)
                 if bag is not None:
                     return bag
@@ -96,10 +96,10 @@ class ActionWriter:
         self.obj = obj
         self._bag = None
         if HAS_SLOTS:
-            slot = self.action.slots.new(id_type='OBJECT', name=obj.name)
+            slot = self.action.slots.new(id_type="OBJECT", name=obj.name)
             self._slot = slot
             layer = self.action.layers[0] if self.action.layers else self.action.layers.new("Layer")
-            strip = layer.strips[0] if layer.strips else layer.strips.new(type='KEYFRAME')
+            strip = layer.strips[0] if layer.strips else layer.strips.new(type="KEYFRAME")
             self._bag = strip.channelbag(slot, ensure=True)
 
     def fcurve(self, data_path, index, group=""):

@@ -22,7 +22,7 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
 
     bl_idname = "anim.onbeat_transfer"
     bl_label = "Retime to Beats"
-    bl_options = {'REGISTER', 'UNDO'}
+    bl_options = {"REGISTER", "UNDO"}
 
     @classmethod
     def poll(cls, context):
@@ -38,14 +38,15 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
     def _finish(self, run):
         t = run.timings
         self.report(
-            {'INFO'},
+            {"INFO"},
             f"onbeat: new action '{run.action.name}' on '{run.s.target_object.name}' "
-            f"({run.report['output_frames']} frames, {len(run.report['matches'])} feature points on beats; "
+            f"({run.report['output_frames']} frames, "
+            f"{len(run.report['matches'])} feature points on beats; "
             f"read {t['read']:.2f} s, rust {t['rust']:.2f} s, write {t['write']:.2f} s)",
         )
         job.LAST_REPORT.clear()
         job.LAST_REPORT.update(run.report)
-        return {'FINISHED'}
+        return {"FINISHED"}
 
     def execute(self, context):
         run = None
@@ -53,14 +54,14 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
             run = job.TransferJob(context.scene, _settings(context))
             run.run()
         except job.OnbeatUserError as exc:
-            self.report({'ERROR'}, f"onbeat: {exc}")
-            return {'CANCELLED'}
+            self.report({"ERROR"}, f"onbeat: {exc}")
+            return {"CANCELLED"}
         except Exception as exc:  # a bug: report it, leave nothing behind
             traceback.print_exc()
             if run is not None:
                 run.cancel()
-            self.report({'ERROR'}, f"onbeat: internal error ({type(exc).__name__}: {exc})")
-            return {'CANCELLED'}
+            self.report({"ERROR"}, f"onbeat: internal error ({type(exc).__name__}: {exc})")
+            return {"CANCELLED"}
         return self._finish(run)
 
     def invoke(self, context, event):
@@ -69,14 +70,14 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
         try:
             self._run = job.TransferJob(context.scene, _settings(context))
         except job.OnbeatUserError as exc:
-            self.report({'ERROR'}, f"onbeat: {exc}")
-            return {'CANCELLED'}
+            self.report({"ERROR"}, f"onbeat: {exc}")
+            return {"CANCELLED"}
         self._steps = self._run.steps()
         wm = context.window_manager
         wm.progress_begin(0, 100)
         self._timer = wm.event_timer_add(0.01, window=context.window)
         wm.modal_handler_add(self)
-        return {'RUNNING_MODAL'}
+        return {"RUNNING_MODAL"}
 
     def _end(self, context):
         wm = context.window_manager
@@ -84,13 +85,13 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
         wm.progress_end()
 
     def modal(self, context, event):
-        if event.type == 'ESC':
+        if event.type == "ESC":
             self._run.cancel()
             self._end(context)
-            self.report({'WARNING'}, "onbeat: cancelled; nothing was changed")
-            return {'CANCELLED'}
-        if event.type != 'TIMER':
-            return {'PASS_THROUGH'}
+            self.report({"WARNING"}, "onbeat: cancelled; nothing was changed")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
         try:
             fraction = next(self._steps)
         except StopIteration:
@@ -99,16 +100,16 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
         except job.OnbeatUserError as exc:
             self._run.cancel()
             self._end(context)
-            self.report({'ERROR'}, f"onbeat: {exc}")
-            return {'CANCELLED'}
+            self.report({"ERROR"}, f"onbeat: {exc}")
+            return {"CANCELLED"}
         except Exception as exc:  # a bug: report it, leave nothing behind
             traceback.print_exc()
             self._run.cancel()
             self._end(context)
-            self.report({'ERROR'}, f"onbeat: internal error ({type(exc).__name__}: {exc})")
-            return {'CANCELLED'}
+            self.report({"ERROR"}, f"onbeat: internal error ({type(exc).__name__}: {exc})")
+            return {"CANCELLED"}
         context.window_manager.progress_update(int(100 * fraction))
-        return {'RUNNING_MODAL'}
+        return {"RUNNING_MODAL"}
 
 
 classes = (ANIM_OT_onbeat_transfer,)

@@ -13,67 +13,104 @@ from bpy.props import (
 
 
 def _is_armature(_self, obj):
-    return obj.type == 'ARMATURE'
+    return obj.type == "ARMATURE"
 
 
 PRESETS = [
-    ('WALK', "Walk", "Weights for a walk: weight effort first"),
-    ('RUN', "Run", "Weights for a run or jog: more motion density"),
-    ('DANCE', "Dance", "Weights for a dance: weight effort above one half"),
-    ('CUSTOM', "Custom", "Your own weights (effort, span, density)"),
+    ("WALK", "Walk", "Weights for a walk: weight effort first"),
+    ("RUN", "Run", "Weights for a run or jog: more motion density"),
+    ("DANCE", "Dance", "Weights for a dance: weight effort above one half"),
+    ("CUSTOM", "Custom", "Your own weights (effort, span, density)"),
 ]
 
 METHODS = [
-    ('WARP', "Warp", "Monotone time map through the matched points: fast and exact"),
-    ('GPDM', "GPDM", "New in-between poses drawn from a Gaussian process dynamical model"),
+    ("WARP", "Warp", "Monotone time map through the matched points: fast and exact"),
+    ("GPDM", "GPDM", "New in-between poses drawn from a Gaussian process dynamical model"),
 ]
 
 
 class OnbeatSettings(bpy.types.PropertyGroup):
     source_object: PointerProperty(
-        name="Source", type=bpy.types.Object, poll=_is_armature,
-        description="Armature whose motion carries the rhythm (a dance)")
+        name="Source",
+        type=bpy.types.Object,
+        poll=_is_armature,
+        description="Armature whose motion carries the rhythm (a dance)",
+    )
     source_action: PointerProperty(
-        name="Source Action", type=bpy.types.Action,
-        description="Action of the source to analyse (empty: its current action)")
-    use_source_range: BoolProperty(name="Source Range", description="Use only these frames of the source")
+        name="Source Action",
+        type=bpy.types.Action,
+        description="Action of the source to analyse (empty: its current action)",
+    )
+    use_source_range: BoolProperty(
+        name="Source Range", description="Use only these frames of the source"
+    )
     source_start: IntProperty(name="Start", default=1)
     source_end: IntProperty(name="End", default=250)
 
     target_object: PointerProperty(
-        name="Target", type=bpy.types.Object, poll=_is_armature,
-        description="Armature whose motion is re-timed onto the source's beats")
+        name="Target",
+        type=bpy.types.Object,
+        poll=_is_armature,
+        description="Armature whose motion is re-timed onto the source's beats",
+    )
     target_action: PointerProperty(
-        name="Target Action", type=bpy.types.Action,
-        description="Action of the target to re-time (empty: its current action); never modified")
-    use_target_range: BoolProperty(name="Target Range", description="Use only these frames of the target")
+        name="Target Action",
+        type=bpy.types.Action,
+        description="Action of the target to re-time (empty: its current action); never modified",
+    )
+    use_target_range: BoolProperty(
+        name="Target Range", description="Use only these frames of the target"
+    )
     target_start: IntProperty(name="Start", default=1)
     target_end: IntProperty(name="End", default=250)
 
-    preset: EnumProperty(name="Preset", items=PRESETS, default='WALK',
-                         description="Feature weights of the target's motion")
+    preset: EnumProperty(
+        name="Preset",
+        items=PRESETS,
+        default="WALK",
+        description="Feature weights of the target's motion",
+    )
     weights: FloatVectorProperty(
-        name="Weights", size=3, min=0.0, max=1.0, default=(0.6, 0.2, 0.2),
-        description="Weights of weight effort, motion span and motion density (sum 1)")
-    window: IntProperty(name="Window", default=0, min=0,
-                        description="ST-PCA window in analysis frames (0: the default, 2 s)")
-    analysis_fps: FloatProperty(name="Analysis Rate", default=30.0, min=1.0, max=240.0,
-                                description="Frames per second of the analysis")
+        name="Weights",
+        size=3,
+        min=0.0,
+        max=1.0,
+        default=(0.6, 0.2, 0.2),
+        description="Weights of weight effort, motion span and motion density (sum 1)",
+    )
+    window: IntProperty(
+        name="Window",
+        default=0,
+        min=0,
+        description="ST-PCA window in analysis frames (0: the default, 2 s)",
+    )
+    analysis_fps: FloatProperty(
+        name="Analysis Rate",
+        default=30.0,
+        min=1.0,
+        max=240.0,
+        description="Frames per second of the analysis",
+    )
     use_tempo_range: BoolProperty(name="Tempo Range", description="Limit the source's tempo (BPM)")
     tempo_min: FloatProperty(name="Min BPM", default=60.0, min=1.0)
     tempo_max: FloatProperty(name="Max BPM", default=180.0, min=1.0)
     extend_beats: BoolProperty(
         name="Extend Beats",
         description="When the source has fewer beats than the target has feature points, "
-                    "continue its beats by its period")
-    method: EnumProperty(name="Method", items=METHODS, default='WARP')
+        "continue its beats by its period",
+    )
+    method: EnumProperty(name="Method", items=METHODS, default="WARP")
     seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the GPDM sampler")
     output_name: StringProperty(
-        name="Output Action", default="",
-        description="Name of the new action (empty: the target action's name + .onbeat)")
+        name="Output Action",
+        default="",
+        description="Name of the new action (empty: the target action's name + .onbeat)",
+    )
     add_markers: BoolProperty(
-        name="Timeline Markers", default=True,
-        description="Mark the beats (and the beats hit by a feature point) on the timeline")
+        name="Timeline Markers",
+        default=True,
+        description="Mark the beats (and the beats hit by a feature point) on the timeline",
+    )
 
 
 def register():

@@ -31,10 +31,10 @@ def _draw(layout, context):
 
     col = layout.column()
     col.prop(p, "preset")
-    if p.preset == 'CUSTOM':
+    if p.preset == "CUSTOM":
         col.prop(p, "weights")
     col.prop(p, "method")
-    if p.method == 'GPDM':
+    if p.method == "GPDM":
         col.prop(p, "seed")
     col.prop(p, "output_name")
     col.prop(p, "add_markers")
@@ -53,14 +53,14 @@ def _draw(layout, context):
 
     why = job.missing(job.Settings.from_props(p))
     if why:
-        layout.label(text=why, icon='INFO')
-    layout.operator("anim.onbeat_transfer", icon='PLAY')
+        layout.label(text=why, icon="INFO")
+    layout.operator("anim.onbeat_transfer", icon="PLAY")
 
 
 class VIEW3D_PT_onbeat(bpy.types.Panel):
     bl_label = "onbeat"
-    bl_space_type = 'VIEW_3D'
-    bl_region_type = 'UI'
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
     bl_category = "onbeat"
 
     def draw(self, context):
@@ -69,8 +69,8 @@ class VIEW3D_PT_onbeat(bpy.types.Panel):
 
 class DOPESHEET_PT_onbeat(bpy.types.Panel):
     bl_label = "onbeat"
-    bl_space_type = 'DOPESHEET_EDITOR'
-    bl_region_type = 'UI'
+    bl_space_type = "DOPESHEET_EDITOR"
+    bl_region_type = "UI"
     bl_category = "onbeat"
 
     def draw(self, context):

@@ -23,7 +23,7 @@ def blender_ext():
     import bpy
 
     rel = Path("addons_core") / "bl_pkg" / "cli" / "blender_ext.py"
-    scripts = bpy.utils.system_resource('SCRIPTS')
+    scripts = bpy.utils.system_resource("SCRIPTS")
     candidates = [Path(scripts) / rel] if scripts else []
     candidates += [p / "scripts" / rel for p in Path(bpy.__file__).parents]
     for c in candidates:
@@ -44,17 +44,22 @@ def main():
 
 
 def build(wheel, outdir, stage):
-    shutil.copytree(REPO / "addon", stage, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "wheels"))
+    shutil.copytree(
+        REPO / "addon", stage, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "wheels")
+    )
     (stage / "wheels").mkdir()
     shutil.copy2(wheel, stage / "wheels" / wheel.name)
     manifest = stage / "blender_manifest.toml"
     text = manifest.read_text()
-    text, n = re.subn(r'(?m)^wheels = \[.*\]$', f'wheels = ["./wheels/{wheel.name}"]', text)
+    text, n = re.subn(r"(?m)^wheels = \[.*\]$", f'wheels = ["./wheels/{wheel.name}"]', text)
     if n != 1:
         sys.exit("build_extension: the manifest has no single 'wheels = [...]' line")
     manifest.write_text(text)
     tool = blender_ext()
-    for cmd in (["validate", str(stage)], ["build", "--source-dir", str(stage), "--output-dir", str(outdir)]):
+    for cmd in (
+        ["validate", str(stage)],
+        ["build", "--source-dir", str(stage), "--output-dir", str(outdir)],
+    ):
         res = subprocess.run([sys.executable, str(tool), *cmd], capture_output=True, text=True)
         if res.returncode != 0:
             sys.exit(f"build_extension: blender_ext {cmd[0]} failed:\n{res.stdout}{res.stderr}")

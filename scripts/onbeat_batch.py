@@ -38,10 +38,16 @@ def parse_args(argv):
     tgt = p.add_mutually_exclusive_group(required=True)
     tgt.add_argument("--target", metavar="OBJ[:ACTION]", help="target armature in the open .blend")
     tgt.add_argument("--target-bvh", metavar="PATH", help="target motion as a BVH file")
-    p.add_argument("--blend", metavar="SCENE.blend", help="open this .blend first (with the bpy module)")
-    p.add_argument("--source-fps", type=float, help="true frame rate of the source BVH (headers lie)")
+    p.add_argument(
+        "--blend", metavar="SCENE.blend", help="open this .blend first (with the bpy module)"
+    )
+    p.add_argument(
+        "--source-fps", type=float, help="true frame rate of the source BVH (headers lie)"
+    )
     p.add_argument("--target-fps", type=float, help="true frame rate of the target BVH")
-    p.add_argument("--scene-fps", type=int, help="scene frame rate for BVH input (default: the source's)")
+    p.add_argument(
+        "--scene-fps", type=int, help="scene frame rate for BVH input (default: the source's)"
+    )
     p.add_argument("--source-range", metavar="START:END", help="scene frames of the source to use")
     p.add_argument("--target-range", metavar="START:END", help="scene frames of the target to use")
     p.add_argument("--method", choices=["warp", "gpdm"], default="warp")
@@ -50,7 +56,9 @@ def parse_args(argv):
     p.add_argument("--window", type=int, help="ST-PCA window in analysis frames")
     p.add_argument("--fps", type=float, default=30.0, help="analysis rate (default 30)")
     p.add_argument("--tempo-range", metavar="MIN:MAX", help="tempo range of the source in BPM")
-    p.add_argument("--extend-beats", action="store_true", help="extend the beats by the period when short")
+    p.add_argument(
+        "--extend-beats", action="store_true", help="extend the beats by the period when short"
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the GPDM sampler")
     p.add_argument("--output-name", default="", help="name of the new action")
     p.add_argument("--no-markers", action="store_true", help="do not add timeline markers")
@@ -63,7 +71,7 @@ def parse_args(argv):
 def script_argv():
     """Arguments for us: after ``--`` under Blender, else the command line's."""
     if "--" in sys.argv:
-        return sys.argv[sys.argv.index("--") + 1:]
+        return sys.argv[sys.argv.index("--") + 1 :]
     return sys.argv[1:]
 
 
@@ -84,7 +92,8 @@ def load_addon():
         else:
             addon = REPO / "addon"
             spec = importlib.util.spec_from_file_location(
-                "onbeat_addon", addon / "__init__.py", submodule_search_locations=[str(addon)])
+                "onbeat_addon", addon / "__init__.py", submodule_search_locations=[str(addon)]
+            )
             module = importlib.util.module_from_spec(spec)
             sys.modules["onbeat_addon"] = module
             spec.loader.exec_module(module)
@@ -137,16 +146,23 @@ def import_bvh(path, fps, tmpdir):
         if not fps > 0:
             raise BatchError(f"{path}: frame rate must be positive, not {fps}")
         text = path.read_text(encoding="utf-8", errors="replace").splitlines(keepends=True)
-        text = [f"Frame Time: {1.0 / fps:.10f}\n" if ln.strip().lower().startswith("frame time:") else ln for ln in text]
+        text = [
+            f"Frame Time: {1.0 / fps:.10f}\n"
+            if ln.strip().lower().startswith("frame time:")
+            else ln
+            for ln in text
+        ]
         path = Path(tmpdir) / path.name
         path.write_text("".join(text), encoding="utf-8")
     before = set(bpy.data.objects)
     try:
-        result = bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True, update_scene_fps=False)
+        result = bpy.ops.import_anim.bvh(
+            filepath=str(path), use_fps_scale=True, update_scene_fps=False
+        )
     except RuntimeError as exc:
         raise BatchError(f"{path}: Blender's BVH importer failed: {exc}") from None
-    new = [o for o in bpy.data.objects if o not in before and o.type == 'ARMATURE']
-    if result != {'FINISHED'} or not new:
+    new = [o for o in bpy.data.objects if o not in before and o.type == "ARMATURE"]
+    if result != {"FINISHED"} or not new:
         raise BatchError(f"{path}: Blender's BVH importer made no armature")
     return new[0]
 
@@ -173,14 +189,18 @@ def export_bvh(obj, action, path, frame_range):
         o.select_set(False)
     obj.select_set(True)
     bpy.context.view_layer.objects.active = obj
-    result = bpy.ops.export_anim.bvh(filepath=str(path), frame_start=frame_range[0], frame_end=frame_range[1])
-    if result != {'FINISHED'}:
+    result = bpy.ops.export_anim.bvh(
+        filepath=str(path), frame_start=frame_range[0], frame_end=frame_range[1]
+    )
+    if result != {"FINISHED"}:
         raise BatchError(f"{path}: Blender's BVH exporter failed")
 
 
 def run(argv):
     args = parse_args(argv)
     import bpy  # first: it makes Blender's own modules importable
+
+    # isort: split
     import addon_utils
 
     if args.blend:
@@ -211,8 +231,8 @@ def run(argv):
     p = scene.onbeat
     p.source_object = source
     p.target_object = target
-    if source.type != 'ARMATURE' or target.type != 'ARMATURE':
-        bad = source if source.type != 'ARMATURE' else target
+    if source.type != "ARMATURE" or target.type != "ARMATURE":
+        bad = source if source.type != "ARMATURE" else target
         raise BatchError(f"'{bad.name}' is a {bad.type.lower()}, not an armature")
     p.source_action = source_action
     p.target_action = target_action
@@ -224,7 +244,7 @@ def run(argv):
         p.target_start, p.target_end = _range(args.target_range, "target")
     p.method = args.method.upper()
     if args.weights:
-        p.preset = 'CUSTOM'
+        p.preset = "CUSTOM"
         p.weights = _floats(args.weights, ",", 3, "weights")
     else:
         p.preset = args.preset.upper()
@@ -244,9 +264,13 @@ def run(argv):
     except addon.job.OnbeatUserError as exc:
         raise BatchError(str(exc)) from None
     report = run.report
-    print(f"onbeat: new action '{run.action.name}' on '{target.name}': {report['output_frames']} frames, "
-          f"{len(report['matches'])} feature points on {len(report['beats'])} beats "
-          f"(read {run.timings['read']:.3f} s, rust {run.timings['rust']:.3f} s, write {run.timings['write']:.3f} s)")
+    print(
+        f"onbeat: new action '{run.action.name}' on '{target.name}': "
+        f"{report['output_frames']} frames, "
+        f"{len(report['matches'])} feature points on {len(report['beats'])} beats "
+        f"(read {run.timings['read']:.3f} s, rust {run.timings['rust']:.3f} s, "
+        f"write {run.timings['write']:.3f} s)"
+    )
     out = Path(args.out).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     if args.export_bvh:

@@ -30,19 +30,31 @@ def main():
     t = np.arange(len(rc)) / fps
     top.plot(t, rc, color="0.3", lw=1, label="rhythm curve (ST-PCA)")
     if len(cands):
-        top.plot(cands / fps, rc[np.clip(cands, 0, len(rc) - 1)], ".", color="0.6", label="candidates")
+        top.plot(
+            cands / fps, rc[np.clip(cands, 0, len(rc) - 1)], ".", color="0.6", label="candidates"
+        )
     top.plot(beats / fps, rc[np.clip(beats, 0, len(rc) - 1)], "o", color="tab:red", label="beats")
     for b in beats / fps:
         top.axvline(b, color="tab:red", alpha=0.15, lw=1)
-    top.set_title(f"source '{report['source']['action']}': {len(beats)} beats, "
-                  f"AFPR {report['afpr']:.1f} frames ({60 * fps / report['afpr']:.1f} BPM at {fps:g} fps)")
+    top.set_title(
+        f"source '{report['source']['action']}': {len(beats)} beats, "
+        f"AFPR {report['afpr']:.1f} frames ({60 * fps / report['afpr']:.1f} BPM at {fps:g} fps)"
+    )
     top.set_xlabel("source time (s)")
     top.legend(loc="upper right", fontsize=8)
     tf = np.arange(len(fc)) / fps
     bottom.plot(tf, fc, color="0.3", lw=1, label="feature curve (weighted)")
-    bottom.plot(points / fps, fc[np.clip(points, 0, len(fc) - 1)], "v", color="tab:blue", label="feature points")
-    bottom.set_title(f"target '{report['target']['action']}': {len(points)} feature points, "
-                     f"{len(report['matches'])} matched")
+    bottom.plot(
+        points / fps,
+        fc[np.clip(points, 0, len(fc) - 1)],
+        "v",
+        color="tab:blue",
+        label="feature points",
+    )
+    bottom.set_title(
+        f"target '{report['target']['action']}': {len(points)} feature points, "
+        f"{len(report['matches'])} matched"
+    )
     bottom.set_xlabel("target time (s)")
     bottom.legend(loc="upper right", fontsize=8)
     # One time scale for both, so a match's slant shows how far its point moves.
@@ -56,7 +68,11 @@ def main():
     for point, beat in report["matches"]:
         p = trans.transform(bottom.transData.transform((point / fps, fc[min(point, len(fc) - 1)])))
         b = trans.transform(top.transData.transform((beat / fps, rc[min(beat, len(rc) - 1)])))
-        fig.add_artist(matplotlib.lines.Line2D([p[0], b[0]], [p[1], b[1]], color="tab:green", alpha=0.35, lw=0.8))
+        fig.add_artist(
+            matplotlib.lines.Line2D(
+                [p[0], b[0]], [p[1], b[1]], color="tab:green", alpha=0.35, lw=0.8
+            )
+        )
     fig.savefig(sys.argv[2], dpi=110)
 
 

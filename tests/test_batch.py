@@ -14,10 +14,26 @@ def test_batch_from_bvh(tmp_path):
     native_or_skip()
     out, bvh, rep = tmp_path / "r.blend", tmp_path / "r.bvh", tmp_path / "r.json"
     res = subprocess.run(
-        [sys.executable, str(BATCH), "--source-bvh", str(CMU / "60_10_scaled.bvh"), "--source-fps", "60",
-         "--target-bvh", str(CMU / "002_01.bvh"), "--out", str(out), "--export-bvh", str(bvh),
-         "--report", str(rep)],
-        capture_output=True, text=True, timeout=600)
+        [
+            sys.executable,
+            str(BATCH),
+            "--source-bvh",
+            str(CMU / "60_10_scaled.bvh"),
+            "--source-fps",
+            "60",
+            "--target-bvh",
+            str(CMU / "002_01.bvh"),
+            "--out",
+            str(out),
+            "--export-bvh",
+            str(bvh),
+            "--report",
+            str(rep),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     assert out.stat().st_size > 0 and bvh.stat().st_size > 0
     report = json.loads(rep.read_text())
@@ -29,9 +45,20 @@ def test_batch_from_bvh(tmp_path):
 
 def test_batch_fails_clearly(tmp_path):
     res = subprocess.run(
-        [sys.executable, str(BATCH), "--source-bvh", str(tmp_path / "missing.bvh"),
-         "--target-bvh", str(CMU / "002_01.bvh"), "--out", str(tmp_path / "r.blend")],
-        capture_output=True, text=True, timeout=600)
+        [
+            sys.executable,
+            str(BATCH),
+            "--source-bvh",
+            str(tmp_path / "missing.bvh"),
+            "--target-bvh",
+            str(CMU / "002_01.bvh"),
+            "--out",
+            str(tmp_path / "r.blend"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 1
     assert "missing.bvh: no such file" in res.stderr
     assert not (tmp_path / "r.blend").exists()
@@ -48,20 +75,55 @@ def test_batch_on_objects_of_a_blend(tmp_path):
         "bpy.ops.wm.read_factory_settings(use_empty=True)\n"
         "addon_utils.enable('io_anim_bvh', default_set=True)\n"
         "bpy.context.scene.render.fps = 60\n"
-        f"bpy.ops.import_anim.bvh(filepath={str(CMU / '60_10_scaled.bvh')!r}, use_fps_scale=False)\n"
+        f"bpy.ops.import_anim.bvh(filepath={str(CMU / '60_10_scaled.bvh')!r}, "
+        "use_fps_scale=False)\n"
         f"bpy.ops.import_anim.bvh(filepath={str(CMU / '002_01.bvh')!r}, use_fps_scale=True)\n"
         f"bpy.ops.wm.save_as_mainfile(filepath={str(scene)!r})\n"
-        "import os; sys.stdout.flush(); os._exit(0)\n")
-    assert subprocess.run([sys.executable, str(make)], capture_output=True, timeout=600).returncode == 0
+        "import os; sys.stdout.flush(); os._exit(0)\n"
+    )
+    assert (
+        subprocess.run([sys.executable, str(make)], capture_output=True, timeout=600).returncode
+        == 0
+    )
     out, rep = tmp_path / "r.blend", tmp_path / "r.json"
     res = subprocess.run(
-        [sys.executable, str(BATCH), "--blend", str(scene), "--source", "60_10_scaled",
-         "--target", "002_01:002_01", "--out", str(out), "--report", str(rep), "--no-markers"],
-        capture_output=True, text=True, timeout=600)
+        [
+            sys.executable,
+            str(BATCH),
+            "--blend",
+            str(scene),
+            "--source",
+            "60_10_scaled",
+            "--target",
+            "002_01:002_01",
+            "--out",
+            str(out),
+            "--report",
+            str(rep),
+            "--no-markers",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     report = json.loads(rep.read_text())
     assert report["action"] == "002_01.onbeat" and report["target"]["action"] == "002_01"
     res = subprocess.run(
-        [sys.executable, str(BATCH), "--blend", str(scene), "--source", "nobody", "--target", "002_01",
-         "--out", str(tmp_path / "x.blend")], capture_output=True, text=True, timeout=600)
+        [
+            sys.executable,
+            str(BATCH),
+            "--blend",
+            str(scene),
+            "--source",
+            "nobody",
+            "--target",
+            "002_01",
+            "--out",
+            str(tmp_path / "x.blend"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert res.returncode == 1 and "no object 'nobody'" in res.stderr

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from conftest import bpy, import_bvh, native_or_skip
 from helpers import bone_names, world_positions
 

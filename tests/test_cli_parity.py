@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import CMU, ROOT, bpy, native_or_skip
 from helpers import scene_with, world_positions
 
@@ -26,14 +25,28 @@ def test_addon_and_cli_agree(addon, tmp_path):
     exe = cli()
     out_bvh, rep = tmp_path / "cli.bvh", tmp_path / "cli.json"
     res = subprocess.run(
-        [str(exe), "transfer", str(CMU / "60_10_scaled.bvh"), str(CMU / "131_01.bvh"), "-o", str(out_bvh),
-         "--source-fps", "60", "--preset", "walk", "--report", str(rep)],
-        capture_output=True, text=True)
+        [
+            str(exe),
+            "transfer",
+            str(CMU / "60_10_scaled.bvh"),
+            str(CMU / "131_01.bvh"),
+            "-o",
+            str(out_bvh),
+            "--source-fps",
+            "60",
+            "--preset",
+            "walk",
+            "--report",
+            str(rep),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert res.returncode == 0, res.stderr
     cli_report = json.loads(rep.read_text())
 
     src, tgt = scene_with(target="131_01.bvh")
-    assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
     ours = dict(addon.job.LAST_REPORT)
     # Same analysis: Blender stores keys as float32, so an extremum may move by a frame.
     assert len(ours["beats"]) == len(cli_report["beats"])
@@ -53,6 +66,9 @@ def test_addon_and_cli_agree(addon, tmp_path):
     assert n > 0.9 * max(len(a_pos), len(b_pos))
     height = np.ptp(a_pos[..., 2])
     err = np.linalg.norm(a_pos[:n] - b_pos[:n], axis=-1)
-    print(f"add-on vs CLI: mean {err.mean() / height:.4f}, max {err.max() / height:.4f} of body height")
+    print(
+        f"add-on vs CLI: mean {err.mean() / height:.4f}, "
+        f"max {err.max() / height:.4f} of body height"
+    )
     assert err.mean() < 0.01 * height
     assert err.max() < 0.05 * height

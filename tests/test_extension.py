@@ -9,8 +9,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
-
-from conftest import CMU, ROOT
+from conftest import CMU
 
 
 def extension_zip():
@@ -36,7 +35,9 @@ INSTALL_AND_RUN = textwrap.dedent("""
     import sys, bpy, addon_utils
     zip_path, source, target = sys.argv[1:4]
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.extensions.package_install_files(filepath=zip_path, repo="user_default", enable_on_install=True)
+    bpy.ops.extensions.package_install_files(
+        filepath=zip_path, repo="user_default", enable_on_install=True
+    )
     import bl_ext.user_default.onbeat as ext
     import onbeat_native
     print("NATIVE", onbeat_native.__file__)
@@ -64,8 +65,19 @@ def test_installs_and_runs_under_temporary_home(tmp_path):
     script = tmp_path / "run.py"
     script.write_text(INSTALL_AND_RUN)
     res = subprocess.run(
-        [sys.executable, str(script), str(zip_path), str(CMU / "60_10_scaled.bvh"), str(CMU / "002_01.bvh")],
-        capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+        [
+            sys.executable,
+            str(script),
+            str(zip_path),
+            str(CMU / "60_10_scaled.bvh"),
+            str(CMU / "002_01.bvh"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=600,
+    )
     out = res.stdout
     assert "RESULT {'FINISHED'} 002_01.onbeat" in out, out[-3000:] + res.stderr[-3000:]
     installed = list(home.rglob("extensions/user_default/onbeat/blender_manifest.toml"))

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 from conftest import bpy, native_or_skip
 from helpers import bone_names, fcurve_snapshot, scene_with, world_positions
 
@@ -16,7 +15,7 @@ def test_transfer_on_cmu(addon, target):
     actions_before = set(bpy.data.actions)
     assert bpy.ops.anim.onbeat_transfer.poll()
 
-    assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
 
     report = dict(addon.job.LAST_REPORT)
     new = set(bpy.data.actions) - actions_before
@@ -40,14 +39,19 @@ def test_transfer_on_cmu(addon, target):
         assert np.array_equal(co[:, 0], frames), f"{key}: keys are not on every output frame"
     # The output's feature points, found again with the same weights, sit on the beats.
     pos, root = world_positions(tgt, action, range(start, end + 1))
-    feats = nat.features(pos, input_fps=60.0, fps=report["fps"], preset="walk", root=root, names=bone_names(tgt))
+    feats = nat.features(
+        pos, input_fps=60.0, fps=report["fps"], preset="walk", root=root, names=bone_names(tgt)
+    )
     points = np.asarray(feats["points"])
     offsets = [np.min(np.abs(points - beat)) for _, beat in report["matches"]]
     assert len(offsets) >= 3
     t = report["timings"]
-    print(f"\n{target}: {len(offsets)} matched beats, offsets mean {np.mean(offsets):.2f} max {np.max(offsets)}; "
-          f"operator: read {t['read_s']:.3f} s, rust {t['rust_s']:.3f} s, write {t['write_s']:.3f} s "
-          f"({report['output_frames']} output frames)")
+    print(
+        f"\n{target}: {len(offsets)} matched beats, "
+        f"offsets mean {np.mean(offsets):.2f} max {np.max(offsets)}; "
+        f"operator: read {t['read_s']:.3f} s, rust {t['rust_s']:.3f} s, write {t['write_s']:.3f} s "
+        f"({report['output_frames']} output frames)"
+    )
     # Warping changes local speeds, and the features depend on speed, so a re-detected
     # minimum can move; the CLI's own output moves the same way on these clips. Most must
     # land within 1 analysis frame, the typical one on the beat.
@@ -65,7 +69,7 @@ def test_undo_restores_scene(addon):
     tgt_name = tgt.name
     actions = sorted(a.name for a in bpy.data.actions)
     bpy.ops.ed.undo_push(message="before onbeat")
-    assert bpy.ops.anim.onbeat_transfer('EXEC_DEFAULT', True) == {'FINISHED'}
+    assert bpy.ops.anim.onbeat_transfer("EXEC_DEFAULT", True) == {"FINISHED"}
     assert len(bpy.data.actions) == len(actions) + 1
     bpy.ops.ed.undo()
     assert sorted(a.name for a in bpy.data.actions) == actions
@@ -144,15 +148,19 @@ def test_gpdm_method_is_seeded(addon):
     native_or_skip()
     src, tgt = scene_with(target="002_01.bvh")
     p = bpy.context.scene.onbeat
-    p.method = 'GPDM'
+    p.method = "GPDM"
     p.seed = 7
     keys = []
     for _ in range(2):
-        assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+        assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
         report = dict(addon.job.LAST_REPORT)
         assert report["method"] == "gpdm"
         var = np.asarray(report["variance"])
-        assert var.shape == (report["output_frames"],) and np.all(np.isfinite(var)) and np.all(var >= 0)
+        assert (
+            var.shape == (report["output_frames"],)
+            and np.all(np.isfinite(var))
+            and np.all(var >= 0)
+        )
         keys.append(fcurve_snapshot(tgt.animation_data.action, tgt))
     assert keys[0].keys() == keys[1].keys()
     for k in keys[0]:

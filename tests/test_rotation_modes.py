@@ -5,12 +5,15 @@ in its own mode with the pose of the original at the mapped target time."""
 import math
 
 import numpy as np
+from conftest import bpy, native_or_skip
 from mathutils import Quaternion
 
-from conftest import bpy, native_or_skip
-
 MODES = {"root": "QUATERNION", "a": "AXIS_ANGLE", "b": "YXZ", "c": "QUATERNION"}
-PROPS = {"QUATERNION": "rotation_quaternion", "AXIS_ANGLE": "rotation_axis_angle", "YXZ": "rotation_euler"}
+PROPS = {
+    "QUATERNION": "rotation_quaternion",
+    "AXIS_ANGLE": "rotation_axis_angle",
+    "YXZ": "rotation_euler",
+}
 
 
 def make_rig(frames, fps):
@@ -18,7 +21,7 @@ def make_rig(frames, fps):
     obj = bpy.data.objects.new("Rig", arm)
     bpy.context.scene.collection.objects.link(obj)
     bpy.context.view_layer.objects.active = obj
-    bpy.ops.object.mode_set(mode='EDIT')
+    bpy.ops.object.mode_set(mode="EDIT")
     eb = arm.edit_bones
     root = eb.new("root")
     root.head, root.tail = (0, 0, 1.0), (0, 0, 1.4)
@@ -28,7 +31,7 @@ def make_rig(frames, fps):
     b.head, b.tail, b.parent, b.use_connect = a.tail, (0.2, 0.5, 2.2), a, True
     c = eb.new("c")
     c.head, c.tail, c.parent = (0.25, 0.5, 2.25), (0.4, 0.6, 2.5), b
-    bpy.ops.object.mode_set(mode='OBJECT')
+    bpy.ops.object.mode_set(mode="OBJECT")
     for name, mode in MODES.items():
         obj.pose.bones[name].rotation_mode = mode
     obj.animation_data_create().action = bpy.data.actions.new("Swing")
@@ -80,8 +83,8 @@ def test_rotation_modes_round_trip(addon, tmp_path):
     original = rig.animation_data.action
     p = scene.onbeat
     p.source_object, p.target_object = src, rig
-    p.preset = 'DANCE'
-    assert bpy.ops.anim.onbeat_transfer() == {'FINISHED'}
+    p.preset = "DANCE"
+    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
     report = dict(addon.job.LAST_REPORT)
     action = rig.animation_data.action
     assert action != original
