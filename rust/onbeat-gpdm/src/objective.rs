@@ -343,18 +343,21 @@ impl Objective {
             dynamics: dyn_ws,
         } = &mut self.ws;
 
-        // Squared distances between all latent points (symmetric: half computed).
-        for j in 0..n {
-            for i in j..n {
-                let mut s = 0.0;
-                for c in 0..q {
-                    let t = xs[i + c * n] - xs[j + c * n];
-                    s += t * t;
+        // Squared distances between all latent points: only the lower triangle is
+        // computed and read (everything downstream works on lower triangles).
+        {
+            let sqs = sq.as_mut_slice();
+            for j in 0..n {
+                for i in j..n {
+                    let mut s = 0.0;
+                    for c in 0..q {
+                        let t = xs[i + c * n] - xs[j + c * n];
+                        s += t * t;
+                    }
+                    sqs[i + j * n] = s;
                 }
-                sq[(i, j)] = s;
             }
         }
-        mirror_lower(sq, n);
         let sq = &*sq;
         let want = grad.is_some();
         let pose_ln = &z[n * q..n * q + 3];
@@ -411,16 +414,20 @@ fn pose_term(
     let d = yw.ncols();
     let pose = PoseKernel::from_log(ln_params);
     let half_gamma = -0.5 * pose.inverse_width;
-    for j in 0..n {
-        for i in j..n {
-            ws.rbf[(i, j)] = pose.amplitude * flushed_exp(half_gamma * sq[(i, j)]);
-        }
-    }
-    mirror_lower(&mut ws.rbf, n);
-    ws.k.copy_from(&ws.rbf);
     let noise = 1.0 / pose.noise_precision;
-    for i in 0..n {
-        ws.k[(i, i)] += noise;
+    // Lower triangles only: the Cholesky factorisation reads only the lower triangle of
+    // K (the strict upper one is scratch), and the gradient mirrors H at the end.
+    {
+        let (rbf, k, sqs) = (ws.rbf.as_mut_slice(), ws.k.as_mut_slice(), sq.as_slice());
+        for j in 0..n {
+            let c = j * n;
+            for i in j..n {
+                let v = pose.amplitude * flushed_exp(half_gamma * sqs[c + i]);
+                rbf[c + i] = v;
+                k[c + i] = v;
+            }
+            k[c + j] += noise;
+        }
     }
     let logdet = cholesky_in_place(&mut ws.k, n, &mut ws.chol)
         .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
@@ -455,13 +462,25 @@ fn pose_term(
         syrk_nt(-0.5, &ws.a, 1.0, &mut ws.kinv);
         let gy = &ws.kinv;
         // H = G o RBF; dL/dln amplitude = sum H, dL/dln gamma = sum H (-gamma/2 r^2).
-        let mut sum_h = 0.0;
-        let mut sum_hr = 0.0;
-        for ((h, gv), s) in ws.rbf.iter_mut().zip(gy.iter()).zip(sq.iter()) {
-            *h *= gv;
-            sum_h += *h;
-            sum_hr += *h * s;
-        }
+        // Lower triangle (G_Y and RBF are symmetric), off-diagonal entries counted twice.
+        let (sum_h, sum_hr) = {
+            let (hs, gs, ss) = (ws.rbf.as_mut_slice(), gy.as_slice(), sq.as_slice());
+            let (mut diag_h, mut off_h, mut off_hr) = (0.0, 0.0, 0.0);
+            for j in 0..n {
+                let c = j * n;
+                let h = hs[c + j] * gs[c + j];
+                hs[c + j] = h;
+                diag_h += h;
+                for i in j + 1..n {
+                    let h = hs[c + i] * gs[c + i];
+                    hs[c + i] = h;
+                    off_h += h;
+                    off_hr += h * ss[c + i];
+                }
+            }
+            (diag_h + 2.0 * off_h, 2.0 * off_hr)
+        };
+        mirror_lower(&mut ws.rbf, n);
         let trace_g: f64 = (0..n).map(|i| gy[(i, i)]).sum();
         let o = n * q;
         g[o] = sum_h + 1.0;
@@ -495,20 +514,24 @@ fn dynamics_term(
     }
     gemm_nt(1.0, &ws.x_in, &ws.x_in, 0.0, &mut ws.dot);
     let half_gamma = -0.5 * dynk.inverse_width;
-    for j in 0..m {
-        for i in j..m {
-            ws.rbf[(i, j)] = dynk.amplitude * flushed_exp(half_gamma * sq[(i, j)]);
-        }
-    }
-    mirror_lower(&mut ws.rbf, m);
-    for j in 0..m {
-        for i in 0..m {
-            ws.k[(i, j)] = ws.rbf[(i, j)] + dynk.linear * ws.dot[(i, j)];
-        }
-    }
     let noise = 1.0 / dynk.noise_precision;
-    for i in 0..m {
-        ws.k[(i, i)] += noise;
+    // Lower triangles only (as in the pose term); `sq` is N x N, the others m x m.
+    {
+        let (rbf, k, dot, sqs) = (
+            ws.rbf.as_mut_slice(),
+            ws.k.as_mut_slice(),
+            ws.dot.as_slice(),
+            sq.as_slice(),
+        );
+        for j in 0..m {
+            let c = j * m;
+            for i in j..m {
+                let v = dynk.amplitude * flushed_exp(half_gamma * sqs[i + j * n]);
+                rbf[c + i] = v;
+                k[c + i] = v + dynk.linear * dot[c + i];
+            }
+            k[c + j] += noise;
+        }
     }
     let logdet = cholesky_in_place(&mut ws.k, m, &mut ws.chol)
         .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
@@ -531,19 +554,35 @@ fn dynamics_term(
         ws.kinv.scale_mut(0.5 * lambda * qf);
         gemm_nt(-0.5 * lambda, &ws.b, &ws.b, 1.0, &mut ws.kinv);
         let gx = &ws.kinv;
-        let mut sum_h = 0.0;
-        let mut sum_hr = 0.0;
-        let mut sum_lin = 0.0;
-        for j in 0..m {
-            for i in 0..m {
-                let gv = gx[(i, j)];
-                let h = ws.rbf[(i, j)] * gv;
-                ws.rbf[(i, j)] = h;
-                sum_h += h;
-                sum_hr += h * sq[(i, j)];
-                sum_lin += gv * ws.dot[(i, j)];
+        // Lower triangle, off-diagonal entries counted twice (all three are symmetric).
+        let (sum_h, sum_hr, sum_lin) = {
+            let (hs, gs, dot, ss) = (
+                ws.rbf.as_mut_slice(),
+                gx.as_slice(),
+                ws.dot.as_slice(),
+                sq.as_slice(),
+            );
+            let (mut diag_h, mut diag_lin) = (0.0, 0.0);
+            let (mut off_h, mut off_hr, mut off_lin) = (0.0, 0.0, 0.0);
+            for j in 0..m {
+                let c = j * m;
+                let gv = gs[c + j];
+                let h = hs[c + j] * gv;
+                hs[c + j] = h;
+                diag_h += h;
+                diag_lin += gv * dot[c + j];
+                for i in j + 1..m {
+                    let gv = gs[c + i];
+                    let h = hs[c + i] * gv;
+                    hs[c + i] = h;
+                    off_h += h;
+                    off_hr += h * ss[i + j * n];
+                    off_lin += gv * dot[c + i];
+                }
             }
-        }
+            (diag_h + 2.0 * off_h, 2.0 * off_hr, diag_lin + 2.0 * off_lin)
+        };
+        mirror_lower(&mut ws.rbf, m);
         let trace_g: f64 = (0..m).map(|i| gx[(i, i)]).sum();
         let o = n * q + 3;
         g[o] = dynk.linear * sum_lin + 1.0;
