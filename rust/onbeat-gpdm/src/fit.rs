@@ -48,7 +48,7 @@ pub struct GpdmParams {
     optimize_scales: bool,
     min_neighbour_correlation: f64,
     max_training_frames: usize,
-    parallel: bool,
+    parallel: Option<bool>,
 }
 
 impl Default for GpdmParams {
@@ -63,7 +63,7 @@ impl Default for GpdmParams {
             optimize_scales: true,
             min_neighbour_correlation: 0.9,
             max_training_frames: 1000,
-            parallel: false,
+            parallel: None,
         }
     }
 }
@@ -133,10 +133,11 @@ impl GpdmParams {
         self
     }
 
-    /// Evaluate the pose and dynamics terms on two threads (see
-    /// [`Objective::set_parallel`]; same result, faster only on an idle machine).
+    /// Evaluate the pose and dynamics terms on two threads (true) or one (false) (see
+    /// [`Objective::set_parallel`]; same result). Unset (the default), the trainer
+    /// measures both and uses the faster ([`Objective::set_auto_threads`]).
     pub fn parallel(mut self, on: bool) -> Self {
-        self.parallel = on;
+        self.parallel = Some(on);
         self
     }
 
@@ -213,7 +214,10 @@ impl GpdmParams {
         };
         let x0 = pca_latent(&yc, q)?;
         let mut objective = Objective::new(yc, q, balance)?;
-        objective.set_parallel(self.parallel);
+        match self.parallel {
+            Some(on) => objective.set_parallel(on),
+            None => objective.set_auto_threads(),
+        }
         let mut z = pack(&x0, &PoseKernel::default(), &DynamicsKernel::default());
         let len = z.len();
         let mut lower = vec![f64::NEG_INFINITY; len];

@@ -92,6 +92,64 @@ struct Workspace {
     dynamics: DynWs,
 }
 
+/// In automatic mode, every this many gradient evaluations the slower mode is re-timed.
+pub const AUTO_PROBE: usize = 32;
+
+/// How many threads an evaluation uses.
+#[derive(Clone, Copy, Debug)]
+enum Threads {
+    One,
+    Two,
+    Auto(AutoThreads),
+}
+
+/// Moving averages of the wall seconds per gradient evaluation on one and two threads
+/// (NaN until measured).
+#[derive(Clone, Copy, Debug)]
+struct AutoThreads {
+    one: f64,
+    two: f64,
+    count: usize,
+}
+
+impl Default for AutoThreads {
+    fn default() -> Self {
+        AutoThreads {
+            one: f64::NAN,
+            two: f64::NAN,
+            count: 0,
+        }
+    }
+}
+
+impl AutoThreads {
+    /// Whether the next gradient evaluation should use two threads.
+    fn choose(&self) -> bool {
+        if self.one.is_nan() {
+            return false;
+        }
+        if self.two.is_nan() {
+            return true;
+        }
+        let faster_two = self.two < self.one;
+        if self.count % AUTO_PROBE == AUTO_PROBE - 1 {
+            !faster_two
+        } else {
+            faster_two
+        }
+    }
+
+    fn record(&mut self, two: bool, seconds: f64) {
+        let avg = if two { &mut self.two } else { &mut self.one };
+        *avg = if avg.is_nan() {
+            seconds
+        } else {
+            0.75 * *avg + 0.25 * seconds
+        };
+        self.count += 1;
+    }
+}
+
 /// Below this many frames the two terms run on one thread (a thread costs ~20-50 us).
 const PARALLEL_MIN_FRAMES: usize = 48;
 
@@ -108,7 +166,7 @@ pub struct Objective {
     quad: DVector<f64>,
     ws: Workspace,
     evaluations: usize,
-    parallel: bool,
+    threads: Threads,
     /// Point and value of the last successful evaluation (for the free W step);
     /// `last_valid` is false after a failed evaluation or a change of scales.
     last_z: Vec<f64>,
@@ -186,8 +244,8 @@ impl Objective {
         };
         // Serial by default: on a loaded machine the second thread waits for a core and
         // an evaluation takes longer than on one thread (measured: 2.98 ms vs 1.2 ms at
-        // N = 136 under a load of 3 on 2 cores).
-        let parallel = false;
+        // N = 136 under a load of 3 on 2 cores). The trainer uses `set_auto_threads`.
+        let threads = Threads::One;
         Ok(Objective {
             yw: y.clone(),
             y,
@@ -197,7 +255,7 @@ impl Objective {
             quad: DVector::zeros(d),
             ws,
             evaluations: 0,
-            parallel,
+            threads,
             last_z: vec![0.0; len],
             last_value: f64::NAN,
             last_valid: false,
@@ -252,7 +310,15 @@ impl Objective {
     /// Run the pose and dynamics terms on two threads (default off; worth it on an idle
     /// multi-core machine). The result is identical either way.
     pub fn set_parallel(&mut self, on: bool) {
-        self.parallel = on;
+        self.threads = if on { Threads::Two } else { Threads::One };
+    }
+
+    /// Choose one or two threads per evaluation by measurement: the wall time of
+    /// gradient evaluations is tracked for both modes (a moving average), the faster mode
+    /// is used and the other one is re-timed every [`AUTO_PROBE`]-th evaluation, so a
+    /// machine whose load changes is followed. The result is identical either way.
+    pub fn set_auto_threads(&mut self) {
+        self.threads = Threads::Auto(AutoThreads::default());
     }
 
     /// Replace the scales w (all must be positive and finite).
@@ -363,7 +429,14 @@ impl Objective {
         let pose_ln = &z[n * q..n * q + 3];
         let dyn_ln = &z[n * q + 3..n * q + 7];
         let (yw, scales, quad, balance) = (&self.yw, &self.scales, &mut self.quad, self.balance);
-        let (pose_value, dyn_value) = if self.parallel && n >= PARALLEL_MIN_FRAMES {
+        let two = n >= PARALLEL_MIN_FRAMES
+            && match &self.threads {
+                Threads::One => false,
+                Threads::Two => true,
+                Threads::Auto(a) => a.choose(),
+            };
+        let started = std::time::Instant::now();
+        let (pose_value, dyn_value) = if two {
             std::thread::scope(|scope| {
                 let handle =
                     scope.spawn(|| dynamics_term(dyn_ws, sq, xs, dyn_ln, n, q, balance, want));
@@ -380,6 +453,9 @@ impl Objective {
                 dynamics_term(dyn_ws, sq, xs, dyn_ln, n, q, balance, want),
             )
         };
+        if let (Threads::Auto(a), true) = (&mut self.threads, want && n >= PARALLEL_MIN_FRAMES) {
+            a.record(two, started.elapsed().as_secs_f64());
+        }
         let (pose_value, dyn_value) = (pose_value?, dyn_value?);
         if let Some(g) = grad {
             for ((o, a), b) in g.iter_mut().zip(&pose_ws.grad).zip(&dyn_ws.grad) {

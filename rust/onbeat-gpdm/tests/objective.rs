@@ -198,3 +198,21 @@ fn parallel_and_serial_evaluations_agree() {
     assert_eq!(va, vb);
     assert_eq!(ga, gb);
 }
+
+#[test]
+fn automatic_threads_give_the_serial_result() {
+    let y = walk();
+    let x = pca_latent(&y, 3).unwrap();
+    let z = pack(&x, &PoseKernel::default(), &DynamicsKernel::default());
+    let mut a = Objective::new(y.clone(), 3, 1.0).unwrap();
+    let mut b = Objective::new(y, 3, 1.0).unwrap();
+    a.set_auto_threads();
+    let (mut ga, mut gb) = (vec![0.0; z.len()], vec![0.0; z.len()]);
+    let vb = b.evaluate(&z, Some(&mut gb)).unwrap();
+    // Enough evaluations to use both modes and a probe.
+    for _ in 0..2 * onbeat_gpdm::objective::AUTO_PROBE {
+        let va = a.evaluate(&z, Some(&mut ga)).unwrap();
+        assert_eq!(va, vb);
+        assert_eq!(ga, gb);
+    }
+}
