@@ -556,7 +556,6 @@ fn pose_term(
             }
             (diag_h + 2.0 * off_h, 2.0 * off_hr)
         };
-        mirror_lower(&mut ws.rbf, n);
         let trace_g: f64 = (0..n).map(|i| gy[(i, i)]).sum();
         let o = n * q;
         g[o] = sum_h + 1.0;
@@ -658,7 +657,6 @@ fn dynamics_term(
             }
             (diag_h + 2.0 * off_h, 2.0 * off_hr, diag_lin + 2.0 * off_lin)
         };
-        mirror_lower(&mut ws.rbf, m);
         let trace_g: f64 = (0..m).map(|i| gx[(i, i)]).sum();
         let o = n * q + 3;
         g[o] = dynk.linear * sum_lin + 1.0;
@@ -679,17 +677,10 @@ fn dynamics_term(
     Ok(value)
 }
 
-/// Copy the lower triangle of the leading `n x n` block onto the upper one.
-fn mirror_lower(a: &mut DMatrix<f64>, n: usize) {
-    for j in 0..n {
-        for i in j + 1..n {
-            a[(j, i)] = a[(i, j)];
-        }
-    }
-}
-
 /// Add `dL/dx_i = -2 gamma sum_j H_ij (x_i - x_j)` for the first `m` latent points, where
-/// `H = G o RBF` is symmetric `m x m` and `xs` is the column-major `n x q` latent matrix.
+/// `H = G o RBF` is symmetric `m x m` (only its lower triangle is read) and `xs` is the
+/// column-major `n x q` latent matrix. Each pair `i > j` adds `t = H_ij (x_i - x_j)` to
+/// point i and `-t` to point j (the diagonal terms vanish).
 fn add_rbf_latent_gradient(
     h: &DMatrix<f64>,
     xs: &[f64],
@@ -699,14 +690,23 @@ fn add_rbf_latent_gradient(
     gamma: f64,
     g: &mut [f64],
 ) {
-    for i in 0..m {
-        // Row i of symmetric H = column i.
-        let col = h.column(i);
-        let row_sum: f64 = col.iter().sum();
-        for c in 0..q {
-            let xc = &xs[c * n..c * n + m];
-            let hx: f64 = col.iter().zip(xc).map(|(a, b)| a * b).sum();
-            g[i + c * n] += -2.0 * gamma * (row_sum * xc[i] - hx);
+    let ld = h.nrows();
+    let hs = h.as_slice();
+    let f = -2.0 * gamma;
+    for c in 0..q {
+        let xc = &xs[c * n..c * n + m];
+        let gc = &mut g[c * n..c * n + m];
+        for j in 0..m {
+            let col = &hs[j + 1 + j * ld..m + j * ld];
+            let xj = xc[j];
+            let (head, tail) = gc.split_at_mut(j + 1);
+            let mut acc = 0.0;
+            for ((gi, hv), xi) in tail.iter_mut().zip(col).zip(&xc[j + 1..]) {
+                let t = hv * (xi - xj);
+                *gi += f * t;
+                acc += t;
+            }
+            head[j] -= f * acc;
         }
     }
 }
