@@ -21,6 +21,15 @@ pub const DEFAULT_MIN_SEPARATION: f64 = 0.2;
 /// and ends standing: 28 raw minima, 10 with this filter); a step's valley rises by
 /// 30-90 % of the range.
 pub const DEFAULT_MIN_PROMINENCE: f64 = 0.1;
+/// The curve's "range" for the prominence filter runs from its minimum to this quantile,
+/// not to its maximum: a few frames of a spike (a fast stretch of a re-timed motion, a
+/// mocap glitch) would otherwise raise the bar for every valley of the clip. Measured on
+/// 31 CMU dance -> walk/run transfers (`cargo run --release -p onbeat --example
+/// hits_sweep`): feature points of the output more than 1 frame off their beats, 16 of
+/// 190 with the maximum, 5 with the 95th percentile; on the source clips themselves the
+/// points found are the same for the walk preset (53 of 62 reference steps, 12 extra) and
+/// 2 more extra on 10 walks for the run preset (`weights_sweep`).
+pub const RANGE_QUANTILE: f64 = 0.95;
 
 /// How to turn joint positions into feature points: the weights `a1, a2, a3` of weight
 /// effort, motion span and motion density, and the filters that keep only the real key
@@ -144,8 +153,8 @@ impl FeatureParams {
         Ok(self)
     }
 
-    /// Minimum prominence of a feature point as a fraction of the curve's range
-    /// (0 = none; at most 1).
+    /// Minimum prominence of a feature point as a fraction of the curve's range, from its
+    /// minimum to its [`RANGE_QUANTILE`] quantile (0 = none; at most 1).
     pub fn with_min_prominence(mut self, fraction: f64) -> Result<Self, FeatureError> {
         check_param("min_prominence", fraction, 1.0, "in [0, 1]")?;
         self.min_prominence = fraction;
@@ -223,7 +232,7 @@ impl FeatureParams {
         let curve = smooth(&combined, self.smoothing * positions.fps);
 
         let lo = curve.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = curve.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let hi = quantile(&curve, RANGE_QUANTILE);
         let separation = (self.min_separation * positions.fps).round() as usize;
         let minima = local_minima(&curve);
         let points = filter_minima(&curve, &minima, self.min_prominence * (hi - lo), separation);
@@ -241,4 +250,11 @@ impl FeatureParams {
             weights: self.weights,
         })
     }
+}
+
+/// The `q` quantile of `values` (nearest rank; `values` finite and not empty).
+fn quantile(values: &[f64], q: f64) -> f64 {
+    let mut sorted = values.to_vec();
+    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
+    *sorted.select_nth_unstable_by(k, f64::total_cmp).1
 }

@@ -175,3 +175,33 @@ fn bad_inputs_are_clear_errors() {
     fps.fps = 0.0;
     assert_eq!(params.extract(&fps).unwrap_err(), FeatureError::Fps(0.0));
 }
+
+#[test]
+fn a_short_spike_does_not_raise_the_bar_for_every_valley() {
+    // A hand circling the root whose speed dips (never to zero, unevenly) every 10
+    // frames, then the same with a two-frame glitch (the hand thrown 30 units away and
+    // back): the glitch's speed dwarfs the swing's, but the valleys away from it stay.
+    let clean = positions(200, |i| {
+        let t = i as f64 / 10.0;
+        let pi = std::f64::consts::PI;
+        let a = 0.8 * (t * pi).sin() + (1.0 + 0.3 * (0.37 * t).sin()) * 0.2 * pi * t;
+        [
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(a.sin(), 1.0 - a.cos(), 0.2),
+        ]
+    });
+    let mut glitch = clean.clone();
+    for frame in [100, 101] {
+        glitch.data[frame * 2 + 1].z += 30.0;
+    }
+    let params = FeatureParams::preset(Preset::Walk);
+    let a = params.extract(&clean).unwrap().points;
+    let b = params.extract(&glitch).unwrap().points;
+    assert!(a.len() >= 15, "{a:?}");
+    let far = |p: &&usize| !(94..=107).contains(*p);
+    let (a, b): (Vec<_>, Vec<_>) = (
+        a.iter().filter(far).collect(),
+        b.iter().filter(far).collect(),
+    );
+    assert_eq!(a, b);
+}
