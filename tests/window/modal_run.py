@@ -1,0 +1,423 @@
+"""The modal run of ``anim.onbeat_transfer`` in a real Blender window (not pytest).
+
+Run by scripts/test-window as
+
+  blender --factory-startup --enable-event-simulate --python tests/window/modal_run.py
+
+under Xvfb. Blender runs its normal window loop; a ``bpy.app.timers`` callback drives
+the scenario one step per call:
+
+  A. the operator invoked with INVOKE_DEFAULT in the 3D View, advancing on its own timer
+     events until it finishes: a new action assigned to the target;
+  B. the scene reset, the operator invoked again and a real Esc key event sent with
+     ``Window.event_simulate`` while the frames are still being read: the operator
+     returns CANCELLED and the scene is as before (same data-blocks, markers, assigned
+     actions, current frame).
+
+The operator's invoke() and modal() and the job's progress generator are wrapped (before
+registering) only to record what happened: every event modal() saw, what it returned,
+the progress fractions. The verdict goes to $ONBEAT_WINDOW_OUT/result.json (default
+/tmp/onbeat-window) with screenshots of the window mid-run; exit status 0 when all
+checks hold, 1 otherwise.
+"""
+
+import importlib.util
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+import traceback
+from pathlib import Path
+
+import addon_utils
+import bpy
+
+ROOT = Path(__file__).resolve().parents[2]
+CMU = ROOT.parent / "shared" / "data" / "cmu"
+ADDON = ROOT / "addon"
+OUT = Path(os.environ.get("ONBEAT_WINDOW_OUT", "/tmp/onbeat-window"))
+SOURCE = os.environ.get("ONBEAT_WINDOW_SOURCE", "60_10_scaled.bvh")
+TARGET = os.environ.get("ONBEAT_WINDOW_TARGET", "131_01.bvh")
+TIMEOUT_S = float(os.environ.get("ONBEAT_WINDOW_TIMEOUT", "240"))
+
+RESULT = {"blender": bpy.app.version_string, "python": sys.version.split()[0], "checks": []}
+#: What the instrumented operator and job did: per run, events and progress.
+LOG = {"invoke": [], "modal": [], "progress": [], "cancel": []}
+
+
+def log(msg):
+    print(f"modal_run: {msg}", flush=True)
+
+
+def check(name, ok, detail=""):
+    RESULT["checks"].append({"check": name, "ok": bool(ok), "detail": str(detail)})
+    log(f"{'ok  ' if ok else 'FAIL'} {name}{': ' + str(detail) if detail else ''}")
+
+
+# -- the add-on, instrumented --------------------------------------------------------------
+
+
+def load_addon():
+    """addon/ as the package ``onbeat_addon`` (as tests/conftest.py does), with invoke(),
+    modal() and TransferJob.steps() wrapped to record what they do."""
+    spec = importlib.util.spec_from_file_location(
+        "onbeat_addon", ADDON / "__init__.py", submodule_search_locations=[str(ADDON)]
+    )
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["onbeat_addon"] = module
+    spec.loader.exec_module(module)
+
+    job = module.job
+    steps = job.TransferJob.steps
+
+    def recorded_steps(self):
+        for fraction in steps(self):
+            LOG["progress"].append(fraction)
+            yield fraction
+
+    job.TransferJob.steps = recorded_steps
+
+    cls = module.operators.ANIM_OT_onbeat_transfer
+    invoke, modal = cls.invoke, cls.modal
+
+    def recorded_invoke(self, context, event):
+        result = invoke(self, context, event)
+        LOG["invoke"].append({"result": sorted(result), "window": context.window is not None})
+        return result
+
+    def recorded_modal(self, context, event):
+        rec = {"event": event.type, "value": event.value}  # read before the run may end
+        rec["progress_before"] = LOG["progress"][-1] if LOG["progress"] else None
+        result = modal(self, context, event)
+        rec["result"] = sorted(result)
+        LOG["modal"].append(rec)
+        return result
+
+    cancel = getattr(cls, "cancel", None)
+
+    def recorded_cancel(self, context):
+        LOG["cancel"].append(LOG["progress"][-1] if LOG["progress"] else None)
+        if cancel is not None:
+            cancel(self, context)
+
+    cls.invoke, cls.modal, cls.cancel = recorded_invoke, recorded_modal, recorded_cancel
+    module.register()
+    return module
+
+
+# -- scene helpers -------------------------------------------------------------------------
+
+
+def override():
+    """Context of the 3D View's main region in the (only) window."""
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    return {"window": window, "screen": window.screen, "area": area, "region": region}
+
+
+def import_bvh(name, fps_scale):
+    scene = bpy.context.scene
+    with bpy.context.temp_override(**override()):
+        bpy.ops.import_anim.bvh(filepath=str(CMU / name), use_fps_scale=fps_scale)
+    obj = bpy.context.view_layer.objects.active
+    log(
+        f"imported {name}: {obj.name}, action {obj.animation_data.action.name}, "
+        f"frames {tuple(obj.animation_data.action.frame_range)} at {scene.render.fps} fps"
+    )
+    return obj
+
+
+def data_snapshot():
+    """Names of every data-block, per bpy.data collection."""
+    snap = {}
+    for attr in dir(bpy.data):
+        coll = getattr(bpy.data, attr, None)
+        if isinstance(coll, bpy.types.bpy_prop_collection) and attr != "window_managers":
+            try:
+                snap[attr] = sorted(x.name for x in coll)
+            except (AttributeError, TypeError):
+                pass
+    return snap
+
+
+def scene_state(scene, src, tgt):
+    return {
+        "data": data_snapshot(),
+        "markers": sorted((m.name, m.frame) for m in scene.timeline_markers),
+        "frame": scene.frame_current,
+        "source_action": src.animation_data.action.name,
+        "target_action": tgt.animation_data.action.name,
+        "selected": sorted(o.name for o in scene.objects if o.select_get()),
+    }
+
+
+def screenshot(name):
+    """The X server's picture of the window (xwd): Blender's own screen.screenshot reads
+    the GPU front buffer, which is black with llvmpipe under Xvfb."""
+    path = OUT / name
+    display = os.environ.get("DISPLAY", "")
+    if shutil.which("xwd") and shutil.which("xwdtopnm") and shutil.which("pnmtopng"):
+        cmd = f"xwd -root -silent -display '{display}' | xwdtopnm -quiet | pnmtopng > '{path}'"
+        subprocess.run(cmd, shell=True, check=True)
+    else:
+        with bpy.context.temp_override(**override()):
+            bpy.ops.screen.screenshot(filepath=str(path), check_existing=False)
+    RESULT.setdefault("screenshots", []).append(str(path))
+    log(f"screenshot {path}")
+
+
+def invoke():
+    """The operator as the button runs it: INVOKE_DEFAULT in the 3D View."""
+    n = len(LOG["modal"])
+    with bpy.context.temp_override(**override()):
+        result = bpy.ops.anim.onbeat_transfer("INVOKE_DEFAULT")
+    return result, n
+
+
+def ended(n, index=False):
+    """The modal() record that ended the run started when LOG['modal'] had n entries (or
+    its index), None while running."""
+    for k in range(n, len(LOG["modal"])):
+        if not {"RUNNING_MODAL", "PASS_THROUGH"} & set(LOG["modal"][k]["result"]):
+            return k if index else LOG["modal"][k]
+    return None
+
+
+# -- the scenario --------------------------------------------------------------------------
+
+
+def scenario():
+    """A generator: each ``yield`` hands control back to Blender's window loop for the
+    given seconds (timer events, redraws, the operator's modal steps happen meanwhile)."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    yield 0.5  # let the window draw once
+    addon_utils.enable("io_anim_bvh", default_set=True)
+    module = load_addon()
+    import onbeat_native
+
+    RESULT["onbeat_native"] = onbeat_native.__file__
+    RESULT["gpu"] = __import__("gpu").platform.renderer_get()
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = 60, 1.0
+    src = import_bvh(SOURCE, fps_scale=False)  # 60 fps data, the header says 120
+    tgt = import_bvh(TARGET, fps_scale=True)
+    original = tgt.animation_data.action
+    p = scene.onbeat
+    p.source_object, p.target_object = src, tgt
+    scene.frame_set(17)
+    yield 0.2
+
+    # A: a complete modal run.
+    before = scene_state(scene, src, tgt)
+    LOG["progress"].clear()
+    result, n = invoke()
+    check("A: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
+    t0, shot = time.monotonic(), False
+    while ended(n) is None and time.monotonic() - t0 < TIMEOUT_S:
+        if not shot and LOG["progress"] and 0.1 < LOG["progress"][-1] < 0.6:
+            screenshot("run_a_progress.png")
+            shot = True
+        yield 0.05
+    end = ended(n)
+    elapsed = time.monotonic() - t0
+    ticks = [r for r in LOG["modal"][n:] if r["event"] == "TIMER"]
+    progress = list(LOG["progress"])
+    RESULT["run_a"] = {
+        "seconds": round(elapsed, 2),
+        "timer_ticks": len(ticks),
+        "events": sorted({r["event"] for r in LOG["modal"][n:]}),
+        "progress": [round(f, 3) for f in progress],
+        "end": end,
+    }
+    check("A: modal() ended with FINISHED", end and end["result"] == ["FINISHED"], end)
+    check("A: ran over several timer ticks", len(ticks) >= 3, f"{len(ticks)} ticks")
+    check(
+        "A: progress rises from 0 to 1",
+        progress and progress == sorted(progress) and 0 < progress[0] < 1 and progress[-1] == 1,
+        [round(f, 3) for f in progress],
+    )
+    report = dict(module.job.LAST_REPORT)
+    after = scene_state(scene, src, tgt)
+    new = sorted(set(after["data"]["actions"]) - set(before["data"]["actions"]))
+    check("A: exactly one new action", len(new) == 1, new)
+    check(
+        "A: the new action is assigned to the target",
+        new and after["target_action"] == new[0] == report.get("action"),
+        after["target_action"],
+    )
+    check("A: the original is kept", original.name in bpy.data.actions and original.use_fake_user)
+    check(
+        "A: beat markers added",
+        sum(m[0].startswith("onbeat ") for m in after["markers"]) == len(report.get("beats", [])),
+        len(after["markers"]),
+    )
+    check("A: current frame restored", scene.frame_current == 17, scene.frame_current)
+    yield 0.3  # the status bar after the run
+    screenshot("run_a_done.png")
+
+    # Back to the scene as before A: the original assigned, A's action and markers gone.
+    tgt.animation_data.action = original
+    bpy.data.actions.remove(bpy.data.actions[new[0]])
+    for m in [m for m in scene.timeline_markers if m.name.startswith("onbeat ")]:
+        scene.timeline_markers.remove(m)
+    scene.frame_set(23)
+    yield 0.2
+
+    # B: Esc while the frames are being read.
+    before = scene_state(scene, src, tgt)
+    LOG["progress"].clear()
+    result, n = invoke()
+    check("B: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
+    t0, sent = time.monotonic(), None
+    while ended(n) is None and time.monotonic() - t0 < TIMEOUT_S:
+        ticks = [r for r in LOG["modal"][n:] if r["event"] == "TIMER"]
+        if sent is None and len(ticks) >= 3 and LOG["progress"] and LOG["progress"][-1] < 0.5:
+            screenshot("run_b_before_esc.png")
+            sent = LOG["progress"][-1]
+            log(f"sending Esc at progress {sent:.3f} after {len(ticks)} timer ticks")
+            bpy.context.window_manager.windows[0].event_simulate(type="ESC", value="PRESS")
+        yield 0.02
+    end = ended(n)
+    progress = list(LOG["progress"])
+    RESULT["run_b"] = {
+        "seconds": round(time.monotonic() - t0, 2),
+        "esc_sent_at_progress": sent,
+        "progress": [round(f, 3) for f in progress],
+        "end": end,
+    }
+    check("B: Esc was sent mid-run", sent is not None and 0 < sent < 1, sent)
+    check(
+        "B: modal() got the Esc press and returned CANCELLED",
+        end
+        and end["event"] == "ESC"
+        and end["value"] == "PRESS"
+        and end["result"] == ["CANCELLED"],
+        end,
+    )
+    check(
+        "B: the job was in progress when Esc arrived",
+        end and end["progress_before"] is not None and 0 < end["progress_before"] < 1,
+        end and end["progress_before"],
+    )
+    check("B: the job stopped (no progress after Esc)", progress and progress[-1] < 1, progress)
+    yield 0.5  # a few more timer periods: a leftover timer or handler would show here
+    after = scene_state(scene, src, tgt)
+    last = ended(n, index=True)
+    check(
+        "B: no modal() calls after the cancel",
+        last is not None and len(LOG["modal"]) == last + 1,
+        f"{len(LOG['modal']) - 1 - last if last is not None else '?'} later calls",
+    )
+    for key in ("markers", "frame", "source_action", "target_action"):
+        check(f"B: {key} as before", after[key] == before[key], f"{before[key]} -> {after[key]}")
+    diff = {
+        k: (sorted(set(before["data"].get(k, [])) ^ set(v)))
+        for k, v in after["data"].items()
+        if before["data"].get(k) != v
+    }
+    check("B: no data-block added or removed", not diff, diff)
+    check("B: the original action is assigned", tgt.animation_data.action == original)
+    screenshot("run_b_cancelled.png")
+
+    # C: input during a run is held back: Ctrl+Z, a click in the viewport (would deselect),
+    # a second run (would read the first one's half-assigned actions).
+    bpy.ops.ed.undo_push(message="before C")  # a step that Ctrl+Z would go back from
+    before = scene_state(scene, src, tgt)
+    LOG["progress"].clear()
+    result, n = invoke()
+    check("C: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
+    t0, second = time.monotonic(), None
+    while ended(n) is None and time.monotonic() - t0 < TIMEOUT_S:
+        ticks = [r for r in LOG["modal"][n:] if r["event"] == "TIMER"]
+        if second is None and len(ticks) >= 3 and LOG["progress"][-1] < 0.5:
+            log(f"sending Ctrl+Z and a click, invoking again at {LOG['progress'][-1]:.3f}")
+            window = bpy.context.window_manager.windows[0]
+            for kind, ctrl in (("Z", True), ("LEFTMOUSE", False)):
+                for value in ("PRESS", "RELEASE"):
+                    window.event_simulate(type=kind, value=value, ctrl=ctrl, x=300, y=250)
+            try:
+                second = sorted(invoke()[0])
+            except RuntimeError as exc:
+                second = f"refused: {exc}"
+        yield 0.02
+    end = ended(n)
+    held = [r for r in LOG["modal"][n:] if r["event"] in ("Z", "LEFTMOUSE")]
+    RESULT["run_c"] = {"second_invoke": second, "held": held, "end": end}
+    check("C: Ctrl+Z and the click reached modal()", len(held) == 4, held)
+    check(
+        "C: ... and were held back (RUNNING_MODAL)",
+        held and all(r["result"] == ["RUNNING_MODAL"] for r in held),
+        [r["result"] for r in held],
+    )
+    check("C: a second run is refused", str(second).startswith("refused"), second)
+    check("C: the run finished", end and end["result"] == ["FINISHED"], end)
+    alive = src.name in bpy.data.objects and tgt.name in bpy.data.objects
+    check("C: source and target still there (no undo)", alive)
+    after = scene_state(scene, src, tgt)
+    new = sorted(set(after["data"]["actions"]) - set(before["data"]["actions"]))
+    check("C: exactly one new action", len(new) == 1, new)
+    for key in ("frame", "selected", "source_action"):
+        check(f"C: {key} as before", after[key] == before[key], f"{before[key]} -> {after[key]}")
+
+    # D: a file loaded in the middle of a run: Blender drops the run through cancel().
+    LOG["progress"].clear()
+    result, n = invoke()
+    check("D: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
+    t0 = time.monotonic()
+    while len(LOG["progress"]) < 3 and time.monotonic() - t0 < TIMEOUT_S:
+        yield 0.02
+    log(f"loading the empty startup file at {LOG['progress'][-1]:.3f}")
+    with bpy.context.temp_override(window=bpy.context.window_manager.windows[0]):
+        bpy.ops.wm.read_homefile(use_empty=True)
+    calls = len(LOG["modal"])
+    yield 0.5
+    check("D: cancel() was called", len(LOG["cancel"]) == 1, LOG["cancel"])
+    check("D: no modal() calls after the load", len(LOG["modal"]) == calls, "")
+    check("D: the run is over", getattr(module.operators, "_running", None) is None)
+    why = module.job.missing(module.job.Settings.from_props(bpy.context.scene.onbeat))
+    check("D: the new scene is refused only for its missing armatures", "armature" in why, why)
+    screenshot("run_d_loaded.png")
+
+
+# -- the driver ----------------------------------------------------------------------------
+
+_STEPS = None
+_T0 = time.monotonic()
+
+
+def finish(code):
+    RESULT["modal_log"] = LOG["modal"]
+    RESULT["ok"] = code == 0
+    RESULT["seconds"] = round(time.monotonic() - _T0, 2)
+    (OUT / "result.json").write_text(json.dumps(RESULT, indent=1, default=str))
+    failed = [c["check"] for c in RESULT["checks"] if not c["ok"]]
+    log(f"{len(RESULT['checks'])} checks, {len(failed)} failed; {OUT / 'result.json'}")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def tick():
+    global _STEPS
+    try:
+        if _STEPS is None:
+            _STEPS = scenario()
+        return next(_STEPS)
+    except StopIteration:
+        ok = RESULT["checks"] and all(c["ok"] for c in RESULT["checks"])
+        finish(0 if ok else 1)
+    except Exception:
+        traceback.print_exc()
+        RESULT["error"] = traceback.format_exc()
+        finish(1)
+    return None
+
+
+if bpy.app.background:
+    print("modal_run: needs a window (run without -b, under Xvfb)", file=sys.stderr)
+    sys.exit(2)
+bpy.context.preferences.view.show_splash = False  # no splash popup over the window
+bpy.app.timers.register(tick, first_interval=1.0, persistent=True)
