@@ -61,6 +61,8 @@ impl From<UpArg> for Axis {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum InterpArg {
+    /// Steady speed around each pair, changing smoothly between them.
+    Steady,
     /// Constant speed between pairs.
     Linear,
     /// Monotone cubic (Fritsch–Carlson).
@@ -175,7 +177,7 @@ struct TransferArgs {
     #[arg(long)]
     extend_beats: bool,
     /// Time map between matched pairs.
-    #[arg(long, value_enum, default_value = "linear")]
+    #[arg(long, value_enum, default_value = "steady")]
     interpolation: InterpArg,
     /// Write the report (beats, feature points, matches, timings) as JSON here.
     #[arg(long, value_name = "REPORT.json")]
@@ -371,6 +373,7 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
         .extend_beats(a.extend_beats)
         .seed(a.seed)
         .interpolation(match a.interpolation {
+            InterpArg::Steady => Interpolation::Steady,
             InterpArg::Linear => Interpolation::Linear,
             InterpArg::Cubic => Interpolation::MonotoneCubic,
             InterpArg::Quintic => Interpolation::MonotoneQuintic,

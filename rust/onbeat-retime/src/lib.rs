@@ -1,7 +1,7 @@
 //! Re-timing a motion through matched feature points and beats.
 //!
 //! - [`time_map`]: a monotone map from output time to target time through the matched
-//!   pairs (piecewise linear or monotone cubic).
+//!   pairs (steady around each pair by default; linear, monotone cubic or quintic).
 //! - [`warp`]: resample a target [`onbeat_motion::Motion`] at the mapped times (rotations
 //!   by slerp, translations by lerp, the root's horizontal motion as a velocity in its
 //!   heading frame so that feet do not slide).
@@ -12,6 +12,7 @@
 pub mod channels;
 pub mod error;
 pub mod heading;
+pub(crate) mod steady;
 pub mod time_map;
 pub mod warp;
 

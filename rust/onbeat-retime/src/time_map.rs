@@ -3,47 +3,54 @@
 //! Each matched pair says "the target's feature point at target time `s_k` must be shown
 //! at output time `t_k`" (the beat it was matched to). Between pairs the map is one of:
 //!
+//! - steady (the default, [`crate::steady`]): the playback speed is constant on a short
+//!   plateau around each pair and changes smoothly between pairs, never dipping below the
+//!   plateaus;
 //! - piecewise linear: constant speed per segment, a speed jump at each pair;
 //! - monotone cubic Hermite with Fritsch–Carlson tangents: smooth speed, never running
-//!   backwards, exact at the pairs; but the speed changes *at* the pairs, and the
-//!   speed-dependent features (weight effort, density) of the output are the target's
-//!   times that speed, so a shallow feature minimum can move off its beat;
+//!   backwards, exact at the pairs; but the speed changes *at* the pairs;
 //! - monotone quintic Hermite with zero acceleration at the pairs: smooth speed that is
-//!   steady right at each pair, so a feature minimum stays on its beat to first order.
-//!   Tangents: the mean of the neighbouring secants, capped at twice the smaller one,
-//!   which keeps the quintic strictly increasing (its speed stays above
-//!   `30 u^2 (1-u)^2 - 2 (|H1'| + |H4'|)` times the secant, positive inside).
+//!   steady right at each pair (to first order). Tangents: the mean of the neighbouring
+//!   secants, capped at twice the smaller one, which keeps the quintic strictly
+//!   increasing (its speed stays above `30 u^2 (1-u)^2 - 2 (|H1'| + |H4'|)` times the
+//!   secant, positive inside).
 //!
-//! Measured (24 source/target pairs of CMU clips: 4 dances onto 6 walks and runs,
-//! feature points found again on the output, |offset| to the matched beat in analysis
-//! frames): a miss of more than 1 frame in 6 pairs with linear, 11 with cubic, 11 with
-//! quintic. The smooth maps are exact more often (many offsets 0) but they change the
-//! speed inside a segment, which creates new feature minima there that can displace the
-//! one on the beat. Linear is therefore the default; its speed jumps fall on the
-//! feature points, the calmest moments of the motion, where they show least.
+//! Why the speed at the pairs matters: weight effort and motion density are speeds, so
+//! the output's feature curve is the target's times the playback speed; a speed that
+//! changes at a pair tilts the valley the feature point sits in and a shallow valley's
+//! lowest frame slides off the beat, while a speed that dips between pairs makes new
+//! valleys there. Measured (31 source/target pairs of CMU clips: 4 dances onto 8 walks
+//! and runs, feature points found again on the output, `cargo run --release -p onbeat
+//! --example hits_sweep -- MAP`): matched points more than 1 analysis frame off their
+//! beats, steady 5 of 190 (4 pairs), linear 11 (8 pairs), quintic 23 (14), cubic 27 (15).
 //!
-//! Outside the first and the last pair the map has slope 1 (the target plays at its own
-//! speed: nothing before the first or after the last feature point needs re-timing) and
-//! is clamped to the target's range `[0, duration]`: before the target's start the output
-//! holds the first pose, after its end the last pose.
+//! Before the first pair the map runs at the first plateau's speed (slope 1 for the
+//! other maps), slower if the target has too little motion before its first feature point
+//! to fill the output's lead-in: the output starts on the target's first frame rather
+//! than holding it. After the last pair it runs at the last plateau's speed (slope 1)
+//! until the target ends. Mapped times are clamped to the target's range
+//! `[0, duration]`.
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Result, RetimeError};
+use crate::{steady, Result, RetimeError};
 
 /// How the map runs between matched pairs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Interpolation {
-    /// Straight segments: constant playback speed between two pairs (the default: the
-    /// most robust at keeping feature points on their beats, see the module doc).
-    #[default]
+    /// Straight segments: constant playback speed between two pairs.
     Linear,
     /// Monotone cubic (Fritsch–Carlson): the playback speed changes smoothly.
     MonotoneCubic,
     /// Monotone quintic, zero acceleration at the pairs: smooth speed, steady at each
     /// matched feature point.
     MonotoneQuintic,
+    /// Steady speed over a short plateau around each pair, the speed changes (smoothly)
+    /// between them (the default: the most robust at keeping feature points on their
+    /// beats, see the module doc).
+    #[default]
+    Steady,
 }
 
 /// A monotone (non-decreasing) map from output time to target time.
@@ -53,7 +60,8 @@ pub struct TimeMap {
     output: Vec<f64>,
     /// Target times of the pairs, strictly increasing.
     target: Vec<f64>,
-    /// d target / d output at each pair (cubic only; slopes of the secants otherwise).
+    /// d target / d output at each pair (cubic and quintic tangents, steady plateau
+    /// speeds; empty for linear).
     tangents: Vec<f64>,
     interpolation: Interpolation,
     /// The target's duration: mapped times are clamped to `[0, target_duration]`.
@@ -102,6 +110,7 @@ impl TimeMap {
             Interpolation::Linear => Vec::new(),
             Interpolation::MonotoneCubic => fritsch_carlson(&output, &target),
             Interpolation::MonotoneQuintic => quintic_tangents(&output, &target),
+            Interpolation::Steady => steady::plateau_speeds(&output, &target),
         };
         Ok(Self {
             output,
@@ -135,7 +144,7 @@ impl TimeMap {
     /// target plays on at its own speed until it ends. Never before the last pair.
     pub fn output_end(&self) -> f64 {
         let n = self.output.len() - 1;
-        self.output[n] + (self.target_duration - self.target[n]).max(0.0)
+        self.output[n] + (self.target_duration - self.target[n]).max(0.0) / self.lead_out_speed()
     }
 
     /// The target time shown at output time `t` (non-decreasing in `t`, exact at the
@@ -146,15 +155,41 @@ impl TimeMap {
         }
         let n = self.output.len();
         let raw = if t <= self.output[0] {
-            self.target[0] + (t - self.output[0])
+            self.target[0] + (t - self.output[0]) * self.lead_in_speed()
         } else if t >= self.output[n - 1] {
-            self.target[n - 1] + (t - self.output[n - 1])
+            self.target[n - 1] + (t - self.output[n - 1]) * self.lead_out_speed()
         } else {
             // Segment k with output[k] <= t < output[k + 1].
             let k = self.output.partition_point(|&o| o <= t) - 1;
             self.inside(k, t)
         };
         raw.clamp(0.0, self.target_duration)
+    }
+
+    /// Playback speed before the first pair: the target's own speed when it has enough
+    /// motion before its first feature point to fill the output's lead-in, else slower, so
+    /// that the output starts on the target's first frame instead of holding it (a held
+    /// pose has no speed, which would flatten the curve the first feature point sits in).
+    /// The steady map keeps its first plateau's speed (no jump at the first pair).
+    fn lead_in_speed(&self) -> f64 {
+        let own = match self.interpolation {
+            Interpolation::Steady => self.tangents[0],
+            _ => 1.0,
+        };
+        if self.output[0] > 0.0 && self.target[0] < own * self.output[0] {
+            (self.target[0] / self.output[0]).max(0.0)
+        } else {
+            own
+        }
+    }
+
+    /// Playback speed after the last pair: the target's own speed, or for the steady map
+    /// its last plateau's.
+    fn lead_out_speed(&self) -> f64 {
+        match self.interpolation {
+            Interpolation::Steady => self.tangents[self.tangents.len() - 1],
+            _ => 1.0,
+        }
     }
 
     /// Target times for output frames `0..frames` at `fps` frames per second.
@@ -193,6 +228,15 @@ impl TimeMap {
                 let v0 = u - 6.0 * u3 + 8.0 * u4 - 3.0 * u5;
                 let v1 = -4.0 * u3 + 7.0 * u4 - 3.0 * u5;
                 (s0 + (s1 - s0) * p1 + h * (m0 * v0 + m1 * v1)).clamp(s0, s1)
+            }
+            Interpolation::Steady => {
+                let segment = steady::Segment {
+                    h,
+                    length: s1 - s0,
+                    p0: self.tangents[k],
+                    p1: self.tangents[k + 1],
+                };
+                (s0 + segment.distance(t - t0)).clamp(s0, s1)
             }
         }
     }
@@ -276,10 +320,11 @@ mod tests {
         }
     }
 
-    const ALL: [Interpolation; 3] = [
+    const ALL: [Interpolation; 4] = [
         Interpolation::Linear,
         Interpolation::MonotoneCubic,
         Interpolation::MonotoneQuintic,
+        Interpolation::Steady,
     ];
 
     #[test]
@@ -324,10 +369,62 @@ mod tests {
     }
 
     #[test]
+    fn steady_speed_is_constant_around_the_pairs_and_never_dips_between() {
+        let pairs = irregular_pairs();
+        let map = TimeMap::new(&pairs, Interpolation::Steady, 8.0).unwrap();
+        let e = 1e-5;
+        let speed = |t: f64| (map.target_time(t + e) - map.target_time(t - e)) / (2.0 * e);
+        for k in 1..pairs.len() - 1 {
+            let t = pairs[k].1;
+            // The plateau: a quarter of the shorter neighbouring segment at most.
+            let w = crate::steady::PLATEAU
+                .min(0.25 * (t - pairs[k - 1].1))
+                .min(0.25 * (pairs[k + 1].1 - t));
+            let at = speed(t);
+            for i in 1..10 {
+                let u = w * i as f64 / 10.0 - e;
+                assert!((speed(t - u) - at).abs() < 1e-6 * at, "at {t} - {u}");
+                assert!((speed(t + u) - at).abs() < 1e-6 * at, "at {t} + {u}");
+            }
+        }
+        for w in pairs.windows(2) {
+            let (a, b) = (w[0].1, w[1].1);
+            let floor = speed(a + 1e-4).min(speed(b - 1e-4));
+            for i in 1..100 {
+                let t = a + (b - a) * i as f64 / 100.0;
+                assert!(speed(t) >= floor * (1.0 - 1e-6), "dip at {t}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_lead_in_slows_rather_than_holding_the_first_pose() {
+        // The first feature point 0.5 s into the target must show 2 s into the output.
+        for interp in ALL {
+            let map = TimeMap::new(&[(0.5, 2.0), (1.5, 3.0)], interp, 3.0).unwrap();
+            assert!(map.target_time(0.0).abs() < 1e-12, "{interp:?}");
+            assert!((map.target_time(1.0) - 0.25).abs() < 1e-12, "{interp:?}");
+        }
+    }
+
+    #[test]
+    fn steady_lead_out_keeps_the_last_plateau_speed() {
+        let map = TimeMap::new(&[(1.0, 1.0), (2.0, 3.0)], Interpolation::Steady, 4.0).unwrap();
+        // Half speed between the pairs, so half speed after the last one too.
+        assert!((map.target_time(5.0) - 3.0).abs() < 1e-12);
+        assert!((map.output_end() - 7.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn slope_one_outside_then_clamped() {
+        let map = TimeMap::new(&[(3.0, 2.0), (5.0, 4.0)], Interpolation::Linear, 6.0).unwrap();
+        assert!((map.target_time(1.5) - 2.5).abs() < 1e-12);
+        assert!((map.target_time(0.0) - 1.0).abs() < 1e-12);
+        assert_eq!(map.target_time(-5.0), 0.0);
         let map = TimeMap::new(&[(2.0, 3.0), (4.0, 5.0)], Interpolation::Linear, 6.0).unwrap();
-        assert!((map.target_time(2.5) - 1.5).abs() < 1e-12);
-        assert_eq!(map.target_time(0.0), 0.0); // 2 - 3 = -1, clamped
+        // Only 2 s of target for a 3 s lead-in: played at 2/3 speed from the start.
+        assert!((map.target_time(2.5) - (2.0 - 0.5 * 2.0 / 3.0)).abs() < 1e-12);
+        assert_eq!(map.target_time(0.0), 0.0);
         assert!((map.target_time(6.0) - 5.0).abs() < 1e-12);
         assert_eq!(map.target_time(100.0), 6.0);
         assert!((map.output_end() - 7.0).abs() < 1e-12);

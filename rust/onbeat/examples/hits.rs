@@ -1,7 +1,7 @@
 //! Beat hits of one transfer: the feature points found again on the written output
 //! against their matched beats.
 //!
-//! `cargo run --release -p onbeat --example hits -- SOURCE TARGET [SOURCE_FPS [cubic|quintic]]`
+//! `cargo run --release -p onbeat --example hits -- SOURCE TARGET [SOURCE_FPS [cubic|quintic|steady]]`
 
 use std::path::PathBuf;
 
@@ -18,6 +18,7 @@ fn main() -> Result<(), onbeat::Error> {
     match args.get(3).map(String::as_str) {
         Some("cubic") => builder = builder.interpolation(Interpolation::MonotoneCubic),
         Some("quintic") => builder = builder.interpolation(Interpolation::MonotoneQuintic),
+        Some("steady") => builder = builder.interpolation(Interpolation::Steady),
         _ => {}
     }
     let options = builder.build()?;
