@@ -52,11 +52,8 @@ def test_transfer_on_cmu(addon, target):
         f"operator: read {t['read_s']:.3f} s, rust {t['rust_s']:.3f} s, write {t['write_s']:.3f} s "
         f"({report['output_frames']} output frames)"
     )
-    # Warping changes local speeds, and the features depend on speed, so a re-detected
-    # minimum can move; the CLI's own output moves the same way on these clips. Most must
-    # land within 1 analysis frame, the typical one on the beat.
-    within = np.mean(np.asarray(offsets) <= 1)
-    assert within >= 0.7 and np.median(offsets) <= 1, f"feature points off their beats by {offsets}"
+    # Every re-found feature point within 1 analysis frame of its beat.
+    assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
     # Markers for the beats, on the source's timeline.
     names = [m.name for m in bpy.context.scene.timeline_markers]
     assert sum(n.startswith("onbeat ") for n in names) == len(report["beats"])
