@@ -142,3 +142,24 @@ def test_heavy_work_releases_the_gil(nat):
     finally:
         sys.setswitchinterval(interval)
     assert spins > 10000, spins
+
+
+def test_unknown_time_map_is_named(nat):
+    frames, joints = 90, 2
+    pos = np.zeros((frames, joints, 3))
+    pos[:, 1, 2] = 1.0
+    rot = np.zeros((frames, joints, 4))
+    rot[..., 0] = 1.0
+    with pytest.raises(nat.OnbeatError, match="interpolation: unknown time map 'bogus'"):
+        nat.transfer(
+            pos,
+            pos,
+            rot,
+            np.zeros((frames, joints, 3)),
+            source_fps=30.0,
+            target_fps=30.0,
+            joint_names=["root", "head"],
+            parents=[-1, 0],
+            offsets=np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
+            interpolation="bogus",
+        )

@@ -5,13 +5,15 @@ use std::path::Path;
 use std::str::FromStr;
 
 use onbeat::sample::{make_sample, Sample};
-use onbeat::{parse_preset, Features, Method, Rhythm, TransferOptions};
+use onbeat::{parse_preset, Features, Interpolation, Method, Rhythm, TransferOptions};
 use onbeat_motion::{JointPositions, Motion};
 
-/// Options shared by the stages, named as the CLI names them.
+/// Options shared by the stages, named as the CLI names them; the defaults are the CLI's.
 #[derive(Debug, Clone)]
 pub struct Options {
     pub method: String,
+    /// The warp's time map: steady, linear, cubic or quintic.
+    pub interpolation: String,
     pub preset: String,
     pub weights: Option<Vec<f64>>,
     pub window: Option<usize>,
@@ -23,32 +25,27 @@ pub struct Options {
     pub seed: u64,
 }
 
-pub struct RhythmOut {
-    pub fps: f64,
-    pub frames: usize,
-    pub curve: Vec<f64>,
-    pub candidates: Vec<usize>,
-    pub beats: Vec<usize>,
-    pub period: f64,
-    pub afpr: f64,
-    pub tempo_bpm: f64,
-}
-
-pub struct FeaturesOut {
-    pub fps: f64,
-    pub frames: usize,
-    pub curve: Vec<f64>,
-    pub effort: Vec<f64>,
-    pub span: Vec<f64>,
-    pub density: Vec<f64>,
-    pub points: Vec<usize>,
-    pub weights: [f64; 3],
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            method: "warp".into(),
+            interpolation: "steady".into(),
+            preset: "walk".into(),
+            weights: None,
+            window: None,
+            fps: 30.0,
+            output_fps: None,
+            tempo_range: None,
+            extend_beats: false,
+            seed: 0,
+        }
+    }
 }
 
 pub struct TransferOut {
     pub motion: Motion,
-    pub rhythm: RhythmOut,
-    pub features: FeaturesOut,
+    pub rhythm: Rhythm,
+    pub features: Features,
     pub matches: Vec<(usize, usize)>,
     /// Target time (seconds from its first frame) of every output frame.
     pub time_map: Vec<f64>,
@@ -56,10 +53,24 @@ pub struct TransferOut {
     pub timings: Vec<(String, f64)>,
 }
 
+/// The time map by its CLI name.
+fn parse_interpolation(name: &str) -> Result<Interpolation, String> {
+    match name {
+        "steady" => Ok(Interpolation::Steady),
+        "linear" => Ok(Interpolation::Linear),
+        "cubic" => Ok(Interpolation::MonotoneCubic),
+        "quintic" => Ok(Interpolation::MonotoneQuintic),
+        other => Err(format!(
+            "interpolation: unknown time map '{other}': choose steady, linear, cubic or quintic"
+        )),
+    }
+}
+
 fn to_options(o: &Options) -> Result<TransferOptions, String> {
     let err = |e: onbeat::Error| e.to_string();
     let mut b = TransferOptions::builder()
         .method(Method::from_str(&o.method).map_err(err)?)
+        .interpolation(parse_interpolation(&o.interpolation)?)
         .fps(o.fps)
         .extend_beats(o.extend_beats)
         .seed(o.seed);
@@ -84,44 +95,14 @@ fn to_options(o: &Options) -> Result<TransferOptions, String> {
     b.build().map_err(err)
 }
 
-fn rhythm_out(r: Rhythm) -> RhythmOut {
-    RhythmOut {
-        fps: r.fps,
-        frames: r.frames,
-        curve: r.curve,
-        candidates: r.candidates,
-        beats: r.beats,
-        period: r.period,
-        afpr: r.afpr,
-        tempo_bpm: r.tempo_bpm,
-    }
-}
-
-fn features_out(f: Features) -> FeaturesOut {
-    FeaturesOut {
-        fps: f.fps,
-        frames: f.frames,
-        curve: f.curve,
-        effort: f.effort,
-        span: f.span,
-        density: f.density,
-        points: f.points,
-        weights: f.weights,
-    }
-}
-
-pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<RhythmOut, String> {
+pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<Rhythm, String> {
     let o = to_options(opts)?;
-    onbeat::analyse_rhythm(positions, &o, "positions")
-        .map(rhythm_out)
-        .map_err(|e| e.to_string())
+    onbeat::analyse_rhythm(positions, &o, "positions").map_err(|e| e.to_string())
 }
 
-pub fn features(positions: &JointPositions, opts: &Options) -> Result<FeaturesOut, String> {
+pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, String> {
     let o = to_options(opts)?;
-    onbeat::analyse_features(positions, &o, "positions")
-        .map(features_out)
-        .map_err(|e| e.to_string())
+    onbeat::analyse_features(positions, &o, "positions").map_err(|e| e.to_string())
 }
 
 pub fn transfer(
@@ -134,8 +115,8 @@ pub fn transfer(
     let t = onbeat::transfer(source, target_positions, target, &o).map_err(|e| e.to_string())?;
     Ok(TransferOut {
         motion: t.motion,
-        rhythm: rhythm_out(t.rhythm),
-        features: features_out(t.features),
+        rhythm: t.rhythm,
+        features: t.features,
         matches: t.matches,
         time_map: t.target_times,
         variance: t.variance,

@@ -6,7 +6,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::arrays::{self, MotionArrays};
-use crate::engine::{self, FeaturesOut, Options, RhythmOut};
+use onbeat::{Features, Rhythm};
+
+use crate::engine::{self, Options};
 use crate::error::{guarded, onbeat_err};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -22,32 +24,7 @@ fn default_names(n: usize) -> Vec<String> {
     (0..n).map(|j| format!("joint{j}")).collect()
 }
 
-#[allow(clippy::too_many_arguments)]
-fn options(
-    method: &str,
-    preset: &str,
-    weights: Option<Vec<f64>>,
-    window: Option<usize>,
-    fps: f64,
-    output_fps: Option<f64>,
-    tempo_range: Option<(f64, f64)>,
-    extend_beats: bool,
-    seed: u64,
-) -> Options {
-    Options {
-        method: method.to_string(),
-        preset: preset.to_string(),
-        weights,
-        window,
-        fps,
-        output_fps,
-        tempo_range,
-        extend_beats,
-        seed,
-    }
-}
-
-fn rhythm_dict<'py>(py: Python<'py>, r: RhythmOut) -> PyResult<Bound<'py, PyDict>> {
+fn rhythm_dict<'py>(py: Python<'py>, r: Rhythm) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("fps", r.fps)?;
     d.set_item("frames", r.frames)?;
@@ -60,7 +37,7 @@ fn rhythm_dict<'py>(py: Python<'py>, r: RhythmOut) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-fn features_dict<'py>(py: Python<'py>, f: FeaturesOut) -> PyResult<Bound<'py, PyDict>> {
+fn features_dict<'py>(py: Python<'py>, f: Features) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("fps", f.fps)?;
     d.set_item("frames", f.frames)?;
@@ -96,17 +73,13 @@ fn rhythm<'py>(
     let up = arrays::parse_axis(up, "rhythm").map_err(onbeat_err)?;
     let pos = arrays::positions_from_array(view, names, input_fps, up, root, "rhythm")
         .map_err(onbeat_err)?;
-    let opts = options(
-        "warp",
-        "dance",
-        None,
+    let opts = Options {
+        preset: "dance".into(),
         window,
         fps,
-        None,
         tempo_range,
-        false,
-        0,
-    );
+        ..Options::default()
+    };
     let out = py
         .detach(|| guarded("rhythm", || engine::rhythm(&pos, &opts)))
         .map_err(onbeat_err)?;
@@ -136,7 +109,12 @@ fn features<'py>(
     let up = arrays::parse_axis(up, "features").map_err(onbeat_err)?;
     let pos = arrays::positions_from_array(view, names, input_fps, up, root, "features")
         .map_err(onbeat_err)?;
-    let opts = options("warp", preset, weights, None, fps, None, None, false, 0);
+    let opts = Options {
+        preset: preset.into(),
+        weights,
+        fps,
+        ..Options::default()
+    };
     let out = py
         .detach(|| guarded("features", || engine::features(&pos, &opts)))
         .map_err(onbeat_err)?;
@@ -171,7 +149,8 @@ fn match_points(
 /// `joint_names`/`parents` (-1 for joint 0; parents first)/`offsets` (J, 3), whose up
 /// axis is `motion_up`. `source_names`/`target_names` name the joints of the positions
 /// (the analysis recognises feet and hands by name). The output shares the source's timeline at `output_fps`
-/// (default: `fps`). Returns a dict: `rotations`, `translations` (output channels),
+/// (default: `fps`). `interpolation` is the warp's time map (steady, linear, cubic or
+/// quintic, as the CLI's `--interpolation`). Returns a dict: `rotations`, `translations` (output channels),
 /// `output_frames`, `output_fps`, `fps`, `beats`, `candidates`, `period`, `afpr`,
 /// `tempo_bpm`, `rhythm_curve`, `feature_points`, `feature_curve`, `weights`, `matches`
 /// (pairs [feature point, beat]), `time_map` (target seconds per output frame),
@@ -182,7 +161,8 @@ fn match_points(
     source_fps, target_fps, joint_names, parents, offsets,
     source_root = 0, target_root = 0, source_names = None, target_names = None,
     up = "z", motion_up = "z",
-    method = "warp", preset = "walk", weights = None, window = None, fps = 30.0,
+    method = "warp", interpolation = "steady", preset = "walk", weights = None, window = None,
+    fps = 30.0,
     output_fps = None, tempo_range = None, extend_beats = false, seed = 0
 ))]
 #[allow(clippy::too_many_arguments)]
@@ -204,6 +184,7 @@ fn transfer<'py>(
     up: &str,
     motion_up: &str,
     method: &str,
+    interpolation: &str,
     preset: &str,
     weights: Option<Vec<f64>>,
     window: Option<usize>,
@@ -245,9 +226,10 @@ fn transfer<'py>(
             motion.frames()
         )));
     }
-    let opts = options(
-        method,
-        preset,
+    let opts = Options {
+        method: method.into(),
+        interpolation: interpolation.into(),
+        preset: preset.into(),
         weights,
         window,
         fps,
@@ -255,7 +237,7 @@ fn transfer<'py>(
         tempo_range,
         extend_beats,
         seed,
-    );
+    };
     let out = py
         .detach(|| {
             guarded("transfer", || {
