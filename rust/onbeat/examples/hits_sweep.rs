@@ -3,7 +3,7 @@
 //! Prints one line per pair and the totals (pairs with a miss of more than one analysis
 //! frame, matched points off by more than one frame).
 //!
-//! `cargo run --release -p onbeat --example hits_sweep [-- cubic|quintic]`
+//! `cargo run --release -p onbeat --example hits_sweep [-- steady|linear|cubic|quintic]`
 
 use std::path::{Path, PathBuf};
 
@@ -37,7 +37,8 @@ fn main() -> Result<(), onbeat::Error> {
         Some("cubic") => Interpolation::MonotoneCubic,
         Some("quintic") => Interpolation::MonotoneQuintic,
         Some("steady") => Interpolation::Steady,
-        _ => Interpolation::Linear,
+        Some("linear") => Interpolation::Linear,
+        _ => Interpolation::default(),
     };
     let data = Path::new(DATA);
     let out = std::env::temp_dir().join("onbeat-hits-sweep.bvh");
