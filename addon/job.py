@@ -210,13 +210,16 @@ class TransferJob:
                 self.timings["read"] += time.perf_counter() - t0
                 yield 0.6 * (done + sampler.read) / total
             done += len(sampler.frames)
+        nat = native()
         t0 = time.perf_counter()
         tree = RigTree(tgt_obj)
-        rotations, translations = tree.motion_channels(tgt.basis)
+        try:
+            rotations, translations = tree.motion_channels(nat, tgt.basis)
+        except nat.OnbeatError as exc:
+            raise OnbeatUserError(f"{tgt_obj.name}: {exc}") from exc
         self.timings["read"] += time.perf_counter() - t0
         yield 0.65
 
-        nat = native()
         t0 = time.perf_counter()
         try:
             out = nat.transfer(
@@ -251,7 +254,7 @@ class TransferJob:
         yield 0.8
 
         t0 = time.perf_counter()
-        q_basis, loc = tree.basis_channels(out["rotations"], out["translations"])
+        q_basis, loc = tree.basis_channels(nat, out["rotations"], out["translations"])
         out_start = self.source_frames[0]
         frames = out_start + np.arange(out["output_frames"])
         keyed = blender_io.keyed_bones(tgt_obj, self.target_action)

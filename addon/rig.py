@@ -7,11 +7,11 @@ onbeat's model composes a joint's global transform as
 ``t = offset + R_rest_rel @ location`` and ``q = q_rest_rel * q_basis``: the motion handed
 to Rust is a faithful forward-kinematics description of the rig (in armature space), and
 the re-timed channels convert back to each bone's own location and rotation exactly.
+The conversion itself runs in the native module (``model_channels``/``basis_channels``);
+this module only reads the rest relations off the armature.
 """
 
 import numpy as np
-
-from . import quat
 
 #: Name of the joint added on top when an armature has several root bones.
 VIRTUAL_ROOT = "__onbeat_root__"
@@ -61,33 +61,27 @@ class RigTree:
         self.names = names
         self.parents = parents
         self.offsets = np.asarray(offsets, dtype=np.float64)
-        self.rest_rot = quat.normalize(np.asarray(rots, dtype=np.float64))
+        self.rest_rot = np.asarray(rots, dtype=np.float64)
         self.bone_index = np.asarray(bone_index, dtype=np.int64)
 
     def __len__(self):
         return len(self.names)
 
-    def motion_channels(self, basis):
+    def motion_channels(self, nat, basis):
         """onbeat channels from pose-bone basis matrices ``basis`` (frames, bones, 4, 4)
-        indexed like ``pose.bones``: returns rotations (frames, J, 4) and translations
-        (frames, J, 3). Bone scale is not part of the model and is left out."""
-        frames = basis.shape[0]
-        joints = len(self.names)
-        q_basis = np.empty((frames, joints, 4))
-        loc = np.zeros((frames, joints, 3))
-        q_basis[:] = (1.0, 0.0, 0.0, 0.0)
-        real = self.bone_index >= 0
-        m = basis[:, self.bone_index[real]]
-        q_basis[:, real] = quat.from_matrix(m[..., :3, :3])
-        loc[:, real] = m[..., :3, 3]
-        rot = quat.multiply(self.rest_rot[None], q_basis)
-        trans = self.offsets[None] + quat.rotate(self.rest_rot[None], loc)
-        return quat.continuous(rot), trans
+        indexed like ``pose.bones``, converted by the native module ``nat``: returns
+        rotations (frames, J, 4) and translations (frames, J, 3). Bone scale is not part
+        of the model and is left out."""
+        return nat.model_channels(
+            basis,
+            bone_index=self.bone_index.tolist(),
+            rest_rotations=self.rest_rot,
+            offsets=self.offsets,
+        )
 
-    def basis_channels(self, rotations, translations):
+    def basis_channels(self, nat, rotations, translations):
         """Inverse of :meth:`motion_channels`: per joint the bone's basis quaternion
         (frames, J, 4) and location (frames, J, 3)."""
-        inv = quat.conjugate(self.rest_rot)[None]
-        q_basis = quat.multiply(inv, rotations)
-        loc = quat.rotate(inv, translations - self.offsets[None])
-        return quat.continuous(q_basis), loc
+        return nat.basis_channels(
+            rotations, translations, rest_rotations=self.rest_rot, offsets=self.offsets
+        )

@@ -44,3 +44,39 @@ def bone_names(obj):
 
     bones, _ = blender_io.analysis_bones(obj)
     return [obj.pose.bones[i].name for i in bones]
+
+
+def quats_from_matrices(m):
+    """Unit quaternions (..., 4: w, x, y, z) of rotation matrices (..., 3, 3), by Blender's
+    own mathutils (independent of the native module whose conversion is under test;
+    single precision, so about 1e-7 accurate)."""
+    from mathutils import Matrix
+
+    flat = np.asarray(m, dtype=np.float64).reshape(-1, 3, 3)
+    q = np.array([tuple(Matrix(r.tolist()).to_quaternion()) for r in flat])
+    # mathutils works in single precision: renormalise in double.
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    return q.reshape(np.shape(m)[:-2] + (4,))
+
+
+def quat_multiply(a, b):
+    """Hamilton products a * b of quaternion arrays (..., 4), by mathutils."""
+    from mathutils import Quaternion
+
+    a, b = np.broadcast_arrays(np.asarray(a, float), np.asarray(b, float))
+    pairs = zip(a.reshape(-1, 4), b.reshape(-1, 4), strict=True)
+    out = [tuple(Quaternion(x) @ Quaternion(y)) for x, y in pairs]
+    return np.array(out).reshape(a.shape)
+
+
+def quat_rotate(q, v):
+    """Vectors v (..., 3) rotated by quaternions q (..., 4), by mathutils."""
+    from mathutils import Quaternion, Vector
+
+    q = np.asarray(q, float)
+    v = np.asarray(v, float)
+    shape = np.broadcast_shapes(q.shape[:-1], v.shape[:-1])
+    q = np.broadcast_to(q, shape + (4,)).reshape(-1, 4)
+    v = np.broadcast_to(v, shape + (3,)).reshape(-1, 3)
+    out = [tuple(Quaternion(x) @ Vector(y)) for x, y in zip(q, v, strict=True)]
+    return np.array(out).reshape(shape + (3,))

@@ -163,3 +163,24 @@ def test_unknown_time_map_is_named(nat):
             offsets=np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),
             interpolation="bogus",
         )
+
+
+def test_rig_channel_conversion_checks_its_input(nat):
+    basis = np.tile(np.eye(4), (3, 2, 1, 1))
+    rest = np.array([[1.0, 0, 0, 0], [0.0, 0, 0, 1]])
+    offsets = np.zeros((2, 3))
+    rot, trans = nat.model_channels(basis, bone_index=[0, 1], rest_rotations=rest, offsets=offsets)
+    assert rot.shape == (3, 2, 4) and trans.shape == (3, 2, 3)
+    assert np.allclose(np.abs(rot[:, 1, 3]), 1.0)  # the rest rotation alone
+    with pytest.raises(nat.OnbeatError, match="bone index 5 is not one of the 2 bones"):
+        nat.model_channels(basis, bone_index=[0, 5], rest_rotations=rest, offsets=offsets)
+    basis[2, 1, 0, 3] = np.inf
+    with pytest.raises(nat.OnbeatError, match="frame 2, bone 1 is not finite"):
+        nat.model_channels(basis, bone_index=[0, 1], rest_rotations=rest, offsets=offsets)
+    with pytest.raises(nat.OnbeatError, match="joint 1: rest rotation"):
+        nat.basis_channels(
+            rot,
+            trans,
+            rest_rotations=np.zeros((2, 4)) + [[1, 0, 0, 0], [0, 0, 0, 0]],
+            offsets=offsets,
+        )

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from conftest import bpy, native_or_skip
+from helpers import quats_from_matrices
 from mathutils import Quaternion
 
 MODES = {"root": "QUATERNION", "a": "AXIS_ANGLE", "b": "YXZ", "c": "QUATERNION"}
@@ -55,8 +56,6 @@ def make_rig(frames, fps):
 
 
 def basis_quats(obj, action, frames):
-    from onbeat_addon import quat
-
     out = []
     scene = bpy.context.scene
     ad = obj.animation_data
@@ -66,7 +65,7 @@ def basis_quats(obj, action, frames):
         whole = math.floor(f)
         scene.frame_set(whole, subframe=f - whole)
         m = np.array([np.array(obj.pose.bones[n].matrix_basis) for n in MODES])
-        out.append(quat.from_matrix(m[:, :3, :3]))
+        out.append(quats_from_matrices(m[:, :3, :3]))
     ad.action = keep
     return np.array(out)
 

@@ -1,7 +1,8 @@
 //! Python binding of onbeat: the module `onbeat_native`, loaded by the Blender add-on.
 //!
 //! One function per stage (`rhythm`, `features`, `match_points`, `gpdm_fit` and
-//! `gpdm_predict`, `transfer`, plus `sample` to make the demo's inputs), keyword
+//! `gpdm_predict`, `transfer`, plus `sample` to make the demo's inputs, and
+//! `model_channels`/`basis_channels` to convert a rig's pose-bone channels), keyword
 //! arguments named as the CLI names its
 //! options (`fps` is the analysis rate R, `input_fps` a clip's own rate, `window`,
 //! `preset`, `weights`, `tempo_range`, `extend_beats`, `method`, `seed`), numpy arrays in
@@ -13,6 +14,7 @@ mod arrays;
 mod engine;
 mod error;
 mod gpdm;
+mod rig;
 mod stages;
 
 use pyo3::prelude::*;
@@ -25,5 +27,6 @@ fn onbeat_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     stages::register(m)?;
     gpdm::register(m)?;
+    rig::register(m)?;
     Ok(())
 }
