@@ -52,6 +52,7 @@ class Settings:
         self.target_action = kw.pop("target_action", None)
         self.target_range = kw.pop("target_range", None)
         self.method = kw.pop("method", "warp")
+        self.interpolation = kw.pop("interpolation", "steady")
         self.preset = kw.pop("preset", "walk")
         self.weights = kw.pop("weights", None)
         self.window = kw.pop("window", None)
@@ -75,6 +76,7 @@ class Settings:
             target_action=p.target_action,
             target_range=(p.target_start, p.target_end) if p.use_target_range else None,
             method=p.method.lower(),
+            interpolation=p.interpolation.lower(),
             preset=p.preset.lower(),
             weights=tuple(p.weights) if p.preset == "CUSTOM" else None,
             window=p.window if p.window > 0 else None,
@@ -239,6 +241,7 @@ class TransferJob:
                 offsets=tree.offsets,
                 motion_up=_up_in_armature(tgt_obj),
                 method=s.method,
+                interpolation=s.interpolation,
                 preset=s.preset,
                 weights=s.weights,
                 window=s.window,
@@ -325,6 +328,7 @@ class TransferJob:
             "scene_fps": self.fps,
             "fps": out["fps"],
             "method": self.s.method,
+            "interpolation": self.s.interpolation,
             "beats": list(out["beats"]),
             "beat_frames": [self._scene_frame(b) for b in out["beats"]],
             "period": out["period"],

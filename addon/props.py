@@ -28,6 +28,18 @@ METHODS = [
     ("GPDM", "GPDM", "New in-between poses drawn from a Gaussian process dynamical model"),
 ]
 
+TIME_MAPS = [
+    (
+        "STEADY",
+        "Steady",
+        "Natural speed held around each matched point, changes between them: "
+        "the feature points land on their beats most reliably",
+    ),
+    ("LINEAR", "Linear", "Constant speed between matched points, a jump at each"),
+    ("CUBIC", "Cubic", "Monotone cubic: smooth speed, changing at the matched points"),
+    ("QUINTIC", "Quintic", "Monotone quintic: smooth speed, steady right at each point"),
+]
+
 
 class OnbeatSettings(bpy.types.PropertyGroup):
     source_object: PointerProperty(
@@ -100,6 +112,12 @@ class OnbeatSettings(bpy.types.PropertyGroup):
         "continue its beats by its period",
     )
     method: EnumProperty(name="Method", items=METHODS, default="WARP")
+    interpolation: EnumProperty(
+        name="Time Map",
+        items=TIME_MAPS,
+        default="STEADY",
+        description="How the warp's playback speed runs between the matched points",
+    )
     seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the GPDM sampler")
     output_name: StringProperty(
         name="Output Action",

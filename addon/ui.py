@@ -36,6 +36,8 @@ def _draw(layout, context):
     col.prop(p, "method")
     if p.method == "GPDM":
         col.prop(p, "seed")
+    else:
+        col.prop(p, "interpolation")
     col.prop(p, "output_name")
     col.prop(p, "add_markers")
 

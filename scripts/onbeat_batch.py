@@ -51,6 +51,12 @@ def parse_args(argv):
     p.add_argument("--source-range", metavar="START:END", help="scene frames of the source to use")
     p.add_argument("--target-range", metavar="START:END", help="scene frames of the target to use")
     p.add_argument("--method", choices=["warp", "gpdm"], default="warp")
+    p.add_argument(
+        "--interpolation",
+        choices=["steady", "linear", "cubic", "quintic"],
+        default="steady",
+        help="the warp's time map between matched points (default steady)",
+    )
     p.add_argument("--preset", choices=["walk", "run", "dance"], default="walk")
     p.add_argument("--weights", metavar="A1,A2,A3", help="feature weights instead of a preset")
     p.add_argument("--window", type=int, help="ST-PCA window in analysis frames")
@@ -243,6 +249,7 @@ def run(argv):
         p.use_target_range = True
         p.target_start, p.target_end = _range(args.target_range, "target")
     p.method = args.method.upper()
+    p.interpolation = args.interpolation.upper()
     if args.weights:
         p.preset = "CUSTOM"
         p.weights = _floats(args.weights, ",", 3, "weights")

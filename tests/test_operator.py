@@ -164,6 +164,28 @@ def test_gpdm_method_is_seeded(addon):
         assert np.array_equal(keys[0][k], keys[1][k]), k
 
 
+def test_time_map_setting_reaches_the_warp(addon):
+    """The panel's Time Map: a linear map runs at constant speed between matched points,
+    the steady default holds the speed around each one instead."""
+    native_or_skip()
+    src, tgt = scene_with(target="002_01.bvh")
+    p = bpy.context.scene.onbeat
+    speeds = {}
+    for name in ("LINEAR", "STEADY"):
+        p.interpolation = name
+        assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
+        report = dict(addon.job.LAST_REPORT)
+        assert report["interpolation"] == name.lower()
+        times = np.asarray(report["target_times"])
+        speeds[name] = np.diff(times) * report["output_fps"]
+    # Between the first two matched beats (output frames at the analysis rate).
+    fps, out_fps = report["fps"], report["output_fps"]
+    a, b = (int(round(report["matches"][k][1] * out_fps / fps)) for k in (0, 1))
+    lin, steady = speeds["LINEAR"][a + 1 : b - 1], speeds["STEADY"][a + 1 : b - 1]
+    assert np.ptp(lin) < 1e-6 * lin.max(), "linear: one speed per segment"
+    assert np.ptp(steady) > 1e-3, "steady: the speed changes between the points"
+
+
 def test_failure_while_writing_leaves_nothing(addon, monkeypatch):
     """A failure after the new action was written and assigned (here: in the markers)
     removes it again and gives the target its original action back."""
