@@ -251,7 +251,8 @@ def scenario():
     check("A: the original is kept", original.name in bpy.data.actions and original.use_fake_user)
     check(
         "A: beat markers added",
-        sum(m[0].startswith("onbeat ") for m in after["markers"]) == len(report.get("beats", [])),
+        len(report.get("beats", [])) > 0
+        and sum(m[0].startswith("onbeat ") for m in after["markers"]) == len(report["beats"]),
         len(after["markers"]),
     )
     check("A: current frame restored", scene.frame_current == 17, scene.frame_current)
