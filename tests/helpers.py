@@ -1,6 +1,8 @@
 """Helpers shared by the Blender tests: a scene with a source and a target, F-curve
 snapshots, and sampling an armature's world positions through the add-on's reader."""
 
+import time
+
 import numpy as np
 from conftest import bpy, import_bvh
 
@@ -26,6 +28,40 @@ def fcurve_snapshot(action, obj):
         fc.keyframe_points.foreach_get("co", co)
         snap[(fc.data_path, fc.array_index)] = co.reshape(-1, 2)
     return snap
+
+
+def transfer_checked(addon, tgt):
+    """Runs the operator on the scene's settings (target ``tgt``) and checks what every run
+    must give: exactly one NEW action, assigned to the target and named in the report;
+    the original kept (fake user) and unchanged value for value; the new action keying
+    exactly the original's channels, each with a key on every output frame. Returns
+    (original, new action, report, operator wall time in seconds)."""
+    original = tgt.animation_data.action
+    before = fcurve_snapshot(original, tgt)
+    actions_before = set(bpy.data.actions)
+    assert bpy.ops.anim.onbeat_transfer.poll()
+    t0 = time.perf_counter()
+    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
+    wall = time.perf_counter() - t0
+    report = dict(addon.job.LAST_REPORT)
+    new = set(bpy.data.actions) - actions_before
+    assert len(new) == 1
+    action = new.pop()
+    assert action.name == report["action"]
+    assert tgt.animation_data.action == action
+    assert original.name in bpy.data.actions and original.use_fake_user
+    after = fcurve_snapshot(original, tgt)
+    assert after.keys() == before.keys()
+    for key, co in before.items():
+        assert np.array_equal(after[key], co), f"original F-curve {key} changed"
+    start, end = report["output_range"]
+    assert end - start + 1 == report["output_frames"] > 0
+    frames = np.arange(start, end + 1, dtype=np.float64)
+    keys = fcurve_snapshot(action, tgt)
+    assert keys.keys() == before.keys(), "the new action keys other channels than the original"
+    for key, co in keys.items():
+        assert np.array_equal(co[:, 0], frames), f"{key}: keys are not on every output frame"
+    return original, action, report, wall
 
 
 def world_positions(obj, action, frames):

@@ -3,40 +3,15 @@
 import numpy as np
 import pytest
 from conftest import bpy, native_or_skip
-from helpers import bone_names, fcurve_snapshot, scene_with, world_positions
+from helpers import bone_names, fcurve_snapshot, scene_with, transfer_checked, world_positions
 
 
 @pytest.mark.parametrize("target", ["131_01.bvh", "002_01.bvh"])
 def test_transfer_on_cmu(addon, target):
     nat = native_or_skip()
     src, tgt = scene_with(target=target)
-    original = tgt.animation_data.action
-    before = fcurve_snapshot(original, tgt)
-    actions_before = set(bpy.data.actions)
-    assert bpy.ops.anim.onbeat_transfer.poll()
-
-    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
-
-    report = dict(addon.job.LAST_REPORT)
-    new = set(bpy.data.actions) - actions_before
-    assert len(new) == 1
-    action = new.pop()
-    assert action.name == report["action"]
-    assert tgt.animation_data.action == action
-    # The original is untouched, value for value, and kept alive.
-    assert original.name in bpy.data.actions and original.use_fake_user
-    after = fcurve_snapshot(original, tgt)
-    assert after.keys() == before.keys()
-    for key, co in before.items():
-        assert np.array_equal(after[key], co), f"original F-curve {key} changed"
-    # A key on every output frame, on every F-curve of the new action.
+    _, action, report, _ = transfer_checked(addon, tgt)
     start, end = report["output_range"]
-    assert end - start + 1 == report["output_frames"] > 0
-    frames = np.arange(start, end + 1, dtype=np.float64)
-    snap = fcurve_snapshot(action, tgt)
-    assert snap, "the new action has no F-curves"
-    for key, co in snap.items():
-        assert np.array_equal(co[:, 0], frames), f"{key}: keys are not on every output frame"
     # The output's feature points, found again with the same weights, sit on the beats.
     pos, root = world_positions(tgt, action, range(start, end + 1))
     feats = nat.features(

@@ -15,7 +15,7 @@ import addon_utils
 import numpy as np
 import pytest
 from conftest import bpy, native_or_skip
-from helpers import bone_names, fcurve_snapshot, world_positions
+from helpers import bone_names, fcurve_snapshot, transfer_checked, world_positions
 from mathutils import Matrix, Quaternion, Vector
 
 FPS = 24  # Blender's default scene rate (the analysis runs at 30: not a multiple)
@@ -64,34 +64,7 @@ def run_operator(addon, src, tgt, preset="WALK"):
     p = bpy.context.scene.onbeat
     p.source_object, p.target_object = src, tgt
     p.preset = preset
-    original = tgt.animation_data.action
-    before = fcurve_snapshot(original, tgt)
-    actions_before = set(bpy.data.actions)
-    assert bpy.ops.anim.onbeat_transfer.poll()
-    t0 = time.perf_counter()
-    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
-    wall = time.perf_counter() - t0
-    report = dict(addon.job.LAST_REPORT)
-    new = set(bpy.data.actions) - actions_before
-    assert len(new) == 1
-    action = new.pop()
-    assert action.name == report["action"]
-    assert tgt.animation_data.action == action
-    # The original is untouched, value for value, and kept alive.
-    assert original.name in bpy.data.actions and original.use_fake_user
-    after = fcurve_snapshot(original, tgt)
-    assert after.keys() == before.keys()
-    for key, co in before.items():
-        assert np.array_equal(after[key], co), f"original F-curve {key} changed"
-    # Exactly the original's channels, a key on every output frame.
-    start, end = report["output_range"]
-    assert end - start + 1 == report["output_frames"] > 0
-    frames = np.arange(start, end + 1, dtype=np.float64)
-    keys = curve_keys(action, tgt)
-    assert keys.keys() == before.keys()
-    for key, f in keys.items():
-        assert np.array_equal(f, frames), f"{key}: keys are not on every output frame"
-    return original, action, report, wall
+    return transfer_checked(addon, tgt)
 
 
 def retimed_error(tgt, original, action, report):
@@ -189,10 +162,9 @@ def beat_offsets(nat, tgt, action, report):
 
 
 def check_beats(offsets):
-    # As in tests/test_operator.py: most within 1 analysis frame, the typical one on it.
+    # As in tests/test_operator.py: every re-found feature point within 1 analysis frame.
     assert len(offsets) >= 3
-    within = np.mean(np.asarray(offsets) <= 1)
-    assert within >= 0.7 and np.median(offsets) <= 1, f"feature points off their beats by {offsets}"
+    assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
 
 
 # --------------------------------------------------------------------------- Rigify
