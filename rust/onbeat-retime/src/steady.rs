@@ -68,6 +68,53 @@ impl Segment {
     }
 }
 
+/// Seconds over which the speed goes back to the target's own after the last pair's
+/// plateau (and, read backwards, before the first pair's): the motion before the first
+/// and after the last feature point needs no re-timing, so it plays at its own speed,
+/// reached smoothly.
+pub(crate) const RETURN: f64 = 0.3;
+
+/// The run after the last pair, or before the first read backwards: speed `p` on the
+/// pair's plateau, a smoothstep to 1 over [`RETURN`] seconds, then 1.
+pub(crate) struct Edge {
+    /// The pair's plateau speed (> 0).
+    pub p: f64,
+}
+
+impl Edge {
+    /// Target distance covered `u >= 0` seconds away from the pair.
+    pub fn distance(&self, u: f64) -> f64 {
+        let (w, r, p) = (PLATEAU, RETURN, self.p);
+        if u <= w {
+            return p * u;
+        }
+        if u <= w + r {
+            let x = (u - w) / r;
+            let x3 = x * x * x;
+            return p * w + r * (p * x + (1.0 - p) * (x3 - 0.5 * x3 * x));
+        }
+        p * w + 0.5 * r * (p + 1.0) + (u - w - r)
+    }
+
+    /// The time `u >= 0` away from the pair at which the target distance `d >= 0` is
+    /// covered (the distance is strictly increasing: bisection to rounding).
+    pub fn time_for(&self, d: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0, d / self.p.min(1.0) + PLATEAU + RETURN);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if self.distance(mid) < d {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
+    }
+}
+
 /// Fraction of the middle part over which the bump rises (and, at the other end, falls):
 /// a flat-topped bump reaches a lower peak speed than `sin^2` for the same area. Measured
 /// on the sweep of the module doc: median peak playback speed 2.27 with `sin^2`, 2.08

@@ -24,11 +24,11 @@
 //! --example hits_sweep -- MAP`): matched points more than 1 analysis frame off their
 //! beats, steady 5 of 190 (4 pairs), linear 11 (8 pairs), quintic 23 (14), cubic 27 (15).
 //!
-//! Before the first pair the map runs at the first plateau's speed (slope 1 for the
-//! other maps), slower if the target has too little motion before its first feature point
-//! to fill the output's lead-in: the output starts on the target's first frame rather
-//! than holding it. After the last pair it runs at the last plateau's speed (slope 1)
-//! until the target ends. Mapped times are clamped to the target's range
+//! Before the first pair and after the last the target plays at its own speed (slope 1;
+//! the steady map reaches it from the pair's plateau speed over 0.3 s), before the first
+//! pair slower if the target has too little motion before its first feature point to
+//! fill the output's lead-in: the output starts on the target's first frame rather than
+//! holding it. After the last pair it plays until the target ends. Mapped times are clamped to the target's range
 //! `[0, duration]`.
 
 use serde::{Deserialize, Serialize};
@@ -141,10 +141,22 @@ impl TimeMap {
     }
 
     /// The output time at which the map reaches the target's end: after the last pair the
-    /// target plays on at its own speed until it ends. Never before the last pair.
+    /// target plays on (at its own speed, reached smoothly for the steady map) until it
+    /// ends. Never before the last pair.
     pub fn output_end(&self) -> f64 {
         let n = self.output.len() - 1;
-        self.output[n] + (self.target_duration - self.target[n]).max(0.0) / self.lead_out_speed()
+        let rest = (self.target_duration - self.target[n]).max(0.0);
+        match self.interpolation {
+            Interpolation::Steady => self.output[n] + self.edge(n).time_for(rest),
+            _ => self.output[n] + rest,
+        }
+    }
+
+    /// The steady map's run away from pair `k` (the first or the last).
+    fn edge(&self, k: usize) -> steady::Edge {
+        steady::Edge {
+            p: self.tangents[k],
+        }
     }
 
     /// The target time shown at output time `t` (non-decreasing in `t`, exact at the
@@ -155,9 +167,14 @@ impl TimeMap {
         }
         let n = self.output.len();
         let raw = if t <= self.output[0] {
-            self.target[0] + (t - self.output[0]) * self.lead_in_speed()
+            self.lead_in(t)
         } else if t >= self.output[n - 1] {
-            self.target[n - 1] + (t - self.output[n - 1]) * self.lead_out_speed()
+            match self.interpolation {
+                Interpolation::Steady => {
+                    self.target[n - 1] + self.edge(n - 1).distance(t - self.output[n - 1])
+                }
+                _ => self.target[n - 1] + (t - self.output[n - 1]),
+            }
         } else {
             // Segment k with output[k] <= t < output[k + 1].
             let k = self.output.partition_point(|&o| o <= t) - 1;
@@ -166,29 +183,29 @@ impl TimeMap {
         raw.clamp(0.0, self.target_duration)
     }
 
-    /// Playback speed before the first pair: the target's own speed when it has enough
-    /// motion before its first feature point to fill the output's lead-in, else slower, so
-    /// that the output starts on the target's first frame instead of holding it (a held
-    /// pose has no speed, which would flatten the curve the first feature point sits in).
-    /// The steady map keeps its first plateau's speed (no jump at the first pair).
-    fn lead_in_speed(&self) -> f64 {
-        let own = match self.interpolation {
-            Interpolation::Steady => self.tangents[0],
-            _ => 1.0,
+    /// The map before the first pair (`t <= output[0]`): the target at its own speed (the
+    /// steady map: from its first plateau's speed, smoothly) when it has enough motion
+    /// before its first feature point to fill the output's lead-in; else at the constant
+    /// speed that starts the output on the target's first frame, rather than holding that
+    /// frame (a held pose has no speed, which would flatten the curve the first feature
+    /// point sits in).
+    fn lead_in(&self, t: f64) -> f64 {
+        let (t0, s0) = (self.output[0], self.target[0]);
+        let needed = match self.interpolation {
+            Interpolation::Steady => self.edge(0).distance(t0.max(0.0)),
+            _ => t0.max(0.0),
         };
-        if self.output[0] > 0.0 && self.target[0] < own * self.output[0] {
-            (self.target[0] / self.output[0]).max(0.0)
+        if needed <= s0 {
+            match self.interpolation {
+                Interpolation::Steady => s0 - self.edge(0).distance(t0 - t),
+                _ => s0 + (t - t0),
+            }
         } else {
-            own
-        }
-    }
-
-    /// Playback speed after the last pair: the target's own speed, or for the steady map
-    /// its last plateau's.
-    fn lead_out_speed(&self) -> f64 {
-        match self.interpolation {
-            Interpolation::Steady => self.tangents[self.tangents.len() - 1],
-            _ => 1.0,
+            let own = match self.interpolation {
+                Interpolation::Steady => self.tangents[0],
+                _ => 1.0,
+            };
+            s0 + (t - t0) * own.min(s0 / t0).max(0.0)
         }
     }
 
@@ -408,11 +425,28 @@ mod tests {
     }
 
     #[test]
-    fn steady_lead_out_keeps_the_last_plateau_speed() {
-        let map = TimeMap::new(&[(1.0, 1.0), (2.0, 3.0)], Interpolation::Steady, 4.0).unwrap();
-        // Half speed between the pairs, so half speed after the last one too.
-        assert!((map.target_time(5.0) - 3.0).abs() < 1e-12);
-        assert!((map.output_end() - 7.0).abs() < 1e-12);
+    fn steady_edges_return_smoothly_to_the_targets_own_speed() {
+        // Half speed between the pairs: half speed on their plateaus, the target's own
+        // speed (1) far from them, continuous in between.
+        let map = TimeMap::new(&[(2.0, 2.0), (3.0, 4.0)], Interpolation::Steady, 6.0).unwrap();
+        let e = 1e-6;
+        let speed = |t: f64| (map.target_time(t + e) - map.target_time(t - e)) / (2.0 * e);
+        assert!((speed(4.0 + 0.02) - 0.5).abs() < 1e-6);
+        assert!((speed(2.0 - 0.02) - 0.5).abs() < 1e-6);
+        assert!((speed(4.5) - 1.0).abs() < 1e-6 && (speed(1.5) - 1.0).abs() < 1e-6);
+        let mut prev = speed(0.5);
+        for i in 1..=2000 {
+            let t = 0.5 + 5.0 * i as f64 / 2000.0;
+            if t < map.output_end() {
+                assert!((speed(t) - prev).abs() < 0.01, "speed jumps at {t}");
+                prev = speed(t);
+            }
+        }
+        // The end: the target's end reached exactly there, not before.
+        let end = map.output_end();
+        assert!((map.target_time(end) - 6.0).abs() < 1e-9);
+        assert!(map.target_time(end - 1e-3) < 6.0);
+        assert!(end > 4.0 + 3.0 - 0.3 && end < 4.0 + 3.0 + 0.3, "{end}");
     }
 
     #[test]
