@@ -1,6 +1,6 @@
 //! Prints how long the matching takes for growing inputs (O(M N) time).
 //!
-//! Run: `cargo run --release -p onbeat-matching --example timing`
+//! Run: `cargo run --release -p onbeat-matching --example matching_timing`
 
 use std::time::Instant;
 

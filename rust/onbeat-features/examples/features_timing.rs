@@ -1,6 +1,6 @@
 //! Prints how long feature extraction takes on walker clips of growing length.
 //!
-//! Run: `cargo run --release -p onbeat-features --example timing`
+//! Run: `cargo run --release -p onbeat-features --example features_timing`
 
 use std::time::Instant;
 
