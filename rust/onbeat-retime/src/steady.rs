@@ -22,6 +22,8 @@
 //! dips below the plateaus (a dip would make a new feature minimum there), and the map is
 //! strictly increasing.
 
+use crate::time_map::{neighbours, secants};
+
 /// Half-width of the plateau around each pair, seconds (capped at a quarter of the
 /// segment).
 pub(crate) const PLATEAU: f64 = 0.05;
@@ -99,6 +101,9 @@ impl Edge {
     /// The time `u >= 0` away from the pair at which the target distance `d >= 0` is
     /// covered (the distance is strictly increasing: bisection to rounding).
     pub fn time_for(&self, d: f64) -> f64 {
+        if self.p == 1.0 {
+            return d; // the distance is the time itself
+        }
         let (mut lo, mut hi) = (0.0, d / self.p.min(1.0) + PLATEAU + RETURN);
         for _ in 0..200 {
             let mid = 0.5 * (lo + hi);
@@ -148,10 +153,11 @@ pub(crate) fn plateau_speeds(output: &[f64], target: &[f64]) -> Vec<f64> {
     if n < 2 {
         return vec![1.0; n];
     }
-    let d: Vec<f64> = (0..n - 1)
-        .map(|k| (target[k + 1] - target[k]) / (output[k + 1] - output[k]))
-        .collect();
+    let d = secants(output, target);
     (0..n)
-        .map(|k| d[k.saturating_sub(1)].min(d[k.min(n - 2)]))
+        .map(|k| {
+            let (left, right) = neighbours(&d, k);
+            left.min(right)
+        })
         .collect()
 }

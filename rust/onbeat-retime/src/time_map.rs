@@ -146,17 +146,18 @@ impl TimeMap {
     pub fn output_end(&self) -> f64 {
         let n = self.output.len() - 1;
         let rest = (self.target_duration - self.target[n]).max(0.0);
-        match self.interpolation {
-            Interpolation::Steady => self.output[n] + self.edge(n).time_for(rest),
-            _ => self.output[n] + rest,
-        }
+        self.output[n] + self.edge(n).time_for(rest)
     }
 
-    /// The steady map's run away from pair `k` (the first or the last).
+    /// The run away from pair `k` (the first or the last): from the steady map's plateau
+    /// speed back to the target's own, or the target's own speed throughout (`p = 1`) for
+    /// the other maps.
     fn edge(&self, k: usize) -> steady::Edge {
-        steady::Edge {
-            p: self.tangents[k],
-        }
+        let p = match self.interpolation {
+            Interpolation::Steady => self.tangents[k],
+            _ => 1.0,
+        };
+        steady::Edge { p }
     }
 
     /// The target time shown at output time `t` (non-decreasing in `t`, exact at the
@@ -169,12 +170,7 @@ impl TimeMap {
         let raw = if t <= self.output[0] {
             self.lead_in(t)
         } else if t >= self.output[n - 1] {
-            match self.interpolation {
-                Interpolation::Steady => {
-                    self.target[n - 1] + self.edge(n - 1).distance(t - self.output[n - 1])
-                }
-                _ => self.target[n - 1] + (t - self.output[n - 1]),
-            }
+            self.target[n - 1] + self.edge(n - 1).distance(t - self.output[n - 1])
         } else {
             // Segment k with output[k] <= t < output[k + 1].
             let k = self.output.partition_point(|&o| o <= t) - 1;
@@ -191,21 +187,11 @@ impl TimeMap {
     /// point sits in).
     fn lead_in(&self, t: f64) -> f64 {
         let (t0, s0) = (self.output[0], self.target[0]);
-        let needed = match self.interpolation {
-            Interpolation::Steady => self.edge(0).distance(t0.max(0.0)),
-            _ => t0.max(0.0),
-        };
-        if needed <= s0 {
-            match self.interpolation {
-                Interpolation::Steady => s0 - self.edge(0).distance(t0 - t),
-                _ => s0 + (t - t0),
-            }
+        let edge = self.edge(0);
+        if edge.distance(t0.max(0.0)) <= s0 {
+            s0 - edge.distance(t0 - t)
         } else {
-            let own = match self.interpolation {
-                Interpolation::Steady => self.tangents[0],
-                _ => 1.0,
-            };
-            s0 + (t - t0) * own.min(s0 / t0).max(0.0)
+            s0 + (t - t0) * edge.p.min(s0 / t0).max(0.0)
         }
     }
 
@@ -259,6 +245,19 @@ impl TimeMap {
     }
 }
 
+/// Slopes of the segments between consecutive points, `n - 1` of them.
+pub(crate) fn secants(x: &[f64], y: &[f64]) -> Vec<f64> {
+    (0..x.len().saturating_sub(1))
+        .map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k]))
+        .collect()
+}
+
+/// The slopes of the segments either side of point `k` (the one segment's twice at the
+/// ends); `d` from [`secants`], at least one.
+pub(crate) fn neighbours(d: &[f64], k: usize) -> (f64, f64) {
+    (d[k.saturating_sub(1)], d[k.min(d.len() - 1)])
+}
+
 /// Tangents of the monotone quintic: mean of the neighbouring secants (one-sided at the
 /// ends), capped at twice the smaller neighbouring secant, the bound under which the
 /// zero-acceleration quintic stays strictly increasing.
@@ -267,12 +266,10 @@ fn quintic_tangents(x: &[f64], y: &[f64]) -> Vec<f64> {
     if n < 2 {
         return vec![1.0; n];
     }
-    let d: Vec<f64> = (0..n - 1)
-        .map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k]))
-        .collect();
+    let d = secants(x, y);
     (0..n)
         .map(|k| {
-            let (left, right) = (d[k.saturating_sub(1)], d[k.min(n - 2)]);
+            let (left, right) = neighbours(&d, k);
             (0.5 * (left + right)).min(2.0 * left.min(right))
         })
         .collect()
@@ -287,9 +284,7 @@ fn fritsch_carlson(x: &[f64], y: &[f64]) -> Vec<f64> {
     if n < 2 {
         return vec![1.0; n];
     }
-    let secants: Vec<f64> = (0..n - 1)
-        .map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k]))
-        .collect();
+    let secants = secants(x, y);
     let mut m = vec![0.0; n];
     m[0] = secants[0];
     m[n - 1] = secants[n - 2];
