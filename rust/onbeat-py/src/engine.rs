@@ -8,38 +8,22 @@ use onbeat::sample::{make_sample, Sample};
 use onbeat::{parse_preset, Features, Interpolation, Method, Rhythm, TransferOptions};
 use onbeat_motion::{JointPositions, Motion};
 
-/// Options shared by the stages, named as the CLI names them; the defaults are the CLI's.
-#[derive(Debug, Clone)]
+/// Options shared by the stages, named as the CLI names them; `None` leaves onbeat's
+/// default (the CLI's, kept in one place: [`TransferOptions::default`]).
+#[derive(Debug, Clone, Default)]
 pub struct Options {
-    pub method: String,
+    pub method: Option<String>,
     /// The warp's time map: steady, linear, cubic or quintic.
-    pub interpolation: String,
-    pub preset: String,
+    pub interpolation: Option<String>,
+    pub preset: Option<String>,
     pub weights: Option<Vec<f64>>,
     pub window: Option<usize>,
     /// The analysis rate R.
-    pub fps: f64,
+    pub fps: Option<f64>,
     pub output_fps: Option<f64>,
     pub tempo_range: Option<(f64, f64)>,
-    pub extend_beats: bool,
-    pub seed: u64,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Self {
-            method: "warp".into(),
-            interpolation: "steady".into(),
-            preset: "walk".into(),
-            weights: None,
-            window: None,
-            fps: 30.0,
-            output_fps: None,
-            tempo_range: None,
-            extend_beats: false,
-            seed: 0,
-        }
-    }
+    pub extend_beats: Option<bool>,
+    pub seed: Option<u64>,
 }
 
 pub struct TransferOut {
@@ -68,29 +52,39 @@ fn parse_interpolation(name: &str) -> Result<Interpolation, String> {
 
 fn to_options(o: &Options) -> Result<TransferOptions, String> {
     let err = |e: onbeat::Error| e.to_string();
-    let mut b = TransferOptions::builder()
-        .method(Method::from_str(&o.method).map_err(err)?)
-        .interpolation(parse_interpolation(&o.interpolation)?)
-        .fps(o.fps)
-        .extend_beats(o.extend_beats)
-        .seed(o.seed);
-    b = match &o.weights {
-        Some(w) => {
-            let w: [f64; 3] = w.as_slice().try_into().map_err(|_| {
-                format!("weights: expected 3 numbers (a1, a2, a3), got {}", w.len())
-            })?;
-            b.weights(w)
-        }
-        None => b.preset(parse_preset(&o.preset).map_err(err)?),
-    };
+    let mut b = TransferOptions::builder();
+    if let Some(m) = &o.method {
+        b = b.method(Method::from_str(m).map_err(err)?);
+    }
+    if let Some(i) = &o.interpolation {
+        b = b.interpolation(parse_interpolation(i)?);
+    }
+    if let Some(w) = &o.weights {
+        let w: [f64; 3] = w
+            .as_slice()
+            .try_into()
+            .map_err(|_| format!("weights: expected 3 numbers (a1, a2, a3), got {}", w.len()))?;
+        b = b.weights(w);
+    } else if let Some(p) = &o.preset {
+        b = b.preset(parse_preset(p).map_err(err)?);
+    }
     if let Some(w) = o.window {
         b = b.window(w);
+    }
+    if let Some(f) = o.fps {
+        b = b.fps(f);
     }
     if let Some(f) = o.output_fps {
         b = b.output_fps(f);
     }
     if let Some((lo, hi)) = o.tempo_range {
         b = b.tempo_range(lo, hi);
+    }
+    if let Some(e) = o.extend_beats {
+        b = b.extend_beats(e);
+    }
+    if let Some(s) = o.seed {
+        b = b.seed(s);
     }
     b.build().map_err(err)
 }

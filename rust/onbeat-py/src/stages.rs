@@ -74,9 +74,8 @@ fn rhythm<'py>(
     let pos = arrays::positions_from_array(view, names, input_fps, up, root, "rhythm")
         .map_err(onbeat_err)?;
     let opts = Options {
-        preset: "dance".into(),
         window,
-        fps,
+        fps: Some(fps),
         tempo_range,
         ..Options::default()
     };
@@ -110,9 +109,9 @@ fn features<'py>(
     let pos = arrays::positions_from_array(view, names, input_fps, up, root, "features")
         .map_err(onbeat_err)?;
     let opts = Options {
-        preset: preset.into(),
+        preset: Some(preset.into()),
         weights,
-        fps,
+        fps: Some(fps),
         ..Options::default()
     };
     let out = py
@@ -227,16 +226,16 @@ fn transfer<'py>(
         )));
     }
     let opts = Options {
-        method: method.into(),
-        interpolation: interpolation.into(),
-        preset: preset.into(),
+        method: Some(method.into()),
+        interpolation: Some(interpolation.into()),
+        preset: Some(preset.into()),
         weights,
         window,
-        fps,
+        fps: Some(fps),
         output_fps,
         tempo_range,
-        extend_beats,
-        seed,
+        extend_beats: Some(extend_beats),
+        seed: Some(seed),
     };
     let out = py
         .detach(|| {
