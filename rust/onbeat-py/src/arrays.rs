@@ -35,17 +35,22 @@ pub fn check_fps(fps: f64, what: &str) -> Result<f64, InputError> {
     }
 }
 
-fn joint_name(names: &[String], j: usize) -> &str {
-    names.get(j).map(String::as_str).unwrap_or("?")
+/// " ('name')" for joint `j`, or nothing when `names` does not name it.
+fn joint_label(names: &[String], j: usize) -> String {
+    names
+        .get(j)
+        .map(|n| format!(" ('{n}')"))
+        .unwrap_or_default()
 }
 
-/// The first non-finite value of a (frames, joints, k) array, named by frame and joint.
-fn check_finite3(a: &ArrayView3<f64>, names: &[String], what: &str) -> Result<(), InputError> {
+/// The first non-finite value of a (frames, joints, k) array, named by frame and joint
+/// (and the joint's name, when `names` has it).
+pub fn check_finite3(a: &ArrayView3<f64>, names: &[String], what: &str) -> Result<(), InputError> {
     for ((f, j, _), v) in a.indexed_iter() {
         if !v.is_finite() {
             return Err(format!(
-                "{what}: value {v} at frame {f}, joint {j} ('{}') is not finite",
-                joint_name(names, j)
+                "{what}: value {v} at frame {f}, joint {j}{} is not finite",
+                joint_label(names, j)
             ));
         }
     }

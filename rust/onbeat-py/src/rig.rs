@@ -8,6 +8,7 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray3, PyArrayLike2, PyArrayLike3, 
 use onbeat_motion::{Basis, RestFrames};
 use pyo3::prelude::*;
 
+use crate::arrays::check_finite3;
 use crate::error::{guarded, onbeat_err};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -17,23 +18,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 type Channels<'py> = (Bound<'py, PyArray3<f64>>, Bound<'py, PyArray3<f64>>);
-
-fn check_finite(
-    values: impl Iterator<Item = f64>,
-    what: &str,
-    width: usize,
-    joints: usize,
-) -> Result<(), String> {
-    for (i, v) in values.enumerate() {
-        if !v.is_finite() {
-            let (frame, joint) = (i / width / joints, i / width % joints);
-            return Err(format!(
-                "{what}: value {v} at frame {frame}, joint {joint} is not finite"
-            ));
-        }
-    }
-    Ok(())
-}
 
 fn rest_frames(
     rest: ArrayView2<f64>,
@@ -172,20 +156,21 @@ fn basis_channels<'py>(
             j = rest.joints()
         )));
     }
-    check_finite(r.iter().copied(), "basis_channels: rotations", 4, joints).map_err(onbeat_err)?;
-    check_finite(t.iter().copied(), "basis_channels: translations", 3, joints)
-        .map_err(onbeat_err)?;
+    check_finite3(&r, &[], "basis_channels: rotations").map_err(onbeat_err)?;
+    check_finite3(&t, &[], "basis_channels: translations").map_err(onbeat_err)?;
     let mut q = Vec::with_capacity(frames * joints);
     let mut v = Vec::with_capacity(frames * joints);
-    for ((f, j, _), _) in r.indexed_iter().filter(|((_, _, k), _)| *k == 0) {
-        let quat = Quaternion::new(r[[f, j, 0]], r[[f, j, 1]], r[[f, j, 2]], r[[f, j, 3]]);
-        if quat.norm() <= 1e-12 {
-            return Err(onbeat_err(format!(
-                "{what}: rotation at frame {f}, joint {j} is zero, not a rotation"
-            )));
+    for f in 0..frames {
+        for j in 0..joints {
+            let quat = Quaternion::new(r[[f, j, 0]], r[[f, j, 1]], r[[f, j, 2]], r[[f, j, 3]]);
+            if quat.norm() <= 1e-12 {
+                return Err(onbeat_err(format!(
+                    "{what}: rotation at frame {f}, joint {j} is zero, not a rotation"
+                )));
+            }
+            q.push(UnitQuaternion::from_quaternion(quat));
+            v.push(Vector3::new(t[[f, j, 0]], t[[f, j, 1]], t[[f, j, 2]]));
         }
-        q.push(UnitQuaternion::from_quaternion(quat));
-        v.push(Vector3::new(t[[f, j, 0]], t[[f, j, 1]], t[[f, j, 2]]));
     }
     let (qb, loc) = py
         .detach(|| guarded(what, || Ok(rest.to_basis(&q, &v))))
