@@ -22,7 +22,7 @@
 //! dips below the plateaus (a dip would make a new feature minimum there), and the map is
 //! strictly increasing.
 
-use crate::time_map::{neighbours, secants};
+use crate::time_map::per_point;
 
 /// Half-width of the plateau around each pair, seconds (capped at a quarter of the
 /// segment).
@@ -149,15 +149,5 @@ fn bump_integral(x: f64) -> f64 {
 /// Plateau speed at each pair: the smaller of the neighbouring segments' mean speeds (the
 /// one segment's at the first and the last pair).
 pub(crate) fn plateau_speeds(output: &[f64], target: &[f64]) -> Vec<f64> {
-    let n = output.len();
-    if n < 2 {
-        return vec![1.0; n];
-    }
-    let d = secants(output, target);
-    (0..n)
-        .map(|k| {
-            let (left, right) = neighbours(&d, k);
-            left.min(right)
-        })
-        .collect()
+    per_point(output, target, f64::min)
 }

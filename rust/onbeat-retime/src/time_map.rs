@@ -252,27 +252,27 @@ pub(crate) fn secants(x: &[f64], y: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// The slopes of the segments either side of point `k` (the one segment's twice at the
-/// ends); `d` from [`secants`], at least one.
-pub(crate) fn neighbours(d: &[f64], k: usize) -> (f64, f64) {
-    (d[k.saturating_sub(1)], d[k.min(d.len() - 1)])
-}
-
-/// Tangents of the monotone quintic: mean of the neighbouring secants (one-sided at the
-/// ends), capped at twice the smaller neighbouring secant, the bound under which the
-/// zero-acceleration quintic stays strictly increasing.
-fn quintic_tangents(x: &[f64], y: &[f64]) -> Vec<f64> {
+/// One value per point from the slopes of the segments either side of it (the one
+/// segment's twice at the ends): `rule(left, right)`. A single point gets 1 (there is no
+/// segment: the map is a shift).
+pub(crate) fn per_point(x: &[f64], y: &[f64], rule: impl Fn(f64, f64) -> f64) -> Vec<f64> {
     let n = x.len();
     if n < 2 {
         return vec![1.0; n];
     }
     let d = secants(x, y);
     (0..n)
-        .map(|k| {
-            let (left, right) = neighbours(&d, k);
-            (0.5 * (left + right)).min(2.0 * left.min(right))
-        })
+        .map(|k| rule(d[k.saturating_sub(1)], d[k.min(n - 2)]))
         .collect()
+}
+
+/// Tangents of the monotone quintic: mean of the neighbouring secants (one-sided at the
+/// ends), capped at twice the smaller neighbouring secant, the bound under which the
+/// zero-acceleration quintic stays strictly increasing.
+fn quintic_tangents(x: &[f64], y: &[f64]) -> Vec<f64> {
+    per_point(x, y, |left, right| {
+        (0.5 * (left + right)).min(2.0 * left.min(right))
+    })
 }
 
 /// Fritsch–Carlson tangents for strictly increasing data: the mean of the neighbouring
