@@ -286,7 +286,7 @@ class TransferJob:
     def _resample_others(self, out, keyed):
         """Other F-curves of the target (scale, custom properties...) follow the same time
         map: each output frame takes the original's value at its mapped target time."""
-        times = out.get("time_map")
+        times = out.get("target_times")
         if times is None:
             return []
         tgt_frames = self.target_frames[0] + np.asarray(times) * self.fps
@@ -340,7 +340,7 @@ class TransferJob:
             "output_range": [int(frames[0]), int(frames[-1])],
             "timings": {
                 **{f"{k}_s": v for k, v in self.timings.items()},
-                "rust_stages": out.get("timings", {}),
+                "rust_stages": out.get("seconds", {}),
             },
             "rhythm_curve": np.asarray(out["rhythm_curve"]).tolist(),
             "candidates": list(out.get("candidates", [])),
@@ -348,5 +348,5 @@ class TransferJob:
             "variance": None
             if out.get("variance") is None
             else np.asarray(out["variance"]).tolist(),
-            "target_times": np.asarray(out["time_map"]).tolist(),
+            "target_times": np.asarray(out["target_times"]).tolist(),
         }

@@ -16,29 +16,54 @@ def _is_armature(_self, obj):
     return obj.type == "ARMATURE"
 
 
-PRESETS = [
-    ("WALK", "Walk", "Weights for a walk: weight effort first"),
-    ("RUN", "Run", "Weights for a run or jog: more motion density"),
-    ("DANCE", "Dance", "Weights for a dance: weight effort above one half"),
-    ("CUSTOM", "Custom", "Your own weights (effort, span, density)"),
-]
+def _native_names():
+    """The names each choice accepts, owned by the Rust enums (``onbeat_native.names()``);
+    empty when the wheel is not installed (the add-on still registers, and says so when
+    run)."""
+    try:
+        import onbeat_native
+    except ImportError:  # pragma: no cover - depends on the installation
+        return {}
+    return onbeat_native.names()
 
-METHODS = [
-    ("WARP", "Warp", "Monotone time map through the matched points: fast and exact"),
-    ("GPDM", "GPDM", "New in-between poses drawn from a Gaussian process dynamical model"),
-]
 
-TIME_MAPS = [
-    (
-        "STEADY",
-        "Steady",
-        "Natural speed held around each matched point, changes between them: "
-        "the feature points land on their beats most reliably",
-    ),
-    ("LINEAR", "Linear", "Constant speed between matched points, a jump at each"),
-    ("CUBIC", "Cubic", "Monotone cubic: smooth speed, changing at the matched points"),
-    ("QUINTIC", "Quintic", "Monotone quintic: smooth speed, steady right at each point"),
-]
+def _items(kind, texts):
+    """EnumProperty items in the order of the binding's list of ``kind`` names (the Rust
+    enum's), each with its label and description from ``texts`` (UI text only)."""
+    names = _native_names().get(kind) or list(texts)
+    return [(name.upper(), *texts.get(name, (name.title(), name.title()))) for name in names]
+
+
+PRESETS = _items(
+    "preset",
+    {
+        "walk": ("Walk", "Weights for a walk: weight effort first"),
+        "run": ("Run", "Weights for a run or jog: more motion density"),
+        "dance": ("Dance", "Weights for a dance: weight effort above one half"),
+    },
+) + [("CUSTOM", "Custom", "Your own weights (effort, span, density)")]
+
+METHODS = _items(
+    "method",
+    {
+        "warp": ("Warp", "Monotone time map through the matched points: fast and exact"),
+        "gpdm": ("GPDM", "New in-between poses drawn from a Gaussian process dynamical model"),
+    },
+)
+
+TIME_MAPS = _items(
+    "interpolation",
+    {
+        "steady": (
+            "Steady",
+            "Natural speed held around each matched point, changes between them: "
+            "the feature points land on their beats most reliably",
+        ),
+        "linear": ("Linear", "Constant speed between matched points, a jump at each"),
+        "cubic": ("Cubic", "Monotone cubic: smooth speed, changing at the matched points"),
+        "quintic": ("Quintic", "Monotone quintic: smooth speed, steady right at each point"),
+    },
+)
 
 
 class OnbeatSettings(bpy.types.PropertyGroup):

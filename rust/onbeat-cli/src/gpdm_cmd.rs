@@ -2,12 +2,13 @@
 //! matrix) and write the JSON model (data, mean, latent, kernels, scales, balance,
 //! objective, objective_initial, iterations, seconds, trace).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use onbeat::gpdm_method::onbeat_gpdm::GpdmParams;
-use onbeat::gpdm_method::{training_matrix, Channels, TrainingInput};
-use onbeat::{Axis, Error};
+use nalgebra::DMatrix;
+use onbeat::gpdm::{training_matrix, Channels, GpdmRetimeError};
+use onbeat::onbeat_gpdm::{read_matrix_csv, GpdmError, GpdmParams};
+use onbeat::{load, Axis, Error, LoadOptions};
 
 #[derive(Clone, Copy, ValueEnum)]
 pub enum ChannelsArg {
@@ -15,13 +16,6 @@ pub enum ChannelsArg {
     Angles,
     /// Joint positions relative to the root (the paper's representation).
     Positions,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum GpdmUp {
-    X,
-    Y,
-    Z,
 }
 
 #[derive(Args)]
@@ -57,8 +51,8 @@ pub struct GpdmArgs {
     #[arg(long, value_name = "PATH")]
     asf: Option<PathBuf>,
     /// World up axis of the file (default: detected for BVH, Y for AMC).
-    #[arg(long, value_enum)]
-    up: Option<GpdmUp>,
+    #[arg(long, ignore_case = true, value_parser = crate::names::<Axis>(&Axis::NAMES))]
+    up: Option<Axis>,
     /// Where to write the JSON model.
     #[arg(short = 'o', long = "output", value_name = "MODEL.json")]
     output: PathBuf,
@@ -78,39 +72,72 @@ fn parse_frames(s: &str) -> Result<(usize, usize), Error> {
     Ok((a, b))
 }
 
-/// Runs the subcommand; a summary goes to stderr.
-pub fn run(args: GpdmArgs) -> Result<(), Error> {
+/// The file's extension is `ext` (either case).
+fn has_extension(path: &Path, ext: &str) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case(ext))
+}
+
+/// The training matrix (one frame a row) of a motion file or a `.csv` matrix (taken as
+/// the pose vectors as they are; the trainer centres them), rows `frames` of the file.
+fn training_data(args: &GpdmArgs, name: &str) -> Result<DMatrix<f64>, Error> {
     let frames = args.frames.as_deref().map(parse_frames).transpose()?;
-    let up = args.up.map(|u| match u {
-        GpdmUp::X => Axis::X,
-        GpdmUp::Y => Axis::Y,
-        GpdmUp::Z => Axis::Z,
-    });
-    let input = TrainingInput {
-        frames,
-        input_fps: args.input_fps,
-        fps: args.fps,
-        asf: args.asf.as_deref(),
-        up,
+    let gpdm_err = |source: GpdmError| Error::Gpdm {
+        input: name.to_string(),
+        source: GpdmRetimeError::Model(source),
     };
+    let range = |n: usize| match frames {
+        None => Ok((0, n.saturating_sub(1))),
+        Some((a, b)) if b < n => Ok((a, b)),
+        Some((a, b)) => Err(Error::Option {
+            name: "frames",
+            reason: format!("{name}: frames {a}:{b} are not inside its {n} frames"),
+        }),
+    };
+    if has_extension(&args.target, "csv") {
+        let y = read_matrix_csv(&args.target).map_err(gpdm_err)?;
+        let (a, b) = range(y.nrows())?;
+        return Ok(y.rows(a, b - a + 1).clone_owned());
+    }
+    let loading = LoadOptions {
+        input_fps: args.input_fps,
+        asf: args.asf.clone(),
+        up: args.up,
+    };
+    let mut motion = load(&args.target, &loading)?;
+    let (a, b) = range(motion.frames())?;
+    motion.poses = motion.poses[a..=b].to_vec();
+    if let Some(fps) = args.fps {
+        motion = motion.resample(fps)?;
+    }
     let channels = match args.channels {
         ChannelsArg::Angles => Channels::Angles,
         ChannelsArg::Positions => Channels::Positions,
     };
+    // ASF/AMC joints sit at their bone's start, CMU's positions at the bone's end.
+    let bone_ends = has_extension(&args.target, "amc");
+    training_matrix(&motion, channels, bone_ends).map_err(|source| Error::Gpdm {
+        input: name.to_string(),
+        source,
+    })
+}
+
+/// Runs the subcommand; a summary goes to stderr.
+pub fn run(args: GpdmArgs) -> Result<(), Error> {
     let name = args.target.display().to_string();
-    let fail = |reason: String| Error::Output {
-        path: name.clone(),
-        reason,
+    let y = training_data(&args, &name)?;
+    let gpdm_err = |source: GpdmError| Error::Gpdm {
+        input: name.clone(),
+        source: GpdmRetimeError::Model(source),
     };
-    let y = training_matrix(&args.target, channels, &input).map_err(|e| fail(e.to_string()))?;
     let model = GpdmParams::new()
         .latent_dim(args.latent_dim)
         .balanced(args.balanced)
         .max_iterations(args.max_iterations)
         .tolerance(args.tolerance)
         .fit(&y)
-        .map_err(|e| fail(format!("GPDM: {e}")))?;
-    let json = model.to_json().map_err(|e| fail(e.to_string()))?;
+        .map_err(gpdm_err)?;
+    let json = model.to_json().map_err(gpdm_err)?;
     std::fs::write(&args.output, json).map_err(|e| Error::Output {
         path: args.output.display().to_string(),
         reason: e.to_string(),

@@ -6,13 +6,14 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use onbeat::files::{beats_file, display_name, features_file, save_motion, transfer_files};
-use onbeat::report::{features_json, rhythm_json, timings_json, transfer_json};
+use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    parse_preset, parse_tempo_range, parse_weights, Axis, Error, Interpolation, Method,
-    TransferOptions, TransferOptionsBuilder,
+    analyse_features, analyse_rhythm, analysis_positions, load, parse_tempo_range, parse_weights,
+    save_bvh, transfer_motions, Axis, Error, Interpolation, LoadOptions, Method, Motion, Preset,
+    Timings, TransferOptions, TransferOptionsBuilder, TransferReport,
 };
 
 mod gpdm_cmd;
@@ -42,50 +43,32 @@ enum Command {
     Gpdm(gpdm_cmd::GpdmArgs),
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum UpArg {
-    X,
-    Y,
-    Z,
-}
-
-impl From<UpArg> for Axis {
-    fn from(u: UpArg) -> Axis {
-        match u {
-            UpArg::X => Axis::X,
-            UpArg::Y => Axis::Y,
-            UpArg::Z => Axis::Z,
-        }
-    }
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum InterpArg {
-    /// Steady speed around each pair, changing smoothly between them.
-    Steady,
-    /// Constant speed between pairs.
-    Linear,
-    /// Monotone cubic (Fritsch–Carlson).
-    Cubic,
-    /// Monotone quintic with a steady speed at each pair.
-    Quintic,
+/// A value parser taking the names an enum owns (`NAMES`, parsed by its `FromStr`), so
+/// the choices clap lists are the enum's own, in any case.
+pub(crate) fn names<T>(names: &'static [&'static str]) -> impl TypedValueParser<Value = T>
+where
+    T: std::str::FromStr + Clone + Send + Sync + 'static,
+    T::Err: std::error::Error + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }
 
 #[derive(Args)]
 struct Analysis {
-    /// Analysis rate R in frames per second.
-    #[arg(long, value_name = "R", default_value_t = 30.0)]
-    fps: f64,
+    /// Analysis rate R in frames per second (default: 30).
+    #[arg(long, value_name = "R")]
+    fps: Option<f64>,
     /// World up axis of the files (default: detected for BVH, Y for AMC).
-    #[arg(long, value_enum)]
-    up: Option<UpArg>,
+    #[arg(long, ignore_case = true, value_parser = names::<Axis>(&Axis::NAMES))]
+    up: Option<Axis>,
 }
 
 #[derive(Args)]
 struct WeightsArgs {
-    /// Feature weight preset.
-    #[arg(long, value_name = "walk|run|dance", conflicts_with = "weights")]
-    preset: Option<String>,
+    /// Feature weight preset (default: walk).
+    #[arg(long, conflicts_with = "weights", ignore_case = true,
+          value_parser = names::<Preset>(&Preset::NAMES))]
+    preset: Option<Preset>,
     /// Feature weights a1,a2,a3 (weight effort, motion span, motion density), summing to 1.
     #[arg(long, value_name = "A1,A2,A3", allow_hyphen_values = true)]
     weights: Option<String>,
@@ -148,9 +131,10 @@ struct TransferArgs {
     /// Output BVH (the target's skeleton, on the source's timeline).
     #[arg(short, long, value_name = "OUT.bvh")]
     output: PathBuf,
-    /// Re-timing method: warp (time map + slerp) or gpdm (latent-space re-synthesis).
-    #[arg(long, default_value = "warp")]
-    method: String,
+    /// Re-timing method: warp (time map + slerp, the default) or gpdm (latent-space
+    /// re-synthesis).
+    #[arg(long, ignore_case = true, value_parser = names::<Method>(&Method::NAMES))]
+    method: Option<Method>,
     #[command(flatten)]
     weights: WeightsArgs,
     /// The source file's real frame rate, overriding its header.
@@ -176,15 +160,18 @@ struct TransferArgs {
     /// beats by its period instead of failing.
     #[arg(long)]
     extend_beats: bool,
-    /// Time map between matched pairs.
-    #[arg(long, value_enum, default_value = "steady")]
-    interpolation: InterpArg,
+    /// Time map between matched pairs: steady (the default: steady speed around each
+    /// pair, changing smoothly between them), linear (constant speed between pairs),
+    /// cubic (monotone, Fritsch–Carlson) or quintic (monotone, steady at each pair).
+    #[arg(long, ignore_case = true,
+          value_parser = names::<Interpolation>(&Interpolation::NAMES))]
+    interpolation: Option<Interpolation>,
     /// Write the report (beats, feature points, matches, timings) as JSON here.
     #[arg(long, value_name = "REPORT.json")]
     report: Option<PathBuf>,
-    /// Seed of every random choice.
-    #[arg(long, value_name = "S", default_value_t = 0)]
-    seed: u64,
+    /// Seed of every random choice (default: 0).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
     /// Print the report to stdout as well.
     #[arg(long)]
     json: bool,
@@ -239,12 +226,38 @@ fn run(cli: Cli) -> Result<(), Error> {
     }
 }
 
-fn analysis(mut b: TransferOptionsBuilder, a: &Analysis) -> TransferOptionsBuilder {
-    b = b.fps(a.fps);
-    if let Some(up) = a.up {
-        b = b.up(up.into());
+fn analysis(b: TransferOptionsBuilder, a: &Analysis) -> TransferOptionsBuilder {
+    match a.fps {
+        Some(fps) => b.fps(fps),
+        None => b,
     }
-    b
+}
+
+/// What the loader needs to know of one input file that the file cannot say.
+fn load_options(input_fps: Option<f64>, asf: Option<&PathBuf>, a: &Analysis) -> LoadOptions {
+    LoadOptions {
+        input_fps,
+        asf: asf.cloned(),
+        up: a.up,
+    }
+}
+
+/// Loads `path` under `stage` in `timings`.
+fn load_timed(
+    timings: &mut Timings,
+    stage: &str,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<Motion, Error> {
+    Ok(timings.time(stage, || load(path, options))?)
+}
+
+/// The file name of a path, for messages.
+fn display_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 fn rhythm_opts(
@@ -267,7 +280,7 @@ fn weight_opts(
 ) -> Result<TransferOptionsBuilder, Error> {
     Ok(match (&a.preset, &a.weights) {
         (_, Some(w)) => b.weights(parse_weights(w)?),
-        (Some(p), None) => b.preset(parse_preset(p)?),
+        (Some(p), None) => b.preset(*p),
         (None, None) => b,
     })
 }
@@ -286,14 +299,14 @@ fn print_json(v: &serde_json::Value) -> Result<(), Error> {
 fn beats(a: BeatsArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = rhythm_opts(b, &a.rhythm)?;
-    if let Some(f) = a.input_fps {
-        b = b.source_fps(f);
-    }
-    if let Some(p) = &a.asf {
-        b = b.source_asf(p);
-    }
     let options = b.build()?;
-    let (rhythm, timings) = beats_file(&a.source, &options)?;
+    let mut timings = Timings::default();
+    let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
+    let motion = load_timed(&mut timings, "load", &a.source, &loading)?;
+    let positions = timings.time("positions", || analysis_positions(&motion, options.fps()))?;
+    let rhythm = timings.time("rhythm", || {
+        analyse_rhythm(&positions, &options, &motion.name)
+    })?;
     if a.json {
         let mut v = rhythm_json(&rhythm);
         v["file"] = display_name(&a.source).into();
@@ -319,14 +332,14 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
 fn features(a: FeaturesArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = weight_opts(b, &a.weights)?;
-    if let Some(f) = a.input_fps {
-        b = b.target_fps(f);
-    }
-    if let Some(p) = &a.asf {
-        b = b.target_asf(p);
-    }
     let options = b.build()?;
-    let (features, timings) = features_file(&a.target, &options)?;
+    let mut timings = Timings::default();
+    let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
+    let motion = load_timed(&mut timings, "load", &a.target, &loading)?;
+    let positions = timings.time("positions", || analysis_positions(&motion, options.fps()))?;
+    let features = timings.time("features", || {
+        analyse_features(&positions, &options, &motion.name)
+    })?;
     if a.json {
         let mut v = features_json(&features);
         v["file"] = display_name(&a.target).into();
@@ -350,42 +363,33 @@ fn features(a: FeaturesArgs) -> Result<(), Error> {
 }
 
 fn transfer(a: TransferArgs) -> Result<(), Error> {
-    let method: Method = a.method.parse()?;
-    let mut b = analysis(TransferOptions::builder().method(method), &a.analysis);
+    let mut b = analysis(TransferOptions::builder(), &a.analysis);
+    if let Some(m) = a.method {
+        b = b.method(m);
+    }
+    if let Some(i) = a.interpolation {
+        b = b.interpolation(i);
+    }
+    if let Some(s) = a.seed {
+        b = b.seed(s);
+    }
     b = weight_opts(b, &a.weights)?;
     b = rhythm_opts(b, &a.rhythm)?;
-    if let Some(f) = a.source_fps {
-        b = b.source_fps(f);
-    }
-    if let Some(f) = a.target_fps {
-        b = b.target_fps(f);
-    }
-    if let Some(p) = &a.source_asf {
-        b = b.source_asf(p);
-    }
-    if let Some(p) = &a.target_asf {
-        b = b.target_asf(p);
-    }
     if let Some(f) = a.output_fps {
         b = b.output_fps(f);
     }
-    b = b
-        .extend_beats(a.extend_beats)
-        .seed(a.seed)
-        .interpolation(match a.interpolation {
-            InterpArg::Steady => Interpolation::Steady,
-            InterpArg::Linear => Interpolation::Linear,
-            InterpArg::Cubic => Interpolation::MonotoneCubic,
-            InterpArg::Quintic => Interpolation::MonotoneQuintic,
-        });
+    b = b.extend_beats(a.extend_beats);
     let options = b.build()?;
-    let t = transfer_files(&a.source, &a.target, Some(&a.output), &options)?;
-    let report = transfer_json(
-        &t,
-        method.name(),
-        &display_name(&a.source),
-        &display_name(&a.target),
-    );
+    let mut loads = Timings::default();
+    let source_loading = load_options(a.source_fps, a.source_asf.as_ref(), &a.analysis);
+    let target_loading = load_options(a.target_fps, a.target_asf.as_ref(), &a.analysis);
+    let source = load_timed(&mut loads, "load_source", &a.source, &source_loading)?;
+    let target = load_timed(&mut loads, "load_target", &a.target, &target_loading)?;
+    let mut t = transfer_motions(&source, &target, &options)?;
+    let mut timings = loads.then(t.timings);
+    timings.time("write", || save_bvh(&t.motion, &a.output))?;
+    t.timings = timings;
+    let report = TransferReport::of(&t).to_json();
     if let Some(path) = &a.report {
         write_json(path, &report)?;
     }
@@ -422,7 +426,7 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
         SampleKind::Dancer => Sample::Dancer { bpm: a.bpm },
     };
     let motion = make_sample(kind, a.seconds, a.fps, a.seed)?;
-    save_motion(&motion, &a.output)?;
+    save_bvh(&motion, &a.output)?;
     eprintln!(
         "onbeat: wrote {} ({} frames at {} fps)",
         a.output.display(),

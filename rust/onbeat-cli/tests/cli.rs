@@ -251,7 +251,7 @@ fn bad_options_are_named() {
     let err = fails(&["beats", p(&d), "--tempo-range", "150:90"]);
     assert!(err.contains("tempo-range"), "{err}");
     let err = fails(&["beats", p(&d), "--input-fps=-3"]);
-    assert!(err.contains("fps"), "{err}");
+    assert!(err.contains("frame rate -3"), "{err}");
     let err = fails(&["features", p(&w), "--preset", "tango"]);
     assert!(err.contains("tango"), "{err}");
     let err = fails(&[

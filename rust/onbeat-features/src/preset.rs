@@ -10,9 +10,13 @@ use crate::FeatureError;
 /// A kind of target motion, with feature weights that suit it (see
 /// [`crate::FeatureParams::preset`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Preset {
+    #[serde(alias = "Walk")]
     Walk,
+    #[serde(alias = "Run", alias = "jog")]
     Run,
+    #[serde(alias = "Dance")]
     Dance,
 }
 
@@ -20,12 +24,16 @@ impl Preset {
     /// Every preset, for help texts and tests.
     pub const ALL: [Preset; 3] = [Preset::Walk, Preset::Run, Preset::Dance];
 
+    /// Every name [`Preset::name`] gives (and `FromStr`, serde accept), in [`Preset::ALL`]'s
+    /// order: the CLI's choices, the binding's `names()["preset"]`, the add-on's items.
+    pub const NAMES: [&'static str; 3] = ["walk", "run", "dance"];
+
     /// The lower-case name the CLI and the add-on use.
     pub fn name(self) -> &'static str {
         match self {
-            Preset::Walk => "walk",
-            Preset::Run => "run",
-            Preset::Dance => "dance",
+            Preset::Walk => Self::NAMES[0],
+            Preset::Run => Self::NAMES[1],
+            Preset::Dance => Self::NAMES[2],
         }
     }
 }

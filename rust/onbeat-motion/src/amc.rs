@@ -20,8 +20,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::asf::{parse_asf, Asf};
 use crate::error::MotionError;
+use crate::input::{file_name, read_file, LoadOptions};
 use crate::lex::{parse_f64, text, tokens, Lines};
-use crate::load::{file_name, read_file, LoadOptions};
 use crate::{Axis, ChannelKind, Joint, Motion, Pose, Skeleton};
 
 /// CMU's native capture rate, the default for AMC files (which carry no rate).

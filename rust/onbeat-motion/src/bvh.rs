@@ -14,8 +14,8 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::error::MotionError;
 use crate::euler::axis_rotation;
+use crate::input::{file_name, read_file, LoadOptions};
 use crate::lex::{is_blank, parse_f64, text, tokens, Lines, NumberError};
-use crate::load::{file_name, read_file, LoadOptions};
 use crate::{ChannelKind, Joint, Motion, Pose, Skeleton};
 
 impl ChannelKind {

@@ -53,6 +53,10 @@ pub enum MotionError {
         got: usize,
     },
 
+    /// An up axis name that is not x, y or z.
+    #[error("up axis must be 'x', 'y' or 'z', not '{0}'")]
+    UnknownAxis(String),
+
     /// A motion without frames.
     #[error("{file}: the motion has no frames")]
     NoFrames { file: String },

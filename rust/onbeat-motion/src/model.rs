@@ -12,13 +12,44 @@ use serde::{Deserialize, Serialize};
 
 /// A coordinate axis; used for the up axis of a motion (BVH is usually Y-up, Blender Z-up).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Axis {
+    #[serde(alias = "X")]
     X,
+    #[serde(alias = "Y")]
     Y,
+    #[serde(alias = "Z")]
     Z,
 }
 
+impl std::fmt::Display for Axis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Axis {
+    type Err = crate::MotionError;
+    /// `x`, `y` or `z`, in either case.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "x" => Ok(Axis::X),
+            "y" => Ok(Axis::Y),
+            "z" => Ok(Axis::Z),
+            _ => Err(crate::MotionError::UnknownAxis(s.to_string())),
+        }
+    }
+}
+
 impl Axis {
+    /// Every axis name: what [`Axis::name`] gives and `FromStr` and serde accept.
+    pub const NAMES: [&'static str; 3] = ["x", "y", "z"];
+
+    /// The lower-case name (`x`, `y`, `z`).
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self.index()]
+    }
+
     /// Index of the axis in a 3-vector (X = 0, Y = 1, Z = 2).
     pub fn index(self) -> usize {
         match self {

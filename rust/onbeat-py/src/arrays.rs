@@ -12,18 +12,6 @@ use onbeat_motion::{Axis, ChannelKind, Joint, JointPositions, Motion, Pose, Skel
 /// An input problem, reported to Python as `OnbeatError` with this message.
 pub type InputError = String;
 
-/// Parses an up axis given as "x", "y" or "z" (either case).
-pub fn parse_axis(name: &str, what: &str) -> Result<Axis, InputError> {
-    match name.to_ascii_lowercase().as_str() {
-        "x" => Ok(Axis::X),
-        "y" => Ok(Axis::Y),
-        "z" => Ok(Axis::Z),
-        other => Err(format!(
-            "{what}: up axis must be 'x', 'y' or 'z', not '{other}'"
-        )),
-    }
-}
-
 /// Checks that a rate is a positive finite number.
 pub fn check_fps(fps: f64, what: &str) -> Result<f64, InputError> {
     if fps.is_finite() && fps > 0.0 {

@@ -2,19 +2,25 @@
 //! Python types (this code runs with the GIL released).
 
 use std::path::Path;
-use std::str::FromStr;
 
 use onbeat::sample::{make_sample, Sample};
-use onbeat::{parse_preset, Features, Interpolation, Method, Rhythm, TransferOptions};
-use onbeat_motion::{JointPositions, Motion};
+use onbeat::{
+    parse_named, Features, Interpolation, Method, Motion, Preset, Rhythm, TransferOptions,
+    TransferReport,
+};
+use onbeat_motion::JointPositions;
+
+use crate::error::BindError;
 
 /// Options shared by the stages, named as the CLI names them; `None` leaves onbeat's
-/// default (the CLI's, kept in one place: [`TransferOptions::default`]).
+/// default (written once: [`TransferOptions::default`]).
 #[derive(Debug, Clone, Default)]
 pub struct Options {
+    /// One of [`Method::NAMES`].
     pub method: Option<String>,
-    /// The warp's time map: steady, linear, cubic or quintic.
+    /// The time map: one of [`Interpolation::NAMES`].
     pub interpolation: Option<String>,
+    /// One of [`Preset::NAMES`].
     pub preset: Option<String>,
     pub weights: Option<Vec<f64>>,
     pub window: Option<usize>,
@@ -26,47 +32,22 @@ pub struct Options {
     pub seed: Option<u64>,
 }
 
-pub struct TransferOut {
-    pub motion: Motion,
-    pub rhythm: Rhythm,
-    pub features: Features,
-    pub matches: Vec<(usize, usize)>,
-    /// Target time (seconds from its first frame) of every output frame.
-    pub time_map: Vec<f64>,
-    pub variance: Option<Vec<f64>>,
-    pub timings: Vec<(String, f64)>,
-}
-
-/// The time map by its CLI name.
-fn parse_interpolation(name: &str) -> Result<Interpolation, String> {
-    match name {
-        "steady" => Ok(Interpolation::Steady),
-        "linear" => Ok(Interpolation::Linear),
-        "cubic" => Ok(Interpolation::MonotoneCubic),
-        "quintic" => Ok(Interpolation::MonotoneQuintic),
-        other => Err(format!(
-            "interpolation: unknown time map '{other}': choose steady, linear, cubic or quintic"
-        )),
-    }
-}
-
-fn to_options(o: &Options) -> Result<TransferOptions, String> {
-    let err = |e: onbeat::Error| e.to_string();
+fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
     let mut b = TransferOptions::builder();
     if let Some(m) = &o.method {
-        b = b.method(Method::from_str(m).map_err(err)?);
+        b = b.method(parse_named::<Method>("method", m)?);
     }
     if let Some(i) = &o.interpolation {
-        b = b.interpolation(parse_interpolation(i)?);
+        b = b.interpolation(parse_named::<Interpolation>("interpolation", i)?);
     }
     if let Some(w) = &o.weights {
-        let w: [f64; 3] = w
-            .as_slice()
-            .try_into()
-            .map_err(|_| format!("weights: expected 3 numbers (a1, a2, a3), got {}", w.len()))?;
+        let w: [f64; 3] = w.as_slice().try_into().map_err(|_| onbeat::Error::Option {
+            name: "weights",
+            reason: format!("expected 3 numbers (a1, a2, a3), got {}", w.len()),
+        })?;
         b = b.weights(w);
     } else if let Some(p) = &o.preset {
-        b = b.preset(parse_preset(p).map_err(err)?);
+        b = b.preset(parse_named::<Preset>("preset", p)?);
     }
     if let Some(w) = o.window {
         b = b.window(w);
@@ -86,56 +67,53 @@ fn to_options(o: &Options) -> Result<TransferOptions, String> {
     if let Some(s) = o.seed {
         b = b.seed(s);
     }
-    b.build().map_err(err)
+    b.build()
 }
 
-pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<Rhythm, String> {
+pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<Rhythm, BindError> {
     let o = to_options(opts)?;
-    onbeat::analyse_rhythm(positions, &o, "positions").map_err(|e| e.to_string())
+    Ok(onbeat::analyse_rhythm(positions, &o, "positions")?)
 }
 
-pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, String> {
+pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, BindError> {
     let o = to_options(opts)?;
-    onbeat::analyse_features(positions, &o, "positions").map_err(|e| e.to_string())
+    Ok(onbeat::analyse_features(positions, &o, "positions")?)
 }
 
+/// The facade's transfer: its report (the CLI's, key for key) and the re-timed motion.
 pub fn transfer(
     source: &JointPositions,
     target_positions: &JointPositions,
     target: &Motion,
     opts: &Options,
-) -> Result<TransferOut, String> {
+) -> Result<(TransferReport, Motion), BindError> {
     let o = to_options(opts)?;
-    let t = onbeat::transfer(source, target_positions, target, &o).map_err(|e| e.to_string())?;
-    Ok(TransferOut {
-        motion: t.motion,
-        rhythm: t.rhythm,
-        features: t.features,
-        matches: t.matches,
-        time_map: t.target_times,
-        variance: t.variance,
-        timings: t.timings.0,
-    })
+    let t = onbeat::transfer(source, target_positions, target, &o)?;
+    Ok((TransferReport::of(&t), t.motion))
 }
+
 pub fn match_points(
     beats: &[usize],
     points: &[usize],
     extend: bool,
     period: Option<f64>,
-) -> Result<Vec<(usize, usize)>, String> {
+) -> Result<Vec<(usize, usize)>, BindError> {
     let beats = if extend && beats.len() < points.len() {
-        let period =
-            period.ok_or("match_points: extend_beats needs the beat period (period=...)")?;
+        let period = period.ok_or_else(|| {
+            BindError::Input(
+                "match_points: extend_beats needs the beat period (period=...)".to_string(),
+            )
+        })?;
         if !(period.is_finite() && period > 0.0) {
-            return Err(format!(
+            return Err(BindError::Input(format!(
                 "match_points: period must be a positive number, got {period}"
-            ));
+            )));
         }
-        onbeat_matching::extend_beats(beats, period, points.len())
+        onbeat::beats_to_match(beats, period, points.len(), true)
     } else {
         beats.to_vec()
     };
-    onbeat_matching::match_points(&beats, points).map_err(|e| e.to_string())
+    Ok(onbeat_matching::match_points(&beats, points)?)
 }
 
 pub fn sample(
@@ -144,16 +122,16 @@ pub fn sample(
     bpm: f64,
     seconds: Option<f64>,
     seed: u64,
-) -> Result<(), String> {
+) -> Result<(), BindError> {
     let which = match kind {
         "dancer" => Sample::Dancer { bpm },
         "walker" => Sample::Walker,
         other => {
-            return Err(format!(
+            return Err(BindError::Input(format!(
                 "sample: unknown sample '{other}': choose 'dancer' or 'walker'"
-            ))
+            )))
         }
     };
-    let motion = make_sample(which, seconds, None, seed).map_err(|e| e.to_string())?;
-    onbeat_motion::bvh_write::save_bvh(&motion, path).map_err(|e| e.to_string())
+    let motion = make_sample(which, seconds, None, seed)?;
+    Ok(onbeat::save_bvh(&motion, path)?)
 }

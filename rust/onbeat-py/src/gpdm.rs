@@ -8,9 +8,9 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArrayLike2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use onbeat::gpdm_method::onbeat_gpdm::{Gpdm, GpdmParams};
+use onbeat::onbeat_gpdm::{Gpdm, GpdmError, GpdmParams};
 
-use crate::error::{guarded, onbeat_err};
+use crate::error::{guarded, onbeat_err, BindError};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gpdm_fit, m)?)?;
@@ -51,23 +51,25 @@ fn gpdm_fit<'py>(
     max_training_frames: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let y = matrix(y.as_array(), "gpdm_fit").map_err(onbeat_err)?;
-    let (gpdm, json) = py
-        .detach(|| {
-            guarded("gpdm_fit", || {
-                let mut p = GpdmParams::new()
-                    .latent_dim(latent_dim)
-                    .balanced(balanced)
-                    .max_iterations(max_iterations)
-                    .tolerance(tolerance);
-                if let Some(n) = max_training_frames {
-                    p = p.max_training_frames(n);
-                }
-                let g = p.fit(&y).map_err(|e| format!("gpdm_fit: {e}"))?;
-                let json = g.to_json().map_err(|e| format!("gpdm_fit: {e}"))?;
-                Ok((g, json))
-            })
+    let (gpdm, json) = py.detach(|| {
+        guarded("gpdm_fit", || {
+            let mut p = GpdmParams::new()
+                .latent_dim(latent_dim)
+                .balanced(balanced)
+                .max_iterations(max_iterations)
+                .tolerance(tolerance);
+            if let Some(n) = max_training_frames {
+                p = p.max_training_frames(n);
+            }
+            let fail = |source: GpdmError| BindError::Gpdm {
+                what: "gpdm_fit",
+                source,
+            };
+            let g = p.fit(&y).map_err(fail)?;
+            let json = g.to_json().map_err(fail)?;
+            Ok::<_, BindError>((g, json))
         })
-        .map_err(onbeat_err)?;
+    })?;
     let m = gpdm.model();
     let d = PyDict::new(py);
     d.set_item("latent", to_array(gpdm.latent()).into_pyarray(py))?;
@@ -93,21 +95,20 @@ fn gpdm_predict<'py>(
     x: PyArrayLike2<'py, f64, AllowTypeChange>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let x = matrix(x.as_array(), "gpdm_predict").map_err(onbeat_err)?;
-    let (poses, var) = py
-        .detach(|| {
-            guarded("gpdm_predict", || {
-                let g = Gpdm::from_json(&model).map_err(|e| format!("gpdm_predict: model: {e}"))?;
-                if x.ncols() != g.latent_dim() {
-                    return Err(format!(
-                        "gpdm_predict: latent points have {} columns, the model's latent space has {}",
-                        x.ncols(),
-                        g.latent_dim()
-                    ));
-                }
-                g.predict_many(&x).map_err(|e| format!("gpdm_predict: {e}"))
-            })
+    let (poses, var) = py.detach(|| {
+        guarded("gpdm_predict", || {
+            let fail = |what, source| BindError::Gpdm { what, source };
+            let g = Gpdm::from_json(&model).map_err(|e| fail("gpdm_predict: model", e))?;
+            if x.ncols() != g.latent_dim() {
+                return Err(BindError::Input(format!(
+                    "gpdm_predict: latent points have {} columns, the model's latent space has {}",
+                    x.ncols(),
+                    g.latent_dim()
+                )));
+            }
+            g.predict_many(&x).map_err(|e| fail("gpdm_predict", e))
         })
-        .map_err(onbeat_err)?;
+    })?;
     let d = PyDict::new(py);
     d.set_item("poses", to_array(&poses).into_pyarray(py))?;
     d.set_item("variance", Array1::from(var).into_pyarray(py))?;

@@ -9,7 +9,7 @@ use onbeat_motion::{Basis, RestFrames};
 use pyo3::prelude::*;
 
 use crate::arrays::check_finite3;
-use crate::error::{guarded, onbeat_err};
+use crate::error::{guarded, onbeat_err, BindError};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model_channels, m)?)?;
@@ -123,9 +123,7 @@ fn model_channels<'py>(
             });
         }
     }
-    let (q, t) = py
-        .detach(|| guarded(what, || Ok(rest.to_model(&bases))))
-        .map_err(onbeat_err)?;
+    let (q, t) = py.detach(|| guarded(what, || Ok::<_, BindError>(rest.to_model(&bases))))?;
     let (rot, tra) = to_arrays(frames, joints, &q, &t);
     Ok((rot.into_pyarray(py), tra.into_pyarray(py)))
 }
@@ -172,9 +170,7 @@ fn basis_channels<'py>(
             v.push(Vector3::new(t[[f, j, 0]], t[[f, j, 1]], t[[f, j, 2]]));
         }
     }
-    let (qb, loc) = py
-        .detach(|| guarded(what, || Ok(rest.to_basis(&q, &v))))
-        .map_err(onbeat_err)?;
+    let (qb, loc) = py.detach(|| guarded(what, || Ok::<_, BindError>(rest.to_basis(&q, &v))))?;
     let (rot, tra) = to_arrays(frames, joints, &qb, &loc);
     Ok((rot.into_pyarray(py), tra.into_pyarray(py)))
 }

@@ -3,21 +3,69 @@
 
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayLike2, PyArrayLike3};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
+use serde_json::Value;
 
 use crate::arrays::{self, MotionArrays};
-use onbeat::{Features, Rhythm};
+use onbeat::{parse_named, Axis, Features, Interpolation, Method, Preset, Rhythm};
 
 use crate::engine::{self, Options};
-use crate::error::{guarded, onbeat_err};
+use crate::error::{guarded, onbeat_err, BindError};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(names, m)?)?;
     m.add_function(wrap_pyfunction!(rhythm, m)?)?;
     m.add_function(wrap_pyfunction!(features, m)?)?;
     m.add_function(wrap_pyfunction!(match_points, m)?)?;
     m.add_function(wrap_pyfunction!(transfer, m)?)?;
     m.add_function(wrap_pyfunction!(sample, m)?)?;
     Ok(())
+}
+
+/// The names every user-facing choice accepts, each list owned by its Rust enum (the
+/// default first where there is one): `method`, `interpolation`, `preset`, `axis`. The
+/// add-on builds its enum items from these.
+#[pyfunction]
+fn names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("method", Method::NAMES.to_vec())?;
+    d.set_item("interpolation", Interpolation::NAMES.to_vec())?;
+    d.set_item("preset", Preset::NAMES.to_vec())?;
+    d.set_item("axis", Axis::NAMES.to_vec())?;
+    Ok(d)
+}
+
+/// A JSON value (a serialised report) as plain Python values: dicts, lists, numbers,
+/// strings, None.
+fn to_python<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => match (n.as_u64(), n.as_i64()) {
+            (Some(u), _) => u.into_pyobject(py)?.into_any(),
+            (None, Some(i)) => i.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(to_python(py, item)?)?;
+            }
+            list.into_any()
+        }
+        Value::Object(map) => {
+            let d = PyDict::new(py);
+            for (k, item) in map {
+                d.set_item(k, to_python(py, item)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+fn parse_up(name: &str, what: &'static str) -> PyResult<Axis> {
+    Ok(parse_named::<Axis>(what, name).map_err(BindError::from)?)
 }
 
 fn default_names(n: usize) -> Vec<String> {
@@ -55,13 +103,13 @@ fn features_dict<'py>(py: Python<'py>, f: Features) -> PyResult<Bound<'py, PyDic
 /// `frames`, `curve`, `candidates`, `beats` (analysis frames), `period`, `afpr`,
 /// `tempo_bpm`.
 #[pyfunction]
-#[pyo3(signature = (positions, *, input_fps, fps = 30.0, window = None, tempo_range = None, up = "z", root = 0, names = None))]
+#[pyo3(signature = (positions, *, input_fps, fps = None, window = None, tempo_range = None, up = "z", root = 0, names = None))]
 #[allow(clippy::too_many_arguments)]
 fn rhythm<'py>(
     py: Python<'py>,
     positions: PyArrayLike3<'py, f64, AllowTypeChange>,
     input_fps: f64,
-    fps: f64,
+    fps: Option<f64>,
     window: Option<usize>,
     tempo_range: Option<(f64, f64)>,
     up: &str,
@@ -70,18 +118,16 @@ fn rhythm<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let view = positions.as_array();
     let names = names.unwrap_or_else(|| default_names(view.dim().1));
-    let up = arrays::parse_axis(up, "rhythm").map_err(onbeat_err)?;
+    let up = parse_up(up, "up")?;
     let pos = arrays::positions_from_array(view, names, input_fps, up, root, "rhythm")
         .map_err(onbeat_err)?;
     let opts = Options {
         window,
-        fps: Some(fps),
+        fps,
         tempo_range,
         ..Options::default()
     };
-    let out = py
-        .detach(|| guarded("rhythm", || engine::rhythm(&pos, &opts)))
-        .map_err(onbeat_err)?;
+    let out = py.detach(|| guarded("rhythm", || engine::rhythm(&pos, &opts)))?;
     rhythm_dict(py, out)
 }
 
@@ -90,14 +136,14 @@ fn rhythm<'py>(
 /// dance, or `weights` three numbers summing to 1. Returns `fps`, `frames`, `curve`,
 /// `effort`, `span`, `density`, `points` (analysis frames), `weights`.
 #[pyfunction]
-#[pyo3(signature = (positions, *, input_fps, fps = 30.0, preset = "walk", weights = None, up = "z", root = 0, names = None))]
+#[pyo3(signature = (positions, *, input_fps, fps = None, preset = None, weights = None, up = "z", root = 0, names = None))]
 #[allow(clippy::too_many_arguments)]
 fn features<'py>(
     py: Python<'py>,
     positions: PyArrayLike3<'py, f64, AllowTypeChange>,
     input_fps: f64,
-    fps: f64,
-    preset: &str,
+    fps: Option<f64>,
+    preset: Option<String>,
     weights: Option<Vec<f64>>,
     up: &str,
     root: usize,
@@ -105,18 +151,16 @@ fn features<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let view = positions.as_array();
     let names = names.unwrap_or_else(|| default_names(view.dim().1));
-    let up = arrays::parse_axis(up, "features").map_err(onbeat_err)?;
+    let up = parse_up(up, "up")?;
     let pos = arrays::positions_from_array(view, names, input_fps, up, root, "features")
         .map_err(onbeat_err)?;
     let opts = Options {
-        preset: Some(preset.into()),
+        preset,
         weights,
-        fps: Some(fps),
+        fps,
         ..Options::default()
     };
-    let out = py
-        .detach(|| guarded("features", || engine::features(&pos, &opts)))
-        .map_err(onbeat_err)?;
+    let out = py.detach(|| guarded("features", || engine::features(&pos, &opts)))?;
     features_dict(py, out)
 }
 
@@ -132,12 +176,11 @@ fn match_points(
     extend_beats: bool,
     period: Option<f64>,
 ) -> PyResult<Vec<(usize, usize)>> {
-    py.detach(|| {
+    Ok(py.detach(|| {
         guarded("match_points", || {
             engine::match_points(&beats, &points, extend_beats, period)
         })
-    })
-    .map_err(onbeat_err)
+    })?)
 }
 
 /// Re-times a target motion onto the beats of a source.
@@ -147,22 +190,21 @@ fn match_points(
 /// (frames, J, 4: w, x, y, z) and `target_translations` (frames, J, 3) of the skeleton
 /// `joint_names`/`parents` (-1 for joint 0; parents first)/`offsets` (J, 3), whose up
 /// axis is `motion_up`. `source_names`/`target_names` name the joints of the positions
-/// (the analysis recognises feet and hands by name). The output shares the source's timeline at `output_fps`
-/// (default: `fps`). `interpolation` is the warp's time map (steady, linear, cubic or
-/// quintic, as the CLI's `--interpolation`). Returns a dict: `rotations`, `translations` (output channels),
-/// `output_frames`, `output_fps`, `fps`, `beats`, `candidates`, `period`, `afpr`,
-/// `tempo_bpm`, `rhythm_curve`, `feature_points`, `feature_curve`, `weights`, `matches`
-/// (pairs [feature point, beat]), `time_map` (target seconds per output frame),
-/// `variance` (per output frame, GPDM only, else None), `timings` (seconds per stage).
+/// (the analysis recognises feet and hands by name). The output shares the source's
+/// timeline at `output_fps` (default: `fps`). `method`, `interpolation` and `preset` take
+/// the names of `names()`; every option left `None` takes onbeat's default (the CLI's).
+/// Returns the CLI's transfer report as a dict, key for key (`beats` are the beats matched
+/// against, extended with `extend_beats`; `target_times`, `seconds`, `weights`, `gpdm`,
+/// ...), plus the output channels `rotations` and `translations` (numpy arrays).
 #[pyfunction]
 #[pyo3(signature = (
     source_positions, target_positions, target_rotations, target_translations, *,
     source_fps, target_fps, joint_names, parents, offsets,
     source_root = 0, target_root = 0, source_names = None, target_names = None,
     up = "z", motion_up = "z",
-    method = "warp", interpolation = "steady", preset = "walk", weights = None, window = None,
-    fps = 30.0,
-    output_fps = None, tempo_range = None, extend_beats = false, seed = 0
+    method = None, interpolation = None, preset = None, weights = None, window = None,
+    fps = None,
+    output_fps = None, tempo_range = None, extend_beats = None, seed = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn transfer<'py>(
@@ -182,19 +224,19 @@ fn transfer<'py>(
     target_names: Option<Vec<String>>,
     up: &str,
     motion_up: &str,
-    method: &str,
-    interpolation: &str,
-    preset: &str,
+    method: Option<String>,
+    interpolation: Option<String>,
+    preset: Option<String>,
     weights: Option<Vec<f64>>,
     window: Option<usize>,
-    fps: f64,
+    fps: Option<f64>,
     output_fps: Option<f64>,
     tempo_range: Option<(f64, f64)>,
-    extend_beats: bool,
-    seed: u64,
+    extend_beats: Option<bool>,
+    seed: Option<u64>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let up = arrays::parse_axis(up, "transfer").map_err(onbeat_err)?;
-    let motion_up = arrays::parse_axis(motion_up, "target motion").map_err(onbeat_err)?;
+    let up = parse_up(up, "up")?;
+    let motion_up = parse_up(motion_up, "motion_up")?;
     let sview = source_positions.as_array();
     let tview = target_positions.as_array();
     let source_names = source_names.unwrap_or_else(|| default_names(sview.dim().1));
@@ -226,48 +268,26 @@ fn transfer<'py>(
         )));
     }
     let opts = Options {
-        method: Some(method.into()),
-        interpolation: Some(interpolation.into()),
-        preset: Some(preset.into()),
+        method,
+        interpolation,
+        preset,
         weights,
         window,
-        fps: Some(fps),
+        fps,
         output_fps,
         tempo_range,
-        extend_beats: Some(extend_beats),
-        seed: Some(seed),
+        extend_beats,
+        seed,
     };
-    let out = py
-        .detach(|| {
-            guarded("transfer", || {
-                engine::transfer(&source, &target_pos, &motion, &opts)
-            })
+    let (report, out) = py.detach(|| {
+        guarded("transfer", || {
+            engine::transfer(&source, &target_pos, &motion, &opts)
         })
-        .map_err(onbeat_err)?;
-    let (rot, tra) = arrays::motion_to_arrays(&out.motion);
-    let d = PyDict::new(py);
+    })?;
+    let d = to_python(py, &report.to_json())?.cast_into::<PyDict>()?;
+    let (rot, tra) = arrays::motion_to_arrays(&out);
     d.set_item("rotations", rot.into_pyarray(py))?;
     d.set_item("translations", tra.into_pyarray(py))?;
-    d.set_item("output_frames", out.motion.frames())?;
-    d.set_item("output_fps", out.motion.fps)?;
-    d.set_item("fps", out.rhythm.fps)?;
-    d.set_item("beats", out.rhythm.beats.clone())?;
-    d.set_item("candidates", out.rhythm.candidates.clone())?;
-    d.set_item("period", out.rhythm.period)?;
-    d.set_item("afpr", out.rhythm.afpr)?;
-    d.set_item("tempo_bpm", out.rhythm.tempo_bpm)?;
-    d.set_item("rhythm_curve", out.rhythm.curve.into_pyarray(py))?;
-    d.set_item("feature_points", out.features.points.clone())?;
-    d.set_item("feature_curve", out.features.curve.into_pyarray(py))?;
-    d.set_item("weights", out.features.weights.to_vec())?;
-    d.set_item("matches", out.matches)?;
-    d.set_item("time_map", out.time_map.into_pyarray(py))?;
-    d.set_item("variance", out.variance.map(|v| v.into_pyarray(py)))?;
-    let timings = PyDict::new(py);
-    for (stage, seconds) in out.timings {
-        timings.set_item(stage, seconds)?;
-    }
-    d.set_item("timings", timings)?;
     Ok(d)
 }
 
@@ -284,10 +304,9 @@ fn sample(
     seed: u64,
 ) -> PyResult<std::path::PathBuf> {
     let kind = kind.to_string();
-    py.detach(|| {
+    Ok(py.detach(|| {
         guarded("sample", || {
             engine::sample(&kind, &path, bpm, seconds, seed).map(|_| path.clone())
         })
-    })
-    .map_err(onbeat_err)
+    })?)
 }

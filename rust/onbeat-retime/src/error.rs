@@ -62,6 +62,8 @@ pub enum RetimeError {
         column: usize,
         what: String,
     },
+    #[error("unknown time map '{0}': choose steady, linear, cubic or quintic")]
+    UnknownInterpolation(String),
     #[error("time {time} at output frame {frame} is not finite")]
     NonFiniteTime { frame: usize, time: f64 },
 }

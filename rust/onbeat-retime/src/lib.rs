@@ -7,18 +7,27 @@
 //!   heading frame so that feet do not slide).
 //! - [`channels`]: encode a motion as an N x D matrix of continuous channels (for the GPDM)
 //!   and decode such a matrix back to a motion.
+//! - [`gpdm`]: the other re-timing method: a GPDM of the target, each segment between
+//!   matched pairs re-sampled in its latent space.
 //! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
 
 pub mod channels;
 pub mod error;
+pub mod gpdm;
 pub mod heading;
+pub(crate) mod slopes;
 pub(crate) mod steady;
 pub mod time_map;
 pub mod warp;
 
 pub use channels::{ChannelEncoding, Column, RootStart};
 pub use error::RetimeError;
+pub use gpdm::{
+    retime_gpdm, training_matrix, Channels, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed,
+    GpdmSummary,
+};
 pub use heading::Heading;
+pub use onbeat_gpdm;
 pub use time_map::{Interpolation, TimeMap};
 pub use warp::{sample_pose, slerp, warp_at, warp_motion, warp_root_translation, WarpParams};
 

@@ -22,7 +22,7 @@
 //! dips below the plateaus (a dip would make a new feature minimum there), and the map is
 //! strictly increasing.
 
-use crate::time_map::per_point;
+use crate::slopes::per_point;
 
 /// Half-width of the plateau around each pair, seconds (capped at a quarter of the
 /// segment).

@@ -33,24 +33,65 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::slopes::{per_point, secants};
 use crate::{steady, Result, RetimeError};
 
 /// How the map runs between matched pairs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "lowercase")]
 pub enum Interpolation {
     /// Straight segments: constant playback speed between two pairs.
     Linear,
     /// Monotone cubic (Fritsch–Carlson): the playback speed changes smoothly.
+    #[serde(rename = "cubic", alias = "monotone_cubic")]
     MonotoneCubic,
     /// Monotone quintic, zero acceleration at the pairs: smooth speed, steady at each
     /// matched feature point.
+    #[serde(rename = "quintic", alias = "monotone_quintic")]
     MonotoneQuintic,
     /// Steady speed over a short plateau around each pair, the speed changes (smoothly)
     /// between them (the default: the most robust at keeping feature points on their
     /// beats, see the module doc).
     #[default]
     Steady,
+}
+
+impl Interpolation {
+    /// Every interpolation, in [`Interpolation::NAMES`]'s order.
+    pub const ALL: [Interpolation; 4] = [
+        Interpolation::Steady,
+        Interpolation::Linear,
+        Interpolation::MonotoneCubic,
+        Interpolation::MonotoneQuintic,
+    ];
+    /// Every name (the default first): what [`Interpolation::name`] gives and `FromStr`
+    /// and serde accept; the CLI's `--interpolation`, the binding's and the add-on's.
+    pub const NAMES: [&'static str; 4] = ["steady", "linear", "cubic", "quintic"];
+
+    /// The name of the time map on the command line, in reports and in Python.
+    pub fn name(self) -> &'static str {
+        let k = Self::ALL.iter().position(|&i| i == self).unwrap_or(0);
+        Self::NAMES[k]
+    }
+}
+
+impl std::fmt::Display for Interpolation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Interpolation {
+    type Err = RetimeError;
+    /// One of [`Interpolation::NAMES`], in any case.
+    fn from_str(s: &str) -> Result<Self> {
+        let lower = s.trim().to_ascii_lowercase();
+        Self::NAMES
+            .iter()
+            .position(|n| *n == lower)
+            .map(|k| Self::ALL[k])
+            .ok_or_else(|| RetimeError::UnknownInterpolation(s.to_string()))
+    }
 }
 
 /// A monotone (non-decreasing) map from output time to target time.
@@ -243,27 +284,6 @@ impl TimeMap {
             }
         }
     }
-}
-
-/// Slopes of the segments between consecutive points, `n - 1` of them.
-pub(crate) fn secants(x: &[f64], y: &[f64]) -> Vec<f64> {
-    (0..x.len().saturating_sub(1))
-        .map(|k| (y[k + 1] - y[k]) / (x[k + 1] - x[k]))
-        .collect()
-}
-
-/// One value per point from the slopes of the segments either side of it (the one
-/// segment's twice at the ends): `rule(left, right)`. A single point gets 1 (there is no
-/// segment: the map is a shift).
-pub(crate) fn per_point(x: &[f64], y: &[f64], rule: impl Fn(f64, f64) -> f64) -> Vec<f64> {
-    let n = x.len();
-    if n < 2 {
-        return vec![1.0; n];
-    }
-    let d = secants(x, y);
-    (0..n)
-        .map(|k| rule(d[k.saturating_sub(1)], d[k.min(n - 2)]))
-        .collect()
 }
 
 /// Tangents of the monotone quintic: mean of the neighbouring secants (one-sided at the

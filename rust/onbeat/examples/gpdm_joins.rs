@@ -2,9 +2,9 @@
 //! (`cargo run --release -p onbeat --example gpdm_joins`).
 use std::path::Path;
 
-use onbeat::files::{analysis_positions, load_motion};
-use onbeat::gpdm_method::retime_gpdm_with;
-use onbeat::{analyse_features, analyse_rhythm, beat_hits, match_to_beats, JointPositions};
+use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
+use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
+use onbeat::{load, JointPositions, LoadOptions};
 use onbeat::{Preset, TransferOptions};
 use onbeat_gpdm::{GpdmParams, SegmentSampler};
 
@@ -20,22 +20,36 @@ fn acceleration(p: &JointPositions, i: usize) -> f64 {
         .sum()
 }
 
+/// The GPDM method's parameters for the pipeline's `options`.
+fn gpdm_params(
+    options: &TransferOptions,
+    model: &GpdmParams,
+    sampler: &SegmentSampler,
+    follow_map: bool,
+) -> GpdmRetimeParams {
+    GpdmRetimeParams {
+        fps: options.fps(),
+        output_fps: options.output_fps(),
+        interpolation: options.interpolation(),
+        model: model.clone(),
+        sampler: sampler.clone(),
+        follow_map,
+    }
+}
+
 fn main() {
     let options = TransferOptions::builder()
-        .source_fps(60.0)
         .preset(Preset::Walk)
         .seed(3)
         .build()
         .expect("options");
     let fps = options.fps();
-    let source = load_motion(
-        &Path::new(CMU).join("60_10_scaled.bvh"),
-        Some(60.0),
-        None,
-        None,
-    )
-    .expect("source");
-    let target = load_motion(&Path::new(CMU).join("02_01.amc"), None, None, None).expect("target");
+    let at_60 = LoadOptions {
+        input_fps: Some(60.0),
+        ..LoadOptions::default()
+    };
+    let source = load(&Path::new(CMU).join("60_10_scaled.bvh"), &at_60).expect("source");
+    let target = load(&Path::new(CMU).join("02_01.amc"), &LoadOptions::default()).expect("target");
     let sp = analysis_positions(&source, fps).expect("sp");
     let tp = analysis_positions(&target, fps).expect("tp");
     let rhythm = analyse_rhythm(&sp, &options, "60_10").expect("rhythm");
@@ -91,34 +105,31 @@ fn main() {
     println!("warp: nearest-pose error {:.4}", nearest(&wp));
     // Reference for the GPDM chain itself: identity timing (keys every 10 frames).
     let identity: Vec<(usize, usize)> = (0..tp.frames()).step_by(10).map(|f| (f, f)).collect();
-    let same = retime_gpdm_with(
+    let same = retime_gpdm(
         &target,
         &identity,
-        &options,
-        &GpdmParams::new(),
-        &SegmentSampler::new().seed(3),
-        false,
-        "02_01",
+        &gpdm_params(
+            &options,
+            &GpdmParams::new(),
+            &SegmentSampler::new().seed(3),
+            false,
+        ),
     )
     .expect("identity");
-    let sp_same = analysis_positions(&same.retimed.motion, fps).expect("same");
+    let sp_same = analysis_positions(&same.motion, fps).expect("same");
     println!(
         "gpdm at the target's own timing: nearest-pose error {:.4}",
         nearest(&sp_same)
     );
     for iterations in [0, 10, 25, 50, 100, 1000] {
         let params = GpdmParams::new().max_iterations(iterations).tolerance(0.0);
-        let out = retime_gpdm_with(
+        let out = retime_gpdm(
             &target,
             &matched.matches,
-            &options,
-            &params,
-            &SegmentSampler::new().seed(3),
-            false,
-            "02_01",
+            &gpdm_params(&options, &params, &SegmentSampler::new().seed(3), false),
         )
         .expect("gpdm");
-        let op = analysis_positions(&out.retimed.motion, fps).expect("op");
+        let op = analysis_positions(&out.motion, fps).expect("op");
         let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
         println!(
             "budget {iterations:>4} (tolerance 0): offsets {:?} nearest-pose error {:.4} neighbour correlation {:.4} stop {:?}",
@@ -143,17 +154,13 @@ fn main() {
             .reliability_weight(rho)
             .dynamics_weight(dynamics);
         let params = GpdmParams::new().balanced(balanced);
-        let out = retime_gpdm_with(
+        let out = retime_gpdm(
             &target,
             &matched.matches,
-            &options,
-            &params,
-            &sampler,
-            follow,
-            "02_01",
+            &gpdm_params(&options, &params, &sampler, follow),
         )
         .expect("gpdm");
-        let op = analysis_positions(&out.retimed.motion, fps).expect("op");
+        let op = analysis_positions(&out.motion, fps).expect("op");
         let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
         let joins: Vec<String> = matched
             .matches

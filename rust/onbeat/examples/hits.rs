@@ -5,26 +5,29 @@
 
 use std::path::PathBuf;
 
-use onbeat::files::{analysis_positions, load_motion, transfer_files};
-use onbeat::{beat_hits, Interpolation, TransferOptions};
+use onbeat::{
+    analysis_positions, beat_hits, load, save_bvh, transfer_motions, Interpolation, LoadOptions,
+    TransferOptions,
+};
 
 fn main() -> Result<(), onbeat::Error> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let (source, target) = (PathBuf::from(&args[0]), PathBuf::from(&args[1]));
+    let source_loading = LoadOptions {
+        input_fps: args.get(2).map(|f| f.parse().expect("a number")),
+        ..LoadOptions::default()
+    };
     let mut builder = TransferOptions::builder();
-    if let Some(fps) = args.get(2) {
-        builder = builder.source_fps(fps.parse().expect("a number"));
-    }
-    match args.get(3).map(String::as_str) {
-        Some("cubic") => builder = builder.interpolation(Interpolation::MonotoneCubic),
-        Some("quintic") => builder = builder.interpolation(Interpolation::MonotoneQuintic),
-        Some("steady") => builder = builder.interpolation(Interpolation::Steady),
-        _ => {}
+    if let Some(name) = args.get(3) {
+        builder = builder.interpolation(name.parse::<Interpolation>().expect("a time map"));
     }
     let options = builder.build()?;
     let out = std::env::temp_dir().join("onbeat-hits.bvh");
-    let t = transfer_files(&source, &target, Some(&out), &options)?;
-    let written = load_motion(&out, None, None, None)?;
+    let source = load(&source, &source_loading)?;
+    let target = load(&target, &LoadOptions::default())?;
+    let t = transfer_motions(&source, &target, &options)?;
+    save_bvh(&t.motion, &out)?;
+    let written = load(&out, &LoadOptions::default())?;
     let hits = beat_hits(&analysis_positions(&written, 30.0)?, &t.matches, &options)?;
     println!("matches (point, beat): {:?}", t.matches);
     println!("output points: {:?}", hits.points);

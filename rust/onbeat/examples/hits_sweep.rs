@@ -7,8 +7,10 @@
 
 use std::path::{Path, PathBuf};
 
-use onbeat::files::{analysis_positions, load_motion, transfer_files};
-use onbeat::{beat_hits, Interpolation, TransferOptions};
+use onbeat::{
+    analysis_positions, beat_hits, load, save_bvh, transfer_motions, Interpolation, LoadOptions,
+    TransferOptions,
+};
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
@@ -47,20 +49,31 @@ fn main() -> Result<(), onbeat::Error> {
     let mut peaks = Vec::new();
     for (source, fps) in SOURCES {
         for target in TARGETS {
-            let mut builder = TransferOptions::builder().interpolation(interpolation);
-            if let Some(fps) = fps {
-                builder = builder.source_fps(fps);
-            }
-            let options = builder.build()?;
+            let options = TransferOptions::builder()
+                .interpolation(interpolation)
+                .build()?;
             let (s, t): (PathBuf, PathBuf) = (data.join(source), data.join(target));
-            let transfer = match transfer_files(&s, &t, Some(&out), &options) {
+            let source_loading = LoadOptions {
+                input_fps: fps,
+                ..LoadOptions::default()
+            };
+            let run = || -> Result<_, onbeat::Error> {
+                let (s, t) = (
+                    load(&s, &source_loading)?,
+                    load(&t, &LoadOptions::default())?,
+                );
+                let transfer = transfer_motions(&s, &t, &options)?;
+                save_bvh(&transfer.motion, &out)?;
+                Ok(transfer)
+            };
+            let transfer = match run() {
                 Ok(transfer) => transfer,
                 Err(e) => {
                     println!("{source:>18} -> {target:<11} failed: {e}");
                     continue;
                 }
             };
-            let written = load_motion(&out, None, None, None)?;
+            let written = load(&out, &LoadOptions::default())?;
             let hits = beat_hits(
                 &analysis_positions(&written, options.fps())?,
                 &transfer.matches,

@@ -7,8 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use onbeat::files::{analysis_positions, beats_file, load_motion, transfer_files};
-use onbeat::{beat_hits, TransferOptions};
+use onbeat::{
+    analyse_rhythm, analysis_positions, beat_hits, load, save_bvh, transfer_motions, LoadOptions,
+    TransferOptions,
+};
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
@@ -22,14 +24,23 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() -> Result<(), onbeat::Error> {
-    let options = TransferOptions::builder().source_fps(60.0).build()?;
+    let options = TransferOptions::builder().build()?;
+    let at_60 = LoadOptions {
+        input_fps: Some(60.0),
+        ..LoadOptions::default()
+    };
     let out = std::env::temp_dir().join("onbeat-measure.bvh");
     let (source, target) = (cmu("60_10_scaled.bvh"), cmu("02_01.amc"));
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..20 {
         let start = Instant::now();
-        let t = transfer_files(&source, &target, Some(&out), &options)?;
+        let t = transfer_motions(
+            &load(&source, &at_60)?,
+            &load(&target, &LoadOptions::default())?,
+            &options,
+        )?;
+        save_bvh(&t.motion, &out)?;
         times.push(start.elapsed().as_secs_f64());
         last = Some(t);
     }
@@ -41,7 +52,7 @@ fn main() -> Result<(), onbeat::Error> {
     for (stage, s) in &t.timings.0 {
         println!("  {stage:12} {:.2} ms", 1e3 * s);
     }
-    let written = load_motion(&out, None, None, None)?;
+    let written = load(&out, &LoadOptions::default())?;
     let hits = beat_hits(&analysis_positions(&written, 30.0)?, &t.matches, &options)?;
     println!(
         "beat hits: {} matches, offsets {:?}, mean |offset| {:.2}, max {} frames",
@@ -66,7 +77,7 @@ fn main() -> Result<(), onbeat::Error> {
     let mut parse = Vec::new();
     for _ in 0..10 {
         let start = Instant::now();
-        load_motion(&largest, None, None, None)?;
+        load(&largest, &LoadOptions::default())?;
         parse.push(start.elapsed().as_secs_f64());
     }
     let p = median(parse);
@@ -94,12 +105,16 @@ fn main() -> Result<(), onbeat::Error> {
     ];
     println!("dance clips (analysis at 30 fps):");
     for (name, fps) in dances {
-        let mut b = TransferOptions::builder();
-        if let Some(f) = fps {
-            b = b.source_fps(f);
-        }
-        match beats_file(&cmu(name), &b.build()?) {
-            Ok((r, _)) => println!(
+        let loading = LoadOptions {
+            input_fps: fps,
+            ..LoadOptions::default()
+        };
+        let rhythm = load(&cmu(name), &loading)
+            .map_err(onbeat::Error::from)
+            .and_then(|m| analysis_positions(&m, options.fps()))
+            .and_then(|p| analyse_rhythm(&p, &options, name));
+        match rhythm {
+            Ok(r) => println!(
                 "  {name:18} {:4} frames  {:3} beats  period {:6.2}  AFPR {:6.2} frames  {:6.1} BPM",
                 r.frames,
                 r.beats.len(),

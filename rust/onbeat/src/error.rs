@@ -5,7 +5,7 @@
 use onbeat_features::FeatureError;
 use onbeat_matching::MatchError;
 use onbeat_motion::MotionError;
-use onbeat_retime::RetimeError;
+use onbeat_retime::{GpdmRetimeError, RetimeError};
 use onbeat_rhythm::RhythmError;
 use onbeat_samples::SampleError;
 use thiserror::Error;
@@ -44,6 +44,13 @@ pub enum Error {
         input: String,
         #[source]
         source: RetimeError,
+    },
+    /// The GPDM re-timing method failed on `input`.
+    #[error("{input}: {source}")]
+    Gpdm {
+        input: String,
+        #[source]
+        source: GpdmRetimeError,
     },
     /// An option is out of range or inconsistent with another.
     #[error("invalid option {name}: {reason}")]

@@ -4,12 +4,13 @@
 //! Stages (ALGORITHM.md sections 1-4), each usable on in-memory data:
 //! [`analyse_rhythm`] (ST-PCA beats of the source), [`analyse_features`] (weighted
 //! feature points of the target), [`match_to_beats`] (order-preserving DP), [`retime`]
-//! (time map and warp), and [`transfer`] for all of them. [`files`] holds the helpers the
-//! command line uses, [`report`] the JSON forms, [`sample`] the procedural inputs.
+//! (time map and warp, or the GPDM method of [`onbeat_retime::gpdm`]), and [`transfer`]
+//! (or [`transfer_motions`]) for all of them: the one pipeline, on in-memory data. Files
+//! are read and written where files are the point: onbeat-motion's loaders
+//! ([`load`], [`save_bvh`]) and the command line. [`report`] holds the one report the CLI
+//! and the Python binding share, [`sample`] the procedural inputs.
 
 pub mod error;
-pub mod files;
-pub mod gpdm_method;
 pub mod options;
 pub mod report;
 pub mod sample;
@@ -18,16 +19,17 @@ pub mod transfer;
 
 pub use error::{Error, Result};
 pub use options::{
-    parse_preset, parse_tempo_range, parse_weights, Method, TransferOptions,
-    TransferOptionsBuilder, Weights,
+    parse_named, parse_tempo_range, parse_weights, Method, TransferOptions, TransferOptionsBuilder,
+    Weights,
 };
-pub use stages::{analyse_features, analyse_rhythm, at_rate, check_positions};
+pub use report::TransferReport;
+pub use stages::{analyse_features, analyse_rhythm, analysis_positions, at_rate, check_positions};
 pub use transfer::{
-    beat_hits, match_to_beats, retime, retime_reporting, transfer, BeatHits, Matched, Retimed,
-    Timings, Transfer,
+    beat_hits, beats_to_match, match_to_beats, retime, transfer, transfer_motions, BeatHits,
+    Matched, Retimed, Timings, Transfer,
 };
 
 pub use onbeat_features::{Features, Preset};
-pub use onbeat_motion::{Axis, JointPositions, Motion};
-pub use onbeat_retime::{Interpolation, TimeMap};
+pub use onbeat_motion::{load, save_bvh, Axis, JointPositions, LoadOptions, Motion, MotionError};
+pub use onbeat_retime::{gpdm, onbeat_gpdm, GpdmSummary, Interpolation, TimeMap};
 pub use onbeat_rhythm::Rhythm;

@@ -1,43 +1,51 @@
 //! Options of the pipeline, validated once in a builder so every stage can trust them.
 
-use std::path::PathBuf;
 use std::str::FromStr;
 
 use onbeat_features::Preset;
-use onbeat_motion::Axis;
 use onbeat_retime::Interpolation;
 
 use crate::error::{Error, Result};
 
 /// How the target is re-timed. A new method is a variant here and its arm in
-/// [`crate::transfer::retime_reporting`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// [`crate::retime`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Method {
     /// Monotone time map through the matched pairs, then slerp/lerp resampling.
     #[default]
     Warp,
     /// A GPDM of the target, segments re-sampled in its latent space
-    /// ([`crate::gpdm_method`]).
+    /// ([`onbeat_retime::gpdm`]).
     Gpdm,
 }
 
 impl Method {
-    /// The method's name on the command line and in reports.
+    /// Every method, in [`Method::NAMES`]'s order.
+    pub const ALL: [Method; 2] = [Method::Warp, Method::Gpdm];
+    /// Every name (the default first): what [`Method::name`] gives and `FromStr` and serde
+    /// accept; the CLI's `--method`, the binding's and the add-on's choices.
+    pub const NAMES: [&'static str; 2] = ["warp", "gpdm"];
+
+    /// The method's name on the command line, in reports and in Python.
     pub fn name(self) -> &'static str {
         match self {
-            Method::Warp => "warp",
-            Method::Gpdm => "gpdm",
+            Method::Warp => Self::NAMES[0],
+            Method::Gpdm => Self::NAMES[1],
         }
     }
+}
 
-    /// Every accepted name.
-    pub const NAMES: &'static [&'static str] = &["warp", "gpdm"];
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 impl FromStr for Method {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
-        match s.to_ascii_lowercase().as_str() {
+        match s.trim().to_ascii_lowercase().as_str() {
             "warp" => Ok(Method::Warp),
             "gpdm" => Ok(Method::Gpdm),
             other => Err(Error::option(
@@ -64,17 +72,15 @@ impl Default for Weights {
     }
 }
 
-/// Parses a preset name: walk, run or dance.
-pub fn parse_preset(s: &str) -> Result<Preset> {
-    match s.to_ascii_lowercase().as_str() {
-        "walk" => Ok(Preset::Walk),
-        "run" => Ok(Preset::Run),
-        "dance" => Ok(Preset::Dance),
-        other => Err(Error::option(
-            "preset",
-            format!("unknown preset '{other}': accepted: walk, run, dance"),
-        )),
-    }
+/// Parses one of the names a type owns (`Method`, `Interpolation`, `Preset`, `Axis`: each
+/// has `FromStr` and `NAMES`), its error naming the option.
+pub fn parse_named<T>(option: &'static str, s: &str) -> Result<T>
+where
+    T: FromStr,
+    T::Err: std::fmt::Display,
+{
+    s.parse::<T>()
+        .map_err(|e| Error::option(option, e.to_string()))
 }
 
 /// Parses `a1,a2,a3`.
@@ -124,11 +130,6 @@ pub struct TransferOptions {
     extend_beats: bool,
     seed: u64,
     interpolation: Interpolation,
-    source_fps: Option<f64>,
-    target_fps: Option<f64>,
-    source_asf: Option<PathBuf>,
-    target_asf: Option<PathBuf>,
-    up: Option<Axis>,
 }
 
 impl Default for TransferOptions {
@@ -144,11 +145,6 @@ impl Default for TransferOptions {
             extend_beats: false,
             seed: 0,
             interpolation: Interpolation::default(),
-            source_fps: None,
-            target_fps: None,
-            source_asf: None,
-            target_asf: None,
-            up: None,
         }
     }
 }
@@ -195,26 +191,6 @@ impl TransferOptions {
     /// Interpolation of the time map between matched pairs.
     pub fn interpolation(&self) -> Interpolation {
         self.interpolation
-    }
-    /// The source file's real frame rate, overriding its header.
-    pub fn source_fps(&self) -> Option<f64> {
-        self.source_fps
-    }
-    /// The target file's real frame rate, overriding its header.
-    pub fn target_fps(&self) -> Option<f64> {
-        self.target_fps
-    }
-    /// ASF skeleton of an AMC source.
-    pub fn source_asf(&self) -> Option<&PathBuf> {
-        self.source_asf.as_ref()
-    }
-    /// ASF skeleton of an AMC target.
-    pub fn target_asf(&self) -> Option<&PathBuf> {
-        self.target_asf.as_ref()
-    }
-    /// World up axis of the files, overriding detection.
-    pub fn up(&self) -> Option<Axis> {
-        self.up
     }
 }
 
@@ -267,27 +243,6 @@ impl TransferOptionsBuilder {
         self.o.interpolation = interpolation;
         self
     }
-    pub fn source_fps(mut self, fps: f64) -> Self {
-        self.o.source_fps = Some(fps);
-        self
-    }
-    pub fn target_fps(mut self, fps: f64) -> Self {
-        self.o.target_fps = Some(fps);
-        self
-    }
-    pub fn source_asf(mut self, path: impl Into<PathBuf>) -> Self {
-        self.o.source_asf = Some(path.into());
-        self
-    }
-    pub fn target_asf(mut self, path: impl Into<PathBuf>) -> Self {
-        self.o.target_asf = Some(path.into());
-        self
-    }
-    pub fn up(mut self, up: Axis) -> Self {
-        self.o.up = Some(up);
-        self
-    }
-
     /// Checks every option and returns them.
     pub fn build(self) -> Result<TransferOptions> {
         let o = self.o;
@@ -304,12 +259,6 @@ impl TransferOptionsBuilder {
         rate("fps", o.fps)?;
         if let Some(v) = o.output_fps {
             rate("output-fps", v)?;
-        }
-        if let Some(v) = o.source_fps {
-            rate("source-fps", v)?;
-        }
-        if let Some(v) = o.target_fps {
-            rate("target-fps", v)?;
         }
         if let Some(w) = o.window {
             if w < 4 {
@@ -371,6 +320,6 @@ mod tests {
         assert_eq!("WARP".parse::<Method>().unwrap(), Method::Warp);
         assert_eq!("gpdm".parse::<Method>().unwrap(), Method::Gpdm);
         assert!("spline".parse::<Method>().is_err());
-        assert!(parse_preset("dance").is_ok() && parse_preset("tango").is_err());
+        assert!("dance".parse::<Preset>().is_ok() && "tango".parse::<Preset>().is_err());
     }
 }

@@ -1,12 +1,15 @@
-//! JSON forms of the results, with the field names the command-line contract fixes
-//! (`beats`, `features`, transfer report). Other tools read these: add fields, rename
-//! none.
+//! The reports: what the command line prints as JSON and what the Python binding returns
+//! as a dict, from the same serde types, so the two cannot drift apart. The field names
+//! are a contract other tools read: add fields, rename none.
 
-use serde_json::{json, Map, Value};
+use serde::Serialize;
+use serde_json::{json, Value};
 
 use onbeat_features::Features;
+use onbeat_retime::GpdmSummary;
 use onbeat_rhythm::Rhythm;
 
+use crate::options::Method;
 use crate::transfer::{Timings, Transfer};
 
 /// `{fps, frames, candidates, beats, period, afpr, tempo_bpm, curve}`.
@@ -39,37 +42,83 @@ pub fn features_json(f: &Features) -> Value {
 
 /// `{stage: seconds, ..., total}`.
 pub fn timings_json(t: &Timings) -> Value {
-    let mut m = Map::new();
-    for (stage, s) in &t.0 {
-        m.insert(stage.clone(), json!(s));
-    }
-    m.insert("total".into(), json!(t.total()));
-    Value::Object(m)
+    serde_json::to_value(t).unwrap_or(Value::Null)
 }
 
-/// The transfer report: `beats`, `feature_points`, `matches` ([target feature frame,
-/// source beat frame]), `output_frames`, `output_fps`, `seconds` per stage, and the
-/// details (period, AFPR, tempo, weights, method, the target time of every output frame).
-pub fn transfer_json(t: &Transfer, method: &str, source: &str, target: &str) -> Value {
-    json!({
-        "source": source,
-        "target": target,
-        "method": method,
-        "fps": t.fps,
-        "beats": t.beats,
-        "source_beats": t.rhythm.beats,
-        "candidates": t.rhythm.candidates,
-        "period": t.rhythm.period,
-        "afpr": t.rhythm.afpr,
-        "tempo_bpm": t.rhythm.tempo_bpm,
-        "feature_points": t.features.points,
-        "weights": t.features.weights,
-        "matches": t.matches.iter().map(|&(v, u)| [v, u]).collect::<Vec<_>>(),
-        "output_frames": t.output_frames(),
-        "output_fps": t.output_fps(),
-        "target_times": t.target_times,
-        "variance": t.variance,
-        "gpdm": t.gpdm,
-        "seconds": timings_json(&t.timings),
-    })
+/// The report of one transfer: `onbeat transfer --report/--json` writes it, the binding's
+/// `transfer` returns it as a dict (with the output channels beside it). Frames are
+/// analysis frames at `fps` unless named otherwise.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TransferReport {
+    /// The source's and the target's names (file names, or "source"/the target's name).
+    pub source: String,
+    pub target: String,
+    /// The re-timing method.
+    pub method: Method,
+    /// The analysis rate R.
+    pub fps: f64,
+    /// The beats matched against: the source's, extended by its period with
+    /// `extend_beats` when it had fewer beats than the target feature points.
+    pub beats: Vec<usize>,
+    /// The source's own beats (before any extension).
+    pub source_beats: Vec<usize>,
+    /// Beat candidates (extrema of the rhythm curve).
+    pub candidates: Vec<usize>,
+    /// Reference period (frames), average frames per rhythm, tempo.
+    pub period: f64,
+    pub afpr: f64,
+    pub tempo_bpm: f64,
+    /// The source's rhythm curve, one value per analysis frame.
+    pub rhythm_curve: Vec<f64>,
+    /// The target's feature points, the weights that found them and the feature curve.
+    pub feature_points: Vec<usize>,
+    pub weights: [f64; 3],
+    pub feature_curve: Vec<f64>,
+    /// Pairs `[target feature frame, beat frame]`.
+    pub matches: Vec<[usize; 2]>,
+    /// Output frames and rate (the output shares the source's timeline).
+    pub output_frames: usize,
+    pub output_fps: f64,
+    /// Target seconds shown at every output frame.
+    pub target_times: Vec<f64>,
+    /// Per-output-frame predictive variance (GPDM only, else null).
+    pub variance: Option<Vec<f64>>,
+    /// The learned model's summary (GPDM only, else null).
+    pub gpdm: Option<GpdmSummary>,
+    /// Seconds per stage, in the order they ran, and `total`.
+    pub seconds: Timings,
+}
+
+impl TransferReport {
+    /// The report of `t`.
+    pub fn of(t: &Transfer) -> Self {
+        TransferReport {
+            source: t.source_name.clone(),
+            target: t.target_name.clone(),
+            method: t.method,
+            fps: t.fps,
+            beats: t.beats.clone(),
+            source_beats: t.rhythm.beats.clone(),
+            candidates: t.rhythm.candidates.clone(),
+            period: t.rhythm.period,
+            afpr: t.rhythm.afpr,
+            tempo_bpm: t.rhythm.tempo_bpm,
+            rhythm_curve: t.rhythm.curve.clone(),
+            feature_points: t.features.points.clone(),
+            weights: t.features.weights,
+            feature_curve: t.features.curve.clone(),
+            matches: t.matches.iter().map(|&(v, u)| [v, u]).collect(),
+            output_frames: t.output_frames(),
+            output_fps: t.output_fps(),
+            target_times: t.target_times.clone(),
+            variance: t.variance.clone(),
+            gpdm: t.gpdm.clone(),
+            seconds: t.timings.clone(),
+        }
+    }
+
+    /// The report as a JSON value.
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).unwrap_or(Value::Null)
+    }
 }

@@ -2,7 +2,7 @@
 //! bringing joint positions to the analysis rate.
 
 use onbeat_features::{FeatureParams, Features};
-use onbeat_motion::JointPositions;
+use onbeat_motion::{JointPositions, Motion};
 use onbeat_rhythm::{Rhythm, RhythmParams};
 
 use crate::error::{Error, Result};
@@ -57,9 +57,19 @@ pub(crate) fn feature_params(options: &TransferOptions, input: &str) -> Result<F
     }
 }
 
+/// Global joint positions of `motion` at the analysis rate `fps`: the motion is resampled
+/// first (rotations by slerp, so bones keep their lengths) unless it is already at `fps`.
+pub fn analysis_positions(motion: &Motion, fps: f64) -> Result<JointPositions> {
+    if (motion.fps - fps).abs() <= SAME_RATE * fps {
+        Ok(motion.positions())
+    } else {
+        Ok(motion.resample(fps)?.positions())
+    }
+}
+
 /// `positions` at `fps`: unchanged when already at that rate, else linearly interpolated
 /// (positions of a rigid skeleton between two close frames; a [`onbeat_motion::Motion`]
-/// is better resampled by slerp before FK, which the file helpers do).
+/// is better resampled by slerp before FK: [`analysis_positions`]).
 pub fn at_rate(positions: &JointPositions, fps: f64, input: &str) -> Result<JointPositions> {
     check_positions(positions, input)?;
     if (positions.fps - fps).abs() <= SAME_RATE * fps {

@@ -6,13 +6,13 @@ use std::time::Instant;
 use onbeat_features::Features;
 use onbeat_matching::{extend_beats, match_points};
 use onbeat_motion::{JointPositions, Motion};
-use onbeat_retime::{warp_motion, TimeMap, WarpParams};
+use onbeat_retime::{retime_gpdm, warp_motion, GpdmRetimeParams, GpdmSummary, TimeMap, WarpParams};
 use onbeat_rhythm::Rhythm;
+use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::error::{Error, Result};
-use crate::gpdm_method::{retime_method_gpdm, GpdmSummary};
 use crate::options::{Method, TransferOptions};
-use crate::stages::{analyse_features, analyse_rhythm};
+use crate::stages::{analyse_features, analyse_rhythm, analysis_positions};
 
 /// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -37,11 +37,35 @@ impl Timings {
     pub fn total(&self) -> f64 {
         self.0.iter().map(|(_, t)| t).sum()
     }
+
+    /// These stages, then `later`'s (a caller's loading before the pipeline's stages).
+    pub fn then(mut self, later: Timings) -> Timings {
+        self.0.extend(later.0);
+        self
+    }
+}
+
+impl Serialize for Timings {
+    /// `{stage: seconds, ..., total}`, stages in the order they ran.
+    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len() + 1))?;
+        for (stage, seconds) in &self.0 {
+            map.serialize_entry(stage, seconds)?;
+        }
+        map.serialize_entry("total", &self.total())?;
+        map.end()
+    }
 }
 
 /// The result of [`transfer`].
 #[derive(Debug, Clone)]
 pub struct Transfer {
+    /// The source's name in messages and the report (a file name, or "source").
+    pub source_name: String,
+    /// The target's name (its motion's name, or "target").
+    pub target_name: String,
+    /// The re-timing method used.
+    pub method: Method,
     /// The re-timed target, on the target's skeleton, on the source's timeline (output
     /// time t is source time t) at [`Transfer::output_fps`].
     pub motion: Motion,
@@ -69,29 +93,6 @@ pub struct Transfer {
 }
 
 impl Transfer {
-    pub(crate) fn assemble(
-        rhythm: Rhythm,
-        features: Features,
-        matched: Matched,
-        (retimed, gpdm): (Retimed, Option<GpdmSummary>),
-        fps: f64,
-        timings: Timings,
-    ) -> Self {
-        Transfer {
-            gpdm,
-            motion: retimed.motion,
-            rhythm,
-            features,
-            beats: matched.beats,
-            matches: matched.matches,
-            time_map: retimed.time_map,
-            target_times: retimed.target_times,
-            variance: retimed.variance,
-            fps,
-            timings,
-        }
-    }
-
     /// Number of output frames.
     pub fn output_frames(&self) -> usize {
         self.motion.frames()
@@ -114,31 +115,88 @@ pub fn transfer(
     target: &Motion,
     options: &TransferOptions,
 ) -> Result<Transfer> {
+    run(
+        source,
+        "source",
+        target_positions,
+        target,
+        options,
+        Timings::default(),
+    )
+}
+
+/// [`transfer`] from two motions (loaded files, samples): their joint positions at the
+/// analysis rate come from the motions resampled by slerp, then forward kinematics
+/// (timed as `positions`). Names in errors: the motions' names (a loader sets the file
+/// name).
+pub fn transfer_motions(
+    source: &Motion,
+    target: &Motion,
+    options: &TransferOptions,
+) -> Result<Transfer> {
     let mut timings = Timings::default();
-    let tname = if target.name.is_empty() {
-        "target"
+    let (source_positions, target_positions) = timings.time("positions", || {
+        Ok::<_, Error>((
+            analysis_positions(source, options.fps())?,
+            analysis_positions(target, options.fps())?,
+        ))
+    })?;
+    run(
+        &source_positions,
+        name_or(&source.name, "source"),
+        &target_positions,
+        target,
+        options,
+        timings,
+    )
+}
+
+fn name_or<'a>(name: &'a str, default: &'a str) -> &'a str {
+    if name.is_empty() {
+        default
     } else {
-        target.name.as_str()
-    };
+        name
+    }
+}
+
+/// The stages, in order, each timed: the one pipeline behind [`transfer`] and
+/// [`transfer_motions`].
+fn run(
+    source: &JointPositions,
+    sname: &str,
+    target_positions: &JointPositions,
+    target: &Motion,
+    options: &TransferOptions,
+    mut timings: Timings,
+) -> Result<Transfer> {
+    let tname = name_or(&target.name, "target");
     check_same_span(target_positions, target, tname)?;
-    let rhythm = timings.time("rhythm", || analyse_rhythm(source, options, "source"))?;
+    let rhythm = timings.time("rhythm", || analyse_rhythm(source, options, sname))?;
     let features = timings.time("features", || {
         analyse_features(target_positions, options, tname)
     })?;
     let matched = timings.time("matching", || {
-        match_to_beats(&rhythm, &features, options, "source", tname)
+        match_to_beats(&rhythm, &features, options, sname, tname)
     })?;
-    let (retimed, gpdm) = timings.time("retime", || {
-        retime_reporting(target, &matched.matches, options, tname)
+    let retimed = timings.time("retime", || {
+        retime(target, &matched.matches, options, tname)
     })?;
-    Ok(Transfer::assemble(
+    Ok(Transfer {
+        source_name: sname.to_string(),
+        target_name: tname.to_string(),
+        method: options.method(),
+        motion: retimed.motion,
         rhythm,
         features,
-        matched,
-        (retimed, gpdm),
-        options.fps(),
+        beats: matched.beats,
+        matches: matched.matches,
+        time_map: retimed.time_map,
+        target_times: retimed.target_times,
+        variance: retimed.variance,
+        gpdm: retimed.gpdm,
+        fps: options.fps(),
         timings,
-    ))
+    })
 }
 
 /// Feature points matched to beats.
@@ -159,6 +217,8 @@ pub struct Retimed {
     pub target_times: Vec<f64>,
     /// Per-frame predictive variance, for methods that have one (GPDM).
     pub variance: Option<Vec<f64>>,
+    /// The learned model's summary (GPDM only).
+    pub gpdm: Option<GpdmSummary>,
 }
 
 /// The feature points are found on `positions` and applied to `motion`: both must cover
@@ -205,11 +265,12 @@ pub fn match_to_beats(
     target_name: &str,
 ) -> Result<Matched> {
     let points = &features.points;
-    let beats = if options.extend_beats() && rhythm.beats.len() < points.len() {
-        extend_beats(&rhythm.beats, rhythm.period, points.len())
-    } else {
-        rhythm.beats.clone()
-    };
+    let beats = beats_to_match(
+        &rhythm.beats,
+        rhythm.period,
+        points.len(),
+        options.extend_beats(),
+    );
     let matches = match_points(&beats, points).map_err(|source| Error::Matching {
         source_name: source_name.to_string(),
         target: target_name.to_string(),
@@ -218,50 +279,69 @@ pub fn match_to_beats(
     Ok(Matched { beats, matches })
 }
 
+/// The beats to match `points` feature points against: `beats`, extended by `period` when
+/// `extend` is on and there are fewer beats than points (the one place of that rule:
+/// the pipeline and the binding's `match_points` use it).
+pub fn beats_to_match(beats: &[usize], period: f64, points: usize, extend: bool) -> Vec<usize> {
+    if extend && beats.len() < points {
+        extend_beats(beats, period, points)
+    } else {
+        beats.to_vec()
+    }
+}
+
 /// The time map through `matches` (analysis frames) and the re-timed target, with the
-/// target time of each output frame and, for methods that have one, a per-frame variance.
+/// target time of each output frame and, for methods that have one, a per-frame variance
+/// and the learned model's summary.
 pub fn retime(
     target: &Motion,
     matches: &[(usize, usize)],
     options: &TransferOptions,
     target_name: &str,
 ) -> Result<Retimed> {
-    Ok(retime_reporting(target, matches, options, target_name)?.0)
-}
-
-/// [`retime`], with the learned model's summary when the method is `gpdm`.
-pub fn retime_reporting(
-    target: &Motion,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    target_name: &str,
-) -> Result<(Retimed, Option<GpdmSummary>)> {
     let r = options.fps();
-    let wrap = |source| Error::Retime {
-        input: target_name.to_string(),
-        source,
-    };
-    let pairs: Vec<(f64, f64)> = matches
-        .iter()
-        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
-        .collect();
-    let map = TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
     match options.method() {
         Method::Warp => {
+            let wrap = |source| Error::Retime {
+                input: target_name.to_string(),
+                source,
+            };
+            let pairs: Vec<(f64, f64)> = matches
+                .iter()
+                .map(|&(v, u)| (v as f64 / r, u as f64 / r))
+                .collect();
+            let map =
+                TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
             let params = WarpParams::new(options.output_fps(), target.up.unit());
             let motion = warp_motion(target, &map, &params).map_err(wrap)?;
             let target_times = map.sample(params.fps, motion.frames());
-            let retimed = Retimed {
+            Ok(Retimed {
                 motion,
                 time_map: map,
                 target_times,
                 variance: None,
-            };
-            Ok((retimed, None))
+                gpdm: None,
+            })
         }
         Method::Gpdm => {
-            let (retimed, summary) = retime_method_gpdm(target, matches, options, target_name)?;
-            Ok((retimed, Some(summary)))
+            let params = GpdmRetimeParams::new(
+                r,
+                options.output_fps(),
+                options.interpolation(),
+                options.seed(),
+            );
+            let out = retime_gpdm(target, matches, &params).map_err(|source| Error::Gpdm {
+                input: target_name.to_string(),
+                source,
+            })?;
+            let gpdm = Some(out.summary());
+            Ok(Retimed {
+                motion: out.motion,
+                time_map: out.time_map,
+                target_times: out.target_times,
+                variance: Some(out.variance),
+                gpdm,
+            })
         }
     }
 }

@@ -3,14 +3,27 @@
 
 use std::path::{Path, PathBuf};
 
-use onbeat::files::{analysis_positions, load_motion, transfer_files};
 use onbeat::sample::{make_sample, Sample};
-use onbeat::{beat_hits, transfer, Interpolation, Preset, TransferOptions};
+use onbeat::{analysis_positions, beat_hits, load, save_bvh, transfer, transfer_motions};
+use onbeat::{Interpolation, LoadOptions, Preset, Transfer, TransferOptions};
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
 fn cmu(name: &str) -> PathBuf {
     Path::new(CMU).join(name)
+}
+
+/// 60_10 (60 fps data, its header says 120) onto 02_01, written to `out`.
+fn salsa_onto_walk(options: &TransferOptions, out: &Path) -> Transfer {
+    let at_60 = LoadOptions {
+        input_fps: Some(60.0),
+        ..LoadOptions::default()
+    };
+    let source = load(&cmu("60_10_scaled.bvh"), &at_60).unwrap();
+    let target = load(&cmu("02_01.amc"), &LoadOptions::default()).unwrap();
+    let t = transfer_motions(&source, &target, options).unwrap();
+    save_bvh(&t.motion, out).unwrap();
+    t
 }
 
 fn scratch(test: &str) -> PathBuf {
@@ -28,20 +41,13 @@ fn salsa_onto_walk_puts_feature_points_on_beats() {
         Interpolation::Linear,
     ] {
         let options = TransferOptions::builder()
-            .source_fps(60.0)
             .preset(Preset::Walk)
             .interpolation(interpolation)
             .build()
             .unwrap();
         let dir = scratch("salsa");
         let out = dir.join("out.bvh");
-        let t = transfer_files(
-            &cmu("60_10_scaled.bvh"),
-            &cmu("02_01.amc"),
-            Some(&out),
-            &options,
-        )
-        .unwrap();
+        let t = salsa_onto_walk(&options, &out);
         assert!(t.matches.len() >= 3, "only {} matches", t.matches.len());
         assert_eq!(t.output_fps(), 30.0);
         // The output shares the source's timeline: the last matched beat is inside it.
@@ -49,7 +55,7 @@ fn salsa_onto_walk_puts_feature_points_on_beats() {
         assert!(t.output_frames() > last_beat);
 
         // Found again on the output as written to disk and read back.
-        let written = load_motion(&out, None, None, None).unwrap();
+        let written = load(&out, &LoadOptions::default()).unwrap();
         assert_eq!(written.frames(), t.output_frames());
         let positions = analysis_positions(&written, options.fps()).unwrap();
         let hits = beat_hits(&positions, &t.matches, &options).unwrap();
@@ -66,17 +72,11 @@ fn salsa_onto_walk_puts_feature_points_on_beats() {
 
 #[test]
 fn written_output_reads_back_as_the_same_motion() {
-    let options = TransferOptions::builder().source_fps(60.0).build().unwrap();
+    let options = TransferOptions::builder().build().unwrap();
     let dir = scratch("readback");
     let out = dir.join("out.bvh");
-    let t = transfer_files(
-        &cmu("60_10_scaled.bvh"),
-        &cmu("02_01.amc"),
-        Some(&out),
-        &options,
-    )
-    .unwrap();
-    let back = load_motion(&out, None, None, None).unwrap();
+    let t = salsa_onto_walk(&options, &out);
+    let back = load(&out, &LoadOptions::default()).unwrap();
     assert_eq!(back.frames(), t.motion.frames());
     assert!((back.fps - t.motion.fps).abs() < 1e-6);
     let (a, b) = (t.motion.positions(), back.positions());

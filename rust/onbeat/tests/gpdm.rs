@@ -10,11 +10,10 @@
 
 use std::path::{Path, PathBuf};
 
-use onbeat::files::{analysis_positions, load_motion};
-use onbeat::gpdm_method::retime_gpdm;
-use onbeat::{analyse_features, analyse_rhythm, beat_hits, match_to_beats, JointPositions};
+use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
+use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
+use onbeat::{load, JointPositions, LoadOptions};
 use onbeat::{Preset, TransferOptions};
-use onbeat_gpdm::GpdmParams;
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
@@ -64,14 +63,23 @@ fn acceleration(p: &JointPositions, i: usize) -> f64 {
 #[test]
 fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     let options = TransferOptions::builder()
-        .source_fps(60.0)
         .preset(Preset::Walk)
         .seed(3)
         .build()
         .unwrap();
     let fps = options.fps();
-    let source = load_motion(&cmu("60_10_scaled.bvh"), options.source_fps(), None, None).unwrap();
-    let target = load_motion(&cmu("02_01.amc"), None, None, None).unwrap();
+    let at_60 = LoadOptions {
+        input_fps: Some(60.0),
+        ..LoadOptions::default()
+    };
+    let source = load(&cmu("60_10_scaled.bvh"), &at_60).unwrap();
+    let target = load(&cmu("02_01.amc"), &LoadOptions::default()).unwrap();
+    let params = GpdmRetimeParams::new(
+        fps,
+        options.output_fps(),
+        options.interpolation(),
+        options.seed(),
+    );
     let sp = analysis_positions(&source, fps).unwrap();
     let tp = analysis_positions(&target, fps).unwrap();
     let rhythm = analyse_rhythm(&sp, &options, "60_10").unwrap();
@@ -79,16 +87,9 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     let matched = match_to_beats(&rhythm, &features, &options, "60_10", "02_01").unwrap();
     assert!(matched.matches.len() >= 3, "{:?}", matched.matches);
 
-    let out = retime_gpdm(
-        &target,
-        &matched.matches,
-        &options,
-        &GpdmParams::new(),
-        "02_01",
-    )
-    .unwrap();
-    let motion = &out.retimed.motion;
-    let variance = out.retimed.variance.as_ref().unwrap();
+    let out = retime_gpdm(&target, &matched.matches, &params).unwrap();
+    let motion = &out.motion;
+    let variance = &out.variance;
     assert_eq!(variance.len(), motion.frames());
     assert!(variance.iter().all(|v| v.is_finite() && *v >= 0.0));
     assert!(out.objective() < out.gpdm.model().objective_initial);
@@ -136,7 +137,7 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     let warp = onbeat::retime(&target, &matched.matches, &options, "02_01").unwrap();
     let wp = analysis_positions(&warp.motion, fps).unwrap();
     let (gpdm_err, warp_err) = (nearest_pose_error(&op, &tp), nearest_pose_error(&wp, &tp));
-    let times = &out.retimed.target_times;
+    let times = &out.target_times;
     let (t0, t1) = (times[0], times[times.len() - 1]);
     let target_travel = root_travel(
         &tp,
@@ -159,13 +160,6 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     );
 
     // Same seed, same synthesis.
-    let again = retime_gpdm(
-        &target,
-        &matched.matches,
-        &options,
-        &GpdmParams::new(),
-        "02_01",
-    )
-    .unwrap();
-    assert_eq!(again.retimed.motion, *motion);
+    let again = retime_gpdm(&target, &matched.matches, &params).unwrap();
+    assert_eq!(again.motion, *motion);
 }

@@ -1,4 +1,4 @@
-//! `--method gpdm`: re-timing in the latent space of a GPDM of the target
+//! The GPDM re-timing method (`--method gpdm`), beside the warp: re-timing in the latent space of a GPDM of the target
 //! (ALGORITHM.md section 4, "gpdm", and section 5).
 //!
 //! 1. The target is brought to the analysis rate R and encoded as channel vectors by
@@ -16,7 +16,7 @@
 //!    Measured on 60_10 -> 02_01 (`examples/gpdm_joins.rs`): beat offsets [0, 0, -1, 1],
 //!    joint acceleration at the four joins 3.0, 2.0, 4.8, 5.6 against 3.4, 2.3, 7.7, 6.6
 //!    for the warp; anchoring at a monotone cubic time map's frames instead gave slightly
-//!    larger join accelerations, so it is only an option (`retime_gpdm_with`). Consecutive segments share their key frame,
+//!    larger join accelerations, so it is only an option (`GpdmRetimeParams::follow_map`). Consecutive segments share their key frame,
 //!    so the joined latent path has no jump.
 //! 4. Poses by mean prediction, the predictive variance per frame as reliability, the
 //!    rate channels scaled by the local playback speed, decoded back to a motion (root
@@ -25,67 +25,28 @@
 //!    it differs from R. Output poses stay near the target's: mean distance to the
 //!    nearest target pose 0.087 (warp 0.067; 0.22 before the speed scaling).
 
-use std::path::Path;
-
 use nalgebra::DMatrix;
-pub use onbeat_gpdm;
-use onbeat_gpdm::{read_matrix_csv, Gpdm, GpdmError, GpdmParams, SegmentSampler};
-use onbeat_motion::{Axis, Motion, MotionError};
-use onbeat_retime::{ChannelEncoding, Column, RetimeError, TimeMap};
+use onbeat_gpdm::{Gpdm, GpdmError, GpdmParams, SegmentSampler};
+use onbeat_motion::{Motion, MotionError};
 use thiserror::Error;
 
-use crate::options::TransferOptions;
-use crate::transfer::Retimed;
+use crate::{ChannelEncoding, Column, Interpolation, RetimeError, TimeMap};
 
-/// What can go wrong in the GPDM re-timing.
+/// What can go wrong in the GPDM re-timing (the caller names the input).
 #[derive(Debug, Error)]
-pub enum GpdmMethodError {
+pub enum GpdmRetimeError {
     /// Resampling the target failed.
     #[error(transparent)]
     Motion(#[from] MotionError),
-    /// Encoding, time map or decoding failed on `input`.
-    #[error("{input}: re-timing: {source}")]
-    Retime {
-        input: String,
-        #[source]
-        source: RetimeError,
-    },
-    /// Learning or sampling the GPDM failed on `input`.
-    #[error("{input}: GPDM: {source}")]
-    Gpdm {
-        input: String,
-        #[source]
-        source: GpdmError,
-    },
+    /// Encoding, time map or decoding failed.
+    #[error("re-timing: {0}")]
+    Retime(#[from] RetimeError),
+    /// Learning or sampling the GPDM failed.
+    #[error("GPDM: {0}")]
+    Model(#[from] GpdmError),
     /// The matches do not describe a re-timing.
-    #[error("{input}: GPDM re-timing: {reason}")]
-    Matches { input: String, reason: String },
-    /// Loading a motion file failed.
-    #[error(transparent)]
-    Pipeline(#[from] crate::Error),
-    /// The requested frame range is not inside the clip.
-    #[error("{input}: frames {from}:{to} are not inside its {frames} frames")]
-    Frames {
-        input: String,
-        from: usize,
-        to: usize,
-        frames: usize,
-    },
-}
-
-impl From<GpdmMethodError> for crate::Error {
-    /// Until the pipeline's error enum has a GPDM variant, GPDM failures travel as an
-    /// `Output` error whose message is the full GPDM message (it names the input).
-    fn from(e: GpdmMethodError) -> Self {
-        match e {
-            GpdmMethodError::Pipeline(inner) => inner,
-            GpdmMethodError::Motion(m) => crate::Error::Motion(m),
-            other => crate::Error::Output {
-                path: "gpdm".to_string(),
-                reason: other.to_string(),
-            },
-        }
-    }
+    #[error("GPDM re-timing: no matched feature points")]
+    NoMatches,
 }
 
 /// What `transfer --method gpdm` adds to the report.
@@ -104,106 +65,29 @@ pub struct GpdmSummary {
     pub pose_dim: usize,
 }
 
-/// The hook for [`crate::transfer::retime`]'s `Method::Gpdm` arm: the same signature as
-/// the warp path, default GPDM parameters, sampler seeded by `options.seed()`.
-pub fn retime_method_gpdm(
-    target: &Motion,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    target_name: &str,
-) -> crate::Result<(Retimed, GpdmSummary)> {
-    let out = retime_gpdm(target, matches, options, &GpdmParams::new(), target_name)?;
-    let m = out.gpdm.model();
-    let summary = GpdmSummary {
-        objective: m.objective,
-        objective_initial: m.objective_initial,
-        iterations: m.iterations,
-        training_seconds: m.seconds,
-        training_frames: out.gpdm.latent().nrows(),
-        pose_dim: out.gpdm.pose_dim(),
-    };
-    Ok((out.retimed, summary))
-}
-
-/// What the GPDM learns from a motion file.
+/// What the GPDM learns from a motion.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Channels {
     /// The channel vectors of [`ChannelEncoding`] (what `--method gpdm` re-times), with
     /// the non-rotation columns rescaled as in [`retime_gpdm`].
     Angles,
     /// Global joint positions minus the root's, non-root joints, x y z per joint: the
-    /// paper's representation (and that of the shared CSV oracle), for analysis. For AMC
-    /// files the joint of a bone is its end, as in CMU's data (frames 14:149, 0-based, of
-    /// 02_01.amc give the oracle matrix).
+    /// paper's representation (and that of the shared CSV oracle), for analysis.
     Positions,
 }
 
-/// Where a GPDM training matrix comes from.
-#[derive(Debug, Clone, Default)]
-pub struct TrainingInput<'a> {
-    /// Inclusive frame range of the file (before any resampling).
-    pub frames: Option<(usize, usize)>,
-    /// The file's real rate, overriding its header.
-    pub input_fps: Option<f64>,
-    /// Rate to resample to (default: the file's own).
-    pub fps: Option<f64>,
-    /// ASF skeleton of an AMC file.
-    pub asf: Option<&'a Path>,
-    /// World up axis override.
-    pub up: Option<Axis>,
-}
-
-/// The training matrix (one frame a row) of a motion file or a `.csv` matrix (taken as
-/// the pose vectors as they are; the trainer centres them).
+/// The training matrix (one frame a row) of `motion`. With `bone_ends` (ASF/AMC data,
+/// whose joints sit at their bone's start) a joint's position is its bone's end, as in
+/// CMU's data (frames 14:149, 0-based, of 02_01.amc give the oracle matrix).
 pub fn training_matrix(
-    path: &Path,
+    motion: &Motion,
     channels: Channels,
-    input: &TrainingInput,
-) -> Result<DMatrix<f64>, GpdmMethodError> {
-    let name = crate::files::display_name(path);
-    let range = |n: usize| -> Result<(usize, usize), GpdmMethodError> {
-        match input.frames {
-            None => Ok((0, n.saturating_sub(1))),
-            Some((a, b)) if a <= b && b < n => Ok((a, b)),
-            Some((a, b)) => Err(GpdmMethodError::Frames {
-                input: name.clone(),
-                from: a,
-                to: b,
-                frames: n,
-            }),
-        }
-    };
-    let is_csv = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("csv"));
-    if is_csv {
-        let y = read_matrix_csv(path).map_err(|source| GpdmMethodError::Gpdm {
-            input: name.clone(),
-            source,
-        })?;
-        let (a, b) = range(y.nrows())?;
-        return Ok(y.rows(a, b - a + 1).clone_owned());
-    }
-    let mut motion = crate::files::load_motion(path, input.input_fps, input.asf, input.up)?;
-    let (a, b) = range(motion.frames())?;
-    motion.poses = motion.poses[a..=b].to_vec();
-    if let Some(fps) = input.fps {
-        motion = motion.resample(fps)?;
-    }
+    bone_ends: bool,
+) -> Result<DMatrix<f64>, GpdmRetimeError> {
     match channels {
         Channels::Angles => {
-            let encoding = ChannelEncoding::fit(&motion, motion.up.unit()).map_err(|source| {
-                GpdmMethodError::Retime {
-                    input: name.clone(),
-                    source,
-                }
-            })?;
-            let mut y = encoding
-                .encode(&motion)
-                .map_err(|source| GpdmMethodError::Retime {
-                    input: name.clone(),
-                    source,
-                })?;
+            let encoding = ChannelEncoding::fit(motion, motion.up.unit())?;
+            let mut y = encoding.encode(motion)?;
             let scales = column_scales(encoding.columns(), &y);
             for (k, s) in scales.iter().enumerate() {
                 y.column_mut(k).unscale_mut(*s);
@@ -213,9 +97,6 @@ pub fn training_matrix(
         Channels::Positions => {
             // ASF/AMC joints sit at their bone's start; CMU's (and the paper's) joint
             // positions are the bone ends: the first child's start, or the end site.
-            let bone_ends = path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("amc"));
             let skeleton = &motion.skeleton;
             let count = skeleton.len();
             let first_child: Vec<Option<usize>> = (0..count)
@@ -242,11 +123,49 @@ pub fn training_matrix(
     }
 }
 
+/// How the GPDM method re-times: the rates and time map of the pipeline, the model's
+/// learning parameters and the seeded segment sampler.
+#[derive(Debug, Clone)]
+pub struct GpdmRetimeParams {
+    /// The analysis rate R (the matches are in its frames).
+    pub fps: f64,
+    /// The output rate.
+    pub output_fps: f64,
+    /// The time map between matched pairs.
+    pub interpolation: Interpolation,
+    /// How the GPDM is learned.
+    pub model: GpdmParams,
+    /// How each segment is drawn (seeded).
+    pub sampler: SegmentSampler,
+    /// Anchors at the time map's target frames (else equally spaced between the keys).
+    pub follow_map: bool,
+}
+
+impl GpdmRetimeParams {
+    /// Default model and sampler seeded by `seed`, anchors equally spaced.
+    pub fn new(fps: f64, output_fps: f64, interpolation: Interpolation, seed: u64) -> Self {
+        GpdmRetimeParams {
+            fps,
+            output_fps,
+            interpolation,
+            model: GpdmParams::new(),
+            sampler: SegmentSampler::new().seed(seed),
+            follow_map: false,
+        }
+    }
+}
+
 /// The re-timed target and the GPDM that produced it.
 #[derive(Debug, Clone)]
 pub struct GpdmRetimed {
-    /// Motion, time map, target times and per-frame variance (at the output rate).
-    pub retimed: Retimed,
+    /// The re-timed target (at the output rate).
+    pub motion: Motion,
+    /// Output seconds -> target seconds.
+    pub time_map: TimeMap,
+    /// Target time (seconds) shown at every output frame.
+    pub target_times: Vec<f64>,
+    /// Per-output-frame predictive variance (the reliability of each pose).
+    pub variance: Vec<f64>,
     /// The learned model (its `model()` has the objective, iterations and seconds).
     pub gpdm: Gpdm,
     /// Per-column scale applied before learning (channel value = model value * scale).
@@ -261,6 +180,18 @@ impl GpdmRetimed {
     /// Training wall-clock seconds.
     pub fn training_seconds(&self) -> f64 {
         self.gpdm.model().seconds
+    }
+    /// What the report says of the model.
+    pub fn summary(&self) -> GpdmSummary {
+        let m = self.gpdm.model();
+        GpdmSummary {
+            objective: m.objective,
+            objective_initial: m.objective_initial,
+            iterations: m.iterations,
+            training_seconds: m.seconds,
+            training_frames: self.gpdm.latent().nrows(),
+            pose_dim: self.gpdm.pose_dim(),
+        }
     }
 }
 
@@ -300,70 +231,34 @@ fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// Re-times `target` through `matches` (analysis frames `(feature point, beat)`) in the
-/// latent space of a GPDM learned with `params`, sampling with the default sampler
-/// seeded by `options.seed()`.
+/// latent space of a GPDM learned with `params.model`, sampling with `params.sampler`.
 pub fn retime_gpdm(
     target: &Motion,
     matches: &[(usize, usize)],
-    options: &TransferOptions,
-    params: &GpdmParams,
-    target_name: &str,
-) -> Result<GpdmRetimed, GpdmMethodError> {
-    let sampler = SegmentSampler::new().seed(options.seed());
-    retime_gpdm_with(
-        target,
-        matches,
-        options,
-        params,
-        &sampler,
-        false,
-        target_name,
-    )
-}
-
-/// [`retime_gpdm`] with an explicit sampler; `follow_map` places the anchors at the time
-/// map's target frames (else equally spaced between the keys).
-pub fn retime_gpdm_with(
-    target: &Motion,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    params: &GpdmParams,
-    sampler: &SegmentSampler,
-    follow_map: bool,
-    target_name: &str,
-) -> Result<GpdmRetimed, GpdmMethodError> {
-    let r = options.fps();
-    let retime_err = |source| GpdmMethodError::Retime {
-        input: target_name.to_string(),
-        source,
-    };
-    let gpdm_err = |source| GpdmMethodError::Gpdm {
-        input: target_name.to_string(),
-        source,
-    };
+    params: &GpdmRetimeParams,
+) -> Result<GpdmRetimed, GpdmRetimeError> {
+    let r = params.fps;
+    let (sampler, follow_map) = (&params.sampler, params.follow_map);
     if matches.is_empty() {
-        return Err(GpdmMethodError::Matches {
-            input: target_name.to_string(),
-            reason: "no matched feature points".into(),
-        });
+        return Err(GpdmRetimeError::NoMatches);
     }
     let at_r = target.resample(r)?;
     let up = target.up.unit();
-    let encoding = ChannelEncoding::fit(&at_r, up).map_err(retime_err)?;
-    let start = encoding.start_of(&at_r).map_err(retime_err)?;
-    let mut y = encoding.encode(&at_r).map_err(retime_err)?;
+    let encoding = ChannelEncoding::fit(&at_r, up)?;
+    let start = encoding.start_of(&at_r)?;
+    let mut y = encoding.encode(&at_r)?;
     let scales = column_scales(encoding.columns(), &y);
     for (k, s) in scales.iter().enumerate() {
         y.column_mut(k).unscale_mut(*s);
     }
-    let gpdm = params.fit(&y).map_err(gpdm_err)?;
+    let gpdm = params.model.fit(&y)?;
 
     // Time map and the target frame (at R) shown at every output frame (at R).
     let pairs: Vec<(f64, f64)> = matches
         .iter()
         .map(|&(v, u)| (v as f64 / r, u as f64 / r))
         .collect();
-    let map = TimeMap::new(&pairs, options.interpolation(), at_r.duration()).map_err(retime_err)?;
+    let map = TimeMap::new(&pairs, params.interpolation, at_r.duration())?;
     let frames = (map.output_end() * r + 1e-9).floor() as usize + 1;
     let last = gpdm.last_clip_frame();
     let shown: Vec<f64> = map
@@ -398,9 +293,7 @@ pub fn retime_gpdm_with(
             };
             times[0] = t0;
             times[n - 1] = t1;
-            let seg = sampler
-                .sample_times(&gpdm, &times, s as u64)
-                .map_err(gpdm_err)?;
+            let seg = sampler.sample_times(&gpdm, &times, s as u64)?;
             for k in 0..n {
                 latent.row_mut(f0 + k).copy_from(&seg.latent.row(k));
             }
@@ -420,7 +313,7 @@ pub fn retime_gpdm_with(
             latent[(0, c)] = p[c];
         }
     }
-    let (mut poses, variance) = gpdm.predict_many(&latent).map_err(gpdm_err)?;
+    let (mut poses, variance) = gpdm.predict_many(&latent)?;
     for (k, s) in scales.iter().enumerate() {
         poses.column_mut(k).scale_mut(*s);
     }
@@ -446,9 +339,9 @@ pub fn retime_gpdm_with(
             }
         }
     }
-    let mut motion = encoding.decode(&poses, r, &start).map_err(retime_err)?;
+    let mut motion = encoding.decode(&poses, r, &start)?;
     motion.name = target.name.clone();
-    let output_fps = options.output_fps();
+    let output_fps = params.output_fps;
     let (motion, variance) = if (output_fps - r).abs() > 1e-9 * r {
         let out = motion.resample(output_fps)?;
         let var = (0..out.frames())
@@ -466,12 +359,10 @@ pub fn retime_gpdm_with(
     };
     let target_times = map.sample(output_fps, motion.frames());
     Ok(GpdmRetimed {
-        retimed: Retimed {
-            motion,
-            time_map: map,
-            target_times,
-            variance: Some(variance),
-        },
+        motion,
+        time_map: map,
+        target_times,
+        variance,
         gpdm,
         column_scales: scales,
     })
