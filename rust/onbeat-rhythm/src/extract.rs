@@ -7,8 +7,8 @@ use crate::error::RhythmError;
 use crate::extrema::local_extrema;
 use crate::params::RhythmParams;
 use crate::signals::motion_signals;
-use crate::tempo::{self, TempoCandidate, TempoSearch};
-use crate::{beats, stpca};
+use crate::tempo::{self, LevelEvidence, TempoCandidate, TempoSearch};
+use crate::{beats, steps, stpca};
 
 /// Rhythm points of a motion.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -33,8 +33,12 @@ pub struct Rhythm {
     pub window: usize,
     /// The tempo candidates considered (best first), to judge the metrical level.
     pub tempo_candidates: Vec<TempoCandidate>,
-    /// Per-signal octave-folded salience at the chosen period (signal name, value).
+    /// Per-signal metrical support at the chosen period (signal name, value).
     pub tempo_votes: Vec<(String, f64)>,
+    /// Which evidence chose the beat level (periodicity, steps or the prior).
+    pub level_evidence: LevelEvidence,
+    /// Frames where a foot starts a step (both feet), the step evidence.
+    pub steps: Vec<usize>,
 }
 
 impl RhythmParams {
@@ -68,6 +72,7 @@ impl RhythmParams {
             return Err(RhythmError::NoExtrema { frames });
         }
         let signals = motion_signals(&pos, &curve);
+        let steps = steps::steps(positions);
         let (min_bpm, max_bpm, center) = self.search_range();
         let search = TempoSearch {
             fps,
@@ -75,6 +80,8 @@ impl RhythmParams {
             max_bpm,
             prior_center_bpm: center,
             prior_sigma_oct: self.prior_sigma_oct,
+            step_period: steps.period,
+            user_range: self.tempo_range.is_some(),
         };
         let estimate = tempo::estimate(&signals, &search, frames);
         let period = estimate.period;
@@ -109,6 +116,8 @@ impl RhythmParams {
             window,
             tempo_candidates: estimate.candidates,
             tempo_votes: estimate.votes,
+            level_evidence: estimate.level,
+            steps: steps.onsets,
         })
     }
 }

@@ -11,10 +11,12 @@
 
 mod beats;
 pub mod error;
+pub mod evaluate;
 pub mod extract;
 pub mod extrema;
 pub mod params;
 pub mod signals;
+mod steps;
 mod stpca;
 pub mod tempo;
 pub mod tempogram;
@@ -22,4 +24,4 @@ pub mod tempogram;
 pub use error::RhythmError;
 pub use extract::Rhythm;
 pub use params::RhythmParams;
-pub use tempo::{TempoCandidate, TempoEstimate};
+pub use tempo::{LevelEvidence, TempoCandidate, TempoEstimate};

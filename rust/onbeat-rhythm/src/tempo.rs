@@ -54,10 +54,16 @@ use crate::signals::Signal;
 use crate::tempogram::{detrend, interp, windowed_acf};
 use serde::Serialize;
 
-/// Centre of the log-normal tempo prior, in BPM (see the module doc for the choice).
-pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 155.0;
-/// Spread of the tempo prior, in octaves (standard deviation of log2 tempo).
-pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 0.7;
+/// Centre of the log-normal tempo prior, in BPM: the middle of the 100-120 BPM where
+/// most dance music is.
+pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 110.0;
+/// Spread of the tempo prior, in octaves: wide, so that it only breaks ties (one octave
+/// off costs a factor 0.8, two octaves 0.41).
+pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 1.5;
+/// Spread of the step evidence, in octaves: the median step interval of the development
+/// dances lies within 0.66-1.5 beats (about +-0.6 octave), while the levels it has to
+/// tell apart are 1 (half/double) or 1.58 (a bar of three) octaves away.
+pub const STEP_SIGMA_OCT: f64 = 0.5;
 
 /// One local maximum of the tempo score, for diagnostics and for the user's judgement.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -68,10 +74,28 @@ pub struct TempoCandidate {
     pub period: f64,
     /// Octave-folded salience summed over the signals.
     pub salience: f64,
+    /// Agreement with the median step interval, in (0, 1] (1 without step evidence).
+    pub steps: f64,
     /// Tempo prior at this tempo, in (0, 1].
     pub prior: f64,
-    /// `salience * prior`: the chosen candidate has the largest.
+    /// `salience * steps * prior`: the chosen candidate has the largest.
     pub score: f64,
+}
+
+/// Which evidence chose the metrical level: the tempo the periodicities alone would
+/// choose, with the steps added, and with the prior added (the result).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct LevelEvidence {
+    /// "periodicity" (the motion's repetitions alone), "steps" (the step interval moved
+    /// the choice to another level), "prior" (a near tie broken by the tempo prior),
+    /// prefixed by "tempo range, " when the user's range bounded the search.
+    pub decided_by: String,
+    /// The tempo of the median step interval, BPM, if the feet stepped.
+    pub step_bpm: Option<f64>,
+    /// The best tempo by metrical support alone, BPM.
+    pub periodicity_bpm: f64,
+    /// The best tempo by support and steps, BPM.
+    pub with_steps_bpm: f64,
 }
 
 /// Result of the tempo analysis.
@@ -81,8 +105,10 @@ pub struct TempoEstimate {
     pub period: f64,
     /// Local maxima of the score, best first.
     pub candidates: Vec<TempoCandidate>,
-    /// Per-signal salience at the chosen period's class (name, folded salience).
+    /// Per-signal metrical support at the chosen period (name, support).
     pub votes: Vec<(String, f64)>,
+    /// Which evidence chose the level.
+    pub level: LevelEvidence,
 }
 
 /// Settings of the tempo search, derived from [`crate::RhythmParams`].
@@ -93,6 +119,10 @@ pub(crate) struct TempoSearch {
     pub max_bpm: f64,
     pub prior_center_bpm: f64,
     pub prior_sigma_oct: f64,
+    /// Median step interval in frames, if the feet stepped.
+    pub step_period: Option<f64>,
+    /// The user bounded the search.
+    pub user_range: bool,
 }
 
 /// Salience of one signal over the period grid.
@@ -166,15 +196,35 @@ fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
     Salience { p0, step, values }
 }
 
-/// Sum of a salience over the octaves of `p`.
-fn folded(s: &Salience, p: f64) -> f64 {
-    (-4..=4).map(|k| s.at(p * 2f64.powi(k))).sum()
+/// Metrical support of the beat period `p` by one signal: its own salience at `p`, the
+/// bar and figure levels above it (2, 3 and 4 beats) at half weight, the half-beat
+/// subdivision at a quarter. Each level away from the beat counts half as much as the
+/// one nearer: a period the motion repeats at itself wins over one it merely divides,
+/// and a bar of three (a waltz) supports its beat as a bar of two or four does, which
+/// folding by octaves alone could not do.
+fn support(s: &Salience, p: f64) -> f64 {
+    s.at(p) + 0.5 * (s.at(2.0 * p) + s.at(3.0 * p) + s.at(4.0 * p)) + 0.25 * s.at(0.5 * p)
+}
+
+/// Agreement of the beat period `p` with the median step interval (see
+/// [`crate::steps`]): a log-normal weight, [`STEP_SIGMA_OCT`] octaves wide.
+fn step_agreement(p: f64, step: Option<f64>) -> f64 {
+    match step {
+        Some(q) => {
+            let z = (p / q).log2() / STEP_SIGMA_OCT;
+            (-0.5 * z * z).exp()
+        }
+        None => 1.0,
+    }
 }
 
 fn prior(bpm: f64, center: f64, sigma_oct: f64) -> f64 {
     let z = (bpm / center).log2() / sigma_oct;
     (-0.5 * z * z).exp()
 }
+
+/// One trial period on the grid: (period, metrical support, step agreement, prior).
+type GridPoint = (f64, f64, f64, f64);
 
 /// Estimate the reference beat period of a clip from its signals.
 pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) -> TempoEstimate {
@@ -190,41 +240,44 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
     let n = ((p_max / p_min).ln() / ratio.ln()).ceil() as usize + 1;
     let grid: Vec<f64> = (0..n).map(|i| p_min * ratio.powi(i as i32)).collect();
     let total: f64 = signals.iter().map(|s| s.weight).sum::<f64>().max(1e-12);
-    let scored: Vec<(f64, f64, f64)> = grid
+    let scored: Vec<GridPoint> = grid
         .iter()
         .map(|&p| {
-            let f: f64 = sal
+            let m: f64 = sal
                 .iter()
-                .map(|(s, v)| s.weight * folded(v, p))
+                .map(|(s, v)| s.weight * support(v, p))
                 .sum::<f64>()
                 / total;
+            let st = step_agreement(p, search.step_period);
             let pr = prior(
                 60.0 * fps / p,
                 search.prior_center_bpm,
                 search.prior_sigma_oct,
             );
-            (p, f, pr)
+            (p, m, st, pr)
         })
         .collect();
+    let total_score = |x: &GridPoint| x.1 * x.2 * x.3;
     let mut cands: Vec<TempoCandidate> = Vec::new();
     for i in 0..scored.len() {
-        let s = scored[i].1 * scored[i].2;
+        let s = total_score(&scored[i]);
         let left = if i > 0 {
-            scored[i - 1].1 * scored[i - 1].2
+            total_score(&scored[i - 1])
         } else {
             f64::NEG_INFINITY
         };
         let right = if i + 1 < scored.len() {
-            scored[i + 1].1 * scored[i + 1].2
+            total_score(&scored[i + 1])
         } else {
             f64::NEG_INFINITY
         };
         if s > left && s >= right {
-            let (p, f, pr) = scored[i];
+            let (p, m, st, pr) = scored[i];
             cands.push(TempoCandidate {
                 bpm: 60.0 * fps / p,
                 period: p,
-                salience: f,
+                salience: m,
+                steps: st,
                 prior: pr,
                 score: s,
             });
@@ -243,12 +296,39 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
     };
     let votes = sal
         .iter()
-        .map(|(s, v)| (s.name.to_string(), folded(v, period)))
+        .map(|(s, v)| (s.name.to_string(), support(v, period)))
         .collect();
+    let best_by = |f: fn(&GridPoint) -> f64| {
+        scored
+            .iter()
+            .max_by(|a, b| f(a).total_cmp(&f(b)))
+            .map_or(period, |x| x.0)
+    };
+    let p_support = best_by(|x| x.1);
+    let p_steps = best_by(|x| x.1 * x.2);
+    let differs = |a: f64, b: f64| (a / b - 1.0).abs() > 0.04;
+    let decided = if differs(period, p_steps) {
+        "prior"
+    } else if differs(p_steps, p_support) {
+        "steps"
+    } else {
+        "periodicity"
+    };
+    let level = LevelEvidence {
+        decided_by: if search.user_range {
+            format!("tempo range, {decided}")
+        } else {
+            decided.to_string()
+        },
+        step_bpm: search.step_period.map(|q| 60.0 * fps / q),
+        periodicity_bpm: 60.0 * fps / p_support,
+        with_steps_bpm: 60.0 * fps / p_steps,
+    };
     cands.truncate(8);
     TempoEstimate {
         period,
         candidates: cands,
         votes,
+        level,
     }
 }

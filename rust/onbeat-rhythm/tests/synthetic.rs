@@ -11,8 +11,8 @@ fn true_interval(beats: &[f64]) -> f64 {
 
 #[test]
 fn afpr_within_3_percent_of_the_truth_at_several_tempi() {
-    // Tempi inside the default prior's octave (see onbeat_rhythm::tempo); 90 BPM is
-    // tested with a user tempo range below.
+    // Feet planted, hips dipping on every beat: the level is the motion's own
+    // repetition (see onbeat_rhythm::tempo); 90 BPM is also tested with a user range.
     for (k, bpm) in [120.0, 150.0, 180.0, 210.0].into_iter().enumerate() {
         let (pos, beats) = dancer(bpm, 0.03, 30.0, 30.0, 0.004, 7 + k as u64);
         let r = RhythmParams::new().extract(&pos).expect("extract");

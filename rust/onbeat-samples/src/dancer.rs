@@ -6,8 +6,9 @@
 //! period of `drift_period` seconds, as a real dancer's does. A beat is `theta = 2 pi k`.
 //! On each beat the hips dip (the knees bend with the feet planted), the torso leans and
 //! the head nods, and the arms pump, all shaped by a sharp bump of the beat phase that
-//! peaks on the beat. A gentle sway of the torso and pelvis at half the tempo (every two
-//! beats) keeps the motion from being a pure metronome.
+//! peaks on the beat. A gentle sway of the torso and pelvis over each bar (by default two
+//! beats; three for a waltz) keeps the motion from being a pure metronome, and an optional
+//! accent deepens the dip on each bar's first beat (the metre seen in the body).
 
 use std::f64::consts::TAU;
 
@@ -29,6 +30,8 @@ pub struct DancerParams {
     drift_period: f64,
     depth: f64,
     sway: f64,
+    beats_per_bar: u32,
+    accent: f64,
     noise: f64,
     seed: u64,
 }
@@ -44,6 +47,8 @@ impl Default for DancerParams {
             drift_period: 8.0,
             depth: 0.08,
             sway: 0.08,
+            beats_per_bar: 2,
+            accent: 0.0,
             noise: 0.0,
             seed: 0,
         }
@@ -88,6 +93,16 @@ impl DancerParams {
     /// Amplitude of the half-tempo torso sway, radians.
     pub fn sway(&self) -> f64 {
         self.sway
+    }
+    /// Beats per bar: the torso sway spans one bar (2 = the half-tempo sway, 3 = a
+    /// waltz's bar of three).
+    pub fn beats_per_bar(&self) -> u32 {
+        self.beats_per_bar
+    }
+    /// How much deeper the dip on the first beat of each bar is (0.5 = 50 % deeper): the
+    /// downbeat a waltzer marks with the "down" of down-up-up.
+    pub fn accent(&self) -> f64 {
+        self.accent
     }
     /// Standard deviation of the per-frame rotation jitter, radians.
     pub fn noise(&self) -> f64 {
@@ -134,6 +149,14 @@ impl DancerParamsBuilder {
         self.p.sway = radians;
         self
     }
+    pub fn beats_per_bar(mut self, beats: u32) -> Self {
+        self.p.beats_per_bar = beats;
+        self
+    }
+    pub fn accent(mut self, fraction: f64) -> Self {
+        self.p.accent = fraction;
+        self
+    }
     pub fn noise(mut self, radians: f64) -> Self {
         self.p.noise = radians;
         self
@@ -144,7 +167,8 @@ impl DancerParamsBuilder {
     }
     /// Validate: fps in (0, 1000], at least 2 frames, bpm in [20, 400], drift in
     /// [0, 0.5] (beyond that the tempo could stall), a positive drift period, a dip in
-    /// [0, 0.4] m (what the bent legs can reach), sway in [0, 1] rad, noise in [0, 0.5].
+    /// [0, 0.4] m (what the bent legs can reach), sway in [0, 1] rad, 1-12 beats per
+    /// bar, an accent in [0, 1] (with the dip, still within 0.4 m), noise in [0, 0.5].
     pub fn build(self) -> Result<DancerParams, SampleError> {
         let p = self.p;
         check_range("fps", p.fps, f64::MIN_POSITIVE, 1000.0, "in (0, 1000]")?;
@@ -167,6 +191,21 @@ impl DancerParamsBuilder {
         )?;
         check_range("depth", p.depth, 0.0, 0.4, "in [0, 0.4] metres")?;
         check_range("sway", p.sway, 0.0, 1.0, "in [0, 1] radians")?;
+        check_range(
+            "beats_per_bar",
+            f64::from(p.beats_per_bar),
+            1.0,
+            12.0,
+            "in 1..=12",
+        )?;
+        check_range("accent", p.accent, 0.0, 1.0, "in [0, 1]")?;
+        check_range(
+            "depth * (1 + accent)",
+            p.depth * (1.0 + p.accent),
+            0.0,
+            0.4,
+            "at most 0.4 metres",
+        )?;
         check_range("noise", p.noise, 0.0, 0.5, "in [0, 0.5] radians")?;
         Ok(p)
     }
@@ -203,8 +242,10 @@ pub fn dancer(params: &DancerParams) -> Motion {
         .map(|i| {
             let t = i as f64 / params.fps;
             let theta = beat_phase(params, theta0, psi, t);
-            let b = bump(theta);
-            let sway = params.sway * (theta / 2.0).sin();
+            let bar = f64::from(params.beats_per_bar);
+            // The downbeat (beat phase a multiple of one bar) dips deeper by `accent`.
+            let b = bump(theta) * (1.0 + params.accent * bump(theta / bar));
+            let sway = params.sway * (theta / bar).sin();
             let mut pose = rest_pose(&skeleton);
 
             // Dip with the feet planted: thigh forward by a, knee back by 2a, ankle

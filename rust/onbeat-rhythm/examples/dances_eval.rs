@@ -1,0 +1,158 @@
+//! The rhythm measurement of issue 11, on all the development data:
+//!
+//! - the ballroom dances of `../shared/data/dances` against their music's beats: tempo
+//!   found, the music's tempo, their ratio, F-measure at ±70 ms at the music's beat level
+//!   and at the best of half/beat/double;
+//! - the CMU dances: tempo, and the salsa partners' beats within 2 frames of each other;
+//! - the procedural dancer of onbeat-samples at 70-180 BPM in 2/4 and in 3/4 (accented
+//!   downbeat, sway over the bar of three): tempo and F against its true beats.
+//!
+//! `cargo run --release -p onbeat-rhythm --example dances_eval`
+
+#[path = "dev_data/mod.rs"]
+mod dev_data;
+
+use onbeat_rhythm::evaluate::{f_measure, f_measure_any_level};
+use onbeat_rhythm::{Rhythm, RhythmParams};
+use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
+
+/// mir_eval's default beat tolerance.
+const TOL: f64 = 0.07;
+
+/// Which evidence chose the level, and the top tempo candidates
+/// (BPM:support*steps*prior).
+fn evidence(r: &Rhythm) -> String {
+    let c: Vec<String> = r
+        .tempo_candidates
+        .iter()
+        .take(3)
+        .map(|c| {
+            format!(
+                "{:.0}:{:.2}*{:.2}*{:.2}",
+                c.bpm, c.salience, c.steps, c.prior
+            )
+        })
+        .collect();
+    let e = &r.level_evidence;
+    format!(
+        "{} (steps {} periodicity {:.0} +steps {:.0}) {}",
+        e.decided_by,
+        e.step_bpm.map_or("-".to_string(), |b| format!("{b:.0}")),
+        e.periodicity_bpm,
+        e.with_steps_bpm,
+        c.join(" ")
+    )
+}
+
+fn main() -> Result<(), String> {
+    let params = RhythmParams::new();
+    println!("== ballroom dances (../shared/data/dances), F at ±70 ms against the music's beats");
+    println!(
+        "{:11} {:12} {:>7} {:>7} {:>6} {:>5} {:>6} {:>6} {:>5} {:>6}  evidence",
+        "clip", "dance", "music", "found", "ratio", "level", "F", "F-any", "at", "chance"
+    );
+    let dances = dev_data::dances()?;
+    let (mut sum_f, mut sum_any, mut right) = (0.0, 0.0, 0);
+    for d in &dances {
+        let r = params
+            .extract(&d.positions)
+            .map_err(|e| format!("{}: {e}", d.name))?;
+        let est = dev_data::seconds(&r.beats);
+        let f = f_measure(&est, &d.beats_s, TOL);
+        let (fa, at) = f_measure_any_level(&est, &d.beats_s, TOL);
+        let bpm = 60.0 * r.fps / r.afpr;
+        let ratio = bpm / d.music_bpm;
+        let ok = (ratio - 1.0).abs() <= 0.04;
+        right += usize::from(ok);
+        sum_f += f;
+        sum_any += fa;
+        // F of beats at the music's tempo with a random phase: the window's share of a
+        // beat period, 2 * 70 ms / period.
+        let chance = (2.0 * TOL * d.music_bpm / 60.0).min(1.0);
+        println!(
+            "{:11} {:12} {:>7.1} {:>7.1} {:>6.2} {:>5} {:>6.3} {:>6.3} {:>5} {:>6.3}  {}",
+            d.name,
+            d.kind,
+            d.music_bpm,
+            bpm,
+            ratio,
+            if ok { "yes" } else { "no" },
+            f,
+            fa,
+            at,
+            chance,
+            evidence(&r)
+        );
+    }
+    let n = dances.len() as f64;
+    println!(
+        "mean F {:.3}, mean F at any level {:.3}, level within 4 % of the music's on {right}/{}",
+        sum_f / n,
+        sum_any / n,
+        dances.len()
+    );
+    println!("(DANCE_W_5: librosa's 167.8 BPM is the double of the waltz's ~84 BPM beat)");
+
+    println!("\n== CMU dances (../shared/data/cmu)");
+    println!(
+        "{:13} {:>6} {:>7} {:>5}  evidence",
+        "clip", "frames", "BPM", "beats"
+    );
+    let mut salsa: Vec<Vec<usize>> = Vec::new();
+    for &(name, file, asf, fps) in dev_data::CMU_DANCES {
+        let pos = dev_data::cmu(file, asf, fps)?;
+        let r = params.extract(&pos).map_err(|e| format!("{name}: {e}"))?;
+        println!(
+            "{name:13} {:>6} {:>7.1} {:>5}  {}",
+            r.frames,
+            60.0 * r.fps / r.afpr,
+            r.beats.len(),
+            evidence(&r)
+        );
+        if name.starts_with("salsa") {
+            salsa.push(r.beats);
+        }
+    }
+    if let [a, b] = salsa.as_slice() {
+        println!(
+            "salsa partners: {:.0} % of 60_10's beats within 2 frames of 61_10's, {:.0} % the other way",
+            100.0 * dev_data::agreement(a, b, 2),
+            100.0 * dev_data::agreement(b, a, 2)
+        );
+    }
+
+    println!("\n== procedural dancer (onbeat-samples), 24 s, F at ±70 ms against its beats");
+    println!(
+        "{:5} {:>5} {:>7} {:>6} {:>6}  evidence",
+        "metre", "BPM", "found", "ratio", "F"
+    );
+    let (mut ok2, mut tot) = (0, 0);
+    for (metre, bar, accent) in [("2/4", 2, 0.0), ("3/4", 3, 0.5)] {
+        for (k, bpm) in (70..=180).step_by(10).enumerate() {
+            let p = DancerParams::builder()
+                .bpm(bpm as f64)
+                .seconds(24.0)
+                .noise(0.01)
+                .beats_per_bar(bar)
+                .accent(accent)
+                .seed(k as u64 + 1)
+                .build()
+                .map_err(|e| e.to_string())?;
+            let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
+            let r = params
+                .extract(&dancer(&p).positions())
+                .map_err(|e| e.to_string())?;
+            let found = 60.0 * r.fps / r.afpr;
+            let f = f_measure(&dev_data::seconds(&r.beats), &truth, TOL);
+            let ratio = found / bpm as f64;
+            ok2 += usize::from((ratio - 1.0).abs() <= 0.04);
+            tot += 1;
+            println!(
+                "{metre:5} {bpm:>5} {found:>7.1} {ratio:>6.2} {f:>6.3}  {}",
+                evidence(&r)
+            );
+        }
+    }
+    println!("dancer: level right on {ok2}/{tot}");
+    Ok(())
+}

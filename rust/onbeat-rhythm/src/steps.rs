@@ -1,0 +1,201 @@
+//! Steps: the moments a foot leaves the floor, the body's own count of the beat.
+//!
+//! Periodicity alone cannot tell the metrical levels apart: a waltz repeats every bar of
+//! three beats, its feet alternate every two, and the autocorrelation of either says
+//! nothing about which multiple is the beat (see [`crate::tempo`]). What a dancer does on
+//! the beat is to step: in the ballroom development set the median interval between
+//! consecutive steps (both feet merged) is 0.7-1.5 music beats on every cha-cha, rumba,
+//! tango and waltz, while the bar and the figure are 3-8 beats. So the step interval
+//! places the beat level to within a factor of about 1.5, and the periodicities then pick
+//! the exact period among the metrically related ones.
+//!
+//! A step is detected without names or a skeleton: the feet are the lowest joint and the
+//! lowest joint that moves against it (two points of one foot keep their distance; two
+//! feet do not), a step starts when a foot's speed rises above a fraction of its fast
+//! moves' speed, and only a move covering a tenth of the leg's length counts (the jitter
+//! of a planted foot, or a foot that only turns, is no step).
+
+use onbeat_motion::JointPositions;
+
+/// A foot moves when its speed is above this fraction of its 95th-percentile speed: the
+/// middle of the 0.25-0.5 span tried on the development dances, over which their median
+/// step interval moves by 0-35 % (most on rumba), well below the factor of 2 or 3
+/// between metrical levels that the step evidence has to resolve.
+const MOVING_FRACTION: f64 = 0.35;
+/// A move is a step when the foot travels at least this fraction of the leg length.
+const MIN_STEP_FRACTION: f64 = 0.1;
+/// Two points belong to different feet when their distance varies by more than this
+/// fraction of its mean (a rigid foot's points: marker noise only, a few per cent).
+const SEPARATE_FEET_CV: f64 = 0.1;
+/// Fewer steps than this give no evidence.
+const MIN_STEPS: usize = 8;
+
+/// The steps of a clip.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Steps {
+    /// Frames where a foot starts a step, both feet merged, increasing.
+    pub onsets: Vec<usize>,
+    /// Median interval between consecutive onsets, frames; `None` without enough steps.
+    pub period: Option<f64>,
+}
+
+/// Steps of `pos` (global positions, root horizontal motion included: a planted foot
+/// must stand still while the body travels).
+pub(crate) fn steps(pos: &JointPositions) -> Steps {
+    let none = Steps {
+        onsets: Vec::new(),
+        period: None,
+    };
+    let n = pos.frames();
+    if n < 4 || pos.joints() < 3 {
+        return none;
+    }
+    let Some((a, b)) = feet(pos) else {
+        return none;
+    };
+    let up = pos.up.index();
+    let mean_up = |j: usize| (0..n).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n as f64;
+    let leg = mean_up(pos.root) - 0.5 * (mean_up(a) + mean_up(b));
+    if leg.is_nan() || leg <= 0.0 {
+        return none;
+    }
+    let mut onsets: Vec<usize> = [a, b]
+        .iter()
+        .flat_map(|&f| foot_onsets(pos, f, MIN_STEP_FRACTION * leg))
+        .collect();
+    onsets.sort_unstable();
+    let mut gaps: Vec<f64> = onsets
+        .windows(2)
+        .map(|w| (w[1] - w[0]) as f64)
+        .filter(|&d| d >= 2.0)
+        .collect();
+    if onsets.len() < MIN_STEPS || gaps.is_empty() {
+        return Steps {
+            onsets,
+            period: None,
+        };
+    }
+    gaps.sort_by(|x, y| x.total_cmp(y));
+    let period = Some(gaps[gaps.len() / 2]);
+    Steps { onsets, period }
+}
+
+/// The two feet: the lowest non-root joint, and the lowest other joint whose distance to
+/// it varies (a second foot, not a second point of the same foot).
+fn feet(pos: &JointPositions) -> Option<(usize, usize)> {
+    let n = pos.frames();
+    let up = pos.up.index();
+    let mut by_height: Vec<(usize, f64)> = (0..pos.joints())
+        .filter(|&j| j != pos.root)
+        .map(|j| {
+            (
+                j,
+                (0..n).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n as f64,
+            )
+        })
+        .collect();
+    by_height.sort_by(|x, y| x.1.total_cmp(&y.1));
+    let a = by_height.first()?.0;
+    by_height[1..]
+        .iter()
+        .map(|&(j, _)| j)
+        .find(|&j| {
+            let d: Vec<f64> = (0..n)
+                .map(|i| (pos.frame(i)[j] - pos.frame(i)[a]).norm())
+                .collect();
+            let mean = d.iter().sum::<f64>() / n as f64;
+            let var = d.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
+            mean > 0.0 && var.sqrt() > SEPARATE_FEET_CV * mean
+        })
+        .map(|b| (a, b))
+}
+
+/// Frames where foot `j` starts a move that covers at least `min_travel`.
+fn foot_onsets(pos: &JointPositions, j: usize, min_travel: f64) -> Vec<usize> {
+    let n = pos.frames();
+    let raw: Vec<f64> = (0..n - 1)
+        .map(|i| (pos.frame(i + 1)[j] - pos.frame(i)[j]).norm())
+        .collect();
+    // Three-frame mean: one noisy frame neither starts nor breaks a move.
+    let speed: Vec<f64> = (0..raw.len())
+        .map(|i| {
+            let lo = i.saturating_sub(1);
+            let hi = (i + 2).min(raw.len());
+            raw[lo..hi].iter().sum::<f64>() / (hi - lo) as f64
+        })
+        .collect();
+    let mut sorted = speed.clone();
+    sorted.sort_by(|x, y| x.total_cmp(y));
+    let fast = sorted[(0.95 * (sorted.len() - 1) as f64) as usize];
+    if fast.is_nan() || fast <= 0.0 {
+        return Vec::new();
+    }
+    let threshold = MOVING_FRACTION * fast;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < speed.len() {
+        if speed[i] > threshold {
+            let start = i;
+            let mut travel = 0.0;
+            while i < speed.len() && speed[i] > threshold {
+                travel += raw[i];
+                i += 1;
+            }
+            if travel >= min_travel {
+                out.push(start);
+            }
+        } else {
+            i += 1;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use onbeat_motion::Axis;
+
+    /// Hips and two feet; each foot steps forward 0.6 m every `2 * beat` frames, the
+    /// feet alternating, so a step starts every `beat` frames; `planted` keeps them still.
+    fn walker(beat: usize, frames: usize, planted: bool) -> JointPositions {
+        let mut data = Vec::new();
+        for i in 0..frames {
+            let x = i as f64 * 0.6 / (2 * beat) as f64; // the body travels
+            let foot = |offset: usize| {
+                if planted {
+                    return 0.0;
+                }
+                // Position: steps of 0.6 m, each taking half a beat, every 2 beats.
+                let t = (i + offset) as f64 / (2 * beat) as f64;
+                let (k, f) = (t.floor(), t.fract());
+                0.6 * (k + (4.0 * f).min(1.0))
+            };
+            data.push(Vector3::new(x, 1.0, 0.0));
+            data.push(Vector3::new(foot(0), 0.05, -0.15));
+            data.push(Vector3::new(foot(beat), 0.05, 0.15));
+        }
+        JointPositions {
+            fps: 30.0,
+            up: Axis::Y,
+            root: 0,
+            names: vec!["a".into(), "b".into(), "c".into()],
+            data,
+        }
+    }
+
+    #[test]
+    fn alternating_steps_give_the_beat() {
+        let s = steps(&walker(15, 600, false));
+        let p = s.period.expect("steps found");
+        assert!((p - 15.0).abs() <= 1.0, "step period {p}");
+        assert!(s.onsets.len() >= 35, "{} onsets", s.onsets.len());
+    }
+
+    #[test]
+    fn planted_feet_give_no_step_evidence() {
+        let s = steps(&walker(15, 600, true));
+        assert!(s.onsets.is_empty() && s.period.is_none(), "{s:?}");
+    }
+}

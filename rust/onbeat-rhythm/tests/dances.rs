@@ -1,0 +1,78 @@
+//! Rhythm of real dances against their music's beats (../shared/data/dances, read in
+//! place), and of the procedural dancer at 70-180 BPM in 2/4 and 3/4: the measurements of
+//! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
+
+#[path = "../examples/dev_data/mod.rs"]
+mod dev_data;
+
+use onbeat_rhythm::evaluate::f_measure;
+use onbeat_rhythm::RhythmParams;
+use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
+
+/// mir_eval's beat tolerance.
+const TOL: f64 = 0.07;
+
+/// Mean F at ±70 ms over the twelve ballroom dances, and how many land within 4 % of
+/// their music's tempo. Measured 0.244 and 5/12 (waltzes W_10/14/20/30, rumba R_5; the
+/// extractor before issue 11: 0.267 and 0/12). Both F figures are at chance level
+/// (random-phase beats at the music's tempo score 0.257 on average): the foot events,
+/// hip dips and speed dips of these clips keep no fixed phase to the music's beats
+/// (vector strength 0.01-0.28 over a clip), so the test holds the level count and keeps
+/// the F from falling further; it cannot certify the phase.
+#[test]
+fn ballroom_dances_keep_their_level_and_f_measure() {
+    let dances = dev_data::dances().expect("../shared/data/dances");
+    assert_eq!(dances.len(), 12);
+    let params = RhythmParams::new();
+    let mut sum_f = 0.0;
+    let mut right = Vec::new();
+    for d in &dances {
+        let r = params.extract(&d.positions).expect(&d.name);
+        let est = dev_data::seconds(&r.beats);
+        sum_f += f_measure(&est, &d.beats_s, TOL);
+        let bpm = 60.0 * r.fps / r.afpr;
+        if (bpm / d.music_bpm - 1.0).abs() <= 0.04 {
+            right.push(d.name.as_str());
+        }
+    }
+    let mean = sum_f / dances.len() as f64;
+    assert!(mean >= 0.22, "mean F {mean:.3} fell below 0.22");
+    assert!(
+        right.len() >= 5,
+        "beat level right on {}/12 only: {right:?}",
+        right.len()
+    );
+}
+
+/// The dancer bounces on every beat with planted feet, so no steps: the level is the
+/// motion's own repetition, at every tempo (the old 155 BPM prior doubled 70-100 BPM),
+/// and in 3/4 (sway over the bar of three, a deeper dip on its first beat) too.
+#[test]
+fn procedural_dancer_level_and_beats_at_70_to_180_bpm_in_2_4_and_3_4() {
+    for (bar, accent) in [(2, 0.0), (3, 0.5)] {
+        for (k, bpm) in [70.0, 90.0, 110.0, 140.0, 180.0].into_iter().enumerate() {
+            let p = DancerParams::builder()
+                .bpm(bpm)
+                .seconds(24.0)
+                .noise(0.01)
+                .beats_per_bar(bar)
+                .accent(accent)
+                .seed(20 + k as u64)
+                .build()
+                .expect("dancer params");
+            let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
+            let r = RhythmParams::new()
+                .extract(&dancer(&p).positions())
+                .expect("extract");
+            let found = 60.0 * r.fps / r.afpr;
+            assert!(
+                (found / bpm - 1.0).abs() < 0.03,
+                "{bar} beats a bar, {bpm} BPM: found {found:.1}; evidence {:?}, candidates {:?}",
+                r.level_evidence,
+                r.tempo_candidates
+            );
+            let f = f_measure(&dev_data::seconds(&r.beats), &truth, TOL);
+            assert!(f >= 0.95, "{bar} beats a bar, {bpm} BPM: F {f:.3}");
+        }
+    }
+}
