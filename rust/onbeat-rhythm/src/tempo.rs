@@ -2,53 +2,38 @@
 //!
 //! # The decision, and why
 //!
-//! Dance shows its rhythm at several metrical levels at once: a salsa dancer's basic
-//! figure repeats every 8 beats, each foot lifts about every 2 beats, the hips sway every
-//! 4; a charleston dancer swings the arms on every beat and kicks every 4. A single
-//! signal's strongest periodicity therefore lands on any of these levels, and naive
-//! period estimates jump between them. We settle the level in two steps:
+//! Dance shows its rhythm at several metrical levels at once: the beat, the left-right
+//! cycle of the feet (2 beats), the bar (2, 3 or 4 beats), the figure (4-8 beats). A
+//! single signal's strongest periodicity lands on any of these, so P is chosen from three
+//! kinds of evidence (README.md, "Rhythm of a dance", has the measurements):
 //!
 //! 1. **Salience per signal** (several signals, see [`crate::signals`]): for a trial
 //!    period `p` (fractional frames), the comb contrast of the signal's windowed
 //!    autocorrelation ([`crate::tempogram`]): the mean at the multiples `k p` minus the
 //!    largest mean at the `d`-th subdivisions `(k - j/d) p`, d = 2..7 (a harmonic
 //!    sieve). It is high when the signal repeats every `p` and *not* every `p / d`, so it
-//!    marks a signal's fundamental period only, with none of the bias towards long lags
-//!    of the raw autocorrelation. (With halves alone, a 120 BPM dancer's 3-beat multiple
-//!    credited the 160 BPM class; with d up to 3, a 180 BPM dancer's 5-beat multiple
-//!    credited 144 BPM.)
-//! 2. **Octave folding and a tempo prior**: the saliences of all signals at `p 2^k`
-//!    (k = -4..4) are summed into one score per tempo *class*, so the 8-beat figure, the
-//!    2-beat step and the 1-beat swing all vote for the same class. The octave inside the
-//!    class is chosen by a log-normal prior on tempo, centred at
-//!    [`DEFAULT_PRIOR_CENTER_BPM`] with [`DEFAULT_PRIOR_SIGMA_OCT`] octaves of spread, as
-//!    audio beat trackers do (Ellis 2007; librosa centres at 120 BPM with one octave).
+//!    marks a signal's fundamental period only.
+//! 2. **Metrical support** ([`support`]): a beat period is supported by the salience at
+//!    itself, and less by that at its bar and figure levels (`2p`, `3p`, `4p`) and its
+//!    half-beat subdivision. Unlike the octave folding used before, a bar of three
+//!    supports its beat (a waltz's 3-beat bar and 2-beat foot cycle both point at its
+//!    beat), and a level the motion repeats at itself wins over one it merely divides:
+//!    a dancer bouncing at 70 BPM is at 70, not 140.
+//! 3. **Steps** ([`crate::steps`], [`step_agreement`]): the median interval between
+//!    foot onsets, 0.66-1.5 beats on every development dance, weighs the levels; absent
+//!    when the feet do not step.
+//! 4. **A weak tempo prior**, log-normal at [`DEFAULT_PRIOR_CENTER_BPM`] with
+//!    [`DEFAULT_PRIOR_SIGMA_OCT`] octaves: it only breaks near ties.
 //!
-//! We centre the prior higher than audio trackers, at 155 BPM, because the motion,
-//! unlike audio, rarely shows the beat level itself, and the classes that the folded
-//! salience leaves open are an octave apart: with the centre at 155 BPM the chosen
-//! octave is, in effect, 110-220 BPM (the prior's spread, 0.7 octave, only decides
-//! between classes of similar salience). Measured on the CMU dances at 30 fps
-//! (`cargo run --release -p onbeat-rhythm --example dances`):
+//! The score of a trial period is support x steps x prior; [`LevelEvidence`] says which
+//! of them decided. [`crate::RhythmParams::tempo_range`] restricts the search to the
+//! user's range and centres the prior inside it.
 //!
-//! - salsa 60_10 / 61_10 (partners): the folded salience peaks in the 176-196 BPM class
-//!   on the speed, hands, feet and hip signals (the ST-PCA curve at 168-172); the clips'
-//!   strongest regular events are a figure of 72-87 frames and foot lifts every ~18,
-//!   i.e. a 90-100 BPM pulse if read literally, while salsa music runs at 160-220 BPM
-//!   with steps on the beats. Result: 180 / 176 BPM. A centre of 120 (librosa's) picks
-//!   the 90 BPM octave.
-//! - charleston1/2: arms swing on every beat at 180-197 BPM, the feet kick every 4 beats,
-//!   the hips bounce twice per beat (every ~5 frames in charleston1); the 90-100 BPM
-//!   octave has the same folded salience and loses on the prior, the 350-400 BPM one is
-//!   outside the default search range (40-320 BPM).
-//! - lambada: hips and feet repeat every ~27 frames in a 54-frame figure (67 / 33 BPM);
-//!   the class is 133 BPM (4 beats per figure), its octaves 67 and 266 lose on the prior.
-//!
-//! A centre of 155 keeps a 120 BPM bounce at 120 (not 240) and a 180-210 BPM one where
-//! it is. The price: a motion that truly moves once per beat below ~110 BPM (a slow
-//! hip-hop bounce at 90) is reported at double tempo unless the user gives
-//! [`crate::RhythmParams::tempo_range`], which restricts the search to the user's range
-//! and centres the prior inside it.
+//! The prior used to be centred at 155 BPM with 0.7 octave, which decided the octave on
+//! its own: it put the salsa partners 60_10/61_10 at 180/176 BPM (83 % of beats within 2
+//! frames) but 70-100 BPM motion at double tempo and waltzes at 120 BPM. Now the salsa
+//! partners land at 92/89 BPM (their steps say 120-150 BPM, their figure 45) and agree
+//! on 58-60 % of their beats: a known shortfall of issue 11.
 
 use crate::signals::Signal;
 use crate::tempogram::{detrend, interp, windowed_acf};
