@@ -13,13 +13,13 @@
 //!    largest mean at the `d`-th subdivisions `(k - j/d) p`, d = 2..7 (a harmonic
 //!    sieve). It is high when the signal repeats every `p` and *not* every `p / d`, so it
 //!    marks a signal's fundamental period only.
-//! 2. **Metrical support** ([`support`]): a beat period is supported by the salience at
+//! 2. **Metrical support** (`support`): a beat period is supported by the salience at
 //!    itself, and less by that at its bar and figure levels (`2p`, `3p`, `4p`) and its
 //!    half-beat subdivision. Unlike the octave folding used before, a bar of three
 //!    supports its beat (a waltz's 3-beat bar and 2-beat foot cycle both point at its
 //!    beat), and a level the motion repeats at itself wins over one it merely divides:
 //!    a dancer bouncing at 70 BPM is at 70, not 140.
-//! 3. **Steps** ([`crate::steps`], [`step_agreement`]): the median interval between
+//! 3. **Steps** (`steps.rs`, `step_agreement`): the median interval between
 //!    foot onsets, 0.66-1.5 beats on every development dance, weighs the levels; absent
 //!    when the feet do not step.
 //! 4. **A weak tempo prior**, log-normal at [`DEFAULT_PRIOR_CENTER_BPM`] with
@@ -192,7 +192,7 @@ fn support(s: &Salience, p: f64) -> f64 {
 }
 
 /// Agreement of the beat period `p` with the median step interval (see
-/// [`crate::steps`]): a log-normal weight, [`STEP_SIGMA_OCT`] octaves wide.
+/// `steps.rs`): a log-normal weight, [`STEP_SIGMA_OCT`] octaves wide.
 fn step_agreement(p: f64, step: Option<f64>) -> f64 {
     match step {
         Some(q) => {
