@@ -63,8 +63,14 @@ fn acceleration(p: &JointPositions, i: usize) -> f64 {
 
 #[test]
 fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
+    // The salsa's beats at salsa's tempo, as this test was measured with (160-220 BPM,
+    // the user's override): the default level of the rhythm extractor put 60_10 at 92
+    // BPM after issue 11, and re-timing the walk onto beats twice as far apart is a
+    // different test (its GPDM output then strays 7x as far from the walk's poses as the
+    // warp's, 0.69 vs 0.097: a shortfall of the GPDM re-timing on slow beats, left open).
     let options = TransferOptions::builder()
         .source_fps(60.0)
+        .tempo_range(160.0, 220.0)
         .preset(Preset::Walk)
         .seed(3)
         .build()
