@@ -103,23 +103,27 @@ class FrameSampler:
         return self._next >= len(self.frames)
 
     def step(self, count=64):
-        """Evaluates up to ``count`` more frames; returns the fraction done."""
-        if self._assignments is None:
-            self._assignments = [compat.ActionAssignment(t.obj) for t in self.tracks]
+        """Evaluates up to ``count`` more frames; returns the fraction done.
+
+        Each chunk restores the scene's frame and every object's action before it
+        returns: between chunks (when the window redraws) the scene looks exactly as
+        before the run, and the panel never sees a half-assigned rig."""
+        self._assignments = [compat.ActionAssignment(t.obj) for t in self.tracks]
+        try:
             for t in self.tracks:
-                compat.assign_action(t.obj, t.action)
-        end = min(self._next + count, len(self.frames))
-        for k in range(self._next, end):
-            frame = self.frames[k]
-            self.scene.frame_set(frame)
-            for t in self.tracks:
-                t.read(frame)
-                if t.obj.animation_data.action is not None and frame >= t.frames[-1]:
-                    # Done with this track: without its action the object is not
-                    # re-evaluated on the frames still to come (restored on close).
-                    t.obj.animation_data.action = None
-        self._next = end
-        if self.done:
+                # A track already read has no action: it is not re-evaluated for nothing.
+                unread = self._next < len(self.frames) and self.frames[self._next] <= t.frames[-1]
+                compat.assign_action(t.obj, t.action if unread else None)
+            end = min(self._next + count, len(self.frames))
+            for k in range(self._next, end):
+                frame = self.frames[k]
+                self.scene.frame_set(frame)
+                for t in self.tracks:
+                    t.read(frame)
+                    if t.obj.animation_data.action is not None and frame >= t.frames[-1]:
+                        t.obj.animation_data.action = None
+            self._next = end
+        finally:
             self.close()
         return self._next / max(len(self.frames), 1)
 
@@ -184,15 +188,94 @@ def _rotation_values(mode, q):
     return "rotation_euler", out
 
 
-def write_action(obj, name, tree, frames, q_basis, loc, keyed, resample=None):
-    """Writes a NEW action on ``obj`` with a key on every frame of ``frames``.
+def is_dense(fcurves):
+    """Whether an action is baked mocap (a key on every frame, or nearly: median spacing
+    at most 1.5 frames on its F-curves with more than 2 keys): then re-timing moves no
+    hand-set keys, and the result is baked on every output frame, as the original was."""
+    gaps = []
+    for fc in fcurves:
+        n = len(fc.keyframe_points)
+        if n > 2:
+            co = np.empty(2 * n)
+            fc.keyframe_points.foreach_get("co", co)
+            gaps.append(np.median(np.diff(co[0::2])))
+    return bool(gaps) and float(np.median(gaps)) <= 1.5
+
+
+#: Handle types after re-timing: automatic handles would be recomputed by Blender and
+#: lose the scaled shape, so they become ALIGNED (still smooth and editable); VECTOR
+#: handles pointed at neighbours that moved, so they become FREE.
+_HANDLE_AFTER = {"AUTO": "ALIGNED", "AUTO_CLAMPED": "ALIGNED", "VECTOR": "FREE"}
+
+
+def write_retimed(nat, writer, fcurves, time_map, fps, target_start, output_start):
+    """Copies every F-curve of the original onto ``writer``'s new action with its keys
+    moved through the time map by the native ``retime_keys``: same keys (plus the few the
+    map needs), handles scaled by the local speed, interpolation, easing and handle types
+    kept (automatic handles become aligned). Returns {"keys": n, "added": n}."""
+    total = added = 0
+    for fc in fcurves:
+        kp = fc.keyframe_points
+        n = len(kp)
+        if n == 0:
+            continue
+        co, left, right = (np.empty(2 * n) for _ in range(3))
+        kp.foreach_get("co", co)
+        kp.foreach_get("handle_left", left)
+        kp.foreach_get("handle_right", right)
+        interp = np.empty(n, dtype=np.int32)
+        kp.foreach_get("interpolation", interp)
+        label = f"{fc.data_path}[{fc.array_index}]"
+        try:
+            out = nat.retime_keys(
+                co.reshape(-1, 2),
+                left.reshape(-1, 2),
+                right.reshape(-1, 2),
+                interp.tolist(),
+                time_map=time_map,
+                fps=fps,
+                target_start=float(target_start),
+                output_start=float(output_start),
+                curve=label,
+            )
+        except nat.OnbeatError as exc:
+            raise ValueError(str(exc)) from exc
+        group = fc.group.name if fc.group is not None else ""
+        new = writer.fcurve(fc.data_path, fc.array_index, group)
+        m = len(out["origin"])
+        nk = new.keyframe_points
+        nk.add(m)
+        nk.foreach_set("co", np.ascontiguousarray(out["co"]).ravel())
+        origin = out["origin"]
+        nk.foreach_set("interpolation", interp[origin])
+        for i, j in enumerate(origin):
+            src, dst = kp[j], nk[i]
+            dst.easing = src.easing
+            dst.type = src.type
+            if out["added"][i]:
+                dst.handle_left_type = dst.handle_right_type = "ALIGNED"
+            else:
+                dst.handle_left_type = _HANDLE_AFTER.get(src.handle_left_type, src.handle_left_type)
+                dst.handle_right_type = _HANDLE_AFTER.get(
+                    src.handle_right_type, src.handle_right_type
+                )
+        nk.foreach_set("handle_left", np.ascontiguousarray(out["left"]).ravel())
+        nk.foreach_set("handle_right", np.ascontiguousarray(out["right"]).ravel())
+        new.extrapolation = fc.extrapolation
+        new.update()
+        total += m
+        added += int(out["added_count"])
+    return {"keys": total, "added": added}
+
+
+def write_baked(writer, obj, tree, frames, q_basis, loc, keyed, resample=None):
+    """Writes ``writer``'s NEW action on ``obj`` with a key on every frame of ``frames``.
 
     ``q_basis``/``loc`` (frames, J, 4/3) are the re-timed basis channels per joint of
     ``tree``; ``keyed`` says which channels of which bones to key (see
     :func:`keyed_bones`). ``resample`` optionally maps other F-curves of the original
     action (scale, custom properties...) to their values on the output frames: a list of
-    (fcurve, values) pairs. Returns the action (not yet assigned)."""
-    writer = compat.ActionWriter(obj, name)
+    (fcurve, values) pairs."""
     frames = np.asarray(frames, dtype=np.float64)
     pose_bones = obj.pose.bones
     for j, bone_name in enumerate(tree.names):
@@ -212,4 +295,3 @@ def write_action(obj, name, tree, frames, q_basis, loc, keyed, resample=None):
     for fc, values in resample or ():
         group = fc.group.name if fc.group is not None else ""
         _put(writer.fcurve(fc.data_path, fc.array_index, group), frames, values)
-    return writer

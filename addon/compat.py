@@ -125,3 +125,35 @@ class ActionWriter:
         ad.action = self.action
         if HAS_SLOTS:
             ad.action_slot = self._slot
+
+
+def push_to_nla(obj, action, original, name, original_name):
+    """Puts ``action`` on a strip of a new NLA track named ``name``, above a track
+    ``original_name`` holding ``original``; the object's active action is cleared so that
+    the NLA plays. Returns the tracks made (bottom first)."""
+    ad = obj.animation_data or obj.animation_data_create()
+    made = []
+    for track_name, act in ((original_name, original), (name, action)):
+        track = ad.nla_tracks.new()
+        track.name = track_name
+        strip = track.strips.new(act.name, int(act.frame_range[0]), act)
+        if HAS_SLOTS:
+            slot = _object_slot(act, obj)
+            if slot is not None and strip.action_slot != slot:
+                strip.action_slot = slot
+        made.append(track)
+    ad.action = None
+    return made
+
+
+def remove_nla_tracks_of(obj, action, name=None):
+    """Removes the object's NLA tracks (named ``name``, if given) all of whose strips
+    play ``action``."""
+    ad = obj.animation_data
+    if ad is None:
+        return
+    for track in list(ad.nla_tracks):
+        if name is not None and track.name != name:
+            continue
+        if track.strips and all(s.action == action for s in track.strips):
+            ad.nla_tracks.remove(track)

@@ -8,16 +8,16 @@ the native core has succeeded, and a failure while writing removes what was writ
 a failed run leaves no new data behind.
 """
 
+import threading
 import time
 
 import bpy
 import numpy as np
 from mathutils import Vector
 
-from . import blender_io, compat
+from . import blender_io, compat, results
+from .results import ORIGINAL_KEY
 from .rig import RigTree
-
-MARKER_PREFIX = "onbeat "
 
 #: The report of the operator's last successful run (scripts and tests read it; it is
 #: not saved in the .blend).
@@ -41,8 +41,8 @@ def native():
 
 
 class Settings:
-    """Plain settings of a run (the panel's PropertyGroup and the batch's options both
-    become one of these)."""
+    """Plain settings of a run: what the work needs, nothing of the UI. The operator
+    (from its own properties) and the batch script (from its options) each build one."""
 
     def __init__(self, **kw):
         self.source_object = kw.pop("source_object")
@@ -61,32 +61,69 @@ class Settings:
         self.extend_beats = kw.pop("extend_beats", False)
         self.seed = kw.pop("seed", 0)
         self.output_name = kw.pop("output_name", "")
-        self.add_markers = kw.pop("add_markers", True)
+        #: "beats" (beats and hits), "hits" or "none".
+        self.markers = kw.pop("markers", "beats")
+        #: "retime" (move the original keys; dense mocap is baked) or "bake".
+        self.keys = kw.pop("keys", "retime")
+        #: "action" (the target's active action) or "nla" (a strip above the original).
+        self.result = kw.pop("result", "action")
+        #: "replace" the previous result of the same original, or "keep" it.
+        self.rerun = kw.pop("rerun", "replace")
         if kw:
             raise TypeError(f"unknown settings: {', '.join(sorted(kw))}")
 
     @classmethod
-    def from_props(cls, p):
-        """From the Scene's :class:`~.props.OnbeatSettings`."""
+    def from_props(cls, p, **objects):
+        """From run options ``p`` (the Scene's settings or the operator's properties);
+        the objects and actions from ``objects`` when given, else from ``p``."""
+
+        def pick(name):
+            return objects[name] if name in objects else getattr(p, name, None)
+
         return cls(
-            source_object=p.source_object,
-            source_action=p.source_action,
+            source_object=pick("source_object"),
+            source_action=pick("source_action"),
             source_range=(p.source_start, p.source_end) if p.use_source_range else None,
-            target_object=p.target_object,
-            target_action=p.target_action,
+            target_object=pick("target_object"),
+            target_action=pick("target_action"),
             target_range=(p.target_start, p.target_end) if p.use_target_range else None,
             method=p.method.lower(),
             interpolation=p.interpolation.lower(),
             preset=p.preset.lower(),
-            weights=tuple(p.weights) if p.preset == "CUSTOM" else None,
-            window=p.window if p.window > 0 else None,
+            weights=(p.weight_effort, p.weight_span, p.weight_density)
+            if p.preset == "CUSTOM"
+            else None,
+            window=p.window if p.use_window else None,
             fps=p.analysis_fps,
             tempo_range=(p.tempo_min, p.tempo_max) if p.use_tempo_range else None,
             extend_beats=p.extend_beats,
             seed=p.seed,
             output_name=p.output_name,
-            add_markers=p.add_markers,
+            markers=p.markers.lower(),
+            keys=p.keys.lower(),
+            result=p.result.lower(),
+            rerun=p.rerun.lower(),
         )
+
+
+def action_fits(action, obj, include_results=True):
+    """Whether ``action`` animates bones of ``obj`` (every bone it names is one of the
+    rig.s); with ``include_results=False`` onbeat's own results do not count (re-timing a
+    re-timing is never what is meant). True for any action when there is no object."""
+    if obj is None or obj.type != "ARMATURE":
+        return True
+    if not include_results and ORIGINAL_KEY in action:
+        return False
+    bones = obj.data.bones
+    named = 0
+    for fc in compat.action_fcurves(action, obj):
+        path = fc.data_path
+        if path.startswith('pose.bones["'):
+            name = path[len('pose.bones["') :].partition('"]')[0].replace('\\"', '"')
+            if bones.get(name) is None:
+                return False
+            named += 1
+    return named > 0
 
 
 def missing(settings):
@@ -99,28 +136,31 @@ def missing(settings):
             return f"the {role} '{obj.name}' is a {obj.type.lower()}, not an armature"
         if not obj.data.bones:
             return f"the {role} armature '{obj.name}' has no bones"
-        action = _action_of(obj, getattr(s, f"{role}_action"))
+        action = action_of(obj, getattr(s, f"{role}_action"))
         if action is None:
             return f"the {role} '{obj.name}' has no action: assign one or choose it"
         if not compat.action_fcurves(action, obj):
             return f"the {role} action '{action.name}' has no animation for '{obj.name}'"
-    if s.source_object == s.target_object and _action_of(
+        if not action_fits(action, obj):
+            return f"the action '{action.name}' animates bones that '{obj.name}' does not have"
+    if s.source_object == s.target_object and action_of(
         s.source_object, s.source_action
-    ) == _action_of(s.target_object, s.target_action):
+    ) == action_of(s.target_object, s.target_action):
         return "source and target are the same action"
     return None
 
 
-#: Custom property on a result action: the name of the action it was made from.
-ORIGINAL_KEY = "onbeat_original"
-
-
-def _action_of(obj, action):
+def action_of(obj, action):
     """The chosen action, else the object's current one; when that is itself an onbeat
     result, the original it was made from (running twice must not re-time a re-timing)."""
     if action is not None:
         return action
     current = obj.animation_data.action if obj.animation_data else None
+    if current is None and obj.animation_data is not None:
+        # A result on the NLA: the original is on the add-on's track below it.
+        track = obj.animation_data.nla_tracks.get(results.NLA_ORIGINAL_TRACK)
+        if track is not None and track.strips:
+            return track.strips[0].action
     if current is not None and ORIGINAL_KEY in current:
         original = bpy.data.actions.get(current[ORIGINAL_KEY])
         if original is not None:
@@ -146,41 +186,82 @@ def _up_in_armature(obj):
     return "xyz"[int(np.argmax(np.abs(np.asarray(up))))]
 
 
+class NativeCall:
+    """The native transfer on a worker thread: the call releases the GIL for its whole
+    work, so Blender's modal timer keeps running, polls :attr:`fraction` and cancels
+    through the native ``Progress``. The thread touches no Blender data (only the arrays
+    read before it started)."""
+
+    def __init__(self, nat, kwargs):
+        self.progress = nat.Progress()
+        self.result = None
+        self.error = None
+        self._thread = threading.Thread(
+            target=self._work, args=(nat, kwargs), name="onbeat-transfer", daemon=True
+        )
+        self._thread.start()
+
+    def _work(self, nat, kwargs):
+        try:
+            self.result = nat.transfer(**kwargs, progress=self.progress)
+        except BaseException as exc:  # handed to the main thread in wait()
+            self.error = exc
+
+    @property
+    def running(self):
+        return self._thread.is_alive()
+
+    def wait(self, timeout=None):
+        self._thread.join(timeout)
+
+    def cancel(self):
+        """Stops the work at its next check and waits for the thread to end."""
+        self.progress.cancel()
+        self._thread.join()
+
+
 class TransferJob:
     """A retiming run on a scene. After :meth:`run` (or exhausting :meth:`steps`):
-    ``action`` (the new action, assigned to the target), ``report`` (a JSON-ready dict)
-    and ``timings`` (seconds reading from Blender, in Rust, writing keys)."""
+    ``action`` (the new action), ``report`` (a JSON-ready dict) and ``timings``
+    (seconds reading from Blender, in Rust, writing keys).
+
+    ``blocking`` (True for :meth:`run`): wait for the native work in one go; the modal
+    operator sets it False and gets a progress fraction per timer tick meanwhile."""
 
     def __init__(self, scene, settings):
         why = missing(settings)
         if why:
-            raise OnbeatUserError(why)
+            raise OnbeatUserError(why[0].upper() + why[1:])
         self.scene = scene
         self.s = settings
         self.fps = scene.render.fps / scene.render.fps_base
-        self.source_action = _action_of(settings.source_object, settings.source_action)
-        self.target_action = _action_of(settings.target_object, settings.target_action)
+        self.source_action = action_of(settings.source_object, settings.source_action)
+        self.target_action = action_of(settings.target_object, settings.target_action)
         self.source_frames = _frames(self.source_action, settings.source_range, "source")
         self.target_frames = _frames(self.target_action, settings.target_range, "target")
         self.action = None
         self.report = None
+        self.stage = "reading"
+        self.blocking = True
         self.timings = {"read": 0.0, "rust": 0.0, "write": 0.0}
         self._samplers = []
         self._writer = None
+        self._call = None
 
     def run(self):
+        self.blocking = True
         for _ in self.steps():
             pass
         return self
 
     def cancel(self):
+        if self._call is not None and self._call.running:
+            self._call.cancel()
+        self._call = None
         for sampler in self._samplers:
             sampler.close()
         if self._writer is not None:
-            obj = self.s.target_object
-            if obj.animation_data is not None and obj.animation_data.action == self._writer.action:
-                compat.assign_action(obj, self.target_action)
-            self._writer.discard()
+            self._writer.undo()
             self._writer = None
             self.action = None
 
@@ -210,7 +291,7 @@ class TransferJob:
                 t0 = time.perf_counter()
                 sampler.step(64)
                 self.timings["read"] += time.perf_counter() - t0
-                yield 0.6 * (done + sampler.read) / total
+                yield 0.3 * (done + sampler.read) / total
             done += len(sampler.frames)
         nat = native()
         t0 = time.perf_counter()
@@ -220,15 +301,16 @@ class TransferJob:
         except nat.OnbeatError as exc:
             raise OnbeatUserError(f"{tgt_obj.name}: {exc}") from exc
         self.timings["read"] += time.perf_counter() - t0
-        yield 0.65
+        yield 0.32
 
         t0 = time.perf_counter()
-        try:
-            out = nat.transfer(
-                src.positions,
-                tgt.positions,
-                rotations,
-                translations,
+        self._call = NativeCall(
+            nat,
+            dict(
+                source_positions=src.positions,
+                target_positions=tgt.positions,
+                target_rotations=rotations,
+                target_translations=translations,
                 source_fps=self.fps / step,
                 target_fps=self.fps,
                 source_root=src_root,
@@ -250,37 +332,62 @@ class TransferJob:
                 tempo_range=s.tempo_range,
                 extend_beats=s.extend_beats,
                 seed=s.seed,
-            )
-        except nat.OnbeatError as exc:
-            raise OnbeatUserError(str(exc)) from exc
+            ),
+        )
+        while self._call.running:
+            self._call.wait(None if self.blocking else 0.0)
+            self.stage = self._call.progress.stage or "analysing"
+            yield 0.32 + 0.58 * self._call.progress.fraction
+        call, self._call = self._call, None
+        if call.error is not None:
+            if isinstance(call.error, nat.Cancelled):
+                raise Cancelled() from None
+            if isinstance(call.error, nat.OnbeatError):
+                raise OnbeatUserError(str(call.error)) from call.error
+            raise call.error
+        out = call.result
         self.timings["rust"] = time.perf_counter() - t0
-        yield 0.8
+        self.stage = "writing"
+        yield 0.9
 
         t0 = time.perf_counter()
-        q_basis, loc = tree.basis_channels(nat, out["rotations"], out["translations"])
         out_start = self.source_frames[0]
         frames = out_start + np.arange(out["output_frames"])
-        keyed = blender_io.keyed_bones(tgt_obj, self.target_action)
-        resample = self._resample_others(out, keyed)
-        name = s.output_name or f"{self.target_action.name}.onbeat"
+        self._writer = results.ResultWriter(self.scene, tgt_obj, self.target_action, s)
         try:
-            self._writer = blender_io.write_action(
-                tgt_obj, name, tree, frames, q_basis, loc, keyed, resample
-            )
-            self._writer.action[ORIGINAL_KEY] = self.target_action.name
-            self._writer.assign()
-            self.action = self._writer.action
-            if s.add_markers:
-                self._markers(out)
-            # Nothing can fail past this point: the original stays alive with a fake user
-            # even when the new action replaces it on the object.
-            self.target_action.use_fake_user = True
+            dense = blender_io.is_dense(compat.action_fcurves(self.target_action, tgt_obj))
+            retime = s.keys == "retime" and s.method == "warp" and not dense
+            keys_mode = "retime" if retime else "bake"
+            name = s.output_name or f"{self.target_action.name}.onbeat"
+            writer = self._writer.new_action(name)
+            if keys_mode == "retime":
+                self.keys = blender_io.write_retimed(
+                    nat,
+                    writer,
+                    compat.action_fcurves(self.target_action, tgt_obj),
+                    out["time_map"],
+                    fps=self.fps,
+                    target_start=self.target_frames[0],
+                    output_start=out_start,
+                )
+            else:
+                q_basis, loc = tree.basis_channels(nat, out["rotations"], out["translations"])
+                keyed = blender_io.keyed_bones(tgt_obj, self.target_action)
+                resample = self._resample_others(out, keyed)
+                blender_io.write_baked(writer, tgt_obj, tree, frames, q_basis, loc, keyed, resample)
+                self.keys = {"mode": "bake", "keys": int(len(frames)), "added": 0}
+            self.keys["mode"] = keys_mode
+            self.keys["dense_original"] = dense
+            self.action = self._writer.finish()
+            self.markers = self._writer.markers(out["beats"], out["matches"], self._scene_frame)
         except Exception:
             self.cancel()
             raise
         self._writer = None
         self.timings["write"] = time.perf_counter() - t0
         self.report = self._report(out, frames)
+        results.record(self.scene, self.report, self.action, self.target_action, tgt_obj)
+        self.stage = "done"
         yield 1.0
 
     def _resample_others(self, out, keyed):
@@ -303,15 +410,6 @@ class TransferJob:
     def _scene_frame(self, analysis_frame):
         return int(round(self.source_frames[0] + analysis_frame * self.fps / self.s.fps))
 
-    def _markers(self, out):
-        markers = self.scene.timeline_markers
-        for m in [m for m in markers if m.name.startswith(MARKER_PREFIX)]:
-            markers.remove(m)
-        hits = {beat: point for point, beat in out["matches"]}
-        for k, beat in enumerate(out["beats"]):
-            label = f"hit {k}" if beat in hits else f"beat {k}"
-            markers.new(MARKER_PREFIX + label, frame=self._scene_frame(beat))
-
     def _report(self, out, frames):
         return {
             "source": {
@@ -325,10 +423,14 @@ class TransferJob:
                 "frames": [self.target_frames[0], self.target_frames[-1]],
             },
             "action": self.action.name,
+            "result": self.s.result,
+            "keys": self.keys,
+            "markers": self.markers,
             "scene_fps": self.fps,
             "fps": out["fps"],
             "method": self.s.method,
             "interpolation": self.s.interpolation,
+            "tempo_bpm": out.get("tempo_bpm"),
             "beats": list(out["beats"]),
             "beat_frames": [self._scene_frame(b) for b in out["beats"]],
             "period": out["period"],
@@ -350,3 +452,7 @@ class TransferJob:
             else np.asarray(out["variance"]).tolist(),
             "target_times": np.asarray(out["time_map"]).tolist(),
         }
+
+
+class Cancelled(Exception):
+    """The run was cancelled (Esc) while the native work was going."""

@@ -1,134 +1,257 @@
-"""The run's settings: a PropertyGroup on the Scene (``scene.onbeat``)."""
+"""The run's settings.
+
+:func:`run_options` are the settings of a run that the redo panel (F9, Adjust Last
+Operation) may change: the operator carries them as its own properties, and the Scene's
+:class:`OnbeatSettings` (``scene.onbeat``, what the sidebar panel shows) carries the same
+ones plus the armatures and actions, which an operator cannot hold, and the summary of
+the last run. Adding a setting is one entry here and one ``prop`` line in ``ui.py``.
+"""
 
 import bpy
 from bpy.props import (
     BoolProperty,
     EnumProperty,
     FloatProperty,
-    FloatVectorProperty,
     IntProperty,
     PointerProperty,
     StringProperty,
 )
 
-
-def _is_armature(_self, obj):
-    return obj.type == "ARMATURE"
-
+from . import job
 
 PRESETS = [
     ("WALK", "Walk", "Weights for a walk: weight effort first"),
     ("RUN", "Run", "Weights for a run or jog: more motion density"),
     ("DANCE", "Dance", "Weights for a dance: weight effort above one half"),
-    ("CUSTOM", "Custom", "Your own weights (effort, span, density)"),
+    ("CUSTOM", "Custom", "Your own weights of effort, span and density"),
 ]
 
 METHODS = [
-    ("WARP", "Warp", "Monotone time map through the matched points: fast and exact"),
-    ("GPDM", "GPDM", "New in-between poses drawn from a Gaussian process dynamical model"),
+    ("WARP", "Warp", "Re-time the original poses: fast, exact, keeps your keys editable"),
+    ("GPDM", "GPDM", "New in-between poses drawn from a learned model (always baked)"),
 ]
 
 TIME_MAPS = [
     (
         "STEADY",
         "Steady",
-        "Natural speed held around each matched point, changes between them: "
-        "the feature points land on their beats most reliably",
+        "Natural speed held around each key moment, changes between them: "
+        "the key moments land on their beats most reliably",
     ),
-    ("LINEAR", "Linear", "Constant speed between matched points, a jump at each"),
-    ("CUBIC", "Cubic", "Monotone cubic: smooth speed, changing at the matched points"),
-    ("QUINTIC", "Quintic", "Monotone quintic: smooth speed, steady right at each point"),
+    ("LINEAR", "Linear", "Constant speed between key moments, a jump at each"),
+    ("CUBIC", "Cubic", "Smooth speed, changing at the key moments"),
+    ("QUINTIC", "Quintic", "Smooth speed, steady right at each key moment"),
+]
+
+KEYS = [
+    (
+        "RETIME",
+        "Retime Keys",
+        "Move your keys to their new times (handles follow the speed; a key is added only "
+        "where the timing bends too much). Mocap with a key on every frame is baked",
+    ),
+    ("BAKE", "Bake", "A key on every frame"),
+]
+
+RESULTS = [
+    ("ACTION", "Action", "The new action becomes the target's active action"),
+    ("NLA", "NLA Strip", "The new action on a strip of a new NLA track, the original below"),
+]
+
+RERUN = [
+    ("REPLACE", "Replace", "A new run replaces the previous result of the same action"),
+    ("KEEP", "Keep", "Every run makes a new action; earlier results are kept"),
+]
+
+MARKERS = [
+    ("BEATS", "Beats and Hits", "Mark every beat (b1, b2...) and the beats hit (h1, h2...)"),
+    ("HITS", "Hits", "Mark only the beats a key moment lands on (h1, h2...)"),
+    ("NONE", "None", "No timeline markers"),
 ]
 
 
+def run_options():
+    """The settings of a run, as ``{name: property}`` (a fresh set for each class)."""
+    return {
+        "use_source_range": BoolProperty(
+            name="Source Range", description="Use only these frames of the source"
+        ),
+        "source_start": IntProperty(name="Start", default=1, description="First source frame"),
+        "source_end": IntProperty(name="End", default=250, description="Last source frame"),
+        "use_target_range": BoolProperty(
+            name="Target Range", description="Use only these frames of the target"
+        ),
+        "target_start": IntProperty(name="Start", default=1, description="First target frame"),
+        "target_end": IntProperty(name="End", default=250, description="Last target frame"),
+        "preset": EnumProperty(
+            name="Motion Type",
+            items=PRESETS,
+            default="WALK",
+            description="What kind of motion the target is: how its key moments are found",
+        ),
+        "weight_effort": FloatProperty(
+            name="Effort",
+            default=0.6,
+            min=0.0,
+            max=1.0,
+            description="Weight of weight effort (how hard the body accelerates)",
+        ),
+        "weight_span": FloatProperty(
+            name="Span",
+            default=0.2,
+            min=0.0,
+            max=1.0,
+            description="Weight of motion span (how far the limbs reach)",
+        ),
+        "weight_density": FloatProperty(
+            name="Density",
+            default=0.2,
+            min=0.0,
+            max=1.0,
+            description="Weight of motion density (how much moves at once)",
+        ),
+        "method": EnumProperty(name="Method", items=METHODS, default="WARP"),
+        "interpolation": EnumProperty(
+            name="Time Map",
+            items=TIME_MAPS,
+            default="STEADY",
+            description="How the playback speed runs between the key moments",
+        ),
+        "seed": IntProperty(name="Seed", default=0, min=0, description="Seed of the GPDM"),
+        "keys": EnumProperty(
+            name="Keys",
+            items=KEYS,
+            default="RETIME",
+            description="What the new action's keys are",
+        ),
+        "result": EnumProperty(
+            name="Result",
+            items=RESULTS,
+            default="ACTION",
+            description="Where the new action goes",
+        ),
+        "rerun": EnumProperty(
+            name="Previous Result",
+            items=RERUN,
+            default="REPLACE",
+            description="What a new run does with the previous result",
+        ),
+        "output_name": StringProperty(
+            name="Name",
+            default="",
+            description="Name of the new action (empty: the target action's name + .onbeat)",
+        ),
+        "markers": EnumProperty(
+            name="Markers",
+            items=MARKERS,
+            default="BEATS",
+            description="Timeline markers of the run (earlier ones are replaced)",
+        ),
+        "use_window": BoolProperty(
+            name="Custom Window",
+            description="Set the analysis window yourself (off: 2 seconds)",
+        ),
+        "window": IntProperty(
+            name="Window",
+            default=60,
+            min=4,
+            description="Analysis window in analysis frames (at the analysis rate)",
+        ),
+        "analysis_fps": FloatProperty(
+            name="Analysis Rate",
+            default=30.0,
+            min=1.0,
+            max=240.0,
+            description="Frames per second at which the motions are analysed",
+        ),
+        "use_tempo_range": BoolProperty(
+            name="Tempo Range", description="Limit the source's tempo (beats per minute)"
+        ),
+        "tempo_min": FloatProperty(name="Min BPM", default=60.0, min=1.0),
+        "tempo_max": FloatProperty(name="Max BPM", default=180.0, min=1.0),
+        "extend_beats": BoolProperty(
+            name="Extend Beats",
+            description="When the source has fewer beats than the target has key moments, "
+            "continue its beats at its tempo",
+        ),
+    }
+
+
+RUN_OPTION_NAMES = tuple(run_options())
+
+
+def _is_armature(_self, obj):
+    return obj.type == "ARMATURE"
+
+
+def _source_action_fits(self, action):
+    return job.action_fits(action, self.source_object)
+
+
+def _target_action_fits(self, action):
+    return job.action_fits(action, self.target_object, include_results=False)
+
+
+def _fit_range(role):
+    """On choosing an object or action: the range fields follow the clip's frames, so
+    ticking the range starts from the clip (not from 1-250)."""
+
+    def update(self, _context):
+        obj = getattr(self, f"{role}_object")
+        action = job.action_of(obj, getattr(self, f"{role}_action")) if obj else None
+        if action is not None:
+            start, end = action.frame_range
+            setattr(self, f"{role}_start", int(round(start)))
+            setattr(self, f"{role}_end", int(round(end)))
+
+    return update
+
+
 class OnbeatSettings(bpy.types.PropertyGroup):
-    source_object: PointerProperty(
-        name="Source",
-        type=bpy.types.Object,
-        poll=_is_armature,
-        description="Armature whose motion carries the rhythm (a dance)",
-    )
-    source_action: PointerProperty(
-        name="Source Action",
-        type=bpy.types.Action,
-        description="Action of the source to analyse (empty: its current action)",
-    )
-    use_source_range: BoolProperty(
-        name="Source Range", description="Use only these frames of the source"
-    )
-    source_start: IntProperty(name="Start", default=1)
-    source_end: IntProperty(name="End", default=250)
-
-    target_object: PointerProperty(
-        name="Target",
-        type=bpy.types.Object,
-        poll=_is_armature,
-        description="Armature whose motion is re-timed onto the source's beats",
-    )
-    target_action: PointerProperty(
-        name="Target Action",
-        type=bpy.types.Action,
-        description="Action of the target to re-time (empty: its current action); never modified",
-    )
-    use_target_range: BoolProperty(
-        name="Target Range", description="Use only these frames of the target"
-    )
-    target_start: IntProperty(name="Start", default=1)
-    target_end: IntProperty(name="End", default=250)
-
-    preset: EnumProperty(
-        name="Preset",
-        items=PRESETS,
-        default="WALK",
-        description="Feature weights of the target's motion",
-    )
-    weights: FloatVectorProperty(
-        name="Weights",
-        size=3,
-        min=0.0,
-        max=1.0,
-        default=(0.6, 0.2, 0.2),
-        description="Weights of weight effort, motion span and motion density (sum 1)",
-    )
-    window: IntProperty(
-        name="Window",
-        default=0,
-        min=0,
-        description="ST-PCA window in analysis frames (0: the default, 2 s)",
-    )
-    analysis_fps: FloatProperty(
-        name="Analysis Rate",
-        default=30.0,
-        min=1.0,
-        max=240.0,
-        description="Frames per second of the analysis",
-    )
-    use_tempo_range: BoolProperty(name="Tempo Range", description="Limit the source's tempo (BPM)")
-    tempo_min: FloatProperty(name="Min BPM", default=60.0, min=1.0)
-    tempo_max: FloatProperty(name="Max BPM", default=180.0, min=1.0)
-    extend_beats: BoolProperty(
-        name="Extend Beats",
-        description="When the source has fewer beats than the target has feature points, "
-        "continue its beats by its period",
-    )
-    method: EnumProperty(name="Method", items=METHODS, default="WARP")
-    interpolation: EnumProperty(
-        name="Time Map",
-        items=TIME_MAPS,
-        default="STEADY",
-        description="How the warp's playback speed runs between the matched points",
-    )
-    seed: IntProperty(name="Seed", default=0, min=0, description="Seed of the GPDM sampler")
-    output_name: StringProperty(
-        name="Output Action",
-        default="",
-        description="Name of the new action (empty: the target action's name + .onbeat)",
-    )
-    add_markers: BoolProperty(
-        name="Timeline Markers",
-        default=True,
-        description="Mark the beats (and the beats hit by a feature point) on the timeline",
-    )
+    __annotations__ = {
+        "source_object": PointerProperty(
+            name="Source",
+            type=bpy.types.Object,
+            poll=_is_armature,
+            update=_fit_range("source"),
+            description="Armature whose motion carries the rhythm (a dance)",
+        ),
+        "source_action": PointerProperty(
+            name="Source Action",
+            type=bpy.types.Action,
+            poll=_source_action_fits,
+            update=_fit_range("source"),
+            description="Action of the source to analyse (empty: its current action); "
+            "only actions that animate the source's bones are offered",
+        ),
+        "target_object": PointerProperty(
+            name="Target",
+            type=bpy.types.Object,
+            poll=_is_armature,
+            update=_fit_range("target"),
+            description="Armature whose motion is re-timed onto the source's beats",
+        ),
+        "target_action": PointerProperty(
+            name="Target Action",
+            type=bpy.types.Action,
+            poll=_target_action_fits,
+            update=_fit_range("target"),
+            description="Action of the target to re-time (empty: its current action); never "
+            "modified. Only actions that animate the target's bones are offered",
+        ),
+        **run_options(),
+        # The last run, for the Result panel (saved with the file).
+        "result_action": PointerProperty(name="Result", type=bpy.types.Action),
+        "result_original": PointerProperty(name="Original", type=bpy.types.Action),
+        "result_object": PointerProperty(name="Result Object", type=bpy.types.Object),
+        "result_tempo": FloatProperty(name="Tempo"),
+        "result_beats": IntProperty(name="Beats"),
+        "result_matches": IntProperty(name="Key Moments on Beats"),
+        "result_points": IntProperty(name="Key Moments"),
+        "result_keys": StringProperty(name="Keys"),
+        #: JSON list of [name, frame] of the markers the add-on made (and only those).
+        "marker_record": StringProperty(name="Markers Made", default="[]"),
+    }
 
 
 def register():

@@ -1,85 +1,166 @@
-"""The "onbeat" sidebar tab, in the 3D View and in the Dope Sheet."""
+"""The "onbeat" sidebar tab (3D View, Dope Sheet, Graph Editor): the rigs and the button
+first, then collapsible sub-panels for the settings, the output, the analysis and the
+last run. Labels sit left of their fields (property split) so that nothing is cut at
+the default sidebar width. :func:`draw_run_options` also draws the redo panel (F9).
+"""
 
 import bpy
 
 from . import job
 
 
-def _draw(layout, context):
-    p = context.scene.onbeat
-    col = layout.column(align=True)
-    col.label(text="Rhythm (source)")
-    col.prop(p, "source_object", text="")
-    col.prop(p, "source_action", text="")
-    row = col.row(align=True)
-    row.prop(p, "use_source_range", text="Range")
+def _range(layout, p, role):
+    row = layout.row(align=True, heading="Range")
+    row.prop(p, f"use_{role}_range", text="")
     sub = row.row(align=True)
-    sub.active = p.use_source_range
-    sub.prop(p, "source_start", text="")
-    sub.prop(p, "source_end", text="")
+    sub.active = getattr(p, f"use_{role}_range")
+    sub.prop(p, f"{role}_start")
+    sub.prop(p, f"{role}_end")
 
-    col = layout.column(align=True)
-    col.label(text="Motion (target)")
-    col.prop(p, "target_object", text="")
-    col.prop(p, "target_action", text="")
-    row = col.row(align=True)
-    row.prop(p, "use_target_range", text="Range")
-    sub = row.row(align=True)
-    sub.active = p.use_target_range
-    sub.prop(p, "target_start", text="")
-    sub.prop(p, "target_end", text="")
 
-    col = layout.column()
-    col.prop(p, "preset")
+def draw_settings(layout, p):
+    layout.prop(p, "preset")
     if p.preset == "CUSTOM":
-        col.prop(p, "weights")
-    col.prop(p, "method")
+        col = layout.column(align=True, heading="Weights")
+        col.prop(p, "weight_effort")
+        col.prop(p, "weight_span")
+        col.prop(p, "weight_density")
+    layout.prop(p, "method")
     if p.method == "GPDM":
-        col.prop(p, "seed")
+        layout.prop(p, "seed")
     else:
-        col.prop(p, "interpolation")
-    col.prop(p, "output_name")
-    col.prop(p, "add_markers")
+        layout.prop(p, "interpolation")
 
-    box = layout.box()
-    box.label(text="Analysis")
-    box.prop(p, "window")
-    box.prop(p, "analysis_fps")
-    row = box.row(align=True)
-    row.prop(p, "use_tempo_range", text="Tempo")
+
+def draw_output(layout, p):
+    layout.prop(p, "keys")
+    layout.prop(p, "result")
+    layout.prop(p, "rerun")
+    layout.prop(p, "output_name", placeholder="<action>.onbeat")
+    layout.prop(p, "markers")
+
+
+def draw_analysis(layout, p):
+    row = layout.row(align=True, heading="Window")
+    row.prop(p, "use_window", text="")
+    sub = row.row(align=True)
+    sub.active = p.use_window
+    sub.prop(p, "window", text="Frames" if p.use_window else "Auto (2 s)")
+    layout.prop(p, "analysis_fps", text="Analysis Rate (fps)")
+    row = layout.row(align=True, heading="Tempo (BPM)")
+    row.prop(p, "use_tempo_range", text="")
     sub = row.row(align=True)
     sub.active = p.use_tempo_range
-    sub.prop(p, "tempo_min", text="")
-    sub.prop(p, "tempo_max", text="")
-    box.prop(p, "extend_beats")
-
-    why = job.missing(job.Settings.from_props(p))
-    if why:
-        layout.label(text=why, icon="INFO")
-    layout.operator("anim.onbeat_transfer", icon="PLAY")
+    sub.prop(p, "tempo_min", text="Min")
+    sub.prop(p, "tempo_max", text="Max")
+    layout.prop(p, "extend_beats")
 
 
-class VIEW3D_PT_onbeat(bpy.types.Panel):
-    bl_label = "onbeat"
-    bl_space_type = "VIEW_3D"
+def draw_run_options(layout, p):
+    """Every setting a run can be adjusted by (the redo panel)."""
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    for draw in (draw_settings, draw_output, draw_analysis):
+        draw(layout.column(), p)
+    _range(layout.column(), p, "source")
+    _range(layout.column(), p, "target")
+
+
+class _Sidebar:
     bl_region_type = "UI"
     bl_category = "onbeat"
 
-    def draw(self, context):
-        _draw(self.layout, context)
 
-
-class DOPESHEET_PT_onbeat(bpy.types.Panel):
+class _Main(_Sidebar):
     bl_label = "onbeat"
-    bl_space_type = "DOPESHEET_EDITOR"
-    bl_region_type = "UI"
-    bl_category = "onbeat"
 
     def draw(self, context):
-        _draw(self.layout, context)
+        p = context.scene.onbeat
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        for role, title in (("source", "Rhythm (Source)"), ("target", "Motion (Target)")):
+            col = layout.column()
+            col.label(text=title)
+            col.prop(p, f"{role}_object", text="Armature")
+            col.prop(p, f"{role}_action", text="Action")
+            _range(col, p, role)
+        why = job.missing(job.Settings.from_props(p))
+        if why:
+            layout.label(text=why[0].upper() + why[1:], icon="INFO")
+        layout.operator("anim.onbeat_transfer", icon="MOD_TIME")
 
 
-classes = (VIEW3D_PT_onbeat, DOPESHEET_PT_onbeat)
+class _Sub(_Sidebar):
+    bl_options = {"DEFAULT_CLOSED"}
+    draw_body = None
+
+    def draw(self, context):
+        self.layout.use_property_split = True
+        self.layout.use_property_decorate = False
+        type(self).draw_body(self.layout, context.scene.onbeat)
+
+
+class _Settings(_Sub):
+    bl_label = "Settings"
+    bl_options = set()
+    draw_body = staticmethod(draw_settings)
+
+
+class _Output(_Sub):
+    bl_label = "Output"
+    draw_body = staticmethod(draw_output)
+
+
+class _Analysis(_Sub):
+    bl_label = "Analysis"
+    draw_body = staticmethod(draw_analysis)
+
+
+class _LastRun(_Sidebar):
+    bl_label = "Last Run"
+
+    @classmethod
+    def poll(cls, context):
+        p = getattr(context.scene, "onbeat", None)
+        return p is not None and p.result_action is not None
+
+    def draw(self, context):
+        p = context.scene.onbeat
+        col = self.layout.column(align=True)
+        col.label(text=f"Action: {p.result_action.name}", icon="ACTION")
+        if p.result_object is not None:
+            col.label(text=f"On: {p.result_object.name}", icon="ARMATURE_DATA")
+        col.label(text=f"Tempo: {p.result_tempo:.0f} BPM, {p.result_beats} beats")
+        col.label(text=f"On beats: {p.result_matches} of {p.result_points} key moments")
+        col.label(text=f"Keys: {p.result_keys}")
+        row = self.layout.row(align=True)
+        row.operator("anim.onbeat_show", text="Result", icon="ACTION").original = False
+        row.operator("anim.onbeat_show", text="Original", icon="LOOP_BACK").original = True
+        self.layout.operator("anim.onbeat_clear_markers", icon="MARKER")
+
+
+SPACES = {"VIEW_3D": "VIEW3D", "DOPESHEET_EDITOR": "DOPESHEET", "GRAPH_EDITOR": "GRAPH"}
+
+
+def _classes():
+    made = []
+    for space, prefix in SPACES.items():
+        main_id = f"{prefix}_PT_onbeat"
+        made.append(type(main_id, (_Main, bpy.types.Panel), {"bl_space_type": space}))
+        for base in (_Settings, _Output, _Analysis, _LastRun):
+            name = f"{prefix}_PT_onbeat_{base.bl_label.lower().replace(' ', '_')}"
+            made.append(
+                type(
+                    name,
+                    (base, bpy.types.Panel),
+                    {"bl_space_type": space, "bl_parent_id": main_id},
+                )
+            )
+    return tuple(made)
+
+
+classes = _classes()
 
 
 def register():

@@ -67,7 +67,31 @@ def parse_args(argv):
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the GPDM sampler")
     p.add_argument("--output-name", default="", help="name of the new action")
-    p.add_argument("--no-markers", action="store_true", help="do not add timeline markers")
+    p.add_argument(
+        "--markers",
+        choices=["beats", "hits", "none"],
+        default="beats",
+        help="timeline markers: beats and hits (b1.., h1..), hits only, or none",
+    )
+    p.add_argument("--no-markers", action="store_true", help="the same as --markers none")
+    p.add_argument(
+        "--keys",
+        choices=["retime", "bake"],
+        default="retime",
+        help="retime the original keys (mocap is baked), or bake a key on every frame",
+    )
+    p.add_argument(
+        "--result",
+        choices=["action", "nla"],
+        default="action",
+        help="the new action as the target's action, or on an NLA strip above the original",
+    )
+    p.add_argument(
+        "--rerun",
+        choices=["replace", "keep"],
+        default="replace",
+        help="replace the previous result of the same action, or keep it",
+    )
     p.add_argument("--out", required=True, metavar="RESULT.blend", help="where to save the scene")
     p.add_argument("--export-bvh", metavar="OUT.bvh", help="also export the re-timed target as BVH")
     p.add_argument("--report", metavar="REPORT.json", help="write the run's report as JSON")
@@ -217,7 +241,9 @@ def run(argv):
         except RuntimeError as exc:
             raise BatchError(f"{args.blend}: Blender could not open it: {exc}") from None
     elif args.source_bvh and args.target_bvh:
-        bpy.ops.wm.read_factory_settings(use_empty=True)
+        # An empty scene, keeping the preferences: read_factory_settings() would turn
+        # the installed extension (and its native wheel) off.
+        bpy.ops.wm.read_homefile(use_empty=True)
     addon_utils.enable("io_anim_bvh", default_set=True)
     addon = load_addon()
     scene = bpy.context.scene
@@ -234,38 +260,31 @@ def run(argv):
         else:
             target, target_action = find_object(args.target, "target")
 
-    p = scene.onbeat
-    p.source_object = source
-    p.target_object = target
     if source.type != "ARMATURE" or target.type != "ARMATURE":
         bad = source if source.type != "ARMATURE" else target
         raise BatchError(f"'{bad.name}' is a {bad.type.lower()}, not an armature")
-    p.source_action = source_action
-    p.target_action = target_action
-    if args.source_range:
-        p.use_source_range = True
-        p.source_start, p.source_end = _range(args.source_range, "source")
-    if args.target_range:
-        p.use_target_range = True
-        p.target_start, p.target_end = _range(args.target_range, "target")
-    p.method = args.method.upper()
-    p.interpolation = args.interpolation.upper()
-    if args.weights:
-        p.preset = "CUSTOM"
-        p.weights = _floats(args.weights, ",", 3, "weights")
-    else:
-        p.preset = args.preset.upper()
-    p.window = args.window or 0
-    p.analysis_fps = args.fps
-    if args.tempo_range:
-        p.use_tempo_range = True
-        p.tempo_min, p.tempo_max = _floats(args.tempo_range, ":", 2, "tempo-range")
-    p.extend_beats = args.extend_beats
-    p.seed = args.seed
-    p.output_name = args.output_name
-    p.add_markers = not args.no_markers
-
-    settings = addon.job.Settings.from_props(p)
+    settings = addon.job.Settings(
+        source_object=source,
+        source_action=source_action,
+        source_range=_range(args.source_range, "source") if args.source_range else None,
+        target_object=target,
+        target_action=target_action,
+        target_range=_range(args.target_range, "target") if args.target_range else None,
+        method=args.method,
+        interpolation=args.interpolation,
+        preset="custom" if args.weights else args.preset,
+        weights=_floats(args.weights, ",", 3, "weights") if args.weights else None,
+        window=args.window,
+        fps=args.fps,
+        tempo_range=_floats(args.tempo_range, ":", 2, "tempo-range") if args.tempo_range else None,
+        extend_beats=args.extend_beats,
+        seed=args.seed,
+        output_name=args.output_name,
+        markers="none" if args.no_markers else args.markers,
+        keys=args.keys,
+        result=args.result,
+        rerun=args.rerun,
+    )
     try:
         run = addon.job.TransferJob(scene, settings).run()
     except addon.job.OnbeatUserError as exc:

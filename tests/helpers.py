@@ -30,12 +30,14 @@ def fcurve_snapshot(action, obj):
     return snap
 
 
-def transfer_checked(addon, tgt):
+def transfer_checked(addon, tgt, keys="BAKE"):
     """Runs the operator on the scene's settings (target ``tgt``) and checks what every run
     must give: exactly one NEW action, assigned to the target and named in the report;
     the original kept (fake user) and unchanged value for value; the new action keying
     exactly the original's channels, each with a key on every output frame. Returns
-    (original, new action, report, operator wall time in seconds)."""
+    (original, new action, report, operator wall time in seconds). Keys are baked
+    (``keys``: the panel's Keys setting; mocap is baked either way)."""
+    bpy.context.scene.onbeat.keys = keys
     original = tgt.animation_data.action
     before = fcurve_snapshot(original, tgt)
     actions_before = set(bpy.data.actions)

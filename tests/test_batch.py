@@ -5,7 +5,8 @@ import json
 import subprocess
 import sys
 
-from conftest import CMU, ROOT, native_or_skip
+import pytest
+from conftest import CMU, ROOT, bpy, native_or_skip
 
 BATCH = ROOT / "scripts" / "onbeat_batch.py"
 
@@ -127,3 +128,14 @@ def test_batch_on_objects_of_a_blend(tmp_path):
         timeout=600,
     )
     assert res.returncode == 1 and "no object 'nobody'" in res.stderr
+
+
+def test_a_blend_written_by_the_oldest_bpy_opens_in_4_2(tmp_path):
+    """scripts/demo writes its .blend with bpy 4.2.23 and checks the header it gets:
+    4.2 writes "BLENDER-v402" (newer Blenders open it; a 5.0 file does not open in 4.2)."""
+    if bpy.app.version[:2] != (4, 2):
+        pytest.skip("only bpy 4.2 writes what 4.2 can open")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    path = tmp_path / "a.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    assert path.read_bytes()[:12] in (b"BLENDER-v402", b"BLENDER_v402")

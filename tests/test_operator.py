@@ -30,8 +30,8 @@ def test_transfer_on_cmu(addon, target):
     # Every re-found feature point within 1 analysis frame of its beat.
     assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
     # Markers for the beats, on the source's timeline.
-    names = [m.name for m in bpy.context.scene.timeline_markers]
-    assert sum(n.startswith("onbeat ") for n in names) == len(report["beats"])
+    names = {m.name for m in bpy.context.scene.timeline_markers}
+    assert names == set(report["markers"]) and len(names) == len(report["beats"])
 
 
 def test_undo_restores_scene(addon):
@@ -46,7 +46,7 @@ def test_undo_restores_scene(addon):
     bpy.ops.ed.undo()
     assert sorted(a.name for a in bpy.data.actions) == actions
     assert bpy.data.objects[tgt_name].animation_data.action.name == original
-    assert not [m for m in bpy.context.scene.timeline_markers if m.name.startswith("onbeat ")]
+    assert not bpy.context.scene.timeline_markers
 
 
 def _no_new_data(actions_before, markers_before):

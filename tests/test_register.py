@@ -10,7 +10,7 @@ def test_registered(addon):
     op = bpy.types.ANIM_OT_onbeat_transfer
     assert op.bl_idname == "anim.onbeat_transfer" and {"REGISTER", "UNDO"} <= set(op.bl_options)
     p = bpy.context.scene.onbeat
-    assert p.method == "WARP" and p.add_markers
+    assert p.method == "WARP" and p.markers == "BEATS" and p.keys == "RETIME"
     settings = addon.job.Settings.from_props(p)
     assert addon.job.missing(settings) == "choose a source armature"
     assert not bpy.ops.anim.onbeat_transfer.poll()

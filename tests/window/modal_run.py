@@ -44,7 +44,7 @@ TIMEOUT_S = float(os.environ.get("ONBEAT_WINDOW_TIMEOUT", "240"))
 
 RESULT = {"blender": bpy.app.version_string, "python": sys.version.split()[0], "checks": []}
 #: What the instrumented operator and job did: per run, events and progress.
-LOG = {"invoke": [], "modal": [], "progress": [], "cancel": []}
+LOG = {"invoke": [], "modal": [], "progress": [], "cancel": [], "seen": []}
 
 
 def log(msg):
@@ -89,6 +89,19 @@ def load_addon():
 
     def recorded_modal(self, context, event):
         rec = {"event": event.type, "value": event.value}  # read before the run may end
+        p = context.scene.onbeat
+        tgt = p.target_object
+        # What the window shows between ticks: the frame and the target's action.
+        LOG["seen"].append(
+            (
+                context.scene.frame_current,
+                tgt.animation_data.action.name
+                if tgt is not None and tgt.animation_data and tgt.animation_data.action
+                else None,
+            )
+        )
+        run = getattr(self, "_run", None)
+        rec["stage"] = getattr(run, "stage", None)
         rec["progress_before"] = LOG["progress"][-1] if LOG["progress"] else None
         result = modal(self, context, event)
         rec["result"] = sorted(result)
@@ -169,6 +182,20 @@ def screenshot(name):
     log(f"screenshot {path}")
 
 
+def open_sidebar():
+    """The 3D View's sidebar open on the onbeat tab (for the panel's screenshots)."""
+    ov = override()
+    space = ov["area"].spaces.active
+    space.show_region_ui = True
+    for region in ov["area"].regions:
+        if region.type == "UI":
+            try:
+                region.active_panel_category = "onbeat"
+            except (AttributeError, TypeError) as exc:
+                log(f"cannot switch the sidebar tab: {exc}")
+    ov["area"].tag_redraw()
+
+
 def invoke():
     """The operator as the button runs it: INVOKE_DEFAULT in the 3D View."""
     n = len(LOG["modal"])
@@ -208,11 +235,14 @@ def scenario():
     p = scene.onbeat
     p.source_object, p.target_object = src, tgt
     scene.frame_set(17)
-    yield 0.2
+    open_sidebar()
+    yield 0.5
+    screenshot("panel_before.png")
 
     # A: a complete modal run.
     before = scene_state(scene, src, tgt)
     LOG["progress"].clear()
+    LOG["seen"].clear()
     result, n = invoke()
     check("A: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
     t0, shot = time.monotonic(), False
@@ -234,6 +264,12 @@ def scenario():
     }
     check("A: modal() ended with FINISHED", end and end["result"] == ["FINISHED"], end)
     check("A: ran over several timer ticks", len(ticks) >= 3, f"{len(ticks)} ticks")
+    seen = LOG["seen"][:-1]  # the last tick writes the result
+    check(
+        "A: no frame or action change visible during the run",
+        seen and all(s == (17, original.name) for s in seen),
+        sorted(set(map(tuple, seen))),
+    )
     check(
         "A: progress rises from 0 to 1",
         progress and progress == sorted(progress) and 0 < progress[0] < 1 and progress[-1] == 1,
@@ -252,18 +288,46 @@ def scenario():
     check(
         "A: beat markers added",
         len(report.get("beats", [])) > 0
-        and sum(m[0].startswith("onbeat ") for m in after["markers"]) == len(report["beats"]),
+        and {m[0] for m in after["markers"]} == set(report["markers"])
+        and len(report["markers"]) == len(report["beats"]),
         len(after["markers"]),
     )
     check("A: current frame restored", scene.frame_current == 17, scene.frame_current)
     yield 0.3  # the status bar after the run
     screenshot("run_a_done.png")
+    screenshot("panel_after.png")
+
+    # Redo (F9, Adjust Last Operation): the last operator's properties changed and the
+    # operation redone (ed.undo_redo, what the redo panel does) gives another result.
+    wm = bpy.context.window_manager
+    last = wm.operators[-1] if len(wm.operators) else None
+    check(
+        "A: the last operator is ours with its settings",
+        last is not None and last.bl_idname == "ANIM_OT_onbeat_transfer",
+        last and last.bl_idname,
+    )
+    if last is not None:
+        last.properties.interpolation = "LINEAR"
+        with bpy.context.temp_override(**override()):
+            redo = bpy.ops.ed.undo_redo()
+        yield 0.5
+        report2 = dict(module.job.LAST_REPORT)
+        check(
+            "A: redo with another time map re-ran with it",
+            redo == {"FINISHED"}
+            and report2.get("interpolation") == "linear"
+            and report2.get("target_times") != report.get("target_times"),
+            (sorted(redo), report2.get("interpolation")),
+        )
+        results = [a.name for a in bpy.data.actions if "onbeat_original" in a]
+        check("A: redo replaced the result (one result)", len(results) == 1, results)
+        new = results
 
     # Back to the scene as before A: the original assigned, A's action and markers gone.
     tgt.animation_data.action = original
     bpy.data.actions.remove(bpy.data.actions[new[0]])
-    for m in [m for m in scene.timeline_markers if m.name.startswith("onbeat ")]:
-        scene.timeline_markers.remove(m)
+    module.results.clear_markers(scene)
+    p.result_action = None
     scene.frame_set(23)
     yield 0.2
 
@@ -362,6 +426,53 @@ def scenario():
     check("C: exactly one new action", len(new) == 1, new)
     for key in ("frame", "selected", "source_action"):
         check(f"C: {key} as before", after[key] == before[key], f"{before[key]} -> {after[key]}")
+
+    # E: Esc in the middle of the native work (GPDM training on the worker thread).
+    p.method = "GPDM"
+    actions_before = sorted(a.name for a in bpy.data.actions)
+    LOG["progress"].clear()
+    result, n = invoke()
+    check("E: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
+    t0, sent, t_sent = time.monotonic(), None, None
+    while ended(n) is None and time.monotonic() - t0 < TIMEOUT_S:
+        recs = LOG["modal"][n:]
+        training = [r for r in recs if r.get("stage") == "GPDM training"]
+        if (
+            sent is None
+            and len(training) >= 3
+            and LOG["progress"][-1] > training[0]["progress_before"]
+        ):
+            screenshot("run_e_gpdm.png")
+            sent = LOG["progress"][-1]
+            t_sent = time.monotonic()
+            log(f"sending Esc during GPDM training at {sent:.3f}")
+            bpy.context.window_manager.windows[0].event_simulate(type="ESC", value="PRESS")
+        yield 0.02
+    end = ended(n)
+    training = [r for r in LOG["modal"][n:] if r.get("stage") == "GPDM training"]
+    fr = [r["progress_before"] for r in training]
+    RESULT["run_e"] = {"esc_at": sent, "training_ticks": len(training), "progress": fr[:50]}
+    check(
+        "E: progress advanced during GPDM training (timer ticks while the worker runs)",
+        len(training) >= 3 and fr[-1] > fr[0],
+        f"{len(training)} ticks, {fr[:1]}..{fr[-1:]}",
+    )
+    check(
+        "E: Esc mid-computation cancelled the run",
+        end and end["event"] == "ESC" and end["result"] == ["CANCELLED"] and 0.32 < sent < 0.9,
+        (end, sent),
+    )
+    check(
+        "E: ... promptly (worker stopped)",
+        t_sent is not None and time.monotonic() - t_sent < 5.0,
+        None if t_sent is None else round(time.monotonic() - t_sent, 2),
+    )
+    check(
+        "E: nothing left behind",
+        sorted(a.name for a in bpy.data.actions) == actions_before,
+        "",
+    )
+    p.method = "WARP"
 
     # D: a file loaded in the middle of a run: Blender drops the run through cancel().
     LOG["progress"].clear()

@@ -39,6 +39,9 @@ pub enum GpdmError {
     /// A kernel matrix is not positive definite (numerically): the parameters are degenerate.
     #[error("the {which} kernel matrix is not positive definite")]
     NotPositiveDefinite { which: &'static str },
+    /// The run was cancelled by its caller (see the onbeat-progress crate).
+    #[error("cancelled")]
+    Cancelled,
     /// A JSON model could not be (de)serialised.
     #[error("model JSON: {0}")]
     Json(#[from] serde_json::Error),

@@ -251,11 +251,20 @@ impl GpdmParams {
                 trace.len(),
             );
             let budget = self.cycle_iterations.min(self.max_iterations - iterations);
+            let max_iterations = self.max_iterations;
             let mut record = |v: f64| {
                 iterations += 1;
                 trace.push([iterations as f64, start.elapsed().as_secs_f64(), v]);
+                onbeat_progress::report("GPDM training", iterations as f64 / max_iterations as f64);
             };
-            let mut f = |zz: &[f64], g: &mut [f64]| objective.evaluate(zz, Some(g));
+            // Checked per evaluation (a line search may evaluate several times per
+            // iteration), so a cancel stops training within one objective evaluation.
+            let mut f = |zz: &[f64], g: &mut [f64]| {
+                if onbeat_progress::cancelled() {
+                    return Err(GpdmError::Cancelled);
+                }
+                objective.evaluate(zz, Some(g))
+            };
             let run = optimiser.run(&mut f, &mut z, &lower, &upper, budget, &mut record)?;
             value = run.value;
             if self.optimize_scales {

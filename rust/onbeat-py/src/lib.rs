@@ -14,6 +14,8 @@ mod arrays;
 mod engine;
 mod error;
 mod gpdm;
+mod keys;
+mod progress;
 mod rig;
 mod stages;
 
@@ -28,5 +30,7 @@ fn onbeat_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     stages::register(m)?;
     gpdm::register(m)?;
     rig::register(m)?;
+    keys::register(m)?;
+    progress::register(m)?;
     Ok(())
 }

@@ -10,6 +10,7 @@ use onbeat::{Features, Rhythm};
 
 use crate::engine::{self, Options};
 use crate::error::{guarded, onbeat_err};
+use crate::progress::{cancelled_or, within, PyProgress};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rhythm, m)?)?;
@@ -154,6 +155,8 @@ fn match_points(
 /// `tempo_bpm`, `rhythm_curve`, `feature_points`, `feature_curve`, `weights`, `matches`
 /// (pairs [feature point, beat]), `time_map` (target seconds per output frame),
 /// `variance` (per output frame, GPDM only, else None), `timings` (seconds per stage).
+/// `progress` (a `Progress`) reports how far the call is and can cancel it (the call then
+/// raises `Cancelled`): run the call on a worker thread and poll it.
 #[pyfunction]
 #[pyo3(signature = (
     source_positions, target_positions, target_rotations, target_translations, *,
@@ -162,7 +165,7 @@ fn match_points(
     up = "z", motion_up = "z",
     method = "warp", interpolation = "steady", preset = "walk", weights = None, window = None,
     fps = 30.0,
-    output_fps = None, tempo_range = None, extend_beats = false, seed = 0
+    output_fps = None, tempo_range = None, extend_beats = false, seed = 0, progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn transfer<'py>(
@@ -192,6 +195,7 @@ fn transfer<'py>(
     tempo_range: Option<(f64, f64)>,
     extend_beats: bool,
     seed: u64,
+    progress: Option<Bound<'py, PyProgress>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let up = arrays::parse_axis(up, "transfer").map_err(onbeat_err)?;
     let motion_up = arrays::parse_axis(motion_up, "target motion").map_err(onbeat_err)?;
@@ -237,13 +241,16 @@ fn transfer<'py>(
         extend_beats: Some(extend_beats),
         seed: Some(seed),
     };
+    let progress = progress.map(|p| p.get().0.clone());
     let out = py
         .detach(|| {
-            guarded("transfer", || {
-                engine::transfer(&source, &target_pos, &motion, &opts)
+            within(progress.as_ref(), || {
+                guarded("transfer", || {
+                    engine::transfer(&source, &target_pos, &motion, &opts)
+                })
             })
         })
-        .map_err(onbeat_err)?;
+        .map_err(|e| cancelled_or(progress.as_ref(), onbeat_err(e)))?;
     let (rot, tra) = arrays::motion_to_arrays(&out.motion);
     let d = PyDict::new(py);
     d.set_item("rotations", rot.into_pyarray(py))?;

@@ -64,4 +64,12 @@ pub enum RetimeError {
     },
     #[error("time {time} at output frame {frame} is not finite")]
     NonFiniteTime { frame: usize, time: f64 },
+    #[error("frame map: {0}")]
+    FrameMap(String),
+    #[error("keys of {curve}: key {index}: {problem}")]
+    Keys {
+        curve: String,
+        index: usize,
+        problem: String,
+    },
 }

@@ -7,11 +7,14 @@
 //!   heading frame so that feet do not slide).
 //! - [`channels`]: encode a motion as an N x D matrix of continuous channels (for the GPDM)
 //!   and decode such a matrix back to a motion.
+//! - [`keys`]: move an animator's keyframes through the time map (handles scaled by the
+//!   local speed, keys added only where the map bends too much between two keys).
 //! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
 
 pub mod channels;
 pub mod error;
 pub mod heading;
+pub mod keys;
 pub(crate) mod steady;
 pub mod time_map;
 pub mod warp;
@@ -19,6 +22,7 @@ pub mod warp;
 pub use channels::{ChannelEncoding, Column, RootStart};
 pub use error::RetimeError;
 pub use heading::Heading;
+pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};
 pub use time_map::{Interpolation, TimeMap};
 pub use warp::{sample_pose, slerp, warp_at, warp_motion, warp_root_translation, WarpParams};
 

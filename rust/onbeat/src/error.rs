@@ -54,6 +54,9 @@ pub enum Error {
     /// A sample parameter is out of range.
     #[error(transparent)]
     Sample(#[from] SampleError),
+    /// The caller cancelled the run (onbeat-progress) between or inside stages.
+    #[error("cancelled")]
+    Cancelled,
     /// Writing a report or other output failed.
     #[error("{path}: {reason}")]
     Output { path: String, reason: String },

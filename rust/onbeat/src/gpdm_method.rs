@@ -356,7 +356,8 @@ pub fn retime_gpdm_with(
     for (k, s) in scales.iter().enumerate() {
         y.column_mut(k).unscale_mut(*s);
     }
-    let gpdm = params.fit(&y).map_err(gpdm_err)?;
+    let gpdm =
+        onbeat_progress::span("GPDM training", 0.0, 0.85, || params.fit(&y)).map_err(gpdm_err)?;
 
     // Time map and the target frame (at R) shown at every output frame (at R).
     let pairs: Vec<(f64, f64)> = matches
@@ -384,6 +385,13 @@ pub fn retime_gpdm_with(
     let q = gpdm.latent_dim();
     let mut latent = DMatrix::zeros(frames, q);
     for (s, w) in keys.windows(2).enumerate() {
+        if onbeat_progress::cancelled() {
+            return Err(gpdm_err(GpdmError::Cancelled));
+        }
+        onbeat_progress::report(
+            "GPDM sampling",
+            0.85 + 0.15 * s as f64 / (keys.len() - 1) as f64,
+        );
         let ((t0, f0), (t1, f1)) = (w[0], w[1]);
         let n = f1 - f0 + 1;
         if t1 > t0 {

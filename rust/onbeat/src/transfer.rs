@@ -121,16 +121,43 @@ pub fn transfer(
         target.name.as_str()
     };
     check_same_span(target_positions, target, tname)?;
-    let rhythm = timings.time("rhythm", || analyse_rhythm(source, options, "source"))?;
-    let features = timings.time("features", || {
-        analyse_features(target_positions, options, tname)
+    // Shares of the run for the progress bar: the GPDM's training dominates its runs.
+    let retime_from = if options.method() == Method::Gpdm {
+        0.2
+    } else {
+        0.6
+    };
+    let stage = |name: &str, lo: f64, hi: f64| -> Result<()> {
+        if onbeat_progress::cancelled() {
+            return Err(Error::Cancelled);
+        }
+        onbeat_progress::report(name, lo.min(hi));
+        Ok(())
+    };
+    stage("rhythm", 0.0, 0.0)?;
+    let rhythm = onbeat_progress::span("rhythm", 0.0, retime_from * 0.6, || {
+        timings.time("rhythm", || analyse_rhythm(source, options, "source"))
     })?;
+    stage("features", retime_from * 0.6, retime_from * 0.6)?;
+    let features = onbeat_progress::span("features", retime_from * 0.6, retime_from, || {
+        timings.time("features", || {
+            analyse_features(target_positions, options, tname)
+        })
+    })?;
+    stage("matching", retime_from, retime_from)?;
     let matched = timings.time("matching", || {
         match_to_beats(&rhythm, &features, options, "source", tname)
     })?;
-    let (retimed, gpdm) = timings.time("retime", || {
-        retime_reporting(target, &matched.matches, options, tname)
+    stage("retime", retime_from, retime_from)?;
+    let (retimed, gpdm) = onbeat_progress::span("retime", retime_from, 1.0, || {
+        timings.time("retime", || {
+            retime_reporting(target, &matched.matches, options, tname)
+        })
     })?;
+    if onbeat_progress::cancelled() {
+        return Err(Error::Cancelled);
+    }
+    onbeat_progress::report("done", 1.0);
     Ok(Transfer::assemble(
         rhythm,
         features,

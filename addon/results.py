@@ -1,0 +1,152 @@
+"""Where a run's result goes, and what it leaves: the new action (the target's active
+action, or a strip above the original in the NLA), the previous result replaced or kept,
+the timeline markers of the run, and the Result panel's summary.
+
+Nothing the add-on makes vanishes on save unless the user deletes it: every result and
+the original get a fake user. A failure before :meth:`ResultWriter.finish` undoes
+everything written (:meth:`ResultWriter.undo`).
+"""
+
+import json
+
+import bpy
+
+from . import compat
+
+#: Custom property on a result action: the name of the action it was made from.
+ORIGINAL_KEY = "onbeat_original"
+#: Custom property on a result action: the object it was made for.
+OBJECT_KEY = "onbeat_object"
+#: Name of the NLA tracks the add-on makes.
+NLA_TRACK = "onbeat"
+NLA_ORIGINAL_TRACK = "onbeat original"
+
+
+def is_result(action, original=None):
+    return (
+        action is not None
+        and ORIGINAL_KEY in action
+        and (original is None or action[ORIGINAL_KEY] == original.name)
+    )
+
+
+class ResultWriter:
+    """Writes one run's result for ``obj`` made from ``original`` with settings ``s``."""
+
+    def __init__(self, scene, obj, original, s):
+        self.scene, self.obj, self.original, self.s = scene, obj, original, s
+        self.writer = None
+        self._assignment = compat.ActionAssignment(obj)
+        self._tracks = []
+
+    def new_action(self, name):
+        self.writer = compat.ActionWriter(self.obj, name)
+        return self.writer
+
+    def previous(self):
+        """The result this run replaces: the target's current action, else the last run's
+        result, when either is a result of the same original on the same object."""
+        ad = self.obj.animation_data
+        candidates = [ad.action if ad else None]
+        p = getattr(self.scene, "onbeat", None)
+        if p is not None and p.result_object == self.obj:
+            candidates.append(p.result_action)
+        for a in candidates:
+            if is_result(a, self.original) and a != self.writer.action:
+                return a
+        return None
+
+    def finish(self):
+        """Puts the new action in place; after this nothing can fail."""
+        action = self.writer.action
+        action[ORIGINAL_KEY] = self.original.name
+        action[OBJECT_KEY] = self.obj.name
+        previous = self.previous() if self.s.rerun == "replace" else None
+        if self.s.result == "nla":
+            compat.remove_nla_tracks_of(self.obj, self.original, NLA_ORIGINAL_TRACK)
+            self._tracks = compat.push_to_nla(
+                self.obj, action, self.original, NLA_TRACK, NLA_ORIGINAL_TRACK
+            )
+        else:
+            self.writer.assign()
+        action.use_fake_user = True
+        self.original.use_fake_user = True
+        if previous is not None:
+            name = previous.name
+            compat.remove_nla_tracks_of(self.obj, previous)
+            bpy.data.actions.remove(previous)
+            if not self.s.output_name:
+                action.name = name
+        return action
+
+    def undo(self):
+        for track in self._tracks:
+            self.obj.animation_data.nla_tracks.remove(track)
+        self._tracks = []
+        self._assignment.restore()
+        if self.writer is not None:
+            self.writer.discard()
+            self.writer = None
+
+    def markers(self, beats, matches, to_frame):
+        """Replaces the markers of earlier runs by this run's (as chosen): ``b1, b2...``
+        for beats, ``h1, h2...`` for the beats hit by a key moment. Returns their names."""
+        clear_markers(self.scene)
+        if self.s.markers == "none":
+            return []
+        hit = sorted({beat for _, beat in matches})
+        made = []
+        for k, beat in enumerate(beats):
+            if beat in hit:
+                made.append((f"h{hit.index(beat) + 1}", to_frame(beat)))
+            elif self.s.markers == "beats":
+                made.append((f"b{k + 1}", to_frame(beat)))
+        for name, frame in made:
+            self.scene.timeline_markers.new(name, frame=frame)
+        _set_record(self.scene, made)
+        return [name for name, _ in made]
+
+
+def _record(scene):
+    p = getattr(scene, "onbeat", None)
+    try:
+        return [tuple(m) for m in json.loads(p.marker_record)] if p is not None else []
+    except ValueError:
+        return []
+
+
+def _set_record(scene, made):
+    p = getattr(scene, "onbeat", None)
+    if p is not None:
+        p.marker_record = json.dumps([list(m) for m in made])
+
+
+def clear_markers(scene):
+    """Removes the markers the add-on made (and only those: a marker of the same name at
+    another frame, or one the user renamed, stays). Returns how many it removed."""
+    made = set(_record(scene))
+    gone = [m for m in scene.timeline_markers if (m.name, m.frame) in made]
+    for m in gone:
+        scene.timeline_markers.remove(m)
+    _set_record(scene, [])
+    return len(gone)
+
+
+def record(scene, report, action, original, obj):
+    """The Result panel's summary of the run just made."""
+    p = getattr(scene, "onbeat", None)
+    if p is None:
+        return
+    p.result_action = action
+    p.result_original = original
+    p.result_object = obj
+    p.result_tempo = report.get("tempo_bpm") or 0.0
+    p.result_beats = len(report["beats"])
+    p.result_matches = len(report["matches"])
+    p.result_points = len(report["feature_points"])
+    keys = report["keys"]
+    p.result_keys = (
+        f"{keys['keys']} keys retimed, {keys['added']} added"
+        if keys["mode"] == "retime"
+        else "baked: a key on every frame"
+    )
