@@ -378,8 +378,9 @@ class TransferJob:
                 self.keys = {"mode": "bake", "keys": int(len(frames)), "added": 0}
             self.keys["mode"] = keys_mode
             self.keys["dense_original"] = dense
-            self.action = self._writer.finish()
             self.markers = self._writer.markers(out["beats"], out["matches"], self._scene_frame)
+            # Nothing can fail past this point (it replaces the previous result).
+            self.action = self._writer.finish()
         except Exception:
             self.cancel()
             raise

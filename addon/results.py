@@ -31,13 +31,16 @@ def is_result(action, original=None):
 
 
 class ResultWriter:
-    """Writes one run's result for ``obj`` made from ``original`` with settings ``s``."""
+    """Writes one run's result for ``obj`` made from ``original`` with settings ``s``:
+    :meth:`new_action`, then :meth:`markers`, then :meth:`finish`, which cannot fail;
+    :meth:`undo` before that takes everything back."""
 
     def __init__(self, scene, obj, original, s):
         self.scene, self.obj, self.original, self.s = scene, obj, original, s
         self.writer = None
         self._assignment = compat.ActionAssignment(obj)
         self._tracks = []
+        self._markers = None  # (earlier record, markers made) once markers() ran
 
     def new_action(self, name):
         self.writer = compat.ActionWriter(self.obj, name)
@@ -80,6 +83,13 @@ class ResultWriter:
         return action
 
     def undo(self):
+        if self._markers is not None:
+            earlier, made = self._markers
+            clear_markers(self.scene)
+            for name, frame in earlier:
+                self.scene.timeline_markers.new(name, frame=frame)
+            _set_record(self.scene, earlier)
+            self._markers = None
         for track in self._tracks:
             self.obj.animation_data.nla_tracks.remove(track)
         self._tracks = []
@@ -90,8 +100,11 @@ class ResultWriter:
 
     def markers(self, beats, matches, to_frame):
         """Replaces the markers of earlier runs by this run's (as chosen): ``b1, b2...``
-        for beats, ``h1, h2...`` for the beats hit by a key moment. Returns their names."""
+        for beats, ``h1, h2...`` for the beats hit by a key moment. Returns their names.
+        Undone by :meth:`undo`."""
+        earlier = _record(self.scene)
         clear_markers(self.scene)
+        self._markers = (earlier, [])
         if self.s.markers == "none":
             return []
         hit = sorted({beat for _, beat in matches})
@@ -104,6 +117,7 @@ class ResultWriter:
         for name, frame in made:
             self.scene.timeline_markers.new(name, frame=frame)
         _set_record(self.scene, made)
+        self._markers = (earlier, made)
         return [name for name, _ in made]
 
 

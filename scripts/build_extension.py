@@ -45,7 +45,9 @@ def main():
 
 def build(wheel, outdir, stage):
     shutil.copytree(
-        REPO / "addon", stage, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "wheels")
+        REPO / "addon",
+        stage,
+        ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "wheels", "img"),
     )
     (stage / "wheels").mkdir()
     shutil.copy2(wheel, stage / "wheels" / wheel.name)

@@ -162,19 +162,27 @@ def test_time_map_setting_reaches_the_warp(addon):
 
 
 def test_failure_while_writing_leaves_nothing(addon, monkeypatch):
-    """A failure after the new action was written and assigned (here: in the markers)
-    removes it again and gives the target its original action back."""
+    """A failure after the new action was written (here: in the markers) removes it
+    again, gives the target its original action back and leaves the earlier markers."""
     native_or_skip()
     src, tgt = scene_with(target="002_01.bvh")
     original = tgt.animation_data.action
     actions = set(bpy.data.actions)
 
-    def boom(self, out):
+    scene = bpy.context.scene
+    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}  # earlier markers and result
+    tgt.animation_data.action = original
+    original.use_fake_user = False
+    markers = sorted((m.name, m.frame) for m in scene.timeline_markers)
+    actions = set(bpy.data.actions)
+
+    def boom(self, *args):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(addon.job.TransferJob, "_markers", boom)
+    monkeypatch.setattr(addon.results.ResultWriter, "markers", boom)
     with pytest.raises(RuntimeError, match="internal error"):
         bpy.ops.anim.onbeat_transfer()
     assert set(bpy.data.actions) == actions
     assert tgt.animation_data.action == original
     assert not original.use_fake_user
+    assert sorted((m.name, m.frame) for m in scene.timeline_markers) == markers

@@ -76,8 +76,7 @@ fn retime_keys<'py>(
         })
         .map_err(|e| onbeat_err(format!("retime_keys: {e}")))?;
     let m = out.keys.len();
-    let flat =
-        |f: &dyn Fn(&Key) -> [f64; 2]| -> Vec<f64> { out.keys.iter().flat_map(|k| f(k)).collect() };
+    let flat = |f: &dyn Fn(&Key) -> [f64; 2]| -> Vec<f64> { out.keys.iter().flat_map(f).collect() };
     let as2 = |v: Vec<f64>| numpy::ndarray::Array2::from_shape_vec((m, 2), v);
     let d = PyDict::new(py);
     let err = |e: numpy::ndarray::ShapeError| onbeat_err(e.to_string());

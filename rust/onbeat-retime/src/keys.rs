@@ -93,7 +93,7 @@ impl FrameMap {
         fps: f64,
         seconds: &[f64],
     ) -> Result<Self> {
-        if !(fps.is_finite() && fps > 0.0) || !target_start.is_finite() {
+        if !(fps.is_finite() && fps > 0.0 && target_start.is_finite()) {
             return Err(RetimeError::FrameMap(format!(
                 "fps {fps} and target start {target_start} must be finite (fps > 0)"
             )));
