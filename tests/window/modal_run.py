@@ -187,13 +187,21 @@ def open_sidebar():
     ov = override()
     space = ov["area"].spaces.active
     space.show_region_ui = True
-    for region in ov["area"].regions:
-        if region.type == "UI":
-            try:
-                region.active_panel_category = "onbeat"
-            except (AttributeError, TypeError) as exc:
-                log(f"cannot switch the sidebar tab: {exc}")
     ov["area"].tag_redraw()
+
+
+def click_onbeat_tab():
+    """A click on the sidebar's "onbeat" tab (Region.active_panel_category is read-only
+    in 4.3): the tabs sit in a column at the region's right edge, in registration order,
+    ours last (Item, Tool, View, onbeat), each ~48 px high from ~20 px below the top."""
+    ov = override()
+    ui = next(r for r in ov["area"].regions if r.type == "UI")
+    x = ui.x + ui.width - 8
+    y = ui.y + ui.height - 20 - int(3.5 * 48 * bpy.context.preferences.system.ui_scale)
+    window = bpy.context.window_manager.windows[0]
+    window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
+    for value in ("PRESS", "RELEASE"):
+        window.event_simulate(type="LEFTMOUSE", value=value, x=x, y=y)
 
 
 def invoke():
@@ -236,6 +244,10 @@ def scenario():
     p.source_object, p.target_object = src, tgt
     scene.frame_set(17)
     open_sidebar()
+    yield 0.5
+    click_onbeat_tab()
+    # What choosing the rigs in the panel does: an undo step (the redo below goes back to it).
+    bpy.ops.ed.undo_push(message="onbeat settings")
     yield 0.5
     screenshot("panel_before.png")
 
@@ -308,9 +320,15 @@ def scenario():
     )
     if last is not None:
         last.properties.interpolation = "LINEAR"
+        names = (src.name, tgt.name, original.name)
         with bpy.context.temp_override(**override()):
             redo = bpy.ops.ed.undo_redo()
         yield 0.5
+        # Undo reloads the data: every Python reference to it is new.
+        scene = bpy.context.scene
+        p = scene.onbeat
+        src, tgt = bpy.data.objects[names[0]], bpy.data.objects[names[1]]
+        original = bpy.data.actions[names[2]]
         report2 = dict(module.job.LAST_REPORT)
         check(
             "A: redo with another time map re-ran with it",
