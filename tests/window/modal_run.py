@@ -190,18 +190,21 @@ def open_sidebar():
     ov["area"].tag_redraw()
 
 
-def click_onbeat_tab():
-    """A click on the sidebar's "onbeat" tab (Region.active_panel_category is read-only
-    in 4.3): the tabs sit in a column at the region's right edge, in registration order,
-    ours last (Item, Tool, View, onbeat), each ~48 px high from ~20 px below the top."""
+def panel_screenshot(name):
+    """The onbeat panel as the user sees it: the big area shown as a Dope Sheet with its
+    sidebar (where onbeat is the only tab in 4.3: Region.active_panel_category is
+    read-only, so the 3D View's sidebar cannot be switched to our tab from Python), for a
+    moment, then back to the 3D View the scenario uses."""
     ov = override()
-    ui = next(r for r in ov["area"].regions if r.type == "UI")
-    x = ui.x + ui.width - 8
-    y = ui.y + ui.height - 20 - int(3.5 * 48 * bpy.context.preferences.system.ui_scale)
-    window = bpy.context.window_manager.windows[0]
-    window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=x, y=y)
-    for value in ("PRESS", "RELEASE"):
-        window.event_simulate(type="LEFTMOUSE", value=value, x=x, y=y)
+    area = ov["area"]
+    area.ui_type = "DOPESHEET"
+    area.spaces.active.show_region_ui = True
+    area.tag_redraw()
+    yield 0.6
+    screenshot(name)
+    area.ui_type = "VIEW_3D"
+    area.tag_redraw()
+    yield 0.3
 
 
 def invoke():
@@ -245,11 +248,9 @@ def scenario():
     scene.frame_set(17)
     open_sidebar()
     yield 0.5
-    click_onbeat_tab()
     # What choosing the rigs in the panel does: an undo step (the redo below goes back to it).
     bpy.ops.ed.undo_push(message="onbeat settings")
-    yield 0.5
-    screenshot("panel_before.png")
+    yield from panel_screenshot("panel_before.png")
 
     # A: a complete modal run.
     before = scene_state(scene, src, tgt)
@@ -307,7 +308,7 @@ def scenario():
     check("A: current frame restored", scene.frame_current == 17, scene.frame_current)
     yield 0.3  # the status bar after the run
     screenshot("run_a_done.png")
-    screenshot("panel_after.png")
+    yield from panel_screenshot("panel_after.png")
 
     # Redo (F9, Adjust Last Operation): the last operator's properties changed and the
     # operation redone (ed.undo_redo, what the redo panel does) gives another result.

@@ -276,6 +276,10 @@ impl SegmentSampler {
         let total = self.burn_in + self.samples;
         let (mut v1, mut g1, mut p) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
         for it in 0..total {
+            // A segment's chain can take seconds: a cancel stops it between samples.
+            if onbeat_progress::cancelled() {
+                return Err(GpdmError::Cancelled);
+            }
             for pi in p.iter_mut() {
                 *pi = standard_normal(&mut rng);
             }
