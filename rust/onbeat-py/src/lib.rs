@@ -16,7 +16,9 @@ mod arrays;
 mod engine;
 mod error;
 mod gpdm;
+mod keys;
 mod motion_file;
+mod progress;
 mod rig;
 mod stages;
 
@@ -32,5 +34,7 @@ fn onbeat_native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     gpdm::register(m)?;
     rig::register(m)?;
     motion_file::register(m)?;
+    keys::register(m)?;
+    progress::register(m)?;
     Ok(())
 }

@@ -11,6 +11,7 @@ use onbeat::{parse_named, Axis, Features, Interpolation, Method, Preset, Rhythm}
 
 use crate::engine::{self, Options};
 use crate::error::{guarded, onbeat_err, BindError};
+use crate::progress::{cancelled_or, within, PyProgress};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(names, m)?)?;
@@ -196,6 +197,8 @@ fn match_points(
 /// Returns the CLI's transfer report as a dict, key for key (`beats` are the beats matched
 /// against, extended with `extend_beats`; `target_times`, `seconds`, `weights`, `gpdm`,
 /// ...), plus the output channels `rotations` and `translations` (numpy arrays).
+/// `progress` (a `Progress`) reports how far the call is and can cancel it (the call then
+/// raises `Cancelled`): run the call on a worker thread and poll it.
 #[pyfunction]
 #[pyo3(signature = (
     source_positions, target_positions, target_rotations, target_translations, *,
@@ -204,7 +207,7 @@ fn match_points(
     up = "z", motion_up = "z",
     method = None, interpolation = None, preset = None, weights = None, window = None,
     fps = None,
-    output_fps = None, tempo_range = None, extend_beats = None, seed = None
+    output_fps = None, tempo_range = None, extend_beats = None, seed = None, progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn transfer<'py>(
@@ -234,6 +237,7 @@ fn transfer<'py>(
     tempo_range: Option<(f64, f64)>,
     extend_beats: Option<bool>,
     seed: Option<u64>,
+    progress: Option<Bound<'py, PyProgress>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let up = parse_up(up, "up")?;
     let motion_up = parse_up(motion_up, "motion_up")?;
@@ -279,11 +283,16 @@ fn transfer<'py>(
         extend_beats,
         seed,
     };
-    let (report, out) = py.detach(|| {
-        guarded("transfer", || {
-            engine::transfer(&source, &target_pos, &motion, &opts)
+    let progress = progress.map(|p| p.get().0.clone());
+    let (report, out) = py
+        .detach(|| {
+            within(progress.as_ref(), || {
+                guarded("transfer", || {
+                    engine::transfer(&source, &target_pos, &motion, &opts)
+                })
+            })
         })
-    })?;
+        .map_err(|e| cancelled_or(progress.as_ref(), e.into()))?;
     let d = to_python(py, &report.to_json())?.cast_into::<PyDict>()?;
     let (rot, tra) = arrays::motion_to_arrays(&out);
     d.set_item("rotations", rot.into_pyarray(py))?;

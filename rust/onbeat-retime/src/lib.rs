@@ -9,12 +9,15 @@
 //!   and decode such a matrix back to a motion.
 //! - [`gpdm`]: the other re-timing method: a GPDM of the target, each segment between
 //!   matched pairs re-sampled in its latent space.
+//! - [`keys`]: move an animator's keyframes through the time map (handles scaled by the
+//!   local speed, keys added only where the map bends too much between two keys).
 //! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
 
 pub mod channels;
 pub mod error;
 pub mod gpdm;
 pub mod heading;
+pub mod keys;
 pub(crate) mod slopes;
 pub(crate) mod steady;
 pub mod time_map;
@@ -27,6 +30,7 @@ pub use gpdm::{
     GpdmSummary,
 };
 pub use heading::Heading;
+pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};
 pub use onbeat_gpdm;
 pub use time_map::{Interpolation, TimeMap};
 pub use warp::{sample_pose, slerp, warp_at, warp_motion, warp_root_translation, WarpParams};
