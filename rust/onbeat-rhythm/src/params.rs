@@ -70,10 +70,13 @@ impl RhythmParams {
         self
     }
 
-    /// The window length for a clip at `fps`.
+    /// The window length for a clip at `fps`: the default's seconds at that rate, but
+    /// never below the 4 frames an explicit window needs (at an absurdly low rate, e.g.
+    /// 1e-300 fps, the default rounded to 0 frames and the ST-PCA panicked on an empty
+    /// window: found by the binding fuzzer, tests/fuzz_regressions.rs).
     pub(crate) fn window_for(&self, fps: f64) -> usize {
         self.window
-            .unwrap_or_else(|| (DEFAULT_WINDOW_SECONDS * fps).round() as usize)
+            .unwrap_or_else(|| ((DEFAULT_WINDOW_SECONDS * fps).round() as usize).max(4))
     }
 
     /// The tempo search range and prior centre in BPM.

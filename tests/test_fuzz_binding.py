@@ -1,0 +1,16 @@
+"""The short fuzz run of the binding (the long one is scripts/fuzz with
+ONBEAT_FUZZ_PYTHON): a few hundred generated calls of every entry point, none of which
+may panic (PanicException or the guard's "internal error") or take over a second."""
+
+import pytest
+from conftest import native_or_skip
+from fuzz_binding import FUNCTIONS, run_in_process
+
+
+@pytest.mark.parametrize("function", sorted(FUNCTIONS))
+def test_entry_point_survives_generated_calls(function):
+    nat = native_or_skip()
+    findings, accepted = run_in_process(nat, function, seed=20261215, calls=300)
+    assert not findings, f"{function}: {findings[:5]}"
+    # Some calls must get through the argument checks, or the generator is broken.
+    assert accepted > 0, f"{function}: no call was accepted"
