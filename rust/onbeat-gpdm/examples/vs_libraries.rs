@@ -415,9 +415,10 @@ fn trainer(s: &Setup, budget: usize, target: f64, penalty: Option<f64>) -> (Outc
         if best <= target {
             // Within this cycle: the exact iteration is not observed; report the cycle's
             // end (an upper bound, at most 24 iterations late).
+            // The objective's own count, as for ours (it includes the W steps' work).
             hit = Some((
                 iterations + done,
-                *problem.evaluations.borrow(),
+                problem.objective.borrow().evaluations(),
                 t.elapsed().as_secs_f64(),
             ));
         }
@@ -445,7 +446,7 @@ fn trainer(s: &Setup, budget: usize, target: f64, penalty: Option<f64>) -> (Outc
         None => Outcome {
             value,
             iterations,
-            evaluations: *problem.evaluations.borrow(),
+            evaluations: problem.objective.borrow().evaluations(),
             seconds: t.elapsed().as_secs_f64(),
             outside: outside_bounds(s, &z),
             note: if note.is_empty() {

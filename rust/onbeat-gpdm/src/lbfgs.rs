@@ -5,6 +5,26 @@
 //! numerically indefinite: treated as an infinite value, so the line search backs off),
 //! and an allocation-free inner loop; a small implementation does all three.
 //!
+//! Measured against argmin 0.11's `LBFGS` + `MoreThuenteLineSearch` (same memory 10,
+//! c1 = 1e-4, c2 = 0.9, same PCA start; `cargo run --release -p onbeat-gpdm --example
+//! vs_libraries -- lbfgs`, shared 2-core machine at load ~11, so seconds are noisy and the
+//! evaluation counts are the figure):
+//! - with a non-positive-definite trial point reported as +inf (as this optimiser takes
+//!   it), argmin stops at the first line search ("NaN or Inf encountered"): objective
+//!   8608.470 (the start) at N = 136 and 23862.5 at N = 500, and in the trainer's loop
+//!   never gets below -14507 in 1000 iterations;
+//! - only when the objective lies about such points (a finite 1e10 with a zero gradient)
+//!   does argmin work, and then it is level with ours: W fixed, 255 iterations at
+//!   N = 136: ours -34699.8 with 269 evaluations, argmin -34692.2 with 271; 100 iterations
+//!   at N = 500: ours -159819.1 / 108, argmin -160277.9 / 109; the trainer's loop to the
+//!   reference code's -39284.895: ours at iteration 255 after 300 evaluations, argmin
+//!   within 250 iterations (seen at a cycle's end) after 270 (the first run of the
+//!   example counted argmin's own calls only; the objective's count, W steps included,
+//!   is what the example prints now).
+//! - The kernel-parameter bounds never became active in these runs (argmin has none).
+//! So argmin is not better on the work and needs a fake objective value to survive it:
+//! this one stays. (Its extra cost is these ~460 lines; no dependency.)
+//!
 //! Bounds are handled by projection with an active set: a variable at a bound whose
 //! gradient points outwards is frozen for the step, the search direction is the L-BFGS
 //! direction on the free variables, and the step length is capped where the first free

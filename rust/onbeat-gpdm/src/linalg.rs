@@ -6,6 +6,23 @@
 //! identity; here both are blocked so that almost all flops go through `matrixmultiply`'s
 //! packed GEMM kernel, and all storage is caller-owned so that an evaluation does not
 //! allocate.
+//!
+//! Measured against the libraries (issue 8; `cargo run --release -p onbeat-gpdm --example
+//! vs_libraries -- linalg`, factorisation + inverse on the pose kernel matrices, best /
+//! median ms, shared 2-core machine at load ~11):
+//! N = 136: ours 0.416 / 0.483, faer 0.24 0.357 / 0.634, nalgebra 1.74 / 7.9;
+//! N = 500: ours 55.1 / 85.3, faer 45.8 / 78.6, nalgebra 517 / 652;
+//! N = 1000: ours 703 / 855, faer 469 / 618, nalgebra 7695 / 10018.
+//! Accuracy `max |A A^-1 - I|` with noise precision 1e4 (late training): ours 1.1e-10 to
+//! 3.2e-10, faer 7.6e-11 to 1.7e-10, nalgebra 8.5e-12 to 2.6e-11 (~1e-14 for all three at
+//! the start of training). nalgebra is 4-17x slower; faer is level at N = 136 and
+//! 1.2-1.5x faster at N >= 500, so by the issue's rule it should replace this code. A
+//! trial switch (faer's allocation-free `llt::factor::cholesky_in_place` +
+//! `llt::inverse::inverse` on this module's buffers) passed the objective and unit tests
+//! but moved the training path on the noise-free periodic test
+//! (`recovers_a_periodic_latent_structure`: held-out error 0.0319 vs 0.0604 at the PCA
+//! start, the test wants below half), so it was not made without looking into that
+//! first: this code stays for now.
 
 use nalgebra::DMatrix;
 
