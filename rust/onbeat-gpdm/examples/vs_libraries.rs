@@ -140,11 +140,14 @@ fn linalg(walk: &DMatrix<f64>, sizes: &[usize]) {
 
 /// The objective behind argmin's traits: one evaluation computes value and gradient; a
 /// cache of the last point serves the second of the two calls argmin makes.
+/// The last point evaluated, its value and gradient.
+type Cached = (Vec<f64>, f64, Vec<f64>);
+
 /// (Shared handles: argmin's result does not hand the problem back after a run.)
 #[derive(Clone)]
 struct Problem {
     objective: Rc<RefCell<Objective>>,
-    cache: Rc<RefCell<Option<(Vec<f64>, f64, Vec<f64>)>>>,
+    cache: Rc<RefCell<Option<Cached>>>,
     evaluations: Rc<RefCell<usize>>,
     /// Value given for a point where a kernel matrix is not positive definite: infinite
     /// (with a NaN gradient), or a large finite value with a zero gradient (a variant
@@ -332,7 +335,6 @@ fn trainer(s: &Setup, budget: usize, target: f64, penalty: Option<f64>) -> (Outc
     let mut value = f64::INFINITY;
     while iterations < budget && hit.is_none() {
         let cycle = 25.min(budget - iterations);
-        let evals_before = obj.evaluations();
         let mut seen = Vec::new();
         let mut f = |zz: &[f64], g: &mut [f64]| obj.evaluate(zz, Some(g));
         let r = opt
@@ -340,7 +342,6 @@ fn trainer(s: &Setup, budget: usize, target: f64, penalty: Option<f64>) -> (Outc
                 seen.push(v)
             })
             .expect("ours");
-        let _ = evals_before;
         if let Some(k) = seen.iter().position(|&v| v <= target) {
             hit = Some((
                 iterations + k + 1,
