@@ -6,7 +6,7 @@
 //! and an allocation-free inner loop; a small implementation does all three.
 //!
 //! Measured against argmin 0.11's `LBFGS` + `MoreThuenteLineSearch` (same memory 10,
-//! c1 = 1e-4, c2 = 0.9, same PCA start; `cargo run --release -p onbeat-gpdm --example
+//! c1 = 1e-4, c2 = 0.9, same PCA start; `cargo run --release -p onbeat-gpdm --features compare-libraries --example
 //! vs_libraries -- lbfgs`, shared 2-core machine at load ~11, so seconds are noisy and the
 //! evaluation counts are the figure):
 //! - with a non-positive-definite trial point reported as +inf (as this optimiser takes

@@ -7,7 +7,7 @@
 //! packed GEMM kernel, and all storage is caller-owned so that an evaluation does not
 //! allocate.
 //!
-//! Measured against the libraries (issue 8; `cargo run --release -p onbeat-gpdm --example
+//! Measured against the libraries (issue 8; `cargo run --release -p onbeat-gpdm --features compare-libraries --example
 //! vs_libraries -- linalg`, factorisation + inverse on the pose kernel matrices, best /
 //! median ms, shared 2-core machine at load ~11):
 //! N = 136: ours 0.416 / 0.483, faer 0.24 0.357 / 0.634, nalgebra 1.74 / 7.9;
