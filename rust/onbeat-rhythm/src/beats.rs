@@ -65,8 +65,19 @@ fn add_pulses(env: &mut [f64], pulses: &[(usize, f64)]) {
 }
 
 /// The beat sequence maximising strength minus interval penalty. `period` in frames.
-pub(crate) fn track(envelope: &[f64], period: f64, tightness: f64) -> Vec<usize> {
+pub fn track(envelope: &[f64], period: f64, tightness: f64) -> Vec<usize> {
+    track_local(envelope, &vec![period; envelope.len()], tightness)
+}
+
+/// [`track`] with a local beat period per frame (`periods[t]`, frames): the interval
+/// ending at beat `t` is judged against the period at `t`. This lets a caller that knows
+/// how the tempo changes (a music tracker following a ritardando) keep the same DP, where
+/// one global period would penalise every interval of a drifting piece.
+///
+/// `periods` must have one positive entry per frame of `envelope`.
+pub fn track_local(envelope: &[f64], periods: &[f64], tightness: f64) -> Vec<usize> {
     let n = envelope.len();
+    assert_eq!(periods.len(), n, "one local period per envelope frame");
     if n == 0 {
         return Vec::new();
     }
@@ -82,12 +93,13 @@ pub(crate) fn track(envelope: &[f64], period: f64, tightness: f64) -> Vec<usize>
         .iter()
         .map(|v| if sd > 1e-12 { v / sd } else { 0.0 })
         .collect();
-    let lo = ((period / 2.0).round() as usize).max(1);
-    let hi = ((2.0 * period).round() as usize).max(lo);
-    let start_zone = (1.5 * period).ceil() as usize;
     let mut score = vec![f64::NEG_INFINITY; n];
     let mut back: Vec<Option<usize>> = vec![None; n];
     for t in 0..n {
+        let period = periods[t];
+        let lo = ((period / 2.0).round() as usize).max(1);
+        let hi = ((2.0 * period).round() as usize).max(lo);
+        let start_zone = (1.5 * period).ceil() as usize;
         let mut best = if t <= start_zone {
             0.0
         } else {
@@ -114,7 +126,7 @@ pub(crate) fn track(envelope: &[f64], period: f64, tightness: f64) -> Vec<usize>
         }
     }
     // Last beat: the best score within the final 1.5 periods.
-    let end_from = n.saturating_sub(start_zone + 1);
+    let end_from = n.saturating_sub((1.5 * periods[n - 1]).ceil() as usize + 1);
     let mut last = None;
     let mut best = f64::NEG_INFINITY;
     for (t, &s) in score.iter().enumerate().skip(end_from) {

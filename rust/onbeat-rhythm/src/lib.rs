@@ -9,7 +9,7 @@
 //!
 //! Entry point: [`RhythmParams::extract`].
 
-mod beats;
+pub mod beats;
 pub mod error;
 pub mod evaluate;
 pub mod extract;

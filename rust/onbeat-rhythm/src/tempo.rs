@@ -203,7 +203,9 @@ fn step_agreement(p: f64, step: Option<f64>) -> f64 {
     }
 }
 
-fn prior(bpm: f64, center: f64, sigma_oct: f64) -> f64 {
+/// The log-normal tempo prior at `bpm`: `exp(-0.5 ((log2 bpm - log2 center) / sigma_oct)^2)`,
+/// in (0, 1] (shared with the music tracker of onbeat-music).
+pub fn prior(bpm: f64, center: f64, sigma_oct: f64) -> f64 {
     let z = (bpm / center).log2() / sigma_oct;
     (-0.5 * z * z).exp()
 }

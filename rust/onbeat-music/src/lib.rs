@@ -1,0 +1,37 @@
+//! Beats from music: the rhythm source for animators who have the song, not a dance.
+//!
+//! ```text
+//! file --symphonia--> mono audio --(decimate)--> log-power mel spectrogram
+//!      -> positive first difference, mean over bands = onset envelope (librosa style)
+//!      -> autocorrelation tempogram + log-normal prior -> global tempo
+//!      -> Viterbi over local tempogram columns         -> local tempo curve
+//!      -> onbeat-rhythm's DP (`beats::track_local`) with the local period
+//!      -> trimmed, sub-frame, latency-compensated beat times (+ downbeats if the meter shows)
+//! ```
+//!
+//! Also: beats files ([`read_beats_file`]) and exact BPM grids ([`BpmGrid`]), and the
+//! mir_eval metrics ([`metrics`]) the tests and the measurement script report.
+//!
+//! Entry point: `MusicParams::new().check()?.analyze_file(path)`.
+
+pub mod audio;
+pub mod beats_file;
+pub mod decode;
+mod downbeat;
+pub mod error;
+pub mod grid;
+mod mel;
+pub mod metrics;
+pub mod onset;
+pub mod params;
+pub mod tempo;
+mod track;
+
+pub use audio::Audio;
+pub use beats_file::{is_beats_path, parse_beats, read_beats_file, BeatsFile};
+pub use decode::{is_music_path, read_audio};
+pub use error::MusicError;
+pub use grid::BpmGrid;
+pub use onset::OnsetEnvelope;
+pub use params::{MusicParams, ValidMusicParams};
+pub use track::MusicBeats;

@@ -1,0 +1,226 @@
+//! The onset-strength envelope, in the manner of librosa's `onset_strength`: a log-power
+//! mel spectrogram, its positive first difference in time, averaged over the bands.
+//!
+//! # Choices, and why
+//! - **No resampling**: the STFT's hop and window are scaled to the file's rate (about
+//!   11.6 ms and 46 ms at any rate) after an integer decimation of rates above 32 kHz.
+//!   Beat onsets live below a few kHz; the decimation halves the cost of 44.1/48 kHz files
+//!   and keeps the analysis rate near 86 frames per second for every file.
+//! - **Hop 11.6 ms** (librosa uses 23 ms): beat times are read to a quarter of the
+//!   10 ms the latency test allows before the sub-frame refinement of [`crate::track`].
+//! - **Window 46 ms** (librosa: 93 ms): a shorter window smears an onset over fewer
+//!   frames, so the envelope's peak moves less with the sound before it (the cause of
+//!   librosa's 20-40 ms lag varying between pieces).
+//! - **Latency**: frame `t` is centred at `t * hop` (the signal is zero-padded by half a
+//!   window), and the log-power rises as soon as an onset enters the window, i.e. before
+//!   the frame centre reaches it. [`FRONT_END_LATENCY_WINDOWS`] is that measured offset,
+//!   in windows, and [`OnsetEnvelope::time`] subtracts it (see the latency test).
+
+use realfft::RealFftPlanner;
+
+use crate::audio::Audio;
+use crate::mel;
+
+/// Analysis rate aimed at, in frames per second (hop = rate / this).
+pub const TARGET_FPS: f64 = 22050.0 / 256.0;
+/// STFT window length in hops.
+const WINDOW_HOPS: usize = 4;
+/// Mel bands.
+const N_MELS: usize = 64;
+/// Dynamic range kept by the log (librosa's `top_db`).
+const TOP_DB: f32 = 80.0;
+/// Envelope peak position relative to the true onset, in STFT windows: a negative value
+/// means the peak comes early. Measured on the synthesized drums and on the fluidsynth
+/// renders of the tests (`cargo test -p onbeat-music --release latency -- --nocapture`
+/// prints the mean offsets); the test asserts the compensated beats land within 10 ms.
+pub const FRONT_END_LATENCY_WINDOWS: f64 = 0.0;
+
+/// The onset envelope of a piece of audio at the analysis rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnsetEnvelope {
+    /// Onset strength per frame (>= 0).
+    pub values: Vec<f64>,
+    /// Frames per second of `values`.
+    pub fps: f64,
+    /// Time (s) of frame 0 after the latency compensation.
+    pub offset: f64,
+    /// Samples per hop, window length in samples and the rate they are counted at.
+    pub hop: usize,
+    pub window: usize,
+    pub rate: f64,
+}
+
+impl OnsetEnvelope {
+    /// Time in seconds of (fractional) frame `f`, latency compensated.
+    pub fn time(&self, f: f64) -> f64 {
+        self.offset + f / self.fps
+    }
+
+    /// Compute the envelope of `audio`.
+    pub fn of(audio: &Audio) -> Self {
+        let (x, rate) = decimate(&audio.samples, audio.rate as f64);
+        let hop = ((rate / TARGET_FPS).round() as usize).max(8);
+        let window = WINDOW_HOPS * hop;
+        let bank = mel::filterbank(rate, window, N_MELS);
+        let logmel = log_mel(&x, hop, window, &bank);
+        let nb = bank.len();
+        let frames = logmel.len() / nb.max(1);
+        let mut values = vec![0.0; frames];
+        for t in 1..frames {
+            let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
+            let s: f32 = cur.iter().zip(prev).map(|(c, p)| (c - p).max(0.0)).sum();
+            values[t] = s as f64 / nb as f64;
+        }
+        let fps = rate / hop as f64;
+        Self {
+            values,
+            fps,
+            offset: -FRONT_END_LATENCY_WINDOWS * window as f64 / rate,
+            hop,
+            window,
+            rate,
+        }
+    }
+}
+
+/// Integer decimation of rates above 32 kHz to 16-32 kHz, after a windowed-sinc low-pass
+/// at 0.9 of the new Nyquist frequency (Blackman window, 16 zero crossings each side).
+fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
+    let d = (rate / 16000.0).floor().max(1.0) as usize;
+    let d = if rate > 32000.0 { d.max(2) } else { 1 };
+    if d == 1 {
+        return (x.to_vec(), rate);
+    }
+    let cutoff = 0.45 / d as f64; // cycles per input sample
+    let half = 16 * d;
+    let taps: Vec<f32> = (0..=2 * half)
+        .map(|i| {
+            let k = i as f64 - half as f64;
+            let sinc = if k == 0.0 {
+                2.0 * cutoff
+            } else {
+                (2.0 * std::f64::consts::PI * cutoff * k).sin() / (std::f64::consts::PI * k)
+            };
+            let w = 0.42 - 0.5 * (std::f64::consts::PI * i as f64 / half as f64).cos()
+                + 0.08 * (2.0 * std::f64::consts::PI * i as f64 / half as f64).cos();
+            (sinc * w) as f32
+        })
+        .collect();
+    let n = x.len();
+    let out_len = n.div_ceil(d);
+    let mut out = Vec::with_capacity(out_len);
+    for j in 0..out_len {
+        let c = j * d;
+        let acc: f32 = if c >= half && c + half < n {
+            x[c - half..=c + half]
+                .iter()
+                .zip(&taps)
+                .map(|(a, b)| a * b)
+                .sum()
+        } else {
+            (0..=2 * half)
+                .filter_map(|i| {
+                    (c + i)
+                        .checked_sub(half)
+                        .filter(|&s| s < n)
+                        .map(|s| x[s] * taps[i])
+                })
+                .sum()
+        };
+        out.push(acc);
+    }
+    (out, rate / d as f64)
+}
+
+/// Log-power mel spectrogram, frames x bands (row-major), clipped `TOP_DB` below its max.
+fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32> {
+    let frames = x.len() / hop + 1;
+    let mut planner = RealFftPlanner::<f32>::new();
+    let fft = planner.plan_fft_forward(window);
+    let hann: Vec<f32> = (0..window)
+        .map(|i| (0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / window as f64).cos()) as f32)
+        .collect();
+    let mut input = fft.make_input_vec();
+    let mut spectrum = fft.make_output_vec();
+    let mut scratch = fft.make_scratch_vec();
+    let mut power = vec![0.0f32; window / 2 + 1];
+    let nb = bank.len();
+    let mut out = vec![0.0f32; frames * nb];
+    let half = window / 2;
+    for t in 0..frames {
+        // Frame t is centred at sample t * hop; zeros outside the signal.
+        let start = (t * hop) as isize - half as isize;
+        for (i, v) in input.iter_mut().enumerate() {
+            let s = start + i as isize;
+            *v = if s >= 0 && (s as usize) < x.len() {
+                x[s as usize] * hann[i]
+            } else {
+                0.0
+            };
+        }
+        fft.process_with_scratch(&mut input, &mut spectrum, &mut scratch)
+            .expect("buffer sizes come from the plan");
+        for (p, c) in power.iter_mut().zip(&spectrum) {
+            *p = c.norm_sqr();
+        }
+        let row = &mut out[t * nb..(t + 1) * nb];
+        for (r, b) in row.iter_mut().zip(bank) {
+            let e: f32 = power[b.start..b.start + b.weights.len()]
+                .iter()
+                .zip(&b.weights)
+                .map(|(p, w)| p * w)
+                .sum();
+            *r = 10.0 * e.max(1e-10).log10();
+        }
+    }
+    let top = out.iter().fold(f32::NEG_INFINITY, |m, v| m.max(*v));
+    let floor = top - TOP_DB;
+    for v in &mut out {
+        *v = v.max(floor);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_a_low_tone_and_removes_a_high_one() {
+        let rate = 48000.0;
+        let tone = |f: f64| -> Vec<f32> {
+            (0..48000)
+                .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / rate).sin() as f32)
+                .collect()
+        };
+        let rms = |v: &[f32]| (v.iter().map(|s| s * s).sum::<f32>() / v.len() as f32).sqrt();
+        let (low, r) = decimate(&tone(440.0), rate);
+        assert_eq!(r, 24000.0);
+        assert!((rms(&low[1000..23000]) - 0.7071).abs() < 0.01);
+        let (high, _) = decimate(&tone(15000.0), rate);
+        assert!(rms(&high[1000..23000]) < 0.01);
+    }
+
+    #[test]
+    fn a_click_train_gives_one_peak_per_click() {
+        let rate = 22050u32;
+        let mut s = vec![0.0f32; 5 * rate as usize];
+        for k in 0..10 {
+            let at = (0.25 + 0.5 * k as f64) * rate as f64;
+            for i in 0..200 {
+                s[at as usize + i] =
+                    (0.9 * (-(i as f32) / 40.0).exp()) * if i % 2 == 0 { 1.0 } else { -1.0 };
+            }
+        }
+        let env = OnsetEnvelope::of(&Audio::from_mono(s, rate).unwrap());
+        let max = env.values.iter().cloned().fold(0.0, f64::max);
+        let peaks = (1..env.values.len() - 1)
+            .filter(|&t| {
+                env.values[t] > 0.3 * max
+                    && env.values[t] >= env.values[t - 1]
+                    && env.values[t] > env.values[t + 1]
+            })
+            .count();
+        assert_eq!(peaks, 10);
+    }
+}

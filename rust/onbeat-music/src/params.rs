@@ -1,0 +1,215 @@
+//! The settings of music beat tracking, in the `Params -> check() -> ValidParams`
+//! convention: [`MusicParams`] is a builder that anyone may fill in; only
+//! [`MusicParams::check`] makes a [`ValidMusicParams`], and only that runs an analysis,
+//! so a bad value is reported once, with its name, before any work is done.
+
+use crate::error::MusicError;
+
+/// Default tempo search range, BPM (librosa searches up to 320).
+pub const DEFAULT_TEMPO_RANGE: (f64, f64) = (40.0, 240.0);
+/// Centre of the log-normal tempo prior, BPM (librosa's `start_bpm`).
+pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 120.0;
+/// Spread of the tempo prior, octaves (librosa's `std_bpm=1`).
+pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 1.0;
+/// Interval penalty of the beat DP (librosa's and Ellis 2007's `tightness`).
+pub const DEFAULT_TIGHTNESS: f64 = 100.0;
+/// Shortest music analysed, seconds: two tempogram windows' worth of beats is not
+/// needed, but fewer than ~4 beats at 40 BPM cannot define a tempo.
+pub const DEFAULT_MIN_SECONDS: f64 = 3.0;
+
+/// Parameters of music beat tracking (unchecked; see [`MusicParams::check`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MusicParams {
+    tempo_range: Option<(f64, f64)>,
+    prior_center_bpm: f64,
+    prior_sigma_oct: f64,
+    tightness: f64,
+    follow_tempo: bool,
+    trim: bool,
+    min_seconds: f64,
+}
+
+impl Default for MusicParams {
+    fn default() -> Self {
+        Self {
+            tempo_range: None,
+            prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
+            prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
+            tightness: DEFAULT_TIGHTNESS,
+            follow_tempo: true,
+            trim: true,
+            min_seconds: DEFAULT_MIN_SECONDS,
+        }
+    }
+}
+
+impl MusicParams {
+    /// The defaults (librosa's where it has one).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Search the tempo only in `min..max` BPM; the prior is centred at their geometric
+    /// mean (as onbeat-rhythm does for motion).
+    pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
+        self.tempo_range = Some((min_bpm, max_bpm));
+        self
+    }
+
+    /// The log-normal tempo prior: centre (BPM) and spread (octaves).
+    pub fn tempo_prior(mut self, center_bpm: f64, sigma_oct: f64) -> Self {
+        self.prior_center_bpm = center_bpm;
+        self.prior_sigma_oct = sigma_oct;
+        self
+    }
+
+    /// Interval penalty of the DP: larger keeps beats closer to the local tempo.
+    pub fn tightness(mut self, tightness: f64) -> Self {
+        self.tightness = tightness;
+        self
+    }
+
+    /// Follow tempo changes (default) or track against one global tempo (librosa's way).
+    pub fn follow_tempo(mut self, follow: bool) -> Self {
+        self.follow_tempo = follow;
+        self
+    }
+
+    /// Drop weak beats at the start and end (librosa's `trim`, default on).
+    pub fn trim(mut self, trim: bool) -> Self {
+        self.trim = trim;
+        self
+    }
+
+    /// Shortest clip analysed, seconds.
+    pub fn min_seconds(mut self, seconds: f64) -> Self {
+        self.min_seconds = seconds;
+        self
+    }
+
+    /// Check every parameter and return the validated set.
+    pub fn check(&self) -> Result<ValidMusicParams, MusicError> {
+        self.check_ref()?;
+        Ok(ValidMusicParams(self.clone()))
+    }
+
+    /// Check without consuming (linfa's `check_ref`).
+    pub fn check_ref(&self) -> Result<(), MusicError> {
+        let bad = |name: &'static str, reason: String| Err(MusicError::BadParam { name, reason });
+        if let Some((lo, hi)) = self.tempo_range {
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0) {
+                return bad(
+                    "tempo_range",
+                    format!("{lo}-{hi} BPM; both ends must be positive and finite"),
+                );
+            }
+            if lo >= hi {
+                return bad(
+                    "tempo_range",
+                    format!("{lo}-{hi} BPM; the minimum must be below the maximum"),
+                );
+            }
+            if lo < 10.0 || hi > 1000.0 {
+                return bad(
+                    "tempo_range",
+                    format!("{lo}-{hi} BPM; supported tempi are 10-1000 BPM"),
+                );
+            }
+        }
+        if !(self.prior_center_bpm.is_finite() && self.prior_center_bpm > 0.0) {
+            return bad(
+                "tempo_prior",
+                format!(
+                    "centre {} BPM; it must be positive and finite",
+                    self.prior_center_bpm
+                ),
+            );
+        }
+        if !(self.prior_sigma_oct.is_finite() && self.prior_sigma_oct > 0.0) {
+            return bad(
+                "tempo_prior",
+                format!(
+                    "spread {} octaves; it must be positive and finite",
+                    self.prior_sigma_oct
+                ),
+            );
+        }
+        if !(self.tightness.is_finite() && self.tightness >= 0.0) {
+            return bad(
+                "tightness",
+                format!("{}; it must be finite and >= 0", self.tightness),
+            );
+        }
+        if !(self.min_seconds.is_finite() && self.min_seconds >= 1.0) {
+            return bad(
+                "min_seconds",
+                format!("{} s; it must be finite and at least 1 s", self.min_seconds),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Checked parameters: the only way to run an analysis (see [`crate::analyze`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValidMusicParams(MusicParams);
+
+impl ValidMusicParams {
+    /// Tempo search range, BPM.
+    pub fn tempo_range(&self) -> (f64, f64) {
+        self.0.tempo_range.unwrap_or(DEFAULT_TEMPO_RANGE)
+    }
+
+    /// Prior centre (BPM) and spread (octaves); the centre is the range's geometric
+    /// middle when the user gave a range.
+    pub fn prior(&self) -> (f64, f64) {
+        match self.0.tempo_range {
+            Some((lo, hi)) => ((lo * hi).sqrt(), self.0.prior_sigma_oct),
+            None => (self.0.prior_center_bpm, self.0.prior_sigma_oct),
+        }
+    }
+
+    /// DP interval penalty.
+    pub fn tightness(&self) -> f64 {
+        self.0.tightness
+    }
+
+    /// Whether the local tempo is followed.
+    pub fn follow_tempo(&self) -> bool {
+        self.0.follow_tempo
+    }
+
+    /// Whether weak edge beats are trimmed.
+    pub fn trim(&self) -> bool {
+        self.0.trim
+    }
+
+    /// Shortest clip analysed, seconds.
+    pub fn min_seconds(&self) -> f64 {
+        self.0.min_seconds
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bad_values_are_named() {
+        let e = MusicParams::new()
+            .tempo_range(200.0, 100.0)
+            .check()
+            .unwrap_err();
+        assert!(e.to_string().contains("tempo_range"), "{e}");
+        let e = MusicParams::new().tightness(f64::NAN).check().unwrap_err();
+        assert!(e.to_string().contains("tightness"), "{e}");
+        let e = MusicParams::new()
+            .tempo_prior(0.0, 1.0)
+            .check()
+            .unwrap_err();
+        assert!(e.to_string().contains("tempo_prior"), "{e}");
+        let e = MusicParams::new().min_seconds(0.1).check().unwrap_err();
+        assert!(e.to_string().contains("min_seconds"), "{e}");
+        assert!(MusicParams::new().check().is_ok());
+    }
+}

@@ -1,0 +1,221 @@
+//! Tempo from an autocorrelation tempogram with a log-normal prior (librosa's
+//! `feature.tempo`), and a local tempo curve that follows tempo changes.
+//!
+//! - **Tempogram**: the onset envelope's autocorrelation in Hann-weighted windows of
+//!   [`WINDOW_SECONDS`], every [`COLUMN_SECONDS`], each column normalised by its lag-0
+//!   value (librosa's `norm=np.inf`). Computed by FFT, so its cost is a few small FFTs
+//!   per second of music.
+//! - **Global tempo**: the column mean, scored `ln(1 + 1e6 * acf) + ln prior(bpm)` on a
+//!   fine log-tempo grid (librosa takes the argmax over integer lags; interpolating the
+//!   ACF between lags removes the 1-2 % quantisation of a 86 fps lag grid). The prior is
+//!   onbeat-rhythm's log-normal [`onbeat_rhythm::tempo::prior`], centred by default at
+//!   librosa's 120 BPM with one octave of spread.
+//! - **Local tempo**: a Viterbi path through the columns over tempi within
+//!   [`LOCAL_SPAN_OCT`] of the global tempo (the metrical level stays the global one),
+//!   scoring each column's ACF at the tempo minus a penalty on the squared change of log
+//!   tempo between columns. Steady music gives a flat path; a ritardando a falling one.
+
+use realfft::RealFftPlanner;
+
+use crate::params::ValidMusicParams;
+
+/// Length of a tempogram window, seconds (librosa: 384 hops of 23 ms = 8.9 s).
+pub const WINDOW_SECONDS: f64 = 8.0;
+/// Spacing of the tempogram columns, seconds.
+pub const COLUMN_SECONDS: f64 = 0.5;
+/// Half-width of the local tempo search around the global tempo, octaves.
+pub const LOCAL_SPAN_OCT: f64 = 0.4;
+/// Window of the local tempo columns, seconds: shorter than the global one so a
+/// ritardando over a few bars is seen.
+pub const LOCAL_WINDOW_SECONDS: f64 = 4.0;
+/// Penalty on the squared change of log2 tempo between consecutive columns (per
+/// column); 400 makes a 5 % jump cost as much as a perfect ACF peak (1.0) gains.
+const CHANGE_PENALTY: f64 = 400.0;
+/// Log-tempo grid step, octaves (0.25 %).
+const GRID_OCT: f64 = 0.0036;
+
+/// The tempo analysis of an onset envelope.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tempo {
+    /// Global tempo, BPM.
+    pub bpm: f64,
+    /// Local maxima of the global score (bpm, score), best first, at most 8.
+    pub candidates: Vec<(f64, f64)>,
+    /// Times (s, from the envelope's frame 0) of the local tempo columns.
+    pub column_times: Vec<f64>,
+    /// Local tempo at each column, BPM.
+    pub local_bpm: Vec<f64>,
+}
+
+/// Autocorrelation columns: `cols[c][lag]`, lag 0..=max_lag, normalised by lag 0.
+fn tempogram(env: &[f64], fps: f64, window_s: f64, max_lag: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let n = env.len();
+    let win = ((window_s * fps).round() as usize).max(max_lag + 2);
+    let step = ((COLUMN_SECONDS * fps).round() as usize).max(1);
+    let nfft = (2 * win).next_power_of_two();
+    let mut planner = RealFftPlanner::<f64>::new();
+    let fwd = planner.plan_fft_forward(nfft);
+    let inv = planner.plan_fft_inverse(nfft);
+    let mut buf = fwd.make_input_vec();
+    let mut spec = fwd.make_output_vec();
+    let hann: Vec<f64> = (0..win)
+        .map(|i| 0.5 - 0.5 * (2.0 * std::f64::consts::PI * (i as f64 + 0.5) / win as f64).cos())
+        .collect();
+    let mut cols = Vec::new();
+    let mut times = Vec::new();
+    let mut centre = 0usize;
+    while centre < n.max(1) {
+        let start = centre as isize - (win / 2) as isize;
+        buf.iter_mut().for_each(|v| *v = 0.0);
+        for i in 0..win {
+            let s = start + i as isize;
+            if s >= 0 && (s as usize) < n {
+                buf[i] = env[s as usize] * hann[i];
+            }
+        }
+        fwd.process(&mut buf, &mut spec)
+            .expect("sizes from the plan");
+        for c in spec.iter_mut() {
+            *c = realfft::num_complex::Complex::new(c.norm_sqr(), 0.0);
+        }
+        inv.process(&mut spec, &mut buf)
+            .expect("sizes from the plan");
+        let z = buf[0];
+        let col: Vec<f64> = (0..=max_lag)
+            .map(|l| if z > 1e-300 { buf[l] / z } else { 0.0 })
+            .collect();
+        cols.push(col);
+        times.push(centre as f64 / fps);
+        centre += step;
+    }
+    (cols, times)
+}
+
+fn lerp(f: &[f64], x: f64) -> f64 {
+    onbeat_rhythm::tempogram::interp(f, x)
+}
+
+/// Tempo analysis of `env` (at `fps`) under `params`.
+pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
+    let (min_bpm, max_bpm) = params.tempo_range();
+    let (center, sigma) = params.prior();
+    let max_lag = (60.0 * fps / min_bpm).ceil() as usize + 2;
+    // Global: mean tempogram with the prior.
+    let (cols, _) = tempogram(env, fps, WINDOW_SECONDS, max_lag);
+    let mut mean = vec![0.0; max_lag + 1];
+    for c in &cols {
+        for (m, v) in mean.iter_mut().zip(c) {
+            *m += v / cols.len() as f64;
+        }
+    }
+    let n_grid = ((max_bpm / min_bpm).log2() / GRID_OCT).ceil() as usize + 1;
+    let grid: Vec<f64> = (0..n_grid)
+        .map(|i| min_bpm * 2f64.powf(i as f64 * GRID_OCT))
+        .filter(|b| *b <= max_bpm * 1.000001)
+        .collect();
+    let score: Vec<f64> = grid
+        .iter()
+        .map(|&b| {
+            let acf = lerp(&mean, 60.0 * fps / b).max(0.0);
+            (1e6 * acf).ln_1p() + onbeat_rhythm::tempo::prior(b, center, sigma).ln()
+        })
+        .collect();
+    let mut candidates: Vec<(f64, f64)> = (0..grid.len())
+        .filter(|&i| {
+            (i == 0 || score[i] > score[i - 1]) && (i + 1 == grid.len() || score[i] >= score[i + 1])
+        })
+        .map(|i| (grid[i], score[i]))
+        .collect();
+    candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
+    candidates.truncate(8);
+    let bpm = candidates.first().map(|c| c.0).unwrap_or(center);
+    let (column_times, local_bpm) = if params.follow_tempo() {
+        local_path(env, fps, bpm, min_bpm, max_bpm)
+    } else {
+        (vec![0.0], vec![bpm])
+    };
+    Tempo {
+        bpm,
+        candidates,
+        column_times,
+        local_bpm,
+    }
+}
+
+/// The Viterbi local tempo path around `global` BPM.
+fn local_path(
+    env: &[f64],
+    fps: f64,
+    global: f64,
+    min_bpm: f64,
+    max_bpm: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let lo = (global * 2f64.powf(-LOCAL_SPAN_OCT)).max(min_bpm);
+    let hi = (global * 2f64.powf(LOCAL_SPAN_OCT)).min(max_bpm);
+    let max_lag = (60.0 * fps / lo).ceil() as usize + 2;
+    let (cols, times) = tempogram(env, fps, LOCAL_WINDOW_SECONDS, max_lag);
+    let nb = ((hi / lo).log2() / GRID_OCT).ceil() as usize + 1;
+    let bins: Vec<f64> = (0..nb)
+        .map(|i| lo * 2f64.powf(i as f64 * GRID_OCT))
+        .collect();
+    let obs = |c: &[f64], b: f64| lerp(c, 60.0 * fps / b);
+    // Transitions only within +-MAX_STEP bins (a 6 % change per column is beyond any
+    // musical tempo change; it bounds the cost at O(columns x bins x 2 MAX_STEP)).
+    const MAX_STEP: usize = 16;
+    let mut score: Vec<f64> = bins.iter().map(|&b| obs(&cols[0], b)).collect();
+    let mut back: Vec<Vec<u16>> = Vec::with_capacity(cols.len());
+    back.push((0..nb as u16).collect());
+    let step_cost: Vec<f64> = (0..=MAX_STEP)
+        .map(|k| CHANGE_PENALTY * (k as f64 * GRID_OCT).powi(2))
+        .collect();
+    for c in &cols[1..] {
+        let mut next = vec![f64::NEG_INFINITY; nb];
+        let mut arg = vec![0u16; nb];
+        for j in 0..nb {
+            let from = j.saturating_sub(MAX_STEP);
+            let to = (j + MAX_STEP).min(nb - 1);
+            for i in from..=to {
+                let v = score[i] - step_cost[i.abs_diff(j)];
+                if v > next[j] {
+                    next[j] = v;
+                    arg[j] = i as u16;
+                }
+            }
+            next[j] += obs(c, bins[j]);
+        }
+        score = next;
+        back.push(arg);
+    }
+    let mut j = (0..nb)
+        .max_by(|&a, &b| score[a].total_cmp(&score[b]))
+        .unwrap_or(0);
+    let mut path = vec![0.0; cols.len()];
+    for c in (0..cols.len()).rev() {
+        path[c] = bins[j];
+        j = back[c][j] as usize;
+    }
+    (times, path)
+}
+
+impl Tempo {
+    /// Local beat period in frames for each of `frames` frames at `fps` (log-linear
+    /// interpolation between the columns).
+    pub fn periods(&self, frames: usize, fps: f64) -> Vec<f64> {
+        let n = self.column_times.len();
+        (0..frames)
+            .map(|t| {
+                let time = t as f64 / fps;
+                let bpm = if n == 1 {
+                    self.local_bpm[0]
+                } else {
+                    let dt = self.column_times[1] - self.column_times[0];
+                    let x = (time / dt).clamp(0.0, (n - 1) as f64);
+                    let i = (x.floor() as usize).min(n - 2);
+                    let u = x - i as f64;
+                    (self.local_bpm[i].ln() * (1.0 - u) + self.local_bpm[i + 1].ln() * u).exp()
+                };
+                60.0 * fps / bpm
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,191 @@
+//! The pipeline: audio -> onset envelope -> tempo (global and local) -> DP beats ->
+//! sub-frame times, latency compensated -> downbeats.
+
+use std::path::Path;
+
+use serde::Serialize;
+
+use crate::audio::Audio;
+use crate::decode::read_audio;
+use crate::downbeat;
+use crate::error::MusicError;
+use crate::onset::OnsetEnvelope;
+use crate::params::ValidMusicParams;
+use crate::tempo;
+
+/// Peak level below which a clip counts as silent, dBFS (16-bit dither is about -96).
+const SILENCE_DB: f64 = -90.0;
+
+/// Beats found in a piece of music.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MusicBeats {
+    /// Beat times in seconds from the start of the audio (increasing).
+    pub beat_times: Vec<f64>,
+    /// The same beats as onset-envelope frames (rounded).
+    pub beat_frames: Vec<usize>,
+    /// Global tempo, BPM.
+    pub tempo_bpm: f64,
+    /// Tempo candidates of the global tempogram (BPM, score), best first.
+    pub tempo_candidates: Vec<(f64, f64)>,
+    /// Local tempo curve: times (s) and BPM.
+    pub local_tempo_times: Vec<f64>,
+    pub local_tempo_bpm: Vec<f64>,
+    /// Beats per bar where the meter was found (3 or 4), else `None`.
+    pub meter: Option<usize>,
+    /// Bar starts (seconds), a subset of `beat_times`; empty without a meter.
+    pub downbeat_times: Vec<f64>,
+    /// Onset envelope (the `curve` of the CLI) and its rate; `onset[i]` is at time
+    /// `onset_offset + i / fps`.
+    pub onset: Vec<f64>,
+    pub fps: f64,
+    pub onset_offset: f64,
+    /// Duration of the audio, seconds, its sample rate and channels.
+    pub duration: f64,
+    pub sample_rate: u32,
+    pub channels: usize,
+}
+
+impl ValidMusicParams {
+    /// Decode `path` and find its beats.
+    pub fn analyze_file(&self, path: &Path) -> Result<MusicBeats, MusicError> {
+        let audio = read_audio(path)?;
+        self.analyze(&audio)
+    }
+
+    /// Find the beats of decoded audio.
+    pub fn analyze(&self, audio: &Audio) -> Result<MusicBeats, MusicError> {
+        audio.check()?;
+        let name = audio.source_name.clone();
+        let seconds = audio.seconds();
+        if seconds < self.min_seconds() {
+            return Err(MusicError::TooShort {
+                source_name: name,
+                seconds,
+                min_seconds: self.min_seconds(),
+            });
+        }
+        let peak = audio.peak() as f64;
+        let peak_db = 20.0 * peak.max(1e-300).log10();
+        if peak_db < SILENCE_DB {
+            return Err(MusicError::Silent {
+                source_name: name,
+                peak_db: peak_db.max(-400.0),
+            });
+        }
+        let env = OnsetEnvelope::of(audio);
+        if env.values.iter().all(|v| *v <= 1e-9) {
+            return Err(MusicError::Silent {
+                source_name: name,
+                peak_db,
+            });
+        }
+        let tempo = tempo::estimate(&env.values, env.fps, self);
+        let periods = tempo.periods(env.values.len(), env.fps);
+        let local = local_score(&env.values, &periods);
+        let mut frames = onbeat_rhythm::beats::track_local(&local, &periods, self.tightness());
+        if self.trim() {
+            frames = trim(&local, frames);
+        }
+        if frames.len() < 2 {
+            return Err(MusicError::TooFewBeats {
+                source_name: name,
+                beats: frames.len(),
+            });
+        }
+        let beat_times: Vec<f64> = frames
+            .iter()
+            .map(|&f| env.time(f as f64 + refine(&local, f)))
+            .collect();
+        let (meter, downbeat_times) = downbeat::find(&env.values, &frames, &beat_times);
+        Ok(MusicBeats {
+            beat_times,
+            beat_frames: frames,
+            tempo_bpm: tempo.bpm,
+            tempo_candidates: tempo.candidates,
+            local_tempo_times: tempo.column_times.iter().map(|t| t + env.offset).collect(),
+            local_tempo_bpm: tempo.local_bpm,
+            meter,
+            downbeat_times,
+            fps: env.fps,
+            onset_offset: env.offset,
+            onset: env.values,
+            duration: seconds,
+            sample_rate: audio.rate,
+            channels: audio.channels,
+        })
+    }
+}
+
+/// librosa's local score: the envelope over its standard deviation, smoothed by a
+/// Gaussian of sigma = period / 32 (here the local period), truncated at one period.
+fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
+    let n = env.len();
+    let mean = env.iter().sum::<f64>() / n as f64;
+    let sd = (env.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64)
+        .sqrt()
+        .max(1e-12);
+    (0..n)
+        .map(|t| {
+            let sigma = (periods[t] / 32.0).max(0.5);
+            let half = periods[t].round() as isize;
+            let (mut acc, mut wsum) = (0.0, 0.0);
+            for k in -half..=half {
+                let w = (-0.5 * (k as f64 / sigma).powi(2)).exp();
+                if w < 1e-6 {
+                    continue;
+                }
+                let s = t as isize + k;
+                if s >= 0 && (s as usize) < n {
+                    acc += w * env[s as usize];
+                }
+                wsum += w;
+            }
+            acc / wsum / sd
+        })
+        .collect()
+}
+
+/// librosa's trimming: drop leading and trailing beats whose (Hann-5 smoothed) local
+/// score is below half the RMS of the smoothed scores at the beats, so a quiet intro or
+/// a fade-out carries no beats bridged through silence.
+fn trim(local: &[f64], beats: Vec<usize>) -> Vec<usize> {
+    if beats.len() < 3 {
+        return beats;
+    }
+    let at: Vec<f64> = beats.iter().map(|&b| local[b]).collect();
+    let w = [0.25, 0.75, 1.0, 0.75, 0.25];
+    let smooth: Vec<f64> = (0..at.len())
+        .map(|i| {
+            (0..5)
+                .filter_map(|k| {
+                    (i + k)
+                        .checked_sub(2)
+                        .and_then(|j| at.get(j))
+                        .map(|v| v * w[k])
+                })
+                .sum()
+        })
+        .collect();
+    let rms = (smooth.iter().map(|v| v * v).sum::<f64>() / smooth.len() as f64).sqrt();
+    let th = 0.5 * rms;
+    let first = smooth.iter().position(|v| *v >= th).unwrap_or(0);
+    let last = smooth
+        .iter()
+        .rposition(|v| *v >= th)
+        .unwrap_or(beats.len() - 1);
+    beats[first..=last].to_vec()
+}
+
+/// Sub-frame offset of the peak of `f` near frame `t` (parabola through t-1, t, t+1).
+fn refine(f: &[f64], t: usize) -> f64 {
+    if t == 0 || t + 1 >= f.len() {
+        return 0.0;
+    }
+    let (a, b, c) = (f[t - 1], f[t], f[t + 1]);
+    let den = a - 2.0 * b + c;
+    if b >= a && b >= c && den.abs() > 1e-12 {
+        (0.5 * (a - c) / den).clamp(-0.5, 0.5)
+    } else {
+        0.0
+    }
+}
