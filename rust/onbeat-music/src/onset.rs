@@ -30,10 +30,12 @@ const N_MELS: usize = 64;
 /// Dynamic range kept by the log (librosa's `top_db`).
 const TOP_DB: f32 = 80.0;
 /// Envelope peak position relative to the true onset, in STFT windows: a negative value
-/// means the peak comes early. Measured on the synthesized drums and on the fluidsynth
-/// renders of the tests (`cargo test -p onbeat-music --release latency -- --nocapture`
-/// prints the mean offsets); the test asserts the compensated beats land within 10 ms.
-pub const FRONT_END_LATENCY_WINDOWS: f64 = 0.0;
+/// means the peak comes early. Measured over the whole development set (8 synthesized
+/// clips and 6 fluidsynth renders, `cargo run --release -p onbeat-music --example
+/// music_eval`): without compensation the beats came 5.4 ms early on average (synthesized
+/// -8 ms, renders -3 ms, their sound starting 2-3 ms after the note-on), i.e. -0.12 of
+/// the 46 ms window. The latency test asserts the compensated beats land within 10 ms.
+pub const FRONT_END_LATENCY_WINDOWS: f64 = -0.12;
 
 /// The onset envelope of a piece of audio at the analysis rate.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,7 +86,7 @@ impl OnsetEnvelope {
 }
 
 /// Integer decimation of rates above 32 kHz to 16-32 kHz, after a windowed-sinc low-pass
-/// at 0.9 of the new Nyquist frequency (Blackman window, 16 zero crossings each side).
+/// at 0.9 of the new Nyquist frequency (Blackman window, 8 zero crossings each side).
 fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
     let d = (rate / 16000.0).floor().max(1.0) as usize;
     let d = if rate > 32000.0 { d.max(2) } else { 1 };
@@ -92,7 +94,7 @@ fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
         return (x.to_vec(), rate);
     }
     let cutoff = 0.45 / d as f64; // cycles per input sample
-    let half = 16 * d;
+    let half = 8 * d;
     let taps: Vec<f32> = (0..=2 * half)
         .map(|i| {
             let k = i as f64 - half as f64;
@@ -108,28 +110,30 @@ fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
         .collect();
     let n = x.len();
     let out_len = n.div_ceil(d);
+    // Zero-padded copy so every output uses the same straight-line dot product.
+    let mut padded = vec![0.0f32; n + 2 * half + 8];
+    padded[half..half + n].copy_from_slice(x);
     let mut out = Vec::with_capacity(out_len);
     for j in 0..out_len {
-        let c = j * d;
-        let acc: f32 = if c >= half && c + half < n {
-            x[c - half..=c + half]
-                .iter()
-                .zip(&taps)
-                .map(|(a, b)| a * b)
-                .sum()
-        } else {
-            (0..=2 * half)
-                .filter_map(|i| {
-                    (c + i)
-                        .checked_sub(half)
-                        .filter(|&s| s < n)
-                        .map(|s| x[s] * taps[i])
-                })
-                .sum()
-        };
-        out.push(acc);
+        out.push(dot(&padded[j * d..j * d + taps.len()], &taps));
     }
     (out, rate / d as f64)
+}
+
+/// Dot product in eight independent lanes (vectorisable; a plain iterator sum of f32 is
+/// one serial chain of adds).
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let mut acc = [0.0f32; 8];
+    let ca = a.chunks_exact(8);
+    let cb = b.chunks_exact(8);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: f32 = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    acc.iter().sum::<f32>() + tail
 }
 
 /// Log-power mel spectrogram, frames x bands (row-major), clipped `TOP_DB` below its max.
@@ -150,13 +154,20 @@ fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32>
     for t in 0..frames {
         // Frame t is centred at sample t * hop; zeros outside the signal.
         let start = (t * hop) as isize - half as isize;
-        for (i, v) in input.iter_mut().enumerate() {
-            let s = start + i as isize;
-            *v = if s >= 0 && (s as usize) < x.len() {
-                x[s as usize] * hann[i]
-            } else {
-                0.0
-            };
+        if start >= 0 && start as usize + window <= x.len() {
+            let seg = &x[start as usize..start as usize + window];
+            for ((v, s), h) in input.iter_mut().zip(seg).zip(&hann) {
+                *v = s * h;
+            }
+        } else {
+            for (i, v) in input.iter_mut().enumerate() {
+                let s = start + i as isize;
+                *v = if s >= 0 && (s as usize) < x.len() {
+                    x[s as usize] * hann[i]
+                } else {
+                    0.0
+                };
+            }
         }
         fft.process_with_scratch(&mut input, &mut spectrum, &mut scratch)
             .expect("buffer sizes come from the plan");
@@ -165,11 +176,7 @@ fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32>
         }
         let row = &mut out[t * nb..(t + 1) * nb];
         for (r, b) in row.iter_mut().zip(bank) {
-            let e: f32 = power[b.start..b.start + b.weights.len()]
-                .iter()
-                .zip(&b.weights)
-                .map(|(p, w)| p * w)
-                .sum();
+            let e = dot(&power[b.start..b.start + b.weights.len()], &b.weights);
             *r = 10.0 * e.max(1e-10).log10();
         }
     }

@@ -117,7 +117,7 @@ impl ValidMusicParams {
 }
 
 /// librosa's local score: the envelope over its standard deviation, smoothed by a
-/// Gaussian of sigma = period / 32 (here the local period), truncated at one period.
+/// Gaussian of sigma = period / 32 (here the local period), truncated at 5 sigma.
 fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
     let n = env.len();
     let mean = env.iter().sum::<f64>() / n as f64;
@@ -127,7 +127,7 @@ fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
     (0..n)
         .map(|t| {
             let sigma = (periods[t] / 32.0).max(0.5);
-            let half = periods[t].round() as isize;
+            let half = (5.0 * sigma).ceil() as isize;
             let (mut acc, mut wsum) = (0.0, 0.0);
             for k in -half..=half {
                 let w = (-0.5 * (k as f64 / sigma).powi(2)).exp();

@@ -95,8 +95,14 @@ pub fn track_local(envelope: &[f64], periods: &[f64], tightness: f64) -> Vec<usi
         .collect();
     let mut score = vec![f64::NEG_INFINITY; n];
     let mut back: Vec<Option<usize>> = vec![None; n];
+    // ln of every possible interval, once (the inner loop then needs no logarithm).
+    let longest = periods.iter().fold(0.0f64, |m, p| m.max(*p));
+    let ln_interval: Vec<f64> = (0..=(2.0 * longest).round() as usize + 1)
+        .map(|d| (d.max(1) as f64).ln())
+        .collect();
     for t in 0..n {
         let period = periods[t];
+        let ln_period = period.ln();
         let lo = ((period / 2.0).round() as usize).max(1);
         let hi = ((2.0 * period).round() as usize).max(lo);
         let start_zone = (1.5 * period).ceil() as usize;
@@ -112,7 +118,7 @@ pub fn track_local(envelope: &[f64], periods: &[f64], tightness: f64) -> Vec<usi
                 if prev == f64::NEG_INFINITY {
                     continue;
                 }
-                let r = ((t - tau) as f64 / period).ln();
+                let r = ln_interval[t - tau] - ln_period;
                 let v = prev - tightness * r * r;
                 if v > best {
                     best = v;

@@ -1,0 +1,169 @@
+//! Beats on music with exactly known beats: the synthesized set (every style) and the
+//! fluidsynth renders (skipped with a message where fluidsynth is missing). Thresholds
+//! are the issue's: F >= 0.95 on steady pop and drums, >= 0.85 with swing and drift, the
+//! right tempo level on the waltz; latency within 10 ms on average.
+
+mod common;
+
+use onbeat_music::{metrics, Audio, MusicBeats, MusicParams};
+
+fn analyze(samples: Vec<f32>, rate: u32) -> MusicBeats {
+    let audio = Audio::from_mono(samples, rate).unwrap();
+    MusicParams::new().check().unwrap().analyze(&audio).unwrap()
+}
+
+fn synth_clip(name: &str) -> common::set::Clip {
+    common::set::all()
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap()
+}
+
+fn check(name: &str, truth: &[f64], r: &MusicBeats, min_f: f64) -> metrics::Scores {
+    let s = metrics::score(truth, &r.beat_times);
+    eprintln!(
+        "{name}: F {:.3} CMLt {:.3} AMLt {:.3} offset {:+.1} ms, {:.1} BPM",
+        s.f,
+        s.cmlt,
+        s.amlt,
+        1000.0 * s.mean_offset,
+        r.tempo_bpm
+    );
+    assert!(s.f >= min_f, "{name}: F {:.3} < {min_f}", s.f);
+    s
+}
+
+#[test]
+fn steady_drums_and_pop_have_f_above_0_95() {
+    for name in ["drums-120", "pop-100", "intro-115", "noise-110"] {
+        let c = synth_clip(name);
+        let r = analyze(c.samples, c.rate);
+        check(name, &c.beats, &r, 0.95);
+    }
+}
+
+#[test]
+fn swing_drift_and_three_four_have_f_above_0_85() {
+    for name in ["swing-96", "drift-100-125", "three-four-90"] {
+        let c = synth_clip(name);
+        let r = analyze(c.samples, c.rate);
+        check(name, &c.beats, &r, 0.85);
+    }
+}
+
+#[test]
+fn a_quiet_intro_gets_no_beats() {
+    let c = synth_clip("intro-115");
+    let r = analyze(c.samples, c.rate);
+    let first = r.beat_times[0];
+    assert!(
+        first > c.beats[0] - 0.07,
+        "first beat {first:.3} s, the band starts at {:.3} s",
+        c.beats[0]
+    );
+}
+
+#[test]
+fn the_drumless_waltz_is_found_at_the_beat_level_in_three() {
+    let c = synth_clip("waltz-synth-84");
+    let r = analyze(c.samples, c.rate);
+    check("waltz-synth-84", &c.beats, &r, 0.95);
+    assert!(
+        (r.tempo_bpm / 84.0 - 1.0).abs() < 0.04,
+        "{} BPM",
+        r.tempo_bpm
+    );
+    assert_eq!(r.meter, Some(3));
+    // Downbeats are reported separately and are a subset of the beats, on bar starts.
+    let bars: Vec<f64> = c.beats.iter().step_by(3).cloned().collect();
+    let f = metrics::f_measure(&bars, &r.downbeat_times, 0.07);
+    assert!(f > 0.9, "downbeat F {f}");
+    for d in &r.downbeat_times {
+        assert!(r.beat_times.contains(d));
+    }
+}
+
+#[test]
+fn latency_is_compensated_within_10_ms_on_average() {
+    let mut offs = Vec::new();
+    for c in common::set::all() {
+        let r = analyze(c.samples, c.rate);
+        let s = metrics::score(&c.beats, &r.beat_times);
+        eprintln!("{}: mean offset {:+.1} ms", c.name, 1000.0 * s.mean_offset);
+        offs.push(s.mean_offset);
+    }
+    let mean = offs.iter().sum::<f64>() / offs.len() as f64;
+    eprintln!(
+        "mean offset over the synthesized set: {:+.1} ms",
+        1000.0 * mean
+    );
+    assert!(mean.abs() < 0.010, "mean offset {:.1} ms", 1000.0 * mean);
+    assert!(offs.iter().all(|o| o.abs() < 0.015), "{offs:?}");
+}
+
+#[test]
+fn any_sample_rate_gives_the_same_beats() {
+    let c = synth_clip("pop-100");
+    let reference = analyze(c.samples.clone(), c.rate);
+    // Upsample 2x by linear interpolation (a 44.1 kHz copy of the same music).
+    let mut up = Vec::with_capacity(2 * c.samples.len());
+    for w in c.samples.windows(2) {
+        up.push(w[0]);
+        up.push(0.5 * (w[0] + w[1]));
+    }
+    let r = analyze(up, 2 * c.rate);
+    assert_eq!(r.beat_times.len(), reference.beat_times.len());
+    for (a, b) in r.beat_times.iter().zip(&reference.beat_times) {
+        assert!((a - b).abs() < 0.012, "{a} vs {b}");
+    }
+}
+
+#[test]
+fn same_input_same_beats() {
+    let c = synth_clip("swing-96");
+    let a = analyze(c.samples.clone(), c.rate);
+    let b = analyze(c.samples, c.rate);
+    assert_eq!(a, b);
+}
+
+#[test]
+fn rendered_music_pop_swing_waltz_and_tempo_changes() {
+    if let Some(why) = common::renders::unavailable() {
+        eprintln!("SKIPPED rendered music: {why}");
+        return;
+    }
+    let dir = common::scratch("renders");
+    let mut offs = Vec::new();
+    for p in common::renders::all() {
+        let wav = common::renders::render(&p, &dir, 44100).expect("fluidsynth render");
+        let r = MusicParams::new()
+            .check()
+            .unwrap()
+            .analyze_file(&wav)
+            .unwrap();
+        let min_f = match p.name {
+            "pop" => 0.95,
+            "swing" | "accelerando" | "ritardando" => 0.85,
+            "waltz" => {
+                assert!(
+                    (r.tempo_bpm / 84.0 - 1.0).abs() < 0.04,
+                    "waltz at {} BPM",
+                    r.tempo_bpm
+                );
+                0.95
+            }
+            // The rubato ballad is tracked at twice its notated tempo (its eighth-note
+            // arpeggio is as strong as the beat); AMLt counts that level as right.
+            _ => 0.0,
+        };
+        let s = check(p.name, &p.beats, &r, min_f);
+        assert!(s.amlt >= 0.85, "{}: AMLt {:.3}", p.name, s.amlt);
+        if s.f > 0.9 {
+            // The sound starts 2-3 ms after the note-on: allow for it.
+            offs.push(s.mean_offset - 0.0025);
+        }
+    }
+    let mean = offs.iter().sum::<f64>() / offs.len() as f64;
+    eprintln!("mean offset over the renders: {:+.1} ms", 1000.0 * mean);
+    assert!(mean.abs() < 0.010, "mean offset {:.1} ms", 1000.0 * mean);
+}

@@ -1,0 +1,149 @@
+//! Decoding of each format against known frame counts. WAV files are written here byte
+//! by byte; FLAC, OGG/Vorbis and MP3 are encoded from them with Debian's `flac`,
+//! `oggenc` (vorbis-tools) and `lame` when installed (scripts/install-music-tools), and
+//! skipped with a message where they are not.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use onbeat_music::read_audio;
+
+/// A 1.5 s stereo test signal: a 440 Hz tone left, 660 Hz right.
+fn stereo(rate: u32) -> Vec<f32> {
+    let n = (1.5 * rate as f64) as usize;
+    (0..n)
+        .flat_map(|i| {
+            let t = i as f64 / rate as f64;
+            [
+                (0.5 * (2.0 * std::f64::consts::PI * 440.0 * t).sin()) as f32,
+                (0.25 * (2.0 * std::f64::consts::PI * 660.0 * t).sin()) as f32,
+            ]
+        })
+        .collect()
+}
+
+fn encode(tool: &str, args: &[&str], out: &Path) -> Option<PathBuf> {
+    match Command::new(tool).args(args).output() {
+        Ok(o) if o.status.success() && out.exists() => Some(out.to_path_buf()),
+        Ok(o) => panic!("{tool} failed: {}", String::from_utf8_lossy(&o.stderr)),
+        Err(_) => {
+            eprintln!("SKIPPED: `{tool}` is not installed (scripts/install-music-tools)");
+            None
+        }
+    }
+}
+
+#[test]
+fn wav_pcm16_stereo_is_mixed_down_with_exact_frames() {
+    let dir = common::scratch("wav16");
+    let rate = 44100;
+    let s = stereo(rate);
+    let path = dir.join("a.wav");
+    common::wav::write_pcm16(&path, &s, rate, 2);
+    let a = read_audio(&path).unwrap();
+    assert_eq!(a.rate, rate);
+    assert_eq!(a.channels, 2);
+    assert_eq!(a.samples.len(), s.len() / 2);
+    // The mixdown is the mean of the channels (to 16-bit precision).
+    for (i, m) in a.samples.iter().enumerate().step_by(997) {
+        let want = 0.5 * (s[2 * i] + s[2 * i + 1]);
+        assert!((m - want).abs() < 1e-4, "frame {i}: {m} vs {want}");
+    }
+}
+
+#[test]
+fn wav_float_mono_at_an_odd_rate() {
+    let dir = common::scratch("wavf");
+    let rate = 11025;
+    let s: Vec<f32> = stereo(rate).iter().step_by(2).cloned().collect();
+    let path = dir.join("a.WAV");
+    common::wav::write_f32(&path, &s, rate, 1);
+    let a = read_audio(&path).unwrap();
+    assert_eq!((a.rate, a.channels, a.samples.len()), (rate, 1, s.len()));
+    assert_eq!(a.samples, s);
+}
+
+#[test]
+fn flac_has_the_frames_of_its_source() {
+    let dir = common::scratch("flac");
+    let wav = dir.join("a.wav");
+    common::wav::write_pcm16(&wav, &stereo(48000), 48000, 2);
+    let out = dir.join("a.flac");
+    let Some(f) = encode(
+        "flac",
+        &[
+            "-s",
+            "-f",
+            "-o",
+            out.to_str().unwrap(),
+            wav.to_str().unwrap(),
+        ],
+        &out,
+    ) else {
+        return;
+    };
+    let a = read_audio(&f).unwrap();
+    let w = read_audio(&wav).unwrap();
+    assert_eq!((a.rate, a.channels), (48000, 2));
+    assert_eq!(a.samples.len(), 72000);
+    // Lossless: the same samples.
+    assert_eq!(a.samples, w.samples);
+}
+
+#[test]
+fn ogg_vorbis_has_the_frames_of_its_source() {
+    let dir = common::scratch("ogg");
+    let wav = dir.join("a.wav");
+    common::wav::write_pcm16(&wav, &stereo(44100), 44100, 2);
+    let out = dir.join("a.ogg");
+    let Some(f) = encode(
+        "oggenc",
+        &[
+            "-Q",
+            "-q",
+            "4",
+            "-o",
+            out.to_str().unwrap(),
+            wav.to_str().unwrap(),
+        ],
+        &out,
+    ) else {
+        return;
+    };
+    let a = read_audio(&f).unwrap();
+    assert_eq!((a.rate, a.channels), (44100, 2));
+    assert_eq!(a.samples.len(), 66150);
+}
+
+#[test]
+fn mp3_decodes_with_the_feature_and_is_refused_clearly_without() {
+    let dir = common::scratch("mp3");
+    let wav = dir.join("a.wav");
+    common::wav::write_pcm16(&wav, &stereo(44100), 44100, 2);
+    let out = dir.join("a.mp3");
+    let Some(f) = encode(
+        "lame",
+        &[
+            "--quiet",
+            "-b",
+            "128",
+            wav.to_str().unwrap(),
+            out.to_str().unwrap(),
+        ],
+        &out,
+    ) else {
+        return;
+    };
+    let r = read_audio(&f);
+    if cfg!(feature = "mp3") {
+        let a = r.unwrap();
+        assert_eq!((a.rate, a.channels), (44100, 2));
+        // LAME's gapless header lets the decoder trim the encoder delay and padding.
+        assert_eq!(a.samples.len(), 66150);
+    } else {
+        let e = r.unwrap_err().to_string();
+        assert!(e.contains("a.mp3") && e.contains("mp3"), "{e}");
+    }
+}
