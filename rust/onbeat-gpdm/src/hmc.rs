@@ -241,6 +241,44 @@ impl SegmentSampler {
                 anchors[(k, c)] = p[c];
             }
         }
+        let rates: Vec<f64> = times
+            .windows(2)
+            .map(|w| (w[1] - w[0]) / gpdm.frame_stride() as f64)
+            .collect();
+        self.sample_anchors(gpdm, anchors, &rates, stream)
+    }
+
+    /// Like [`SegmentSampler::sample_times`] with the anchors given (`frames x d`, the
+    /// first and last rows the fixed endpoints) and the training frames the clip advances
+    /// per output step (`frames - 1` rates). This serves anchors that are not on the
+    /// learned path in clip order: a looped continuation maps its frames back into the
+    /// loop.
+    pub fn sample_anchors(
+        &self,
+        gpdm: &Gpdm,
+        anchors: DMatrix<f64>,
+        rates: &[f64],
+        stream: u64,
+    ) -> Result<SegmentSample, GpdmError> {
+        self.validate()?;
+        let (frames, q) = anchors.shape();
+        if frames < 2 || q != gpdm.latent_dim() || rates.len() + 1 != frames {
+            return Err(GpdmError::InvalidParameter {
+                name: "anchors",
+                problem: format!(
+                    "{frames} x {q} anchors with {} rates: need at least 2 rows of the \
+                     latent dimension {} and one rate fewer than rows",
+                    rates.len(),
+                    gpdm.latent_dim()
+                ),
+            });
+        }
+        if let Some(k) = anchors.iter().position(|x| !x.is_finite()) {
+            return Err(GpdmError::InvalidParameter {
+                name: "anchors",
+                problem: format!("anchor entry {k} is not finite"),
+            });
+        }
         let interior = frames - 2;
         if interior == 0 {
             return Ok(SegmentSample {
@@ -260,10 +298,7 @@ impl SegmentSampler {
             smooth: (self.anchor_scale / self.smooth_scale).powi(2),
             rho: self.reliability_weight,
             dyn_weight: self.dynamics_weight,
-            rates: times
-                .windows(2)
-                .map(|w| (w[1] - w[0]) / gpdm.frame_stride() as f64)
-                .collect(),
+            rates: rates.to_vec(),
         };
         let dim = interior * q;
         let mut rng =

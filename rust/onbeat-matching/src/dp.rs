@@ -14,7 +14,7 @@ pub fn match_cost(pairs: &[(usize, usize)]) -> u128 {
     pairs.iter().map(|&(v, u)| sq(v, u)).sum()
 }
 
-fn check(seq: &[usize], which: Sequence) -> Result<(), MatchError> {
+pub(crate) fn check(seq: &[usize], which: Sequence) -> Result<(), MatchError> {
     if seq.is_empty() {
         return Err(MatchError::Empty(which));
     }

@@ -21,7 +21,7 @@ impl fmt::Display for Sequence {
 }
 
 /// Why feature points could not be matched to beats.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MatchError {
     /// One of the sequences is empty: there is nothing to match.
     #[error("no {0} to match: the {0} sequence is empty")]
@@ -47,4 +47,10 @@ pub enum MatchError {
          (--extend-beats), use a longer source, or a shorter target"
     )]
     TooFewBeats { beats: usize, points: usize },
+    /// The playback speed range of the paced matching is not `0 < min <= 1 <= max`.
+    #[error("playback speed range {min}..{max}: need finite 0 < --min-speed <= 1 <= --max-speed")]
+    BadSpeedRange { min: f64, max: f64 },
+    /// A weight of the paced matching's cost is negative or not finite.
+    #[error("the paced matching's {name} weight is {value}: it must be finite and >= 0")]
+    BadWeight { name: &'static str, value: f64 },
 }

@@ -7,6 +7,10 @@
 //! by dynamic programming over the `M x N` table
 //! `D[i][j] = min(D[i-1][j], D[i-1][j-1] + d(u_i, v_j))`.
 //!
+//! [`match_points_paced`] chooses among the beats by the playback speed each choice
+//! implies instead (a natural pace, bounded speeds, trailing points past the output's end
+//! left unmatched); the paper's cost stays in [`match_points`].
+//!
 //! When there are fewer beats than feature points no such assignment exists:
 //! [`match_points`] says so with [`MatchError::TooFewBeats`], and [`extend_beats`] offers the
 //! usual remedy (continue the source's beats at its period).
@@ -14,7 +18,9 @@
 mod dp;
 mod error;
 mod extend;
+mod pace;
 
 pub use dp::{match_cost, match_points};
 pub use error::{MatchError, Sequence};
 pub use extend::extend_beats;
+pub use pace::{match_points_paced, paced_cost, PaceParams, Paced};

@@ -1,6 +1,9 @@
 //! The dynamic program against exhaustive search on small seeded random cases.
 
-use onbeat_matching::{extend_beats, match_cost, match_points, MatchError, Sequence};
+use onbeat_matching::{
+    extend_beats, match_cost, match_points, match_points_paced, paced_cost, MatchError, PaceParams,
+    Sequence,
+};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -140,4 +143,95 @@ fn large_inputs_run_in_the_band() {
     for &(v, u) in &pairs {
         assert_eq!(u, v - 3);
     }
+}
+
+/// Least paced cost over every strictly increasing choice of beats for every prefix of the
+/// points the parameters allow (all of them without an output end).
+fn brute_force_paced(beats: &[usize], points: &[usize], p: &PaceParams) -> f64 {
+    fn go(
+        beats: &[usize],
+        points: &[usize],
+        p: &PaceParams,
+        from: usize,
+        chosen: &mut Vec<(usize, usize)>,
+        best: &mut f64,
+    ) {
+        if !chosen.is_empty() {
+            *best = best.min(paced_cost(chosen, points, p));
+        }
+        let j = chosen.len();
+        if j == points.len() {
+            return;
+        }
+        for i in from..beats.len() {
+            chosen.push((points[j], beats[i]));
+            go(beats, points, p, i + 1, chosen, best);
+            chosen.pop();
+        }
+    }
+    let mut best = f64::INFINITY;
+    go(beats, points, p, 0, &mut Vec::new(), &mut best);
+    best
+}
+
+#[test]
+fn paced_dp_equals_brute_force_on_random_cases() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let (mut widened, mut partial) = (0, 0);
+    for case in 0..1500 {
+        let m = rng.random_range(1..=8);
+        let n = rng.random_range(1..=6);
+        let beats = sorted_distinct(&mut rng, m, 60);
+        let points = sorted_distinct(&mut rng, n, 60);
+        let output_end = rng.random_bool(0.5).then(|| rng.random_range(0..80));
+        let params = PaceParams {
+            min_speed: rng.random_range(0.3..1.0),
+            max_speed: rng.random_range(1.0..3.0),
+            change_weight: rng.random_range(0.0..2.0),
+            output_end,
+            ..PaceParams::default()
+        };
+        let Ok(paced) = match_points_paced(&beats, &points, &params) else {
+            assert!(output_end.is_none() && m < n, "case {case}");
+            continue;
+        };
+        // The result is a valid assignment of a prefix of the points.
+        for (k, &(v, u)) in paced.pairs.iter().enumerate() {
+            assert_eq!(v, points[k], "case {case}");
+            assert!(beats.contains(&u), "case {case}");
+        }
+        assert!(paced.pairs.windows(2).all(|w| w[1].1 > w[0].1));
+        if output_end.is_none() {
+            assert_eq!(paced.pairs.len(), n, "case {case}");
+        } else if paced.pairs.len() < n {
+            partial += 1;
+        }
+        // Optimal at the bounds it used, and those are the asked ones unless nothing fit.
+        let used = PaceParams {
+            min_speed: paced.min_speed,
+            max_speed: paced.max_speed,
+            ..params
+        };
+        let best = brute_force_paced(&beats, &points, &used);
+        let got = paced_cost(&paced.pairs, &points, &used);
+        assert!(
+            (got - best).abs() <= 1e-9 * best.abs().max(1.0) && (paced.cost - got).abs() < 1e-9,
+            "case {case}: beats {beats:?} points {points:?} {params:?}: got {:?} cost {got}, best {best}",
+            paced.pairs
+        );
+        if paced.widened {
+            widened += 1;
+            assert!(brute_force_paced(&beats, &points, &params).is_infinite());
+            let narrower = PaceParams {
+                min_speed: paced.min_speed * 1.25,
+                max_speed: paced.max_speed / 1.25,
+                ..params
+            };
+            assert!(brute_force_paced(&beats, &points, &narrower).is_infinite());
+        }
+    }
+    assert!(
+        widened > 10 && partial > 10,
+        "{widened} widened, {partial} partial"
+    );
 }

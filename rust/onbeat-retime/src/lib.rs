@@ -9,9 +9,12 @@
 //!   and decode such a matrix back to a motion.
 //! - [`gpdm`]: the other re-timing method: a GPDM of the target, each segment between
 //!   matched pairs re-sampled in its latent space.
+//! - [`cycle`]: continue a short target past its end (loop a cyclic one at a pose- and
+//!   velocity-matched loop point, root motion carried on; hold a non-cyclic one).
 //! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
 
 pub mod channels;
+pub mod cycle;
 pub mod error;
 pub mod gpdm;
 pub mod heading;
@@ -21,6 +24,7 @@ pub mod time_map;
 pub mod warp;
 
 pub use channels::{ChannelEncoding, Column, RootStart};
+pub use cycle::{continue_motion, find_cycle, Continuation, Continued, Cycle, CycleParams};
 pub use error::RetimeError;
 pub use gpdm::{
     retime_gpdm, training_matrix, Channels, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed,

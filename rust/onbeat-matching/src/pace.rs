@@ -1,0 +1,392 @@
+//! Matching at a natural pace (issue 12).
+//!
+//! The paper's cost `(u - v)^2` keeps every feature point near its own time, which on a
+//! source whose beats do not fall where the target's steps do makes some segments play
+//! two or more times faster than the target was recorded: a walk that fast-forwards. Here
+//! the cost is the *playback speed* each choice implies instead. Consecutive matched pairs
+//! `(v_{j-1}, u_a)`, `(v_j, u_b)` make the target's `v_j - v_{j-1}` frames play in
+//! `u_b - u_a` output frames, at speed `s = (v_j - v_{j-1}) / (u_b - u_a)`. The cost is
+//!
+//! - `speed_weight * ln(s)^2` per segment, doubled when `s > 1` (a rushed step looks like
+//!   a film sped up; a slower one like a relaxed step), so that a step skips a beat rather
+//!   than rushing onto the next one;
+//! - `change_weight * (ln s_k - ln s_{k-1})^2` between neighbouring segments (a steady
+//!   pace, not alternately fast and slow);
+//! - `((u_0 - v_0) / L)^2` for the first pair, `L` the target's mean feature spacing (how
+//!   many steps the start is shifted: without it the cost would not care where the target
+//!   starts);
+//! - with an output end `E` (the output must cover the source), trailing feature points
+//!   may be left unmatched (they fall after the music), each one that would still show
+//!   before `E` at the target's own speed costing `drop_weight`.
+//!
+//! Speeds outside `[min_speed, max_speed]` are not allowed. When no assignment keeps every
+//! segment inside, the bounds are widened by a factor of 1.25 at a time until one does,
+//! and the result says so ([`Paced::widened`]).
+//!
+//! The table: state `(j, b, a)` = point `j` on beat `b` with point `j - 1` on beat `a`,
+//! the previous speed being part of the state because the change term needs it. Only the
+//! beats `a` that keep the speed inside the bounds are visited (found by binary search),
+//! so the work is `O(N M k^2)` for `k` admissible predecessors per cell, a handful in
+//! practice.
+
+use crate::dp::check;
+use crate::error::{MatchError, Sequence};
+
+/// Parameters of [`match_points_paced`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaceParams {
+    /// Slowest allowed playback speed (target frames per output frame).
+    pub min_speed: f64,
+    /// Fastest allowed playback speed.
+    pub max_speed: f64,
+    /// Weight of `ln(s)^2` per segment.
+    pub speed_weight: f64,
+    /// Weight of the squared change of `ln s` between neighbouring segments.
+    pub change_weight: f64,
+    /// Cost of each trailing feature point left unmatched that would show before the
+    /// output end.
+    pub drop_weight: f64,
+    /// The output's last frame (on the beats' axis): when set, trailing points may go
+    /// unmatched; when `None` every point is matched.
+    pub output_end: Option<usize>,
+}
+
+impl Default for PaceParams {
+    /// Speeds in `[0.67, 1.5]`, unit weights, a dropped point costs 10, all points
+    /// matched.
+    fn default() -> Self {
+        Self {
+            min_speed: 0.67,
+            max_speed: 1.5,
+            speed_weight: 1.0,
+            change_weight: 1.0,
+            drop_weight: 10.0,
+            output_end: None,
+        }
+    }
+}
+
+impl PaceParams {
+    /// Checks the bounds and weights: finite, `0 < min_speed <= 1 <= max_speed`, weights
+    /// `>= 0`.
+    pub fn check(&self) -> Result<(), MatchError> {
+        let ok = self.min_speed.is_finite()
+            && self.max_speed.is_finite()
+            && self.min_speed > 0.0
+            && self.min_speed <= 1.0
+            && self.max_speed >= 1.0;
+        if !ok {
+            return Err(MatchError::BadSpeedRange {
+                min: self.min_speed,
+                max: self.max_speed,
+            });
+        }
+        for (name, w) in [
+            ("speed", self.speed_weight),
+            ("change", self.change_weight),
+            ("drop", self.drop_weight),
+        ] {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(MatchError::BadWeight { name, value: w });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The result of [`match_points_paced`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Paced {
+    /// `(feature point, beat)` pairs, in order; a prefix of the points when trailing ones
+    /// were left unmatched.
+    pub pairs: Vec<(usize, usize)>,
+    /// The total cost of the assignment.
+    pub cost: f64,
+    /// The speed bounds actually used (wider than asked when [`Paced::widened`]).
+    pub min_speed: f64,
+    pub max_speed: f64,
+    /// Whether the bounds had to be widened to find an assignment.
+    pub widened: bool,
+}
+
+/// Cost of one segment's speed.
+fn speed_cost(p: &PaceParams, s: f64) -> f64 {
+    let l = s.ln();
+    let rush = if s > 1.0 { 2.0 } else { 1.0 };
+    p.speed_weight * rush * l * l
+}
+
+fn change_cost(p: &PaceParams, a: f64, b: f64) -> f64 {
+    let d = b.ln() - a.ln();
+    p.change_weight * d * d
+}
+
+fn lead_cost(u0: usize, v0: usize, spacing: f64) -> f64 {
+    let d = (u0 as f64 - v0 as f64) / spacing;
+    d * d
+}
+
+/// Cost of leaving points `j..` unmatched when point `j - 1` sits on beat `u`: those that
+/// would show before the output end at the target's own speed.
+fn drop_cost(p: &PaceParams, points: &[usize], j: usize, u: usize) -> f64 {
+    match p.output_end {
+        None if j < points.len() => f64::INFINITY,
+        None => 0.0,
+        Some(end) => {
+            let v = points[j - 1];
+            let shown = points[j..]
+                .iter()
+                .take_while(|&&w| u + (w - v) <= end)
+                .count();
+            p.drop_weight * shown as f64
+        }
+    }
+}
+
+/// The total cost [`match_points_paced`] minimises, for a given assignment (a prefix of
+/// `points` paired with increasing beats). Speeds outside the bounds cost infinity.
+pub fn paced_cost(pairs: &[(usize, usize)], points: &[usize], p: &PaceParams) -> f64 {
+    if pairs.is_empty() {
+        return f64::INFINITY;
+    }
+    let spacing = spacing(points);
+    let mut cost = lead_cost(pairs[0].1, pairs[0].0, spacing);
+    let mut prev: Option<f64> = None;
+    for w in pairs.windows(2) {
+        let s = (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64;
+        if !(p.min_speed - 1e-12..=p.max_speed + 1e-12).contains(&s) {
+            return f64::INFINITY;
+        }
+        cost += speed_cost(p, s);
+        if let Some(a) = prev {
+            cost += change_cost(p, a, s);
+        }
+        prev = Some(s);
+    }
+    let last = pairs[pairs.len() - 1];
+    cost + drop_cost(p, points, pairs.len(), last.1)
+}
+
+/// Mean spacing of the feature points (1 frame for a single point).
+fn spacing(points: &[usize]) -> f64 {
+    if points.len() < 2 {
+        1.0
+    } else {
+        ((points[points.len() - 1] - points[0]) as f64 / (points.len() - 1) as f64).max(1.0)
+    }
+}
+
+/// One cell of the table: point `j` on beat `b`, the previous point on beat `a`.
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    /// Beat index of the previous point (`usize::MAX` for the first point).
+    a: usize,
+    /// Speed of the segment ending here (NaN for the first point).
+    speed: f64,
+    cost: f64,
+    /// Index of the predecessor in the previous point's cell list of beat `a`.
+    back: usize,
+}
+
+/// Matches feature points to beats in order, one beat each, at a natural pace (module
+/// doc). `beats` and `points` must be strictly increasing and non-empty. With
+/// `params.output_end` unset every point is matched (so `M >= N` is needed); with it set
+/// a prefix of the points (at least one) is.
+pub fn match_points_paced(
+    beats: &[usize],
+    points: &[usize],
+    params: &PaceParams,
+) -> Result<Paced, MatchError> {
+    check(beats, Sequence::Beats)?;
+    check(points, Sequence::FeaturePoints)?;
+    params.check()?;
+    if params.output_end.is_none() && beats.len() < points.len() {
+        return Err(MatchError::TooFewBeats {
+            beats: beats.len(),
+            points: points.len(),
+        });
+    }
+    let mut p = *params;
+    let mut widened = false;
+    // Widening stops once the bounds admit every speed the beats can give (one frame per
+    // beat interval at least, the whole target at most).
+    let fastest = (points[points.len() - 1] - points[0]).max(1) as f64;
+    loop {
+        if let Some((pairs, cost)) = solve(beats, points, &p) {
+            return Ok(Paced {
+                pairs,
+                cost,
+                min_speed: p.min_speed,
+                max_speed: p.max_speed,
+                widened,
+            });
+        }
+        if p.max_speed > fastest && p.min_speed < 1.0 / (beats[beats.len() - 1] as f64 + 1.0) {
+            // Only reachable when every point must be matched and there are too few beats,
+            // which is checked above; kept as a guard against an endless loop.
+            return Err(MatchError::TooFewBeats {
+                beats: beats.len(),
+                points: points.len(),
+            });
+        }
+        p.min_speed /= 1.25;
+        p.max_speed *= 1.25;
+        widened = true;
+    }
+}
+
+/// The DP at fixed bounds; `None` when no assignment stays inside them.
+fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usize, usize)>, f64)> {
+    let (m, n) = (beats.len(), points.len());
+    let spacing = spacing(points);
+    // cells[j][b]: the states with point j on beat b.
+    let mut cells: Vec<Vec<Vec<Cell>>> = Vec::with_capacity(n);
+    cells.push(
+        (0..m)
+            .map(|b| {
+                vec![Cell {
+                    a: usize::MAX,
+                    speed: f64::NAN,
+                    cost: lead_cost(beats[b], points[0], spacing),
+                    back: 0,
+                }]
+            })
+            .collect(),
+    );
+    for j in 1..n {
+        let dv = (points[j] - points[j - 1]) as f64;
+        let mut row: Vec<Vec<Cell>> = vec![Vec::new(); m];
+        for (b, slot) in row.iter_mut().enumerate() {
+            // Beats a < b with min <= dv / (u_b - u_a) <= max, i.e.
+            // u_b - dv / min <= u_a <= u_b - dv / max.
+            let ub = beats[b] as f64;
+            let lo = ub - dv / p.min_speed - 1e-9;
+            let hi = ub - dv / p.max_speed + 1e-9;
+            let start = beats[..b].partition_point(|&u| (u as f64) < lo);
+            let end = beats[..b].partition_point(|&u| (u as f64) <= hi);
+            for a in start..end {
+                let prev = &cells[j - 1][a];
+                if prev.is_empty() {
+                    continue;
+                }
+                let s = dv / (beats[b] - beats[a]) as f64;
+                let own = speed_cost(p, s);
+                let best = prev
+                    .iter()
+                    .enumerate()
+                    .map(|(k, c)| {
+                        let change = if c.speed.is_nan() {
+                            0.0
+                        } else {
+                            change_cost(p, c.speed, s)
+                        };
+                        (k, c.cost + own + change)
+                    })
+                    .min_by(|x, y| x.1.total_cmp(&y.1));
+                if let Some((k, cost)) = best {
+                    slot.push(Cell {
+                        a,
+                        speed: s,
+                        cost,
+                        back: k,
+                    });
+                }
+            }
+        }
+        cells.push(row);
+    }
+    // The end: point j - 1 (all of them, or any prefix when an output end is set) on beat
+    // b, plus the cost of the points left out.
+    let mut best: Option<(usize, usize, usize, f64)> = None;
+    for j in 1..=n {
+        for b in 0..m {
+            let drop = drop_cost(p, points, j, beats[b]);
+            if !drop.is_finite() {
+                continue;
+            }
+            for (k, c) in cells[j - 1][b].iter().enumerate() {
+                let total = c.cost + drop;
+                if best.is_none_or(|x| total < x.3) {
+                    best = Some((j, b, k, total));
+                }
+            }
+        }
+    }
+    let (count, mut b, mut k, cost) = best?;
+    let mut pairs = Vec::with_capacity(count);
+    for j in (0..count).rev() {
+        pairs.push((points[j], beats[b]));
+        let c = cells[j][b][k];
+        b = c.a;
+        k = c.back;
+    }
+    pairs.reverse();
+    Some((pairs, cost))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_step_skips_a_beat_rather_than_rushing() {
+        // Steps every 20 frames, beats every 12: one step per beat would play at 1.67x;
+        // the paced match takes every other beat (0.83x) instead.
+        let beats: Vec<usize> = (0..20).map(|k| 12 * k).collect();
+        let points: Vec<usize> = (0..6).map(|k| 20 * k).collect();
+        let paced = match_points_paced(&beats, &points, &PaceParams::default()).unwrap();
+        assert!(!paced.widened);
+        for w in paced.pairs.windows(2) {
+            let s = (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64;
+            assert!((s - 20.0 / 24.0).abs() < 1e-12, "{:?}", paced.pairs);
+        }
+        let paper = crate::match_points(&beats, &points).unwrap();
+        let fastest = paper
+            .windows(2)
+            .map(|w| (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64)
+            .fold(0.0, f64::max);
+        assert!(fastest > 1.5, "{paper:?}");
+    }
+
+    #[test]
+    fn bounds_are_widened_only_when_nothing_fits() {
+        // Two points 10 frames apart, beats 40 apart: speed 0.25 at best.
+        let paced = match_points_paced(&[0, 40, 80], &[0, 10], &PaceParams::default()).unwrap();
+        assert!(paced.widened && paced.min_speed <= 0.25);
+        assert_eq!(paced.pairs, vec![(0, 0), (10, 40)]);
+    }
+
+    #[test]
+    fn trailing_points_after_the_end_are_dropped() {
+        let beats: Vec<usize> = (0..5).map(|k| 10 * k).collect();
+        let points: Vec<usize> = (0..10).map(|k| 10 * k).collect();
+        let p = PaceParams {
+            output_end: Some(45),
+            ..PaceParams::default()
+        };
+        let paced = match_points_paced(&beats, &points, &p).unwrap();
+        assert_eq!(paced.pairs.len(), 5);
+        assert!(paced.pairs.iter().all(|&(v, u)| v == u));
+        assert!(
+            match_points_paced(&beats, &points, &PaceParams::default()).is_err(),
+            "all points must be matched without an output end"
+        );
+    }
+
+    #[test]
+    fn bad_parameters_are_named() {
+        let p = PaceParams {
+            min_speed: 1.2,
+            ..PaceParams::default()
+        };
+        let e = match_points_paced(&[1, 2], &[1], &p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("speed"), "{e}");
+        let p = PaceParams {
+            change_weight: f64::NAN,
+            ..PaceParams::default()
+        };
+        assert!(match_points_paced(&[1, 2], &[1], &p).is_err());
+    }
+}

@@ -1,0 +1,378 @@
+//! Continuing a short target past its end (issue 12): a cyclic motion (walk, run, jog, a
+//! dance loop) is looped, a non-cyclic one holds its last pose.
+//!
+//! The loop point: frames `a < b` of the target where the pose *and* its velocity match
+//! best (joint positions with the root's horizontal position and heading removed, so a
+//! walk that has moved and turned still matches itself). The continuation plays `0..=b`,
+//! then `a+1..=b` again and again: frame `b` stands in for frame `a`, so each join steps
+//! from `b` to `a + 1` as the clip steps from `a` to `a + 1`. Root motion is carried on in
+//! the heading frame: each copy is turned by the heading change `yaw_b - yaw_a` of one
+//! cycle and starts where the previous one ended, so a walk keeps walking (and a circle
+//! keeps circling) instead of jumping back. What is left of the mismatch between `b` and
+//! `a` (joint rotations, the root's tilt and height) is blended out over the first
+//! [`CycleParams::blend_seconds`] of each copy: copy frame `a + k` gets the fraction
+//! `1 - k / W` of the offset, so the join is seamless and the copy is the clip itself
+//! after `W` frames.
+//!
+//! Whether a motion is cyclic: the best loop's mismatch (pose distance plus velocity
+//! distance, RMS over joints) in units of the clip's median change over 1/30 s. The
+//! threshold was set on the development set (`examples/pace_sweep.rs` prints each
+//! target's figure).
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use onbeat_motion::{JointPositions, Motion};
+
+use crate::heading::Heading;
+use crate::warp::{check_motion, slerp};
+use crate::Result;
+
+/// The rate whose frame step is the unit of the loop mismatch.
+const REFERENCE_FPS: f64 = 30.0;
+
+/// A loop's mean frame step must be at least this share of the clip's median one.
+const MIN_MOTION: f64 = 0.75;
+
+/// Parameters of [`find_cycle`] and [`continue_motion`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CycleParams {
+    /// Shortest loop, seconds.
+    pub min_cycle_seconds: f64,
+    /// A loop is accepted when its mismatch is at most this many median frame steps.
+    pub max_mismatch: f64,
+    /// Cost, in median frame steps, of each second after the loop's end that the
+    /// continuation leaves out (it prefers loops that end late, keeping the whole clip).
+    pub lost_second_cost: f64,
+    /// Length of the blend over each join, seconds.
+    pub blend_seconds: f64,
+}
+
+impl Default for CycleParams {
+    fn default() -> Self {
+        Self {
+            min_cycle_seconds: 0.5,
+            max_mismatch: 3.0,
+            lost_second_cost: 0.5,
+            blend_seconds: 0.25,
+        }
+    }
+}
+
+/// A loop of a target: frame `end` plays again as frame `start` (target frames).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cycle {
+    pub start: usize,
+    pub end: usize,
+    /// Pose plus velocity mismatch between the two frames, in median steps of 1/30 s.
+    pub mismatch: f64,
+}
+
+/// How the target was continued.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Continuation {
+    /// Long enough already: unchanged.
+    None,
+    /// Looped over `cycle`.
+    Loop(Cycle),
+    /// Not cyclic (best loop mismatch given): the last pose is held.
+    Hold { best_mismatch: Option<f64> },
+}
+
+/// A continued target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Continued {
+    /// The target followed by its continuation, at the target's rate.
+    pub motion: Motion,
+    pub continuation: Continuation,
+    /// Frames (of `motion`) where a copy of the loop begins: `motion` steps from frame
+    /// `k - 1` (a stand-in for the loop's start) to `k`, the loop's second frame.
+    pub joins: Vec<usize>,
+    /// Frames of the original target (the continuation starts after them).
+    pub original_frames: usize,
+}
+
+/// Heading-free pose positions (root height kept) of every frame.
+fn pose_positions(motion: &Motion, heading: &Heading) -> JointPositions {
+    let mut m = motion.clone();
+    for p in &mut m.poses {
+        let (_, tilt) = heading.split(&p.rotations[0]);
+        p.rotations[0] = tilt;
+        let h = heading.height(&p.translations[0]);
+        p.translations[0] = heading.up() * h;
+    }
+    m.positions()
+}
+
+fn rms(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
+    (a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).norm_squared())
+        .sum::<f64>()
+        / a.len().max(1) as f64)
+        .sqrt()
+}
+
+/// The best loop of `motion` by the rule of the module doc, and whether it is accepted
+/// (`Ok(Err(best mismatch))` when the motion is not cyclic; `None` inside when it is too
+/// short to hold a loop at all).
+pub fn find_cycle(
+    motion: &Motion,
+    params: &CycleParams,
+) -> Result<std::result::Result<Cycle, Option<f64>>> {
+    check_motion(motion)?;
+    let heading = Heading::new(motion.up.unit())?;
+    let p = pose_positions(motion, &heading);
+    let n = p.frames();
+    let min_len = ((params.min_cycle_seconds * motion.fps).round() as usize).max(2);
+    if n < min_len + 3 {
+        return Ok(Err(None));
+    }
+    let joints = p.joints();
+    // Velocities (central differences) per frame 1..n-1, per frame unit.
+    let vel: Vec<Vector3<f64>> = (0..n)
+        .flat_map(|i| {
+            let (lo, hi) = (i.saturating_sub(1), (i + 1).min(n - 1));
+            let s = (hi - lo).max(1) as f64;
+            let (a, b) = (p.frame(lo), p.frame(hi));
+            (0..joints).map(move |j| (b[j] - a[j]) / s)
+        })
+        .collect();
+    let v = |i: usize| &vel[i * joints..(i + 1) * joints];
+    // Distances and velocities in units of 1/30 s, so that the threshold means the same
+    // at 30 and at 120 fps (at 120 fps a frame step is a quarter of the size).
+    let per = motion.fps / REFERENCE_FPS;
+    let raw: Vec<f64> = (0..n - 1)
+        .map(|i| rms(p.frame(i), p.frame(i + 1)))
+        .collect();
+    // moved[i]: the path length from frame 0 to frame i.
+    let mut moved = vec![0.0; n];
+    for i in 1..n {
+        moved[i] = moved[i - 1] + raw[i - 1];
+    }
+    let mut steps = raw.clone();
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    let step = (median * per).max(1e-12);
+    let mut best: Option<(f64, Cycle)> = None;
+    // b keeps a frame after it for its velocity; a keeps one before.
+    for b in (1 + min_len..n - 1).rev() {
+        let lost = params.lost_second_cost * (n - 2 - b) as f64 / motion.fps;
+        if best.is_some_and(|(score, _)| lost >= score) {
+            break;
+        }
+        for a in 1..=b - min_len {
+            // A loop must move like the clip does: a clip that ends standing still has
+            // near-perfect loops in its stillness, which would continue a walk by
+            // standing.
+            if moved[b] - moved[a] < MIN_MOTION * median * (b - a) as f64 {
+                continue;
+            }
+            let d = (rms(p.frame(a), p.frame(b)) + per * rms(v(a), v(b))) / step;
+            let score = d + lost;
+            if best.is_none_or(|(s, _)| score < s) {
+                best = Some((
+                    score,
+                    Cycle {
+                        start: a,
+                        end: b,
+                        mismatch: d,
+                    },
+                ));
+            }
+        }
+    }
+    Ok(match best {
+        Some((_, c)) if c.mismatch <= params.max_mismatch => Ok(c),
+        Some((_, c)) => Err(Some(c.mismatch)),
+        None => Err(None),
+    })
+}
+
+/// `motion` continued to at least `frames` frames: looped when cyclic, its last pose held
+/// otherwise; unchanged when it is long enough already.
+pub fn continue_motion(motion: &Motion, frames: usize, params: &CycleParams) -> Result<Continued> {
+    check_motion(motion)?;
+    let n = motion.frames();
+    if frames <= n {
+        return Ok(Continued {
+            motion: motion.clone(),
+            continuation: Continuation::None,
+            joins: Vec::new(),
+            original_frames: n,
+        });
+    }
+    let cycle = match find_cycle(motion, params)? {
+        Ok(c) => c,
+        Err(best_mismatch) => {
+            let mut out = motion.clone();
+            let last = motion.poses[n - 1].clone();
+            out.poses.resize(frames, last);
+            return Ok(Continued {
+                motion: out,
+                continuation: Continuation::Hold { best_mismatch },
+                joins: Vec::new(),
+                original_frames: n,
+            });
+        }
+    };
+    let heading = Heading::new(motion.up.unit())?;
+    let (a, b) = (cycle.start, cycle.end);
+    let pose_a = &motion.poses[a];
+    let pose_b = &motion.poses[b];
+    let (yaw_a, tilt_a) = heading.split(&pose_a.rotations[0]);
+    let (yaw_b, tilt_b) = heading.split(&pose_b.rotations[0]);
+    let turn = yaw_b - yaw_a;
+    let h_a = heading.horizontal(&pose_a.translations[0]);
+    let height_offset =
+        heading.height(&pose_b.translations[0]) - heading.height(&pose_a.translations[0]);
+    let tilt_offset = tilt_b * tilt_a.inverse();
+    let joints = motion.skeleton.len();
+    let rot_offset: Vec<UnitQuaternion<f64>> = (0..joints)
+        .map(|j| pose_b.rotations[j] * pose_a.rotations[j].inverse())
+        .collect();
+    let trans_offset: Vec<Vector3<f64>> = (0..joints)
+        .map(|j| pose_b.translations[j] - pose_a.translations[j])
+        .collect();
+    let window =
+        ((params.blend_seconds * motion.fps).round() as usize).clamp(1, ((b - a) / 2).max(1));
+
+    let mut out = motion.clone();
+    out.poses.truncate(b + 1);
+    let mut joins = Vec::new();
+    let mut copy = 0usize;
+    while out.poses.len() < frames {
+        copy += 1;
+        joins.push(out.poses.len());
+        // The copy starts where the previous one ended (its stand-in for frame a).
+        let end = out.poses[out.poses.len() - 1].translations[0];
+        let base = heading.horizontal(&end);
+        let turned = turn * copy as f64;
+        for f in a + 1..=b {
+            let src = &motion.poses[f];
+            let k = f - a;
+            let w = if k < window {
+                1.0 - k as f64 / window as f64
+            } else {
+                0.0
+            };
+            let mut pose = src.clone();
+            for j in 1..joints {
+                pose.rotations[j] =
+                    slerp(&UnitQuaternion::identity(), &rot_offset[j], w) * src.rotations[j];
+                pose.translations[j] = src.translations[j] + trans_offset[j] * w;
+            }
+            let (yaw, tilt) = heading.split(&src.rotations[0]);
+            let tilt = slerp(&UnitQuaternion::identity(), &tilt_offset, w) * tilt;
+            pose.rotations[0] = heading.rotation(yaw + turned) * tilt;
+            let h = heading.horizontal(&src.translations[0]) - h_a;
+            let (s, c) = turned.sin_cos();
+            let h = base + nalgebra::Vector2::new(c * h.x - s * h.y, s * h.x + c * h.y);
+            let height = heading.height(&src.translations[0]) + height_offset * w;
+            pose.translations[0] = heading.compose(&h, height);
+            out.poses.push(pose);
+            if out.poses.len() >= frames {
+                break;
+            }
+        }
+    }
+    Ok(Continued {
+        motion: out,
+        continuation: Continuation::Loop(cycle),
+        joins,
+        original_frames: n,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use onbeat_motion::{Axis, Joint, Pose, Skeleton};
+
+    /// A two-joint figure: the root walks along x at 1 unit/s while turning slowly, the
+    /// child swings with period `period` seconds (cyclic) or rises without returning.
+    fn figure(frames: usize, fps: f64, period: Option<f64>) -> Motion {
+        let skeleton = Skeleton {
+            joints: vec![
+                Joint {
+                    name: "root".into(),
+                    parent: None,
+                    offset: Vector3::zeros(),
+                    channels: vec![],
+                    end_site: None,
+                },
+                Joint {
+                    name: "leg".into(),
+                    parent: Some(0),
+                    offset: Vector3::new(0.0, -1.0, 0.0),
+                    channels: vec![],
+                    end_site: Some(Vector3::new(0.0, -1.0, 0.0)),
+                },
+            ],
+        };
+        let poses = (0..frames)
+            .map(|i| {
+                let t = i as f64 / fps;
+                let angle = match period {
+                    Some(p) => 0.5 * (std::f64::consts::TAU * t / p).sin(),
+                    None => 0.3 * t,
+                };
+                let yaw = 0.2 * t;
+                Pose {
+                    translations: vec![
+                        Vector3::new(t.cos() * 2.0, 1.0 + 0.05 * angle.sin(), t.sin() * 2.0),
+                        Vector3::new(0.0, -1.0, 0.0),
+                    ],
+                    rotations: vec![
+                        UnitQuaternion::from_axis_angle(&Vector3::y_axis(), yaw),
+                        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle),
+                    ],
+                }
+            })
+            .collect();
+        Motion {
+            name: "figure".into(),
+            skeleton,
+            fps,
+            up: Axis::Y,
+            poses,
+        }
+    }
+
+    #[test]
+    fn a_periodic_motion_loops_on_its_period_and_joins_without_a_jump() {
+        let m = figure(100, 30.0, Some(1.0));
+        let c = find_cycle(&m, &CycleParams::default()).unwrap().unwrap();
+        assert_eq!((c.end - c.start) % 30, 0, "{c:?}");
+        let cont = continue_motion(&m, 400, &CycleParams::default()).unwrap();
+        assert_eq!(cont.motion.frames(), 400);
+        assert!(!cont.joins.is_empty());
+        let p = cont.motion.positions();
+        let step = |i: usize| rms(p.frame(i), p.frame(i + 1));
+        let largest = (0..m.frames() - 1).map(step).fold(0.0, f64::max);
+        for &k in &cont.joins {
+            assert!(
+                step(k - 1) <= 1.05 * largest,
+                "jump at join {k}: {}",
+                step(k - 1)
+            );
+        }
+        // Root motion carried on: the root keeps its speed across the joins.
+        let root = |i: usize| cont.motion.poses[i].translations[0];
+        let speed = |i: usize| (root(i + 1) - root(i)).norm();
+        for &k in &cont.joins {
+            assert!((speed(k - 1) - speed(k - 2)).abs() < 0.01 * speed(k - 2) + 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_non_cyclic_motion_holds_its_last_pose() {
+        let m = figure(60, 30.0, None);
+        let cont = continue_motion(&m, 90, &CycleParams::default()).unwrap();
+        assert!(matches!(cont.continuation, Continuation::Hold { .. }));
+        assert_eq!(cont.motion.frames(), 90);
+        assert_eq!(cont.motion.poses[89], m.poses[59]);
+        let same = continue_motion(&m, 30, &CycleParams::default()).unwrap();
+        assert_eq!(same.continuation, Continuation::None);
+        assert_eq!(same.motion, m);
+    }
+}
