@@ -22,6 +22,7 @@
 //!   example counted argmin's own calls only; the objective's count, W steps included,
 //!   is what the example prints now).
 //! - The kernel-parameter bounds never became active in these runs (argmin has none).
+//!
 //! So argmin is not better on the work and needs a fake objective value to survive it:
 //! this one stays. (Its extra cost is these ~460 lines; no dependency.)
 //!

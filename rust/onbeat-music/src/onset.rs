@@ -203,7 +203,7 @@ mod tests {
         let rms = |v: &[f32]| (v.iter().map(|s| s * s).sum::<f32>() / v.len() as f32).sqrt();
         let (low, r) = decimate(&tone(440.0), rate);
         assert_eq!(r, 24000.0);
-        assert!((rms(&low[1000..23000]) - 0.7071).abs() < 0.01);
+        assert!((rms(&low[1000..23000]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 0.01);
         // 18 kHz: above the filter's transition band (new Nyquist 12 kHz, 33 taps).
         let (high, _) = decimate(&tone(18000.0), rate);
         assert!(rms(&high[1000..23000]) < 0.01);
