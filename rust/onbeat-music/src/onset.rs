@@ -202,11 +202,14 @@ mod tests {
         };
         let rms = |v: &[f32]| (v.iter().map(|s| s * s).sum::<f32>() / v.len() as f32).sqrt();
         let (low, r) = decimate(&tone(440.0), rate);
-        assert_eq!(r, 24000.0);
-        assert!((rms(&low[1000..23000]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 0.01);
-        // 18 kHz: above the filter's transition band (new Nyquist 12 kHz, 33 taps).
-        let (high, _) = decimate(&tone(18000.0), rate);
-        assert!(rms(&high[1000..23000]) < 0.01);
+        // 48 kHz -> 16 kHz (factor floor(48000 / 16000) = 3): the filter passes below
+        // 0.45 x the new rate (7.2 kHz).
+        assert_eq!(r, 16000.0);
+        assert_eq!(low.len(), 16000);
+        assert!((rms(&low[1000..15000]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 0.01);
+        // 12 kHz: above the new Nyquist (8 kHz) and the filter's transition band.
+        let (high, _) = decimate(&tone(12000.0), rate);
+        assert!(rms(&high[1000..15000]) < 0.01);
     }
 
     #[test]
