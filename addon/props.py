@@ -19,6 +19,7 @@ from bpy.props import (
 
 from . import job
 
+
 def _native_names():
     """The names each choice accepts, owned by the Rust enums (``onbeat_native.names()``);
     empty when the wheel is not installed (the add-on still registers, and says so when
