@@ -32,11 +32,10 @@ def _status(context, fraction, stage=""):
 
 def _redraw(context):
     """Every area again: the panel's button and result must not wait for a mouse move."""
-    screen = context.screen
-    for window in context.window_manager.windows:
-        for area in window.screen.areas:
-            area.tag_redraw()
-    if screen is not None:
+    screens = {w.screen for w in context.window_manager.windows}
+    if context.screen is not None:
+        screens.add(context.screen)
+    for screen in screens:
         for area in screen.areas:
             area.tag_redraw()
 

@@ -182,26 +182,116 @@ def screenshot(name):
     log(f"screenshot {path}")
 
 
+def sidebar():
+    """The 3D View's sidebar region (where an animator meets the panel)."""
+    return next(r for r in override()["area"].regions if r.type == "UI")
+
+
 def open_sidebar():
-    """The 3D View's sidebar open on the onbeat tab (for the panel's screenshots)."""
+    """The 3D View's sidebar open on the onbeat tab. The tab can be chosen only once the
+    region has drawn (its categories are made while drawing), hence the yield."""
     ov = override()
-    space = ov["area"].spaces.active
-    space.show_region_ui = True
+    ov["area"].spaces.active.show_region_ui = True
     ov["area"].tag_redraw()
+    yield 0.5
+    sidebar().active_panel_category = "onbeat"
+    ov["area"].tag_redraw()
+    yield 0.5
+    check(
+        "the 3D View sidebar shows the onbeat tab",
+        sidebar().active_panel_category == "onbeat",
+        sidebar().active_panel_category,
+    )
+
+
+def region_pixels(path, region):
+    """The region's pixels in a screenshot of the whole (full-screen) window, as a
+    flat list of RGBA floats (Blender's image rows run bottom-up, as region.y does)."""
+    import numpy as np
+
+    img = bpy.data.images.load(str(path), check_existing=False)
+    try:
+        w, h = img.size
+        px = np.empty(w * h * 4, dtype=np.float32)
+        img.pixels.foreach_get(px)
+        px = px.reshape(h, w, 4)
+        return px[region.y : region.y + region.height, region.x : region.x + region.width]
+    finally:
+        bpy.data.images.remove(img)
 
 
 def panel_screenshot(name):
-    """The onbeat panel as the user sees it: the big area shown as a Dope Sheet with its
-    sidebar (where onbeat is the only tab in 4.3: Region.active_panel_category is
-    read-only, so the 3D View's sidebar cannot be switched to our tab from Python), for a
-    moment, then back to the 3D View the scenario uses."""
+    """The panel as the user sees it in the 3D View's sidebar, then the same sidebar after
+    the mouse passed over it and left: the two must match (but for the few pixels of a
+    hover highlight), or the panel was waiting for
+    a mouse move to show what changed (a button left grey, a missing Last Run panel)."""
+    import numpy as np
+
+    window = override()["window"]
+    ui, view = sidebar(), override()["region"]
+    yield 0.6
+    screenshot(name)
+    # Over the sidebar's left margin (no button there to light up), then away.
+    window.event_simulate(type="MOUSEMOVE", value="NOTHING", x=ui.x + 4, y=ui.y + ui.height // 2)
+    yield 0.3
+    window.event_simulate(
+        type="MOUSEMOVE", value="NOTHING", x=view.x + view.width // 3, y=view.y + view.height // 2
+    )
+    yield 0.6
+    screenshot("moved_" + name)
+    a, b = region_pixels(OUT / name, ui), region_pixels(OUT / ("moved_" + name), ui)
+    # Strong changes only: the sidebar is see-through over the 3D View, whose redraws
+    # shift the pixels behind it by up to ~0.08; text or a panel coming or going moves
+    # them by far more than 0.2 (a missing Last Run panel: ~2 % of the sidebar).
+    changed = float(np.mean(np.any(np.abs(a - b) > 0.2, axis=-1))) if a.shape == b.shape else 1
+    check(
+        f"{name}: the sidebar needs no mouse move to be up to date",
+        changed < 0.002,
+        f"{100 * changed:.2f} % of its pixels change when the mouse passes",
+    )
+    if changed < 0.002:
+        os.remove(OUT / ("moved_" + name))
+
+
+def markers_screenshot(name, scene):
+    """The markers over the whole clip as a Timeline across the main area shows them
+    (Home: the scene's range, set to the result's frames), and whether each name is drawn
+    whole. Blender (anim_markers.cc, draw_marker_name) draws a marker's name between its
+    icon and the next marker's, 0.6 icon widths from each, and cuts what does not fit:
+    what made the old "onbeat beat 12" labels read "onb". The last one runs to the edge."""
+    import blf
+
     ov = override()
     area = ov["area"]
-    area.ui_type = "DOPESHEET"
-    area.spaces.active.show_region_ui = True
+    area.ui_type = "TIMELINE"  # the big area, so that the screenshot shows the markers
+    space = area.spaces.active
+    shown = space.show_region_channels, space.show_region_ui
+    space.show_region_channels = space.show_region_ui = False
+    area.tag_redraw()
+    yield 0.5
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    with bpy.context.temp_override(window=ov["window"], area=area, region=region):
+        bpy.ops.action.view_all()
     area.tag_redraw()
     yield 0.6
     screenshot(name)
+    scale = bpy.context.preferences.system.ui_scale
+    blf.size(0, bpy.context.preferences.ui_styles[0].widget.points * scale)
+    margin = 2 * 0.6 * 16 * scale  # UI_ICON_SIZE * 0.6 on each side
+    marks = sorted(scene.timeline_markers, key=lambda m: m.frame)
+    xs = [region.view2d.view_to_region(m.frame, 0, clip=False)[0] for m in marks]
+    cut = [
+        m.name
+        for m, x, nxt in zip(marks, xs, xs[1:] + [float("inf")], strict=True)
+        if blf.dimensions(0, m.name)[0] > nxt - x - margin
+    ]
+    gap = min((b - a for a, b in zip(xs[:-1], xs[1:], strict=True)), default=0)
+    check(
+        f"{name}: every marker's name is drawn whole over the whole clip",
+        marks and not cut,
+        f"{len(marks)} markers over {region.width} px, {gap:.0f} px apart at least; cut: {cut}",
+    )
+    space.show_region_channels, space.show_region_ui = shown
     area.ui_type = "VIEW_3D"
     area.tag_redraw()
     yield 0.3
@@ -246,8 +336,7 @@ def scenario():
     p = scene.onbeat
     p.source_object, p.target_object = src, tgt
     scene.frame_set(17)
-    open_sidebar()
-    yield 0.5
+    yield from open_sidebar()
     # What choosing the rigs in the panel does: an undo step (the redo below goes back to it).
     bpy.ops.ed.undo_push(message="onbeat settings")
     yield from panel_screenshot("panel_before.png")
@@ -306,9 +395,19 @@ def scenario():
         len(after["markers"]),
     )
     check("A: current frame restored", scene.frame_current == 17, scene.frame_current)
-    yield 0.3  # the status bar after the run
-    screenshot("run_a_done.png")
-    yield from panel_screenshot("panel_after.png")
+    last_run = bpy.types.DOPESHEET_PT_onbeat_last_run
+    check(
+        "A: the Last Run panel has the new action",
+        scene.onbeat.result_action is not None
+        and scene.onbeat.result_action.name == report.get("action")
+        and last_run.poll(bpy.context),
+        scene.onbeat.result_action and scene.onbeat.result_action.name,
+    )
+    yield from panel_screenshot("panel_after.png")  # the status bar and the panel after the run
+    frames = (scene.frame_start, scene.frame_end)
+    scene.frame_start, scene.frame_end = (int(f) for f in scene.onbeat.result_action.frame_range)
+    yield from markers_screenshot("markers_whole_clip.png", scene)
+    scene.frame_start, scene.frame_end = frames
 
     # Redo (F9, Adjust Last Operation): the last operator's properties changed and the
     # operation redone (ed.undo_redo, what the redo panel does) gives another result.
