@@ -1,7 +1,8 @@
 """The "onbeat" sidebar tab (3D View, Dope Sheet, Graph Editor): the rigs and the button
-first, then collapsible sub-panels for the settings, the output, the analysis and the
-last run. Labels sit left of their fields (property split) so that nothing is cut at
-the default sidebar width. :func:`draw_run_options` also draws the redo panel (F9).
+first, then collapsible sub-panels for the last run (once there is one), the settings, the
+output and the analysis. Labels sit left of their fields (property split) so that nothing
+is cut at the default sidebar width. :func:`draw_run_options` also draws the redo panel
+(F9).
 """
 
 import bpy
@@ -10,12 +11,13 @@ from . import job
 
 
 def _range(layout, p, role):
-    row = layout.row(align=True, heading="Range")
-    row.prop(p, f"use_{role}_range", text="")
-    sub = row.row(align=True)
-    sub.active = getattr(p, f"use_{role}_range")
-    sub.prop(p, f"{role}_start")
-    sub.prop(p, f"{role}_end")
+    """The frame range as a checkbox and two labelled rows: side by side, the sidebar's
+    default width cut both labels off and left two bare numbers."""
+    layout.prop(p, f"use_{role}_range", text="Frame Range")
+    col = layout.column(align=True)
+    col.active = getattr(p, f"use_{role}_range")
+    col.prop(p, f"{role}_start", text="Start")
+    col.prop(p, f"{role}_end", text="End")
 
 
 def draw_settings(layout, p):
@@ -148,7 +150,8 @@ def _classes():
     for space, prefix in SPACES.items():
         main_id = f"{prefix}_PT_onbeat"
         made.append(type(main_id, (_Main, bpy.types.Panel), {"bl_space_type": space}))
-        for base in (_Settings, _Output, _Analysis, _LastRun):
+        # Last Run right under the button: after a run it is what the user looks at.
+        for base in (_LastRun, _Settings, _Output, _Analysis):
             name = f"{prefix}_PT_onbeat_{base.bl_label.lower().replace(' ', '_')}"
             made.append(
                 type(
