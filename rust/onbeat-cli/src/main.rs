@@ -1,6 +1,7 @@
 //! `onbeat`: beats of a source, feature points of a target, and the transfer of one onto
-//! the other, from motion files (BVH, CMU ASF/AMC). Errors go to stderr with exit
-//! status 1; `--json` results go to stdout.
+//! the other, from motion files (BVH, CMU ASF/AMC); the source may also be music
+//! (WAV/FLAC/OGG), a beats file (.txt/.beats/.csv) or `--bpm B [--offset S]`. Errors go to
+//! stderr with exit status 1; `--json` results go to stdout.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -11,9 +12,10 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    analyse_features, analyse_rhythm, analysis_positions, load, parse_tempo_range, parse_weights,
-    save_bvh, transfer_motions, Axis, Error, Interpolation, LoadOptions, Method, Motion, Preset,
-    Timings, TransferOptions, TransferOptionsBuilder, TransferReport,
+    analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
+    save_bvh, transfer_from, Axis, BeatEdit, BpmGrid, Error, Interpolation, LoadOptions, Method,
+    Motion, Preset, Source, SourceBeats, SourceRhythm, Timings, TransferOptions,
+    TransferOptionsBuilder, TransferReport,
 };
 
 mod gpdm_cmd;
@@ -31,13 +33,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Beats of a rhythmic motion (ST-PCA rhythm curve, candidates, reference period).
+    /// Beats of a source: a rhythmic motion (ST-PCA rhythm curve, candidates, reference
+    /// period), music, a beats file or a BPM grid.
     Beats(BeatsArgs),
     /// Feature points of a motion (weighted weight effort, motion span, motion density).
     Features(FeaturesArgs),
     /// Re-time TARGET so that its feature points land on SOURCE's beats; writes BVH.
     Transfer(TransferArgs),
-    /// Write a procedural sample motion as BVH (a walker or a bouncing dancer).
+    /// Write a procedural sample: a motion as BVH (a walker or a bouncing dancer) or a
+    /// song with exactly known beats as WAV.
     Sample(SampleArgs),
     /// Learn a GPDM of TARGET (a motion or a .csv matrix) and write it as JSON.
     Gpdm(gpdm_cmd::GpdmArgs),
@@ -79,15 +83,32 @@ struct RhythmArgs {
     /// ST-PCA window in analysis frames (default: 2 s).
     #[arg(long, value_name = "W")]
     window: Option<usize>,
-    /// Allowed tempo range in BPM, e.g. 90:150.
+    /// Allowed tempo range in BPM, e.g. 90:150 (motion and music sources).
     #[arg(long, value_name = "MIN:MAX")]
     tempo_range: Option<String>,
+    /// Instead of a SOURCE file: an exact beat grid at B beats per minute.
+    #[arg(long, value_name = "B")]
+    bpm: Option<f64>,
+    /// Time of the grid's first beat, seconds (with --bpm).
+    #[arg(long, value_name = "S", requires = "bpm", allow_hyphen_values = true)]
+    offset: Option<f64>,
+    /// Use every Nth beat of the source (2: half the tempo).
+    #[arg(long, value_name = "N")]
+    beat_every: Option<usize>,
+    /// Shift every beat of the source by this many seconds (negative: earlier).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    nudge: Option<f64>,
 }
 
 #[derive(Args)]
 struct BeatsArgs {
-    /// Source motion (.bvh or .amc).
-    source: PathBuf,
+    /// Source: a motion (.bvh, .amc), music (.wav .flac .ogg) or a beats file (.txt
+    /// .beats .csv); omit it with --bpm.
+    #[arg(required_unless_present = "bpm", conflicts_with = "bpm")]
+    source: Option<PathBuf>,
+    /// Length of a --bpm grid, seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, requires = "bpm")]
+    seconds: f64,
     /// The file's real frame rate, overriding its header.
     #[arg(long, value_name = "F")]
     input_fps: Option<f64>,
@@ -124,10 +145,11 @@ struct FeaturesArgs {
 
 #[derive(Args)]
 struct TransferArgs {
-    /// Rhythmic source motion (.bvh or .amc).
-    source: PathBuf,
-    /// Target motion to re-time (.bvh or .amc).
-    target: PathBuf,
+    /// SOURCE TARGET: the rhythm source (a motion .bvh/.amc, music .wav/.flac/.ogg, or a
+    /// beats file .txt/.beats/.csv) and the target motion to re-time (.bvh or .amc). With
+    /// --bpm only TARGET.
+    #[arg(value_name = "SOURCE] [TARGET", num_args = 1..=2, required = true)]
+    inputs: Vec<PathBuf>,
     /// Output BVH (the target's skeleton, on the source's timeline).
     #[arg(short, long, value_name = "OUT.bvh")]
     output: PathBuf,
@@ -181,6 +203,8 @@ struct TransferArgs {
 enum SampleKind {
     Walker,
     Dancer,
+    /// 4/4 drums, bass and chords at --bpm (WAV, 22.05 kHz), first beat at 0.5 s.
+    Song,
 }
 
 #[derive(Args)]
@@ -188,10 +212,13 @@ struct SampleArgs {
     /// Which sample.
     #[arg(value_enum)]
     kind: SampleKind,
-    /// Output BVH.
+    /// Output BVH (WAV for the song).
     #[arg(short, long, value_name = "OUT.bvh")]
     output: PathBuf,
-    /// Tempo of the dancer in beats per minute.
+    /// The song's true beat times as a beats file (one time in seconds per line).
+    #[arg(long, value_name = "BEATS.txt")]
+    beats_file: Option<PathBuf>,
+    /// Tempo of the dancer or the song in beats per minute.
     #[arg(long, default_value_t = 120.0)]
     bpm: f64,
     /// Length in seconds (default: the sample's own).
@@ -296,26 +323,98 @@ fn print_json(v: &serde_json::Value) -> Result<(), Error> {
         })
 }
 
+/// A source as loaded: a motion's positions at the analysis rate, beats known as times,
+/// or a grid. Which one follows the file's extension (music, beats file, else motion).
+enum Loaded {
+    Motion(onbeat::JointPositions),
+    Beats(SourceBeats),
+    Grid(BpmGrid),
+}
+
+impl Loaded {
+    fn source(&self) -> Source<'_> {
+        match self {
+            Loaded::Motion(p) => Source::Motion(p),
+            Loaded::Beats(b) => Source::Beats(b),
+            Loaded::Grid(g) => Source::Grid(*g),
+        }
+    }
+}
+
+/// Loads `path` (or the `--bpm` grid when there is no path) under `stage`; motions are
+/// brought to the analysis rate (timed as `positions`). Returns it and its name.
+fn load_source(
+    timings: &mut Timings,
+    stage: &str,
+    path: Option<&Path>,
+    r: &RhythmArgs,
+    loading: &LoadOptions,
+    options: &TransferOptions,
+) -> Result<(Loaded, String), Error> {
+    let Some(path) = path else {
+        let bpm = r.bpm.unwrap_or(120.0);
+        let grid = BpmGrid::new(bpm, r.offset.unwrap_or(0.0))?;
+        return Ok((Loaded::Grid(grid), format!("{bpm} BPM")));
+    };
+    let name = display_name(path);
+    let loaded = if onbeat_music::is_music_path(path) {
+        Loaded::Beats(timings.time(stage, || SourceBeats::from_music_file(path, options))?)
+    } else if onbeat_music::is_beats_path(path) {
+        Loaded::Beats(timings.time(stage, || SourceBeats::from_beats_file(path))?)
+    } else {
+        let motion = load_timed(timings, stage, path, loading)?;
+        Loaded::Motion(timings.time("positions", || analysis_positions(&motion, options.fps()))?)
+    };
+    Ok((loaded, name))
+}
+
+fn beat_edit(r: &RhythmArgs) -> Result<onbeat::ValidBeatEdit, Error> {
+    BeatEdit::new()
+        .every(r.beat_every.unwrap_or(1))
+        .nudge(r.nudge.unwrap_or(0.0))
+        .check()
+}
+
 fn beats(a: BeatsArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = rhythm_opts(b, &a.rhythm)?;
     let options = b.build()?;
+    let edit = beat_edit(&a.rhythm)?;
     let mut timings = Timings::default();
     let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
-    let motion = load_timed(&mut timings, "load", &a.source, &loading)?;
-    let positions = timings.time("positions", || analysis_positions(&motion, options.fps()))?;
-    let rhythm = timings.time("rhythm", || {
-        analyse_rhythm(&positions, &options, &motion.name)
+    let (loaded, name) = load_source(
+        &mut timings,
+        "load",
+        a.source.as_deref(),
+        &a.rhythm,
+        &loading,
+        &options,
+    )?;
+    // A grid printed on its own spans --seconds.
+    let loaded = match loaded {
+        Loaded::Grid(g) => Loaded::Beats(SourceBeats::from_grid(&g, a.seconds)?),
+        other => other,
+    };
+    let SourceRhythm {
+        rhythm,
+        kind,
+        beat_times,
+        downbeat_times,
+    } = timings.time("rhythm", || {
+        analyse_source(loaded.source(), &edit, &options, &name, 0.0)
     })?;
     if a.json {
         let mut v = rhythm_json(&rhythm);
-        v["file"] = display_name(&a.source).into();
+        v["file"] = name.into();
+        v["kind"] = kind.name().into();
+        v["beat_times"] = beat_times.into();
+        v["downbeat_times"] = downbeat_times.into();
         v["seconds"] = timings_json(&timings);
         print_json(&v)
     } else {
         println!(
-            "{}: {} frames at {} fps",
-            display_name(&a.source),
+            "{name} ({}): {} frames at {} fps",
+            kind.name(),
             rhythm.frames,
             rhythm.fps
         );
@@ -380,12 +479,45 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
     }
     b = b.extend_beats(a.extend_beats);
     let options = b.build()?;
+    let edit = beat_edit(&a.rhythm)?;
+    let (source_path, target_path) = match (a.rhythm.bpm, a.inputs.as_slice()) {
+        (None, [source, target]) => (Some(source.as_path()), target.as_path()),
+        (Some(_), [target]) => (None, target.as_path()),
+        (None, _) => {
+            return Err(Error::Option {
+                name: "SOURCE",
+                reason: "give SOURCE and TARGET (or --bpm B and TARGET)".into(),
+            })
+        }
+        (Some(_), _) => {
+            return Err(Error::Option {
+                name: "bpm",
+                reason: "--bpm replaces SOURCE: give only TARGET".into(),
+            })
+        }
+    };
     let mut loads = Timings::default();
     let source_loading = load_options(a.source_fps, a.source_asf.as_ref(), &a.analysis);
     let target_loading = load_options(a.target_fps, a.target_asf.as_ref(), &a.analysis);
-    let source = load_timed(&mut loads, "load_source", &a.source, &source_loading)?;
-    let target = load_timed(&mut loads, "load_target", &a.target, &target_loading)?;
-    let mut t = transfer_motions(&source, &target, &options)?;
+    let (source, source_name) = load_source(
+        &mut loads,
+        "load_source",
+        source_path,
+        &a.rhythm,
+        &source_loading,
+        &options,
+    )?;
+    let target = load_timed(&mut loads, "load_target", target_path, &target_loading)?;
+    let target_positions =
+        loads.time("positions", || analysis_positions(&target, options.fps()))?;
+    let mut t = transfer_from(
+        source.source(),
+        &source_name,
+        &edit,
+        &target_positions,
+        &target,
+        &options,
+    )?;
     let mut timings = loads.then(t.timings);
     timings.time("write", || save_bvh(&t.motion, &a.output))?;
     t.timings = timings;
@@ -397,8 +529,9 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
         print_json(&report)?;
     } else {
         eprintln!(
-            "onbeat: {} beats, {} feature points, {} matched; wrote {} ({} frames at {} fps)",
+            "onbeat: {} beats ({}), {} feature points, {} matched; wrote {} ({} frames at {} fps)",
             t.beats.len(),
+            t.kind.name(),
             t.features.points.len(),
             t.matches.len(),
             a.output.display(),
@@ -424,6 +557,7 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
     let kind = match a.kind {
         SampleKind::Walker => Sample::Walker,
         SampleKind::Dancer => Sample::Dancer { bpm: a.bpm },
+        SampleKind::Song => return song(&a),
     };
     let motion = make_sample(kind, a.seconds, a.fps, a.seed)?;
     save_bvh(&motion, &a.output)?;
@@ -434,4 +568,29 @@ fn sample(a: SampleArgs) -> Result<(), Error> {
         motion.fps
     );
     Ok(())
+}
+
+/// The sample song: WAV, and its true beats as a beats file when asked.
+fn song(a: &SampleArgs) -> Result<(), Error> {
+    let seconds = a.seconds.unwrap_or(20.0);
+    let song = onbeat::sample::make_song(a.bpm, seconds, a.seed, &a.output)?;
+    if let Some(path) = &a.beats_file {
+        write_beats(path, &song.beat_times)?;
+    }
+    eprintln!(
+        "onbeat: wrote {} ({seconds} s at {} Hz, {} beats at {} BPM)",
+        a.output.display(),
+        song.rate,
+        song.beat_times.len(),
+        a.bpm
+    );
+    Ok(())
+}
+
+fn write_beats(path: &Path, times: &[f64]) -> Result<(), Error> {
+    let text: String = times.iter().map(|t| format!("{t:.6}\n")).collect();
+    std::fs::write(path, format!("# beat times, seconds\n{text}")).map_err(|e| Error::Output {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })
 }

@@ -4,6 +4,8 @@
 //!   are at a known phase, given by [`walker_step_frames`].
 //! - [`dancer`]: a bouncing dancer whose hips dip on every beat of a slowly drifting
 //!   tempo, the true beats given by [`dancer_beat_frames`].
+//! - [`song`]: music (drums, bass, chords) with exactly known beat times, written as WAV
+//!   by [`song::write_wav`]: the beats-from-music tests and the demo's song.
 //!
 //! Both are full [`onbeat_motion::Motion`]s on a 21-joint human skeleton in metres, Y-up,
 //! facing +Z ([`human_skeleton`]), so they go through the same FK, analysis and writers
@@ -16,6 +18,7 @@ mod error;
 mod noise;
 mod rig;
 mod skeleton;
+pub mod song;
 mod walker;
 
 pub use dancer::{dancer, dancer_beat_frames, DancerParams, DancerParamsBuilder};

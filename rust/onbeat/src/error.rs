@@ -5,6 +5,7 @@
 use onbeat_features::FeatureError;
 use onbeat_matching::MatchError;
 use onbeat_motion::MotionError;
+use onbeat_music::MusicError;
 use onbeat_retime::{GpdmRetimeError, RetimeError};
 use onbeat_rhythm::RhythmError;
 use onbeat_samples::SampleError;
@@ -23,6 +24,13 @@ pub enum Error {
         #[source]
         source: RhythmError,
     },
+    /// Reading or tracking a music source or a beats file (the message names the file,
+    /// the line, the parameter).
+    #[error(transparent)]
+    Music(#[from] MusicError),
+    /// Beat times given as a list (markers, a beats list, a grid) cannot be used.
+    #[error("{input}: beats: {reason}")]
+    Beats { input: String, reason: String },
     /// Feature extraction failed on `input`.
     #[error("{input}: features: {source}")]
     Features {

@@ -2,7 +2,8 @@
 //! re-timed so that its feature points land on the source's beats.
 //!
 //! Stages (ALGORITHM.md sections 1-4), each usable on in-memory data:
-//! [`analyse_rhythm`] (ST-PCA beats of the source), [`analyse_features`] (weighted
+//! [`analyse_rhythm`] (ST-PCA beats of the source; [`analyse_source`] for any [`Source`]:
+//! a motion, music, beat times or a BPM grid), [`analyse_features`] (weighted
 //! feature points of the target), [`match_to_beats`] (order-preserving DP), [`retime`]
 //! (time map and warp, or the GPDM method of [`onbeat_retime::gpdm`]), and [`transfer`]
 //! (or [`transfer_motions`]) for all of them: the one pipeline, on in-memory data. Files
@@ -14,6 +15,7 @@ pub mod error;
 pub mod options;
 pub mod report;
 pub mod sample;
+pub mod source;
 pub mod stages;
 pub mod transfer;
 
@@ -23,13 +25,17 @@ pub use options::{
     Weights,
 };
 pub use report::TransferReport;
+pub use source::{
+    analyse_source, BeatEdit, Onset, Source, SourceBeats, SourceKind, SourceRhythm, ValidBeatEdit,
+};
 pub use stages::{analyse_features, analyse_rhythm, analysis_positions, at_rate, check_positions};
 pub use transfer::{
-    beat_hits, beats_to_match, match_to_beats, retime, transfer, transfer_motions, BeatHits,
-    Matched, Retimed, Timings, Transfer,
+    beat_hits, beats_to_match, match_to_beats, retime, transfer, transfer_from, transfer_motions,
+    BeatHits, Matched, Retimed, Timings, Transfer,
 };
 
 pub use onbeat_features::{Features, Preset};
 pub use onbeat_motion::{load, save_bvh, Axis, JointPositions, LoadOptions, Motion, MotionError};
+pub use onbeat_music::{BpmGrid, MusicBeats, MusicError, MusicParams};
 pub use onbeat_retime::{gpdm, onbeat_gpdm, GpdmSummary, Interpolation, TimeMap};
 pub use onbeat_rhythm::Rhythm;

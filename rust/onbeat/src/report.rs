@@ -10,6 +10,7 @@ use onbeat_retime::GpdmSummary;
 use onbeat_rhythm::Rhythm;
 
 use crate::options::Method;
+use crate::source::SourceKind;
 use crate::transfer::{Timings, Transfer};
 
 /// `{fps, frames, candidates, beats, period, afpr, tempo_bpm, curve}`.
@@ -55,6 +56,14 @@ pub struct TransferReport {
     pub target: String,
     /// The re-timing method.
     pub method: Method,
+    /// The source's kind: "motion", "music" or "beats" (a beats file, a list, markers,
+    /// a BPM grid).
+    pub kind: SourceKind,
+    /// The source's beats in seconds (after `--beat-every`/`--nudge`, before any
+    /// extension): sub-frame for music and beat lists, `frame / fps` for a motion.
+    pub beat_times: Vec<f64>,
+    /// Bar starts, seconds, when the source knows them (else empty).
+    pub downbeat_times: Vec<f64>,
     /// The analysis rate R.
     pub fps: f64,
     /// The beats matched against: the source's, extended by its period with
@@ -68,7 +77,8 @@ pub struct TransferReport {
     pub period: f64,
     pub afpr: f64,
     pub tempo_bpm: f64,
-    /// The source's rhythm curve, one value per analysis frame.
+    /// The source's rhythm curve, one value per analysis frame (for music the onset
+    /// envelope at the analysis rate, for beat lists 1 on the beats and 0 elsewhere).
     pub rhythm_curve: Vec<f64>,
     /// The target's feature points, the weights that found them and the feature curve.
     pub feature_points: Vec<usize>,
@@ -96,6 +106,9 @@ impl TransferReport {
             source: t.source_name.clone(),
             target: t.target_name.clone(),
             method: t.method,
+            kind: t.kind,
+            beat_times: t.beat_times.clone(),
+            downbeat_times: t.downbeat_times.clone(),
             fps: t.fps,
             beats: t.beats.clone(),
             source_beats: t.rhythm.beats.clone(),

@@ -50,3 +50,31 @@ pub fn make_sample(
         }
     }
 }
+
+/// Sample rate of [`make_song`]'s WAV.
+pub const SONG_RATE: u32 = 22050;
+/// Time of the first beat of [`make_song`]'s song, seconds.
+pub const SONG_FIRST_BEAT: f64 = 0.5;
+
+/// Writes `seconds` of a 4/4 song at a steady `bpm` (drums, bass, chords; first beat at
+/// [`SONG_FIRST_BEAT`]) as 16-bit WAV at `path`, and returns it with its true beats.
+pub fn make_song(
+    bpm: f64,
+    seconds: f64,
+    seed: u64,
+    path: &std::path::Path,
+) -> Result<onbeat_samples::song::Song> {
+    let song = onbeat_samples::song::song(bpm, seconds, SONG_FIRST_BEAT, SONG_RATE, seed)?;
+    onbeat_samples::song::write_wav(
+        path,
+        &song.samples,
+        song.rate,
+        1,
+        onbeat_samples::song::WavFormat::Pcm16,
+    )
+    .map_err(|e| Error::Output {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    Ok(song)
+}

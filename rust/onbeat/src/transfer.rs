@@ -12,7 +12,8 @@ use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::error::{Error, Result};
 use crate::options::{Method, TransferOptions};
-use crate::stages::{analyse_features, analyse_rhythm, analysis_positions};
+use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
+use crate::stages::{analyse_features, analysis_positions};
 
 /// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -69,8 +70,17 @@ pub struct Transfer {
     /// The re-timed target, on the target's skeleton, on the source's timeline (output
     /// time t is source time t) at [`Transfer::output_fps`].
     pub motion: Motion,
-    /// The source's rhythm (beats in analysis frames).
+    /// The source's rhythm (beats in analysis frames): ST-PCA's for a motion, the
+    /// given or tracked beats (after `every`/`nudge`) for the other kinds.
     pub rhythm: Rhythm,
+    /// What the source was: a motion, music or beat times.
+    pub kind: SourceKind,
+    /// The source's beats in seconds (sub-frame for music and lists, `frame / R` for a
+    /// motion), after `every`/`nudge`, before any extension.
+    pub beat_times: Vec<f64>,
+    /// Bar starts, seconds, when the source knows them (music with a meter, numbered
+    /// beats files).
+    pub downbeat_times: Vec<f64>,
     /// The target's features (points in analysis frames).
     pub features: Features,
     /// The beats matched against: the source's, extended by its period when
@@ -116,8 +126,32 @@ pub fn transfer(
     options: &TransferOptions,
 ) -> Result<Transfer> {
     run(
-        source,
+        Source::Motion(source),
         "source",
+        &ValidBeatEdit::default(),
+        target_positions,
+        target,
+        options,
+        Timings::default(),
+    )
+}
+
+/// [`transfer`] from any [`Source`]: a motion's joint positions, beats known as times
+/// (music, a beats file, markers) or a BPM grid, their beats thinned and shifted by
+/// `edit`. The source's beats stand in for the rhythm stage; everything after it is the
+/// same pipeline. `source_name` names the source in errors and the report.
+pub fn transfer_from(
+    source: Source<'_>,
+    source_name: &str,
+    edit: &ValidBeatEdit,
+    target_positions: &JointPositions,
+    target: &Motion,
+    options: &TransferOptions,
+) -> Result<Transfer> {
+    run(
+        source,
+        name_or(source_name, "source"),
+        edit,
         target_positions,
         target,
         options,
@@ -142,8 +176,9 @@ pub fn transfer_motions(
         ))
     })?;
     run(
-        &source_positions,
+        Source::Motion(&source_positions),
         name_or(&source.name, "source"),
+        &ValidBeatEdit::default(),
         &target_positions,
         target,
         options,
@@ -162,8 +197,9 @@ fn name_or<'a>(name: &'a str, default: &'a str) -> &'a str {
 /// The stages, in order, each timed: the one pipeline behind [`transfer`] and
 /// [`transfer_motions`].
 fn run(
-    source: &JointPositions,
+    source: Source<'_>,
     sname: &str,
+    edit: &ValidBeatEdit,
     target_positions: &JointPositions,
     target: &Motion,
     options: &TransferOptions,
@@ -185,9 +221,12 @@ fn run(
         Ok(())
     };
     stage("rhythm", 0.0)?;
-    let rhythm = onbeat_progress::span("rhythm", 0.0, retime_from * 0.6, || {
-        timings.time("rhythm", || analyse_rhythm(source, options, sname))
+    let source_rhythm = onbeat_progress::span("rhythm", 0.0, retime_from * 0.6, || {
+        timings.time("rhythm", || {
+            analyse_source(source, edit, options, sname, target.duration())
+        })
     })?;
+    let rhythm = source_rhythm.rhythm;
     stage("features", retime_from * 0.6)?;
     let features = onbeat_progress::span("features", retime_from * 0.6, retime_from, || {
         timings.time("features", || {
@@ -195,8 +234,11 @@ fn run(
         })
     })?;
     stage("matching", retime_from)?;
+    // A grid has no end of its own: extending it by its period is exact, so it always
+    // gives every key moment a beat.
+    let extend = options.extend_beats() || matches!(source, Source::Grid(_));
     let matched = timings.time("matching", || {
-        match_to_beats(&rhythm, &features, options, sname, tname)
+        match_extended(&rhythm, &features, extend, sname, tname)
     })?;
     stage("retime", retime_from)?;
     let retimed = onbeat_progress::span("retime", retime_from, 1.0, || {
@@ -214,6 +256,9 @@ fn run(
         method: options.method(),
         motion: retimed.motion,
         rhythm,
+        kind: source_rhythm.kind,
+        beat_times: source_rhythm.beat_times,
+        downbeat_times: source_rhythm.downbeat_times,
         features,
         beats: matched.beats,
         matches: matched.matches,
@@ -291,13 +336,24 @@ pub fn match_to_beats(
     source_name: &str,
     target_name: &str,
 ) -> Result<Matched> {
-    let points = &features.points;
-    let beats = beats_to_match(
-        &rhythm.beats,
-        rhythm.period,
-        points.len(),
+    match_extended(
+        rhythm,
+        features,
         options.extend_beats(),
-    );
+        source_name,
+        target_name,
+    )
+}
+
+fn match_extended(
+    rhythm: &Rhythm,
+    features: &Features,
+    extend: bool,
+    source_name: &str,
+    target_name: &str,
+) -> Result<Matched> {
+    let points = &features.points;
+    let beats = beats_to_match(&rhythm.beats, rhythm.period, points.len(), extend);
     let matches = match_points(&beats, points).map_err(|source| Error::Matching {
         source_name: source_name.to_string(),
         target: target_name.to_string(),
