@@ -5,8 +5,8 @@ use std::path::Path;
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    parse_named, Features, Interpolation, Method, Motion, Preset, Rhythm, TransferOptions,
-    TransferReport,
+    parse_named, BeatEdit, BpmGrid, Features, Interpolation, Method, Motion, MusicBeats,
+    MusicParams, Preset, Rhythm, Source, SourceBeats, TransferOptions, TransferReport,
 };
 use onbeat_motion::JointPositions;
 
@@ -80,16 +80,84 @@ pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, 
     Ok(onbeat::analyse_features(positions, &o, "positions")?)
 }
 
-/// The facade's transfer: its report (the CLI's, key for key) and the re-timed motion.
-pub fn transfer(
-    source: &JointPositions,
+/// The rhythm source of a transfer, as Python gave it (converted to the facade's
+/// [`Source`] in one place: [`transfer_from`]).
+#[derive(Debug, Clone)]
+pub enum SourceArg {
+    /// Global joint positions of a rhythmic motion.
+    Positions(JointPositions),
+    /// A sound file, decoded and tracked by the core.
+    Music(std::path::PathBuf),
+    /// A beats file (.txt, .beats, .csv).
+    BeatsFile(std::path::PathBuf),
+    /// Beat times in seconds, and the source's length (default: the last beat plus one
+    /// interval).
+    Beats {
+        times: Vec<f64>,
+        duration: Option<f64>,
+    },
+    /// An exact grid.
+    Grid { bpm: f64, offset: f64 },
+}
+
+/// The facade's transfer from any source, its beats thinned (`every`) and shifted
+/// (`nudge`, seconds).
+pub fn transfer_from(
+    source: &SourceArg,
+    every: Option<usize>,
+    nudge: Option<f64>,
     target_positions: &JointPositions,
     target: &Motion,
     opts: &Options,
 ) -> Result<(TransferReport, Motion), BindError> {
     let o = to_options(opts)?;
-    let t = onbeat::transfer(source, target_positions, target, &o)?;
+    let edit = BeatEdit::new()
+        .every(every.unwrap_or(1))
+        .nudge(nudge.unwrap_or(0.0))
+        .check()?;
+    let beats;
+    let (src, name) = match source {
+        SourceArg::Positions(p) => (Source::Motion(p), "source".to_string()),
+        SourceArg::Music(path) => {
+            beats = SourceBeats::from_music_file(path, &o)?;
+            (Source::Beats(&beats), display(path))
+        }
+        SourceArg::BeatsFile(path) => {
+            beats = SourceBeats::from_beats_file(path)?;
+            (Source::Beats(&beats), display(path))
+        }
+        SourceArg::Beats { times, duration } => {
+            beats = SourceBeats::from_times(times.clone(), *duration, "source_beats")?;
+            (Source::Beats(&beats), "source_beats".to_string())
+        }
+        SourceArg::Grid { bpm, offset } => (
+            Source::Grid(BpmGrid::new(*bpm, *offset).map_err(onbeat::Error::from)?),
+            format!("{bpm} BPM"),
+        ),
+    };
+    let t = onbeat::transfer_from(src, &name, &edit, target_positions, target, &o)?;
     Ok((TransferReport::of(&t), t.motion))
+}
+
+fn display(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Beats of a sound file (onbeat-music's tracker), the tempo searched in `tempo_range`.
+pub fn music_beats(
+    path: &Path,
+    tempo_range: Option<(f64, f64)>,
+    follow_tempo: bool,
+) -> Result<MusicBeats, BindError> {
+    let mut params = MusicParams::new().follow_tempo(follow_tempo);
+    if let Some((lo, hi)) = tempo_range {
+        params = params.tempo_range(lo, hi);
+    }
+    let valid = params.check().map_err(onbeat::Error::from)?;
+    Ok(valid.analyze_file(path).map_err(onbeat::Error::from)?)
 }
 
 pub fn match_points(
@@ -126,9 +194,13 @@ pub fn sample(
     let which = match kind {
         "dancer" => Sample::Dancer { bpm },
         "walker" => Sample::Walker,
+        "song" => {
+            onbeat::sample::make_song(bpm, seconds.unwrap_or(20.0), seed, path)?;
+            return Ok(());
+        }
         other => {
             return Err(BindError::Input(format!(
-                "sample: unknown sample '{other}': choose 'dancer' or 'walker'"
+                "sample: unknown sample '{other}': choose 'dancer', 'walker' or 'song'"
             )))
         }
     };

@@ -1,7 +1,7 @@
 //! The Python-visible functions: argument parsing and conversion on the Python side,
 //! the work itself in [`crate::engine`] with the GIL released.
 
-use numpy::{AllowTypeChange, IntoPyArray, PyArrayLike2, PyArrayLike3};
+use numpy::{AllowTypeChange, IntoPyArray, PyArrayLike1, PyArrayLike2, PyArrayLike3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
@@ -9,7 +9,7 @@ use serde_json::Value;
 use crate::arrays::{self, MotionArrays};
 use onbeat::{parse_named, Axis, Features, Interpolation, Method, Preset, Rhythm};
 
-use crate::engine::{self, Options};
+use crate::engine::{self, Options, SourceArg};
 use crate::error::{guarded, onbeat_err, BindError};
 use crate::progress::{cancelled_or, within, PyProgress};
 
@@ -19,6 +19,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(features, m)?)?;
     m.add_function(wrap_pyfunction!(match_points, m)?)?;
     m.add_function(wrap_pyfunction!(transfer, m)?)?;
+    m.add_function(wrap_pyfunction!(music_beats, m)?)?;
     m.add_function(wrap_pyfunction!(sample, m)?)?;
     Ok(())
 }
@@ -33,6 +34,7 @@ fn names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("interpolation", Interpolation::NAMES.to_vec())?;
     d.set_item("preset", Preset::NAMES.to_vec())?;
     d.set_item("axis", Axis::NAMES.to_vec())?;
+    d.set_item("source_kind", onbeat::SourceKind::NAMES.to_vec())?;
     Ok(d)
 }
 
@@ -186,7 +188,14 @@ fn match_points(
 
 /// Re-times a target motion onto the beats of a source.
 ///
-/// Source and target are given as global joint positions (frames, joints, 3) for the
+/// The source is exactly one of: `source_positions` (a rhythmic motion as global joint
+/// positions at `source_fps`; pass None for the other kinds), `source_music` (a sound
+/// file's path), `source_beats_file` (a beats file's path), `source_beats` (beat times in
+/// seconds, e.g. markers; `source_duration` is its length, default the last beat plus
+/// one interval) or `source_bpm` (an exact grid, first beat at `source_offset` s). Its
+/// beats are thinned by `beat_every` (every Nth) and shifted by `nudge` (seconds).
+///
+/// The target is given as global joint positions (frames, joints, 3) for the
 /// analysis, and the target as local channels for the synthesis: `target_rotations`
 /// (frames, J, 4: w, x, y, z) and `target_translations` (frames, J, 3) of the skeleton
 /// `joint_names`/`parents` (-1 for joint 0; parents first)/`offsets` (J, 3), whose up
@@ -202,7 +211,10 @@ fn match_points(
 #[pyfunction]
 #[pyo3(signature = (
     source_positions, target_positions, target_rotations, target_translations, *,
-    source_fps, target_fps, joint_names, parents, offsets,
+    target_fps, joint_names, parents, offsets, source_fps = None,
+    source_music = None, source_beats_file = None, source_beats = None,
+    source_duration = None, source_bpm = None, source_offset = 0.0,
+    beat_every = None, nudge = None,
     source_root = 0, target_root = 0, source_names = None, target_names = None,
     up = "z", motion_up = "z",
     method = None, interpolation = None, preset = None, weights = None, window = None,
@@ -212,15 +224,23 @@ fn match_points(
 #[allow(clippy::too_many_arguments)]
 fn transfer<'py>(
     py: Python<'py>,
-    source_positions: PyArrayLike3<'py, f64, AllowTypeChange>,
+    source_positions: Option<PyArrayLike3<'py, f64, AllowTypeChange>>,
     target_positions: PyArrayLike3<'py, f64, AllowTypeChange>,
     target_rotations: PyArrayLike3<'py, f64, AllowTypeChange>,
     target_translations: PyArrayLike3<'py, f64, AllowTypeChange>,
-    source_fps: f64,
     target_fps: f64,
     joint_names: Vec<String>,
     parents: Vec<i64>,
     offsets: PyArrayLike2<'py, f64, AllowTypeChange>,
+    source_fps: Option<f64>,
+    source_music: Option<std::path::PathBuf>,
+    source_beats_file: Option<std::path::PathBuf>,
+    source_beats: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    source_duration: Option<f64>,
+    source_bpm: Option<f64>,
+    source_offset: f64,
+    beat_every: Option<usize>,
+    nudge: Option<f64>,
     source_root: usize,
     target_root: usize,
     source_names: Option<Vec<String>>,
@@ -241,13 +261,21 @@ fn transfer<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let up = parse_up(up, "up")?;
     let motion_up = parse_up(motion_up, "motion_up")?;
-    let sview = source_positions.as_array();
     let tview = target_positions.as_array();
-    let source_names = source_names.unwrap_or_else(|| default_names(sview.dim().1));
     let target_names = target_names.unwrap_or_else(|| default_names(tview.dim().1));
-    let source =
-        arrays::positions_from_array(sview, source_names, source_fps, up, source_root, "source")
-            .map_err(onbeat_err)?;
+    let source = source_arg(
+        source_positions,
+        source_fps,
+        source_names,
+        up,
+        source_root,
+        source_music,
+        source_beats_file,
+        source_beats,
+        source_duration,
+        source_bpm,
+        source_offset,
+    )?;
     let target_pos =
         arrays::positions_from_array(tview, target_names, target_fps, up, target_root, "target")
             .map_err(onbeat_err)?;
@@ -288,7 +316,7 @@ fn transfer<'py>(
         .detach(|| {
             within(progress.as_ref(), || {
                 guarded("transfer", || {
-                    engine::transfer(&source, &target_pos, &motion, &opts)
+                    engine::transfer_from(&source, beat_every, nudge, &target_pos, &motion, &opts)
                 })
             })
         })
@@ -300,8 +328,105 @@ fn transfer<'py>(
     Ok(d)
 }
 
-/// Writes a built-in sample motion as BVH: `kind` is "dancer" (bouncing at `bpm`) or
-/// "walker". Returns the path written.
+/// Beats of a sound file (WAV, FLAC, OGG/Vorbis; any rate, mixed down to mono), tracked
+/// by the core: a librosa-style onset envelope, a tempogram with a log-normal prior,
+/// the local tempo followed (`follow_tempo`), beats by dynamic programming. The tempo is
+/// searched in `tempo_range` (min, max BPM) when given. Returns a dict: `beat_times`
+/// (seconds, numpy), `beat_frames` (onset-envelope frames), `tempo_bpm`,
+/// `tempo_candidates` [(bpm, score)], `local_tempo_times`/`local_tempo_bpm` (numpy),
+/// `meter` (3, 4 or None), `downbeat_times` (numpy), `onset` (numpy) with its `fps` and
+/// `onset_offset` (seconds of `onset[0]`), `duration` (s), `sample_rate`, `channels`.
+/// An unreadable, unsupported, silent or too short file raises `OnbeatError` naming the
+/// file and the reason.
+#[pyfunction]
+#[pyo3(signature = (path, *, tempo_range = None, follow_tempo = true))]
+fn music_beats<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+    tempo_range: Option<(f64, f64)>,
+    follow_tempo: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = py.detach(|| {
+        guarded("music_beats", || {
+            engine::music_beats(&path, tempo_range, follow_tempo)
+        })
+    })?;
+    let d = PyDict::new(py);
+    d.set_item("beat_times", m.beat_times.into_pyarray(py))?;
+    d.set_item("beat_frames", m.beat_frames)?;
+    d.set_item("tempo_bpm", m.tempo_bpm)?;
+    d.set_item("tempo_candidates", m.tempo_candidates)?;
+    d.set_item("local_tempo_times", m.local_tempo_times.into_pyarray(py))?;
+    d.set_item("local_tempo_bpm", m.local_tempo_bpm.into_pyarray(py))?;
+    d.set_item("meter", m.meter)?;
+    d.set_item("downbeat_times", m.downbeat_times.into_pyarray(py))?;
+    d.set_item("onset", m.onset.into_pyarray(py))?;
+    d.set_item("fps", m.fps)?;
+    d.set_item("onset_offset", m.onset_offset)?;
+    d.set_item("duration", m.duration)?;
+    d.set_item("sample_rate", m.sample_rate)?;
+    d.set_item("channels", m.channels)?;
+    Ok(d)
+}
+
+/// The rhythm source of `transfer`: exactly one of positions, a music file, a beats file,
+/// a beats list or a BPM grid.
+#[allow(clippy::too_many_arguments)]
+fn source_arg(
+    positions: Option<PyArrayLike3<'_, f64, AllowTypeChange>>,
+    source_fps: Option<f64>,
+    names: Option<Vec<String>>,
+    up: Axis,
+    root: usize,
+    music: Option<std::path::PathBuf>,
+    beats_file: Option<std::path::PathBuf>,
+    beats: Option<PyArrayLike1<'_, f64, AllowTypeChange>>,
+    duration: Option<f64>,
+    bpm: Option<f64>,
+    offset: f64,
+) -> PyResult<SourceArg> {
+    let given = [
+        positions.is_some(),
+        music.is_some(),
+        beats_file.is_some(),
+        beats.is_some(),
+        bpm.is_some(),
+    ];
+    if given.iter().filter(|g| **g).count() != 1 {
+        return Err(onbeat_err(
+            "transfer: give exactly one source: source_positions (with source_fps), \
+             source_music, source_beats_file, source_beats or source_bpm",
+        ));
+    }
+    if let Some(positions) = positions {
+        let fps = source_fps.ok_or_else(|| {
+            onbeat_err("transfer: source_positions need source_fps (their frame rate)")
+        })?;
+        let view = positions.as_array();
+        let names = names.unwrap_or_else(|| default_names(view.dim().1));
+        let pos = arrays::positions_from_array(view, names, fps, up, root, "source")
+            .map_err(onbeat_err)?;
+        return Ok(SourceArg::Positions(pos));
+    }
+    if let Some(path) = music {
+        return Ok(SourceArg::Music(path));
+    }
+    if let Some(path) = beats_file {
+        return Ok(SourceArg::BeatsFile(path));
+    }
+    if let Some(times) = beats {
+        let times = times.as_array().to_vec();
+        return Ok(SourceArg::Beats { times, duration });
+    }
+    Ok(SourceArg::Grid {
+        bpm: bpm.unwrap_or_default(),
+        offset,
+    })
+}
+
+/// Writes a built-in sample: `kind` is "dancer" (a BVH bouncing at `bpm`), "walker" (a
+/// BVH) or "song" (a WAV of 4/4 drums, bass and chords at `bpm`, 22.05 kHz, its beats
+/// exactly at 0.5 + k * 60 / bpm seconds; `seconds` default 20). Returns the path written.
 #[pyfunction]
 #[pyo3(signature = (kind, path, *, bpm = 120.0, seconds = None, seed = 0))]
 fn sample(
