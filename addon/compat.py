@@ -2,8 +2,11 @@
 
 Actions changed twice: 4.4 introduced slotted actions (slots, layers, strips,
 channelbags) and kept ``Action.fcurves`` as a proxy for the first slot; 5.0 removed
-``Action.fcurves``, ``Action.groups`` and ``Action.id_root``. Nothing outside this module
-touches those APIs or ``bpy.app.version``.
+``Action.fcurves``, ``Action.groups`` and ``Action.id_root``. The sequencer changed too:
+4.4 renamed ``sequences``/``SoundSequence`` to ``strips``/``SoundStrip`` (``sequences``
+deprecated), 5.0 removed ``sequences``, and 5.1 deprecated ``animation_offset_start`` for
+``content_trim_start``. Nothing outside this module touches those APIs or
+``bpy.app.version``.
 """
 
 import bpy
@@ -12,6 +15,54 @@ import bpy
 HAS_SLOTS = bpy.app.version >= (4, 4, 0)
 #: ``channelbag.fcurves.new(..., group_name=...)`` (5.0+).
 FCURVE_NEW_HAS_GROUP_NAME = bpy.app.version >= (5, 0, 0)
+#: ``sequence_editor.strips``/``strips_all`` (4.4+; ``sequences`` before, gone in 5.0).
+HAS_STRIPS = bpy.app.version >= (4, 4, 0)
+#: ``strip.content_trim_start`` replaces ``animation_offset_start`` (5.1+).
+HAS_CONTENT_TRIM = bpy.app.version >= (5, 1, 0)
+
+
+def all_strips_attr():
+    """The name of the sequence editor's collection of every strip (meta strips' too)."""
+    return "strips_all" if HAS_STRIPS else "sequences_all"
+
+
+def sound_strips(scene):
+    """The scene's sound strips (inside meta strips too), in the sequencer's order."""
+    ed = scene.sequence_editor
+    if ed is None:
+        return []
+    return [s for s in getattr(ed, all_strips_attr()) if s.type == "SOUND"]
+
+
+def new_sound_strip(scene, name, path, frame_start, channel=1):
+    """A sound strip of ``path`` at ``frame_start`` (raises RuntimeError in a Blender
+    built without audio, as the bpy module from PyPI is)."""
+    ed = scene.sequence_editor or scene.sequence_editor_create()
+    strips = ed.strips if HAS_STRIPS else ed.sequences
+    return strips.new_sound(name, path, channel, frame_start)
+
+
+def strip_content_start(strip):
+    """Frames cut off the start of the strip's content (its hard trim)."""
+    if HAS_CONTENT_TRIM:
+        return float(strip.content_trim_start)
+    return float(getattr(strip, "animation_offset_start", 0.0))
+
+
+def strip_retimed(strip):
+    """Why the strip does not play its sound at speed 1, or None: a speed factor, more
+    retiming keys than the two ends, or a sound offset (audio time then no longer maps
+    linearly, or not by frame_start alone, to scene frames)."""
+    speed = getattr(strip, "speed_factor", 1.0)
+    if abs(speed - 1.0) > 1e-9:
+        return f"it plays at speed {speed:g}"
+    keys = getattr(strip, "retiming_keys", None)
+    if keys is not None and len(keys) > 2:
+        return f"it has {len(keys)} retiming keys"
+    offset = getattr(strip, "sound_offset", 0.0)
+    if abs(offset) > 1e-9:
+        return f"its sound is offset by {offset:g} s"
+    return None
 
 
 def _object_slot(action, obj=None):

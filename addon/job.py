@@ -15,7 +15,7 @@ import bpy
 import numpy as np
 from mathutils import Vector
 
-from . import blender_io, compat, results
+from . import beat_source, blender_io, compat, results
 from .results import ORIGINAL_KEY
 from .rig import RigTree
 
@@ -45,7 +45,19 @@ class Settings:
     (from its own properties) and the batch script (from its options) each build one."""
 
     def __init__(self, **kw):
-        self.source_object = kw.pop("source_object")
+        #: "dance" (the source armature), "music", "beats_file", "bpm" or "markers".
+        self.beats_from = kw.pop("beats_from", "dance")
+        #: "strip" (a sound strip of the sequencer) or "file".
+        self.music_from = kw.pop("music_from", "strip")
+        self.sound_strip = kw.pop("sound_strip", "")
+        self.music_file = kw.pop("music_file", "")
+        self.beats_file = kw.pop("beats_file", "")
+        self.bpm = kw.pop("bpm", 120.0)
+        self.bpm_offset = kw.pop("bpm_offset", 0.0)
+        self.marker_prefix = kw.pop("marker_prefix", "")
+        self.beat_every = kw.pop("beat_every", 1)
+        self.nudge = kw.pop("nudge", 0.0)
+        self.source_object = kw.pop("source_object", None)
         self.source_action = kw.pop("source_action", None)
         self.source_range = kw.pop("source_range", None)
         self.target_object = kw.pop("target_object")
@@ -81,6 +93,16 @@ class Settings:
             return objects[name] if name in objects else getattr(p, name, None)
 
         return cls(
+            beats_from=p.beats_from.lower(),
+            music_from=p.music_from.lower(),
+            sound_strip=p.sound_strip,
+            music_file=p.music_file,
+            beats_file=p.beats_file,
+            bpm=p.bpm,
+            bpm_offset=p.bpm_offset,
+            marker_prefix=p.marker_prefix,
+            beat_every=p.beat_every,
+            nudge=p.nudge,
             source_object=pick("source_object"),
             source_action=pick("source_action"),
             source_range=(p.source_start, p.source_end) if p.use_source_range else None,
@@ -126,10 +148,13 @@ def action_fits(action, obj, include_results=True):
     return named > 0
 
 
-def missing(settings):
-    """Why the settings cannot run, or None. Used by poll() and before every run."""
+def missing(settings, scene=None):
+    """Why the settings cannot run, or None. Used by poll() and before every run; the
+    beats of a non-dance source are checked when ``scene`` is given."""
     s = settings
-    for role, obj in (("source", s.source_object), ("target", s.target_object)):
+    dance = s.beats_from == "dance"
+    roles = (("source", s.source_object), ("target", s.target_object))
+    for role, obj in roles if dance else roles[1:]:
         if obj is None:
             return f"choose a {role} armature"
         if obj.type != "ARMATURE":
@@ -143,6 +168,8 @@ def missing(settings):
             return f"the {role} action '{action.name}' has no animation for '{obj.name}'"
         if not action_fits(action, obj):
             return f"the action '{action.name}' animates bones that '{obj.name}' does not have"
+    if not dance:
+        return beat_source.missing(scene, s) if scene is not None else None
     if s.source_object == s.target_object and action_of(
         s.source_object, s.source_action
     ) == action_of(s.target_object, s.target_action):
@@ -229,15 +256,29 @@ class TransferJob:
     operator sets it False and gets a progress fraction per timer tick meanwhile."""
 
     def __init__(self, scene, settings):
-        why = missing(settings)
+        why = missing(settings, scene)
         if why:
             raise OnbeatUserError(why[0].upper() + why[1:])
         self.scene = scene
         self.s = settings
         self.fps = scene.render.fps / scene.render.fps_base
-        self.source_action = action_of(settings.source_object, settings.source_action)
+        self.dance = settings.beats_from == "dance"
+        if self.dance:
+            self.source_action = action_of(settings.source_object, settings.source_action)
+            self.source_frames = _frames(self.source_action, settings.source_range, "source")
+            #: Scene frame of source time 0 (the output's first frame).
+            self.origin = self.source_frames[0]
+            self.beats = None
+        else:
+            self.source_action = None
+            self.source_frames = None
+            try:
+                self.beats = beat_source.resolve(scene, settings, self.fps)
+            except beat_source.BeatSourceError as exc:
+                msg = str(exc)
+                raise OnbeatUserError(msg[0].upper() + msg[1:]) from None
+            self.origin = self.beats.origin
         self.target_action = action_of(settings.target_object, settings.target_action)
-        self.source_frames = _frames(self.source_action, settings.source_range, "source")
         self.target_frames = _frames(self.target_action, settings.target_range, "target")
         self.action = None
         self.report = None
@@ -258,6 +299,8 @@ class TransferJob:
         if self._call is not None and self._call.running:
             self._call.cancel()
         self._call = None
+        if self.beats is not None:
+            self.beats.close()
         for sampler in self._samplers:
             sampler.close()
         if self._writer is not None:
@@ -267,23 +310,36 @@ class TransferJob:
 
     def steps(self):
         s = self.s
-        src_obj, tgt_obj = s.source_object, s.target_object
-        src_bones, src_root = blender_io.analysis_bones(src_obj)
+        tgt_obj = s.target_object
         tgt_bones, tgt_root = blender_io.analysis_bones(tgt_obj)
-        # The source only feeds the analysis: read it at the analysis rate when the scene's
-        # rate is a whole multiple of it (the same frames the resampling would pick), half
-        # the frame evaluations of a 60 fps scene.
-        ratio = self.fps / s.fps
-        step = int(round(ratio)) if ratio >= 2 and abs(ratio - round(ratio)) < 1e-9 else 1
-        src = blender_io.Track(src_obj, self.source_action, self.source_frames[::step], src_bones)
         tgt = blender_io.Track(tgt_obj, self.target_action, self.target_frames, tgt_bones)
-        if src_obj == tgt_obj:
-            self._samplers = [
-                blender_io.FrameSampler(self.scene, [src]),
-                blender_io.FrameSampler(self.scene, [tgt]),
-            ]
+        if self.dance:
+            src_obj = s.source_object
+            src_bones, src_root = blender_io.analysis_bones(src_obj)
+            # The source only feeds the analysis: read it at the analysis rate when the
+            # scene's rate is a whole multiple of it (the same frames the resampling would
+            # pick), half the frame evaluations of a 60 fps scene.
+            ratio = self.fps / s.fps
+            step = int(round(ratio)) if ratio >= 2 and abs(ratio - round(ratio)) < 1e-9 else 1
+            src = blender_io.Track(
+                src_obj, self.source_action, self.source_frames[::step], src_bones
+            )
+            if src_obj == tgt_obj:
+                self._samplers = [
+                    blender_io.FrameSampler(self.scene, [src]),
+                    blender_io.FrameSampler(self.scene, [tgt]),
+                ]
+            else:
+                self._samplers = [blender_io.FrameSampler(self.scene, [src, tgt])]
+            source_kwargs = dict(
+                source_positions=src.positions,
+                source_fps=self.fps / step,
+                source_root=src_root,
+                source_names=[src_obj.pose.bones[i].name for i in src_bones],
+            )
         else:
-            self._samplers = [blender_io.FrameSampler(self.scene, [src, tgt])]
+            self._samplers = [blender_io.FrameSampler(self.scene, [tgt])]
+            source_kwargs = dict(source_positions=None, **self.beats.kwargs)
         total = sum(len(smp.frames) for smp in self._samplers)
         done = 0
         for sampler in self._samplers:
@@ -307,15 +363,12 @@ class TransferJob:
         self._call = NativeCall(
             nat,
             dict(
-                source_positions=src.positions,
+                **source_kwargs,
                 target_positions=tgt.positions,
                 target_rotations=rotations,
                 target_translations=translations,
-                source_fps=self.fps / step,
                 target_fps=self.fps,
-                source_root=src_root,
                 target_root=tgt_root,
-                source_names=[src_obj.pose.bones[i].name for i in src_bones],
                 target_names=[tgt_obj.pose.bones[i].name for i in tgt_bones],
                 up="z",
                 joint_names=tree.names,
@@ -339,6 +392,8 @@ class TransferJob:
             self.stage = self._call.progress.stage or "analysing"
             yield 0.32 + 0.58 * self._call.progress.fraction
         call, self._call = self._call, None
+        if self.beats is not None:
+            self.beats.close()
         if call.error is not None:
             if isinstance(call.error, nat.Cancelled):
                 raise Cancelled() from None
@@ -351,7 +406,7 @@ class TransferJob:
         yield 0.9
 
         t0 = time.perf_counter()
-        out_start = self.source_frames[0]
+        out_start = self.origin
         frames = out_start + np.arange(out["output_frames"])
         self._writer = results.ResultWriter(self.scene, tgt_obj, self.target_action, s)
         try:
@@ -409,15 +464,20 @@ class TransferJob:
         return others
 
     def _scene_frame(self, analysis_frame):
-        return int(round(self.source_frames[0] + analysis_frame * self.fps / self.s.fps))
+        return int(round(self.origin + analysis_frame * self.fps / self.s.fps))
 
     def _report(self, out, frames):
         return {
             "source": {
+                "kind": "motion",
                 "object": self.s.source_object.name,
                 "action": self.source_action.name,
                 "frames": [self.source_frames[0], self.source_frames[-1]],
-            },
+            }
+            if self.dance
+            else {**self.beats.info, "origin_frame": self.origin},
+            "kind": out.get("kind"),
+            "beat_times": list(out.get("beat_times", [])),
             "target": {
                 "object": self.s.target_object.name,
                 "action": self.target_action.name,

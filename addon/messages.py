@@ -15,6 +15,9 @@ _OPTIONS = {
     "--method": '"Method"',
     "--fps": '"Analysis Rate"',
     "--seed": '"Seed"',
+    "--beat-every": '"Every Nth Beat"',
+    "--nudge": '"Nudge"',
+    "--bpm": '"BPM"',
 }
 
 _FRAMES = re.compile(r"(\d+) frames")

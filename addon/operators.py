@@ -87,7 +87,7 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
         if getattr(context.scene, "onbeat", None) is None:
             cls.poll_message_set("onbeat's settings are not registered")
             return False
-        why = job.missing(job.Settings.from_props(context.scene.onbeat))
+        why = job.missing(job.Settings.from_props(context.scene.onbeat), context.scene)
         if why:
             cls.poll_message_set(why[0].upper() + why[1:])
             return False
@@ -123,7 +123,7 @@ class ANIM_OT_onbeat_transfer(bpy.types.Operator):
         """The redo panel: the settings a run can be adjusted by."""
         from . import ui
 
-        ui.draw_run_options(self.layout, self)
+        ui.draw_run_options(self.layout, self, context.scene)
 
     def _fail(self, exc, run):
         fps = run.fps if run is not None else None

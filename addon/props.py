@@ -89,6 +89,19 @@ RERUN = [
     ("KEEP", "Keep", "Every run makes a new action; earlier results are kept"),
 ]
 
+BEATS_FROM = [
+    ("DANCE", "Dance", "The beats of a rhythmic motion: the source armature's action"),
+    ("MUSIC", "Music", "The beats of a song: a sound strip of the sequencer or a sound file"),
+    ("BEATS_FILE", "Beats File", "Beat times from a file: one time in seconds per line"),
+    ("BPM", "BPM", "An exact grid: a tempo and the time of the first beat"),
+    ("MARKERS", "Markers", "The scene's timeline markers (those onbeat made are left out)"),
+]
+
+MUSIC_FROM = [
+    ("STRIP", "Sound Strip", "A sound strip of the scene's sequencer"),
+    ("FILE", "File", "A sound file on disk (WAV, FLAC, OGG)"),
+]
+
 MARKERS = [
     ("BEATS", "Beats and Hits", "Mark every beat (b1, b2...) and the beats hit (h1, h2...)"),
     ("HITS", "Hits", "Mark only the beats a key moment lands on (h1, h2...)"),
@@ -99,6 +112,55 @@ MARKERS = [
 def run_options():
     """The settings of a run, as ``{name: property}`` (a fresh set for each class)."""
     return {
+        "beats_from": EnumProperty(
+            name="Beats From",
+            items=BEATS_FROM,
+            default="DANCE",
+            description="Where the beats come from",
+        ),
+        "music_from": EnumProperty(
+            name="Music", items=MUSIC_FROM, default="STRIP", description="Which music"
+        ),
+        "sound_strip": StringProperty(
+            name="Sound Strip",
+            default="",
+            description="The sound strip whose music gives the beats (empty: the first one)",
+        ),
+        "music_file": StringProperty(
+            name="Sound File", subtype="FILE_PATH", description="A WAV, FLAC or OGG file"
+        ),
+        "beats_file": StringProperty(
+            name="Beats File",
+            subtype="FILE_PATH",
+            description="One beat time in seconds per line (.txt, .beats, .csv; Audacity labels)",
+        ),
+        "bpm": FloatProperty(
+            name="BPM", default=120.0, min=1.0, max=1000.0, description="Beats per minute"
+        ),
+        "bpm_offset": FloatProperty(
+            name="First Beat",
+            default=0.0,
+            unit="TIME_ABSOLUTE",
+            description="Time of the first beat after the scene's start, seconds",
+        ),
+        "marker_prefix": StringProperty(
+            name="Marker Prefix",
+            default="",
+            description="Use only the markers whose name starts with this (empty: all)",
+        ),
+        "beat_every": IntProperty(
+            name="Every Nth Beat",
+            default=1,
+            min=1,
+            max=64,
+            description="Use every Nth beat (2: half the tempo)",
+        ),
+        "nudge": FloatProperty(
+            name="Nudge",
+            default=0.0,
+            unit="TIME_ABSOLUTE",
+            description="Shift every beat by this many seconds (negative: earlier)",
+        ),
         "use_source_range": BoolProperty(
             name="Source Range", description="Use only these frames of the source"
         ),

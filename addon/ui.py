@@ -7,7 +7,7 @@ is cut at the default sidebar width. :func:`draw_run_options` also draws the red
 
 import bpy
 
-from . import job
+from . import compat, job
 
 
 def _range(layout, p, role):
@@ -18,6 +18,33 @@ def _range(layout, p, role):
     col.active = getattr(p, f"use_{role}_range")
     col.prop(p, f"{role}_start", text="Start")
     col.prop(p, f"{role}_end", text="End")
+
+
+def draw_beats(layout, p, scene):
+    """Where the beats come from (all but the source armature, which only the panel
+    can point at), and the edits that apply to every source."""
+    layout.prop(p, "beats_from")
+    kind = p.beats_from
+    if kind == "MUSIC":
+        layout.prop(p, "music_from", expand=True)
+        if p.music_from == "STRIP":
+            ed = scene.sequence_editor if scene is not None else None
+            if ed is not None:
+                # Empty: the first sound strip.
+                layout.prop_search(p, "sound_strip", ed, compat.all_strips_attr())
+            else:
+                layout.label(text="The sequencer has no strips", icon="INFO")
+        else:
+            layout.prop(p, "music_file")
+    elif kind == "BEATS_FILE":
+        layout.prop(p, "beats_file")
+    elif kind == "BPM":
+        layout.prop(p, "bpm")
+        layout.prop(p, "bpm_offset")
+    elif kind == "MARKERS":
+        layout.prop(p, "marker_prefix", placeholder="All markers")
+    layout.prop(p, "beat_every")
+    layout.prop(p, "nudge")
 
 
 def draw_settings(layout, p):
@@ -58,10 +85,11 @@ def draw_analysis(layout, p):
     layout.prop(p, "extend_beats")
 
 
-def draw_run_options(layout, p):
+def draw_run_options(layout, p, scene=None):
     """Every setting a run can be adjusted by (the redo panel)."""
     layout.use_property_split = True
     layout.use_property_decorate = False
+    draw_beats(layout.column(), p, scene)
     for draw in (draw_settings, draw_output, draw_analysis):
         draw(layout.column(), p)
     _range(layout.column(), p, "source")
@@ -81,13 +109,19 @@ class _Main(_Sidebar):
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
-        for role, title in (("source", "Rhythm (Source)"), ("target", "Motion (Target)")):
-            col = layout.column()
-            col.label(text=title)
-            col.prop(p, f"{role}_object", text="Armature")
-            col.prop(p, f"{role}_action", text="Action")
-            _range(col, p, role)
-        why = job.missing(job.Settings.from_props(p))
+        col = layout.column()
+        col.label(text="Rhythm (Source)")
+        draw_beats(col, p, context.scene)
+        if p.beats_from == "DANCE":
+            col.prop(p, "source_object", text="Armature")
+            col.prop(p, "source_action", text="Action")
+            _range(col, p, "source")
+        col = layout.column()
+        col.label(text="Motion (Target)")
+        col.prop(p, "target_object", text="Armature")
+        col.prop(p, "target_action", text="Action")
+        _range(col, p, "target")
+        why = job.missing(job.Settings.from_props(p), context.scene)
         if why:
             layout.label(text=why[0].upper() + why[1:], icon="INFO")
         layout.operator("anim.onbeat_transfer", icon="MOD_TIME")

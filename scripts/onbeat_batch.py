@@ -8,10 +8,16 @@ Ways to run it, with the same options as the add-on's panel:
   python scripts/onbeat_batch.py --source-bvh A.bvh --target-bvh B.bvh \\
       [--source-fps F] --out result.blend [--export-bvh OUT.bvh] [--report REPORT.json]
   python scripts/onbeat_batch.py --blend scene.blend --source OBJ --target OBJ --out result.blend
+  python scripts/onbeat_batch.py --music SONG.wav --target-bvh WALK.bvh --out result.blend
+      (or --bpm N [--offset S], --beats-file BEATS.txt; --beat-every N, --nudge S)
 
-(the last two with the ``bpy`` module from PyPI; BVH files go through Blender's own
-importer and exporter). The add-on is the installed onbeat extension when there is one,
-else the repository's addon/ folder. On failure: a message on stderr and exit status 1.
+(the last ones with the ``bpy`` module from PyPI; BVH files go through Blender's own
+importer and exporter). With --music, a real Blender (``blender -b``) puts the song in
+the saved .blend as a sound strip at the scene's start so that playback has the music;
+the bpy module has no audio, so there the report says so and the song's path is kept
+in the scene (the panel's Music > File). The add-on is the installed onbeat extension
+when there is one, else the repository's addon/ folder. On failure: a message on stderr
+and exit status 1.
 """
 
 import argparse
@@ -35,6 +41,9 @@ def parse_args(argv):
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--source", metavar="OBJ[:ACTION]", help="source armature in the open .blend")
     src.add_argument("--source-bvh", metavar="PATH", help="source motion as a BVH file")
+    src.add_argument("--music", metavar="SONG", help="beats from a sound file (WAV, FLAC, OGG)")
+    src.add_argument("--bpm", type=float, help="beats from an exact grid at this tempo")
+    src.add_argument("--beats-file", metavar="PATH", help="beat times, one per line, seconds")
     tgt = p.add_mutually_exclusive_group(required=True)
     tgt.add_argument("--target", metavar="OBJ[:ACTION]", help="target armature in the open .blend")
     tgt.add_argument("--target-bvh", metavar="PATH", help="target motion as a BVH file")
@@ -50,6 +59,11 @@ def parse_args(argv):
     )
     p.add_argument("--source-range", metavar="START:END", help="scene frames of the source to use")
     p.add_argument("--target-range", metavar="START:END", help="scene frames of the target to use")
+    p.add_argument(
+        "--offset", type=float, default=0.0, help="time of the --bpm grid's first beat, seconds"
+    )
+    p.add_argument("--beat-every", type=int, default=1, help="use every Nth beat (2: half tempo)")
+    p.add_argument("--nudge", type=float, default=0.0, help="shift every beat by S seconds")
     p.add_argument("--method", choices=["warp", "gpdm"], default="warp")
     p.add_argument(
         "--interpolation",
@@ -226,6 +240,47 @@ def export_bvh(obj, action, path, frame_range):
         raise BatchError(f"{path}: Blender's BVH exporter failed")
 
 
+def beats_settings(args):
+    """The job's "Beats From" settings for the source options."""
+    edit = {"beat_every": args.beat_every, "nudge": args.nudge}
+    if args.music:
+        path = Path(args.music)
+        if not path.is_file():
+            raise BatchError(f"{path}: no such file")
+        return {
+            "beats_from": "music",
+            "music_from": "file",
+            "music_file": str(path.resolve()),
+            **edit,
+        }
+    if args.beats_file:
+        path = Path(args.beats_file)
+        if not path.is_file():
+            raise BatchError(f"{path}: no such file")
+        return {"beats_from": "beats_file", "beats_file": str(path.resolve()), **edit}
+    if args.bpm is not None:
+        return {"beats_from": "bpm", "bpm": args.bpm, "bpm_offset": args.offset, **edit}
+    return {"beats_from": "dance", **edit}
+
+
+def put_music(scene, addon, song):
+    """The song as a sound strip at the scene's start (a real Blender), else its path kept
+    in the scene's onbeat settings (the bpy module has no audio). Returns what was done."""
+    path = str(Path(song).resolve())
+    p = scene.onbeat
+    p.beats_from, p.music_from, p.music_file = "MUSIC", "FILE", path
+    try:
+        strip = addon.compat.new_sound_strip(scene, Path(path).stem, path, scene.frame_start)
+    except (RuntimeError, AttributeError) as exc:
+        return {
+            "path": path,
+            "sound_strip": None,
+            "note": f"no sound strip made ({exc}); the song's path is kept in the scene",
+        }
+    p.music_from, p.sound_strip = "STRIP", strip.name
+    return {"path": path, "sound_strip": strip.name}
+
+
 def run(argv):
     args = parse_args(argv)
     import bpy  # first: it makes Blender's own modules importable
@@ -240,7 +295,7 @@ def run(argv):
             bpy.ops.wm.open_mainfile(filepath=str(Path(args.blend).resolve()))
         except RuntimeError as exc:
             raise BatchError(f"{args.blend}: Blender could not open it: {exc}") from None
-    elif args.source_bvh and args.target_bvh:
+    elif args.target_bvh and not args.source:
         # An empty scene, keeping the preferences: read_factory_settings() would turn
         # the installed extension (and its native wheel) off.
         bpy.ops.wm.read_homefile(use_empty=True)
@@ -253,17 +308,27 @@ def run(argv):
             scene.render.fps = args.scene_fps or max(1, int(round(fps)))
             scene.render.fps_base = 1.0
             source, source_action = import_bvh(args.source_bvh, args.source_fps, tmp), None
-        else:
+        elif args.source:
             source, source_action = find_object(args.source, "source")
+        else:
+            source, source_action = None, None
+            if args.target_bvh and not args.blend:
+                fps = args.target_fps or 1.0 / bvh_frame_time(args.target_bvh)
+                scene.render.fps = args.scene_fps or max(1, int(round(fps)))
+                scene.render.fps_base = 1.0
         if args.target_bvh:
             target, target_action = import_bvh(args.target_bvh, args.target_fps, tmp), None
         else:
             target, target_action = find_object(args.target, "target")
 
-    if source.type != "ARMATURE" or target.type != "ARMATURE":
-        bad = source if source.type != "ARMATURE" else target
-        raise BatchError(f"'{bad.name}' is a {bad.type.lower()}, not an armature")
+    beats = beats_settings(args)
+    music = put_music(scene, addon, args.music) if args.music else None
+    if source is not None and source.type != "ARMATURE":
+        raise BatchError(f"'{source.name}' is a {source.type.lower()}, not an armature")
+    if target.type != "ARMATURE":
+        raise BatchError(f"'{target.name}' is a {target.type.lower()}, not an armature")
     settings = addon.job.Settings(
+        **beats,
         source_object=source,
         source_action=source_action,
         source_range=_range(args.source_range, "source") if args.source_range else None,
@@ -290,6 +355,10 @@ def run(argv):
     except addon.job.OnbeatUserError as exc:
         raise BatchError(str(exc)) from None
     report = run.report
+    if music is not None:
+        report["music"] = music
+        if music["sound_strip"] is None:
+            print(f"onbeat: {music['note']}")
     print(
         f"onbeat: new action '{run.action.name}' on '{target.name}': "
         f"{report['output_frames']} frames, "

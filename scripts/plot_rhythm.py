@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Draws a run's report (from onbeat_batch.py --report) as a PNG: the source's rhythm
-curve with its candidates and beats, the target's feature curve with its feature points,
-and a line from every feature point to the beat it was matched to.
+curve (for music: its onset envelope at the analysis rate) with its candidates and beats,
+the target's feature curve with its feature points, and a line from every feature point
+to the beat it was matched to.
 
 Usage: python scripts/plot_rhythm.py REPORT.json OUT.png
 """
@@ -28,16 +29,20 @@ def main():
     points = np.asarray(report["feature_points"], dtype=int)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(12, 6), sharex=False)
     t = np.arange(len(rc)) / fps
-    top.plot(t, rc, color="0.3", lw=1, label="rhythm curve (ST-PCA)")
-    if len(cands):
+    kind = report.get("kind") or "motion"
+    label = {"motion": "rhythm curve (ST-PCA)", "music": "onset envelope"}.get(kind, "beats")
+    top.plot(t, rc, color="0.3", lw=1, label=label)
+    if len(cands) and kind == "motion":
         top.plot(
             cands / fps, rc[np.clip(cands, 0, len(rc) - 1)], ".", color="0.6", label="candidates"
         )
     top.plot(beats / fps, rc[np.clip(beats, 0, len(rc) - 1)], "o", color="tab:red", label="beats")
     for b in beats / fps:
         top.axvline(b, color="tab:red", alpha=0.15, lw=1)
+    src = report["source"]
+    name = src.get("action") or src.get("strip") or src.get("path") or f"{src.get('bpm')} BPM"
     top.set_title(
-        f"source '{report['source']['action']}': {len(beats)} beats, "
+        f"source ({kind}) '{name}': {len(beats)} beats, "
         f"AFPR {report['afpr']:.1f} frames ({60 * fps / report['afpr']:.1f} BPM at {fps:g} fps)"
     )
     top.set_xlabel("source time (s)")

@@ -1,0 +1,162 @@
+"""Beats that do not come from a dance: music (a sound strip or a file), a beats file, a
+BPM grid or the timeline's markers. Blender I/O only: which file, which strip, which
+markers, and where source time 0 sits on the scene's timeline; decoding, beat tracking,
+thinning and shifting all happen in the native core (``onbeat_native.transfer``'s
+``source_*`` arguments).
+
+The bpy module from PyPI has no audio (no ``aud``, no sound strips can be made), so the
+sound is always decoded by the core from its path: ``bpy.path.abspath`` of the sound's
+file, or a temporary copy of a packed sound.
+"""
+
+import os
+import tempfile
+
+import bpy
+
+from . import compat, results
+
+
+class BeatSourceError(Exception):
+    """A problem with the chosen beats (message for the user)."""
+
+
+def _made_by_onbeat(scene):
+    return set(results._record(scene))
+
+
+def source_markers(scene, prefix):
+    """The markers that give beats: those whose name starts with ``prefix`` (all when it
+    is empty), never the ones onbeat made; sorted by frame, one per frame."""
+    made = _made_by_onbeat(scene)
+    frames = sorted(
+        {
+            m.frame
+            for m in scene.timeline_markers
+            if m.name.startswith(prefix) and (m.name, m.frame) not in made
+        }
+    )
+    return frames
+
+
+def sound_strip(scene, name):
+    """The sound strip called ``name``, or the first one when ``name`` is empty."""
+    strips = compat.sound_strips(scene)
+    if name:
+        for s in strips:
+            if s.name == name:
+                return s
+        raise BeatSourceError(f"there is no sound strip '{name}' in the sequencer")
+    if not strips:
+        raise BeatSourceError("the scene's sequencer has no sound strip: add one or pick a file")
+    return strips[0]
+
+
+def _file(path, what):
+    if not path:
+        raise BeatSourceError(f"choose a {what}")
+    full = bpy.path.abspath(path)
+    if not os.path.isfile(full):
+        raise BeatSourceError(f"the {what} '{full}' does not exist")
+    return full
+
+
+def missing(scene, s):
+    """Why the chosen beats cannot be used, or None (poll() and before every run)."""
+    try:
+        if s.beats_from == "music":
+            if s.music_from == "strip":
+                strip = sound_strip(scene, s.sound_strip)
+                why = compat.strip_retimed(strip)
+                if why:
+                    return f"the sound strip '{strip.name}' cannot give beats: {why}"
+            else:
+                _file(s.music_file, "sound file")
+        elif s.beats_from == "beats_file":
+            _file(s.beats_file, "beats file")
+        elif s.beats_from == "markers":
+            n = len(source_markers(scene, s.marker_prefix))
+            if n < 2:
+                which = f"starting with '{s.marker_prefix}'" if s.marker_prefix else "of yours"
+                return f"{n} timeline marker(s) {which}: at least 2 are needed"
+    except BeatSourceError as exc:
+        return str(exc)
+    return None
+
+
+class Resolved:
+    """The native source arguments (``kwargs``), the scene frame of source time 0
+    (``origin``), what to say about it in the report (``info``), and temporary files to
+    remove after the run (:meth:`close`)."""
+
+    def __init__(self, kwargs, origin, info, temp=None):
+        self.kwargs = kwargs
+        self.origin = origin
+        self.info = info
+        self._temp = temp
+
+    def close(self):
+        if self._temp is not None:
+            self._temp.cleanup()
+            self._temp = None
+
+
+def _sound_file(sound):
+    """A path the core can decode for ``sound``: its file, or a temporary copy of the
+    packed data. Returns (path, TemporaryDirectory or None)."""
+    if sound.packed_file is not None:
+        temp = tempfile.TemporaryDirectory(prefix="onbeat-sound-")
+        ext = os.path.splitext(sound.filepath)[1] or ".wav"
+        path = os.path.join(temp.name, "packed" + ext)
+        with open(path, "wb") as f:
+            f.write(sound.packed_file.data)
+        return path, temp
+    path = bpy.path.abspath(sound.filepath, library=sound.library)
+    if not os.path.isfile(path):
+        raise BeatSourceError(f"the sound '{sound.name}' has no file at '{path}'")
+    return path, None
+
+
+def resolve(scene, s, fps):
+    """The native arguments for the chosen beats (``s.beats_from`` other than "dance")."""
+    start = scene.frame_start
+    edit = {"beat_every": s.beat_every, "nudge": s.nudge}
+    if s.beats_from == "music" and s.music_from == "strip":
+        strip = sound_strip(scene, s.sound_strip)
+        why = compat.strip_retimed(strip)
+        if why:
+            raise BeatSourceError(f"the sound strip '{strip.name}' cannot give beats: {why}")
+        if strip.sound is None:
+            raise BeatSourceError(f"the sound strip '{strip.name}' has no sound")
+        path, temp = _sound_file(strip.sound)
+        # Audio time t plays at frame_start + t * fps - (frames trimmed off its start).
+        origin = strip.frame_start - compat.strip_content_start(strip)
+        info = {"kind": "music", "strip": strip.name, "path": path}
+        return Resolved({"source_music": path, **edit}, origin, info, temp)
+    if s.beats_from == "music":
+        path = _file(s.music_file, "sound file")
+        return Resolved({"source_music": path, **edit}, start, {"kind": "music", "path": path})
+    if s.beats_from == "beats_file":
+        path = _file(s.beats_file, "beats file")
+        return Resolved({"source_beats_file": path, **edit}, start, {"kind": "beats", "path": path})
+    if s.beats_from == "bpm":
+        return Resolved(
+            {"source_bpm": s.bpm, "source_offset": s.bpm_offset, **edit},
+            start,
+            {"kind": "beats", "bpm": s.bpm, "offset": s.bpm_offset},
+        )
+    if s.beats_from == "markers":
+        frames = [f for f in source_markers(scene, s.marker_prefix) if f >= start]
+        if len(frames) < 2:
+            raise BeatSourceError(
+                f"{len(frames)} timeline marker(s) at or after the scene's start frame "
+                f"{start}: at least 2 are needed"
+            )
+        times = [(f - start) / fps for f in frames]
+        end = max(scene.frame_end, frames[-1])
+        return Resolved(
+            {"source_beats": times, "source_duration": (end - start) / fps, **edit},
+            start,
+            {"kind": "beats", "markers": len(frames), "prefix": s.marker_prefix},
+        )
+    raise BeatSourceError(f"unknown beats source '{s.beats_from}'")

@@ -1,0 +1,272 @@
+"""Beats from music, a beats file, a BPM grid and markers: the binding (music_beats,
+transfer's source_* arguments) and the operator with each "Beats From" choice, on a song
+the project synthesizes (beats exactly at 0.5 + k * 60 / bpm s) and the sample walker."""
+
+import numpy as np
+import pytest
+from conftest import bpy, native_or_skip
+from helpers import bone_names, fcurve_snapshot, transfer_checked, world_positions
+
+SCENE_FPS = 30
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    nat = native_or_skip()
+    d = tmp_path_factory.mktemp("music")
+    song = d / "song120.wav"
+    nat.sample("song", str(song), bpm=120.0, seconds=16.0)
+    walker = d / "walker.bvh"
+    nat.sample("walker", str(walker), seconds=8.0)
+    truth = 0.5 + 0.5 * np.arange(31)  # beats up to half a beat before 16 s
+    beats = d / "beats.txt"
+    beats.write_text("# the song's beats\n" + "\n".join(f"{t:.6f}" for t in truth) + "\n")
+    return {"song": song, "walker": walker, "truth": truth, "beats": beats, "dir": d}
+
+
+def _fmeasure(found, truth, window=0.07):
+    hit = sum(np.any(np.abs(truth - t) <= window) for t in found)
+    p, r = hit / len(found), sum(np.any(np.abs(found - t) <= window) for t in truth) / len(truth)
+    return 2 * p * r / (p + r) if p + r else 0.0
+
+
+def test_music_beats_finds_the_songs_beats(files):
+    nat = native_or_skip()
+    m = nat.music_beats(str(files["song"]))
+    assert abs(m["tempo_bpm"] - 120.0) < 2.0
+    beats = np.asarray(m["beat_times"])
+    f = _fmeasure(beats, files["truth"])
+    lag = np.mean([min(beats - t, key=abs) for t in files["truth"][2:-2]])
+    print(f"\nmusic_beats on the 120 BPM song: F {f:.3f}, mean offset {1000 * lag:+.1f} ms")
+    assert f >= 0.95
+    assert abs(lag) < 0.01
+    assert m["meter"] in (None, 3, 4)
+    assert m["duration"] == pytest.approx(16.0, abs=1e-3)
+    assert len(m["onset"]) > 0 and m["fps"] > 0
+
+
+def test_music_beats_errors_name_the_file(files):
+    nat = native_or_skip()
+    bad = files["dir"] / "broken.wav"
+    bad.write_bytes(b"RIFF0000WAVEjunk")
+    with pytest.raises(nat.OnbeatError, match="broken.wav"):
+        nat.music_beats(str(bad))
+    with pytest.raises(nat.OnbeatError, match="nowhere.ogg"):
+        nat.music_beats(str(files["dir"] / "nowhere.ogg"))
+    with pytest.raises(nat.OnbeatError, match="tempo_range"):
+        nat.music_beats(str(files["song"]), tempo_range=(200.0, 100.0))
+
+
+def test_transfer_takes_each_kind_of_source(files):
+    nat = native_or_skip()
+    m = nat.load_motion(str(files["walker"]))
+    common = dict(
+        target_fps=m["fps"],
+        joint_names=m["joint_names"],
+        parents=m["parents"],
+        offsets=m["offsets"],
+        target_names=m["joint_names"],
+        target_root=m["root"],
+        up=m["up"],
+        motion_up=m["up"],
+    )
+    args = (m["positions"], m["rotations"], m["translations"])
+    music = nat.transfer(None, *args, source_music=str(files["song"]), **common)
+    assert music["kind"] == "music"
+    assert _fmeasure(np.asarray(music["beat_times"]), files["truth"]) >= 0.95
+    listed = nat.transfer(None, *args, source_beats=files["truth"], **common)
+    assert listed["kind"] == "beats"
+    assert np.allclose(listed["beat_times"], files["truth"])
+    filed = nat.transfer(None, *args, source_beats_file=str(files["beats"]), **common)
+    assert filed["beats"] == listed["beats"]
+    grid = nat.transfer(None, *args, source_bpm=120.0, source_offset=0.5, **common)
+    assert grid["beat_times"][:4] == pytest.approx([0.5, 1.0, 1.5, 2.0])
+    half = nat.transfer(None, *args, source_bpm=120.0, beat_every=2, nudge=0.1, **common)
+    assert half["beat_times"][:3] == pytest.approx([0.1, 1.1, 2.1])
+    assert half["tempo_bpm"] == pytest.approx(60.0)
+    # The key moments land on the grid's beats: the matched beats are grid frames.
+    for _, beat in grid["matches"]:
+        assert any(abs(beat - round(t * grid["fps"])) == 0 for t in grid["beat_times"])
+
+
+def test_transfer_source_errors_are_typed(files):
+    nat = native_or_skip()
+    m = nat.load_motion(str(files["walker"]))
+    common = dict(
+        target_fps=m["fps"],
+        joint_names=m["joint_names"],
+        parents=m["parents"],
+        offsets=m["offsets"],
+    )
+    args = (m["positions"], m["rotations"], m["translations"])
+    with pytest.raises(nat.OnbeatError, match="exactly one source"):
+        nat.transfer(None, *args, **common)
+    with pytest.raises(nat.OnbeatError, match="exactly one source"):
+        nat.transfer(None, *args, source_bpm=120.0, source_beats=[0.5, 1.0], **common)
+    with pytest.raises(nat.OnbeatError, match="source_fps"):
+        nat.transfer(m["positions"], *args, **common)
+    with pytest.raises(nat.OnbeatError, match="beat 1"):
+        nat.transfer(None, *args, source_beats=[1.0, 0.5, 2.0], **common)
+    with pytest.raises(nat.OnbeatError, match="finite"):
+        nat.transfer(None, *args, source_beats=[0.5, float("nan")], **common)
+    empty = files["dir"] / "empty.beats"
+    empty.write_text("# no beats\n")
+    with pytest.raises(nat.OnbeatError, match=r"empty.beats.*0 beat"):
+        nat.transfer(None, *args, source_beats_file=str(empty), **common)
+    bad = files["dir"] / "bad.txt"
+    bad.write_text("0.5\n1.0\noops\n")
+    with pytest.raises(nat.OnbeatError, match="line 3"):
+        nat.transfer(None, *args, source_beats_file=str(bad), **common)
+    with pytest.raises(nat.OnbeatError, match="BPM"):
+        nat.transfer(None, *args, source_bpm=-1.0, **common)
+    with pytest.raises(nat.OnbeatError, match="beat-every"):
+        nat.transfer(None, *args, source_bpm=120.0, beat_every=0, **common)
+
+
+def _scene_with_walker(files):
+    scene = bpy.context.scene
+    scene.render.fps = SCENE_FPS
+    scene.render.fps_base = 1.0
+    bpy.ops.import_anim.bvh(filepath=str(files["walker"]), use_fps_scale=True)
+    tgt = bpy.context.object
+    scene.frame_start = 1
+    scene.frame_end = 16 * SCENE_FPS
+    p = scene.onbeat
+    p.target_object = tgt
+    return tgt
+
+
+def _hits(nat, tgt, action, report):
+    """Per match: analysis frames from its beat to the nearest re-found feature point."""
+    start, end = report["output_range"]
+    pos, root = world_positions(tgt, action, range(start, end + 1))
+    feats = nat.features(
+        pos,
+        input_fps=float(SCENE_FPS),
+        fps=report["fps"],
+        preset="walk",
+        root=root,
+        names=bone_names(tgt),
+    )
+    points = np.asarray(feats["points"])
+    return [int(np.min(np.abs(points - beat))) for _, beat in report["matches"]]
+
+
+@pytest.mark.parametrize("kind", ["MUSIC", "BEATS_FILE", "BPM", "MARKERS"])
+def test_operator_with_each_beats_source(addon, files, kind):
+    nat = native_or_skip()
+    tgt = _scene_with_walker(files)
+    scene = bpy.context.scene
+    p = scene.onbeat
+    p.beats_from = kind
+    user_markers = []
+    if kind == "MUSIC":
+        p.music_from = "FILE"
+        p.music_file = str(files["song"])
+    elif kind == "BEATS_FILE":
+        p.beats_file = str(files["beats"])
+    elif kind == "BPM":
+        p.bpm, p.bpm_offset = 120.0, 0.5
+    else:
+        p.marker_prefix = "beat"
+        for k, t in enumerate(files["truth"]):
+            scene.timeline_markers.new(f"beat{k}", frame=1 + round(t * SCENE_FPS))
+        scene.timeline_markers.new("camera cut", frame=100)
+        user_markers = sorted((m.name, m.frame) for m in scene.timeline_markers)
+    original, action, report, _ = transfer_checked(addon, tgt)
+    assert report["kind"] == ("music" if kind == "MUSIC" else "beats")
+    assert report["output_range"][0] == scene.frame_start
+    found = np.asarray(report["beat_times"])
+    if kind == "BPM":
+        # The grid spans the target (8 s) and four beats more: the song's first beats.
+        assert np.allclose(found, files["truth"][: len(found)]) and found[-1] >= 8.0
+    else:
+        assert _fmeasure(found, files["truth"]) >= 0.95, found
+    d = _hits(nat, tgt, action, report)
+    within = np.mean(np.asarray(d) <= 1)
+    print(f"\n{kind}: {len(d)} matches, {100 * within:.0f} % within 1 frame ({d})")
+    assert len(d) >= 8 and within >= 0.9
+    if user_markers:
+        # The user's markers are all still there; clearing removes only onbeat's.
+        names = {m.name for m in scene.timeline_markers}
+        assert {n for n, _ in user_markers} <= names
+        assert bpy.ops.anim.onbeat_clear_markers() == {"FINISHED"}
+        assert sorted((m.name, m.frame) for m in scene.timeline_markers) == user_markers
+        # A second run (from the original again) reads the user's markers only, never
+        # onbeat's own.
+        tgt.animation_data.action = original
+        _, _, again, _ = transfer_checked(addon, tgt)
+        assert again["beat_times"] == report["beat_times"]
+
+
+def test_operator_refuses_missing_music_and_too_few_markers(addon, files):
+    native_or_skip()
+    tgt = _scene_with_walker(files)
+    scene = bpy.context.scene
+    p = scene.onbeat
+    p.beats_from = "MUSIC"
+    p.music_from = "STRIP"
+    assert not bpy.ops.anim.onbeat_transfer.poll()
+    why = addon.job.missing(addon.job.Settings.from_props(p), scene)
+    assert "sound strip" in why
+    p.music_from = "FILE"
+    p.music_file = str(files["dir"] / "nope.wav")
+    why = addon.job.missing(addon.job.Settings.from_props(p), scene)
+    assert "nope.wav" in why and "does not exist" in why
+    p.beats_from = "MARKERS"
+    scene.timeline_markers.new("only one", frame=10)
+    why = addon.job.missing(addon.job.Settings.from_props(p), scene)
+    assert "1 timeline marker" in why
+    # A file that is no music: the run fails with the file's name, nothing is left.
+    bad = files["dir"] / "fake.wav"
+    bad.write_bytes(b"RIFF0000WAVEjunk")
+    p.beats_from = "MUSIC"
+    p.music_file = str(bad)
+    before = set(bpy.data.actions)
+    original = fcurve_snapshot(tgt.animation_data.action, tgt)
+    with pytest.raises(RuntimeError, match="fake.wav"):
+        bpy.ops.anim.onbeat_transfer()
+    assert set(bpy.data.actions) == before
+    after = fcurve_snapshot(tgt.animation_data.action, tgt)
+    assert all(np.array_equal(after[k], v) for k, v in original.items())
+    assert [m.name for m in scene.timeline_markers] == ["only one"]
+
+
+def test_beats_from_choices_and_sequencer_compat(addon):
+    from onbeat_addon import compat, props
+
+    assert [i[0] for i in props.BEATS_FROM] == ["DANCE", "MUSIC", "BEATS_FILE", "BPM", "MARKERS"]
+    scene = bpy.context.scene
+    assert compat.sound_strips(scene) == []
+    scene.sequence_editor_create()
+    ed = scene.sequence_editor
+    assert hasattr(ed, compat.all_strips_attr())
+    assert compat.sound_strips(scene) == []
+
+
+def test_operator_with_a_sound_strip(addon, files):
+    """The sequencer path: the strip's sound decoded by the core from its file, its audio
+    time mapped through the strip's start. The bpy module of 4.2 cannot make sound strips
+    (no Audaspace); 4.5 and 5.0 can, without playing them."""
+    nat = native_or_skip()
+    from onbeat_addon import compat
+
+    tgt = _scene_with_walker(files)
+    scene = bpy.context.scene
+    try:
+        strip = compat.new_sound_strip(scene, "song", str(files["song"]), 10)
+    except RuntimeError as exc:
+        pytest.skip(f"this Blender cannot make sound strips: {exc}")
+    p = scene.onbeat
+    p.beats_from, p.music_from = "MUSIC", "STRIP"
+    assert compat.sound_strips(scene) == [strip]
+    _, action, report, _ = transfer_checked(addon, tgt)
+    assert report["kind"] == "music" and report["source"]["strip"] == strip.name
+    # Audio time 0 is the strip's first frame: the output starts there and every beat
+    # marker sits at 10 + t * fps.
+    assert report["output_range"][0] == 10
+    for t, frame in zip(report["beat_times"], report["beat_frames"], strict=True):
+        assert abs(frame - (10 + t * SCENE_FPS)) <= 1
+    assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
+    d = _hits(nat, tgt, action, report)
+    assert np.mean(np.asarray(d) <= 1) >= 0.9, d
