@@ -11,14 +11,14 @@
 use std::path::Path;
 
 /// A seeded xorshift64* generator (same seed, same music).
-pub struct Rng(u64);
+struct Rng(u64);
 
 impl Rng {
-    pub fn new(seed: u64) -> Self {
+    fn new(seed: u64) -> Self {
         Self(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
     }
     /// Uniform in [-1, 1).
-    pub fn next(&mut self) -> f32 {
+    fn uniform(&mut self) -> f32 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -82,7 +82,7 @@ fn snare(rate: f64, rng: &mut Rng) -> Vec<f32> {
     (0..n)
         .map(|i| {
             let t = i as f64 / rate;
-            (0.4 * rng.next() as f64 * (-t / 0.07).exp()
+            (0.4 * rng.uniform() as f64 * (-t / 0.07).exp()
                 + 0.3 * (2.0 * std::f64::consts::PI * 190.0 * t).sin() * (-t / 0.05).exp())
                 as f32
         })
@@ -95,7 +95,7 @@ fn hat(rate: f64, rng: &mut Rng) -> Vec<f32> {
     (0..n)
         .map(|i| {
             let t = i as f64 / rate;
-            let x = rng.next();
+            let x = rng.uniform();
             let d = x - prev;
             prev = x;
             0.12 * d * (-t / 0.025).exp() as f32
@@ -171,7 +171,7 @@ pub fn render(beats: &[f64], style: &Style, rate: u32, len: f64, seed: u64) -> V
     }
     if style.noise > 0.0 {
         for v in &mut buf {
-            *v += style.noise * rng.next();
+            *v += style.noise * rng.uniform();
         }
     }
     let peak = buf.iter().fold(0.0f32, |m, v| m.max(v.abs())).max(1e-9);

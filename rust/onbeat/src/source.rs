@@ -108,8 +108,8 @@ impl SourceBeats {
         Ok(beats)
     }
 
-    /// Beat times given as they are (markers, a list), checked: at least 2, finite,
-    /// >= 0, strictly increasing; `duration` (default: the last beat plus one median
+    /// Beat times given as they are (markers, a list), checked: at least 2, finite, not
+    /// negative, strictly increasing; `duration` (default: the last beat plus one median
     /// interval) at least the last beat. `name` names them in errors.
     pub fn from_times(beat_times: Vec<f64>, duration: Option<f64>, name: &str) -> Result<Self> {
         let bad = |reason: String| Error::Beats {
