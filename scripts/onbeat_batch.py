@@ -275,7 +275,8 @@ def put_music(scene, addon, song):
         return {
             "path": path,
             "sound_strip": None,
-            "note": f"no sound strip made ({exc}); the song's path is kept in the scene",
+            "note": f"no sound strip made ({' '.join(str(exc).split())}); "
+            "the song's path is kept in the scene",
         }
     p.music_from, p.sound_strip = "STRIP", strip.name
     return {"path": path, "sound_strip": strip.name}
