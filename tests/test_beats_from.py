@@ -270,3 +270,43 @@ def test_operator_with_a_sound_strip(addon, files):
     assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
     d = _hits(nat, tgt, action, report)
     assert np.mean(np.asarray(d) <= 1) >= 0.9, d
+
+
+def _batch(*args):
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    return subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "onbeat_batch.py"), *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_batch_music_bpm_and_beats_file(files, tmp_path):
+    import json
+
+    native_or_skip()
+    out, rep = tmp_path / "song.blend", tmp_path / "song.json"
+    res = _batch(
+        "--music", files["song"], "--target-bvh", files["walker"], "--out", out, "--report", rep
+    )
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    report = json.loads(rep.read_text())
+    assert report["kind"] == "music" and report["music"]["path"] == str(files["song"])
+    # A sound strip where this Blender can make one, else the report says why not.
+    assert report["music"]["sound_strip"] or "no sound strip" in report["music"]["note"]
+    assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
+    res = _batch(
+        "--bpm", 90, "--offset", 0.2, "--beat-every", 2, "--target-bvh", files["walker"],
+        "--out", out, "--report", rep,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert json.loads(rep.read_text())["tempo_bpm"] == pytest.approx(45.0)
+    bad = tmp_path / "bad.txt"
+    bad.write_text("0.5\n1.0\noops\n")
+    res = _batch("--beats-file", bad, "--target-bvh", files["walker"], "--out", out)
+    assert res.returncode == 1 and "line 3" in res.stderr, res.stderr[-2000:]
