@@ -2,6 +2,8 @@
 transfer's source_* arguments) and the operator with each "Beats From" choice, on a song
 the project synthesizes (beats exactly at 0.5 + k * 60 / bpm s) and the sample walker."""
 
+import os
+
 import numpy as np
 import pytest
 from conftest import bpy, native_or_skip
@@ -270,6 +272,13 @@ def test_operator_with_a_sound_strip(addon, files):
     assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
     d = _hits(nat, tgt, action, report)
     assert np.mean(np.asarray(d) <= 1) >= 0.9, d
+    # A packed sound is decoded from a temporary copy, removed after the run.
+    strip.sound.pack()
+    tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
+    _, _, packed, _ = transfer_checked(addon, tgt)
+    assert packed["beat_times"] == report["beat_times"]
+    assert "onbeat-sound-" in packed["source"]["path"]
+    assert not os.path.exists(packed["source"]["path"])
 
 
 def _batch(*args):
