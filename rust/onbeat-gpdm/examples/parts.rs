@@ -31,7 +31,6 @@ fn main() {
     });
     let k0 = k.clone();
     let y = DMatrix::from_fn(n, d, |i, j| ((i + 2 * j) as f64).cos());
-    let mut linv = DMatrix::zeros(n, n);
     let mut inv = DMatrix::zeros(n, n);
     let mut a = DMatrix::zeros(n, d);
     let mut g = DMatrix::zeros(n, n);
@@ -53,7 +52,7 @@ fn main() {
         cholesky_in_place(&mut k, n, &mut scratch).unwrap();
     });
     time("inverse", &mut || {
-        spd_inverse_from_cholesky(&k, n, &scratch, &mut linv, &mut inv)
+        spd_inverse_from_cholesky(&k, n, &mut scratch, &mut inv)
     });
     time("Kinv*Y", &mut || gemm(1.0, &inv, &y, 0.0, &mut a));
     time("A*A^T", &mut || gemm_nt(-0.5, &a, &a, 1.0, &mut g));

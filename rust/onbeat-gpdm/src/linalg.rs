@@ -2,31 +2,40 @@
 //!
 //! The objective needs the full inverse of two N x N kernel matrices per evaluation (its
 //! gradient contracts `K^-1` with every `dK/dtheta`), so this is the cost centre of
-//! training. nalgebra's Cholesky is unblocked and its inverse solves against a dense
-//! identity; here both are blocked so that almost all flops go through `matrixmultiply`'s
-//! packed GEMM kernel, and all storage is caller-owned so that an evaluation does not
-//! allocate.
+//! training. The factorisation and the inverse are faer's (`llt::factor::cholesky_in_place`
+//! and `llt::inverse::inverse`, sequential, on views of the caller's nalgebra storage, with
+//! the scratch memory allocated once per matrix size so that an evaluation does not
+//! allocate); the products stay on `matrixmultiply`'s packed GEMM, which nalgebra uses too.
 //!
-//! Measured against the libraries (issue 8; `cargo run --release -p onbeat-gpdm --features compare-libraries --example
-//! vs_libraries -- linalg`, factorisation + inverse on the pose kernel matrices, best /
-//! median ms, shared 2-core machine at load ~11):
-//! N = 136: ours 0.416 / 0.483, faer 0.24 0.357 / 0.634, nalgebra 1.74 / 7.9;
-//! N = 500: ours 55.1 / 85.3, faer 45.8 / 78.6, nalgebra 517 / 652;
-//! N = 1000: ours 703 / 855, faer 469 / 618, nalgebra 7695 / 10018.
-//! Accuracy `max |A A^-1 - I|` with noise precision 1e4 (late training): ours 1.1e-10 to
+//! Why faer and not the blocked Cholesky/inverse this module had before (issue 8: keep
+//! hand-written code only where it is measurably better): on the pose kernel matrices of
+//! the walk, factorisation + inverse, best / median ms on the shared 2-core machine
+//! (`cargo run --release -p onbeat-gpdm --features compare-libraries --example
+//! vs_libraries -- linalg`, which keeps the old code as `blocked.rs` for the comparison):
+//! N = 136: blocked 0.416 / 0.483, faer 0.24 0.357 / 0.634, nalgebra 1.74 / 7.9;
+//! N = 500: blocked 55.1 / 85.3, faer 45.8 / 78.6, nalgebra 517 / 652;
+//! N = 1000: blocked 703 / 855, faer 469 / 618, nalgebra 7695 / 10018.
+//! Accuracy `max |A A^-1 - I|` with noise precision 1e4 (late training): blocked 1.1e-10 to
 //! 3.2e-10, faer 7.6e-11 to 1.7e-10, nalgebra 8.5e-12 to 2.6e-11 (~1e-14 for all three at
-//! the start of training). nalgebra is 4-17x slower; faer is level at N = 136 and
-//! 1.2-1.5x faster at N >= 500, so by the issue's rule it should replace this code. A
-//! trial switch (faer's allocation-free `llt::factor::cholesky_in_place` +
-//! `llt::inverse::inverse` on this module's buffers) passed the objective and unit tests
-//! but moved the training path on the noise-free periodic test
-//! (`recovers_a_periodic_latent_structure`: held-out error 0.0319 vs 0.0604 at the PCA
-//! start, the test wants below half), so it was not made without looking into that
-//! first: this code stays for now.
+//! the start of training). nalgebra is 4-17x slower; faer is level at N = 136 and 1.2-1.5x
+//! faster at N >= 500.
+//!
+//! The objective agrees between the two implementations to rounding: on the periodic
+//! training test's data, value and gradient relative differences 4e-16 / 1.4e-15 at the PCA
+//! start and 8e-12 / 6e-10 at the trained point, where the pose noise precision sits at
+//! its bound 1e6 and `K_Y` is ill-conditioned (noise-free data). Such differences change
+//! the L-BFGS path after some 36 iterations (the trace agrees to 1e-9 until then) and the
+//! training ends in a different local optimum: neither implementation's optimum is
+//! systematically better (`tests/training.rs` documents the sweep over 24 variants of the
+//! periodic signal).
+//!
+//! A matrix that is not positive definite (a pivot `<= 0` or NaN, faer's
+//! `LltError::NonPositivePivot`) gives `None`; no regularisation is added (the jitter is
+//! the kernels' noise term, a parameter of the model).
 
 use nalgebra::DMatrix;
 
-/// Panel width of the blocked algorithms.
+/// Column-block width of [`syrk_nt`].
 const BLOCK: usize = 64;
 
 /// `C = alpha * op(A) * op(B) + beta * C` on strided column-major storage.
@@ -110,290 +119,89 @@ pub fn gemm_nt(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mu
     }
 }
 
-/// Scratch of the blocked factorisation: the inverses of the diagonal blocks of L (kept
-/// for the inverse) and a panel copy. Allocate once per matrix size.
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt;
+use faer::{MatMut, MatRef, Par};
+
+/// faer's scratch memory for the factorisation and the inverse of matrices up to
+/// `n x n`. Allocate once per matrix size.
 pub struct CholeskyScratch {
-    /// Row block I holds inv(L[I, I]) in its first `BLOCK` columns (n x BLOCK).
-    diag_inv: DMatrix<f64>,
-    /// Panel copy (n x BLOCK).
-    panel: DMatrix<f64>,
+    n: usize,
+    stack: MemBuffer,
 }
 
 impl CholeskyScratch {
     /// Scratch for matrices up to `n x n`.
     pub fn new(n: usize) -> Self {
+        let req = llt::factor::cholesky_in_place_scratch::<f64>(n, Par::Seq, Default::default())
+            .or(llt::inverse::inverse_scratch::<f64>(n, Par::Seq));
         CholeskyScratch {
-            diag_inv: DMatrix::zeros(n.max(1), BLOCK),
-            panel: DMatrix::zeros(n.max(1), BLOCK),
+            n,
+            stack: MemBuffer::new(req),
         }
     }
 }
 
-/// Unblocked Cholesky of the `nb x nb` diagonal block at `k0` (in place, lower).
-fn factor_diagonal_block(data: &mut [f64], ld: usize, k0: usize, nb: usize) -> Option<f64> {
-    let mut logdet = 0.0;
-    let k1 = k0 + nb;
-    for j in k0..k1 {
-        let ajj = data[j + j * ld];
-        if ajj.is_nan() || ajj <= 0.0 {
-            return None;
-        }
-        let ljj = ajj.sqrt();
-        logdet += 2.0 * ljj.ln();
-        data[j + j * ld] = ljj;
-        let inv = 1.0 / ljj;
-        for v in &mut data[j + 1 + j * ld..k1 + j * ld] {
-            *v *= inv;
-        }
-        for c in j + 1..k1 {
-            let f = data[c + j * ld];
-            if f != 0.0 {
-                let (left, right) = data.split_at_mut(c * ld);
-                let src = &left[c + j * ld..k1 + j * ld];
-                let dst = &mut right[c..k1];
-                for (d, s) in dst.iter_mut().zip(src) {
-                    *d -= f * s;
-                }
-            }
-        }
-    }
-    Some(logdet)
+/// The leading `n x n` block of a column-major matrix as a faer view.
+fn block_mut(a: &mut DMatrix<f64>, n: usize) -> MatMut<'_, f64> {
+    let ld = a.nrows();
+    assert!(n <= ld && n <= a.ncols());
+    let len = if n == 0 { 0 } else { ld * (n - 1) + n };
+    MatMut::from_column_major_slice_with_stride_mut(&mut a.as_mut_slice()[..len], n, n, ld)
 }
 
-/// Inverse of the lower triangular `nb x nb` block of `data` at `k0` into rows
-/// `k0..k0+nb`, columns `0..nb` of `out` (zero above the diagonal).
-fn invert_diagonal_block(data: &[f64], ld: usize, k0: usize, nb: usize, out: &mut DMatrix<f64>) {
-    let ldo = out.nrows();
-    let o = out.as_mut_slice();
-    for j in 0..nb {
-        let col = &mut o[k0 + j * ldo..k0 + nb + j * ldo];
-        col.fill(0.0);
-        col[j] = 1.0;
-        for k in j..nb {
-            let vk = col[k] / data[k0 + k + (k0 + k) * ld];
-            col[k] = vk;
-            if vk != 0.0 {
-                let lcol = &data[k0 + k + 1 + (k0 + k) * ld..k0 + nb + (k0 + k) * ld];
-                for (c, lv) in col[k + 1..].iter_mut().zip(lcol) {
-                    *c -= vk * lv;
-                }
-            }
-        }
-    }
+fn block_ref(a: &DMatrix<f64>, n: usize) -> MatRef<'_, f64> {
+    let ld = a.nrows();
+    assert!(n <= ld && n <= a.ncols());
+    let len = if n == 0 { 0 } else { ld * (n - 1) + n };
+    MatRef::from_column_major_slice_with_stride(&a.as_slice()[..len], n, n, ld)
 }
 
 /// In-place lower Cholesky factorisation of the leading `n x n` block of `a`
-/// (column-major, leading dimension `a.nrows()`); the strict upper triangle is left as is.
-/// Returns the log-determinant, or `None` when the matrix is not positive definite.
-///
-/// Blocked right-looking: only the `BLOCK x BLOCK` diagonal blocks are factorised and
-/// inverted unblocked; the panel solve `L21 = A21 inv(L11)^T` and the trailing update
-/// `A22 -= L21 L21^T` are GEMMs.
+/// (column-major, leading dimension `a.nrows()`); only the lower triangle is read, the
+/// strict upper one is scratch. Returns the log-determinant, or `None` when the matrix
+/// is not positive definite.
 pub fn cholesky_in_place(
     a: &mut DMatrix<f64>,
     n: usize,
     scratch: &mut CholeskyScratch,
 ) -> Option<f64> {
-    let ld = a.nrows();
-    assert!(n <= ld && n <= a.ncols() && n <= scratch.panel.nrows());
-    let data = a.as_mut_slice();
-    let mut logdet = 0.0;
-    let mut k0 = 0;
-    let ldp = scratch.panel.nrows();
-    while k0 < n {
-        let k1 = (k0 + BLOCK).min(n);
-        let nb = k1 - k0;
-        logdet += factor_diagonal_block(data, ld, k0, nb)?;
-        invert_diagonal_block(data, ld, k0, nb, &mut scratch.diag_inv);
-        if k1 < n {
-            let m = n - k1;
-            // Panel copy, then L21 = A21 inv(L11)^T.
-            {
-                let p = scratch.panel.as_mut_slice();
-                for c in 0..nb {
-                    p[c * ldp..c * ldp + m]
-                        .copy_from_slice(&data[k1 + (k0 + c) * ld..n + (k0 + c) * ld]);
-                }
-            }
-            let ldd = scratch.diag_inv.nrows();
-            let base = data.as_mut_ptr();
-            // SAFETY: panel and diag_inv are separate allocations; the output is the
-            // panel's rows of `a`; the trailing update reads columns k0..k1 and writes
-            // columns k1..n of `a`, disjoint regions; all inside the n x n block.
-            unsafe {
-                dgemm_raw(
-                    m,
-                    nb,
-                    nb,
-                    1.0,
-                    scratch.panel.as_ptr(),
-                    1,
-                    ldp as isize,
-                    scratch.diag_inv.as_ptr().add(k0),
-                    ldd as isize,
-                    1,
-                    0.0,
-                    base.add(k1 + k0 * ld),
-                    1,
-                    ld as isize,
-                );
-                let l21 = base.add(k1 + k0 * ld) as *const f64;
-                dgemm_raw(
-                    m,
-                    m,
-                    nb,
-                    -1.0,
-                    l21,
-                    1,
-                    ld as isize,
-                    l21,
-                    ld as isize,
-                    1,
-                    1.0,
-                    base.add(k1 + k1 * ld),
-                    1,
-                    ld as isize,
-                );
-            }
-        }
-        k0 = k1;
-    }
-    Some(logdet)
+    assert!(
+        n <= scratch.n,
+        "scratch for {} x {}, matrix {n} x {n}",
+        scratch.n,
+        scratch.n
+    );
+    let mut l = block_mut(a, n);
+    let stack = MemStack::new(&mut scratch.stack);
+    llt::factor::cholesky_in_place(
+        l.as_mut(),
+        Default::default(),
+        Par::Seq,
+        stack,
+        Default::default(),
+    )
+    .ok()?;
+    Some((0..n).map(|i| 2.0 * l[(i, i)].ln()).sum())
 }
 
-/// Inverse of an SPD matrix from its lower Cholesky factor `l` (leading `n x n` block)
-/// and the scratch of that factorisation: `inv = L^-T L^-1`. `linv` ends up holding `L^-1`.
+/// Inverse of an SPD matrix from its lower Cholesky factor `l` (leading `n x n` block,
+/// from [`cholesky_in_place`] with the same scratch size): `inv = L^-T L^-1`, full
+/// (both triangles) in the leading `n x n` block of `inv`.
 pub fn spd_inverse_from_cholesky(
     l: &DMatrix<f64>,
     n: usize,
-    scratch: &CholeskyScratch,
-    linv: &mut DMatrix<f64>,
+    scratch: &mut CholeskyScratch,
     inv: &mut DMatrix<f64>,
 ) {
-    let ld = l.nrows();
-    let ldi = linv.nrows();
-    assert!(n <= ldi && inv.nrows() == ldi);
-    let ldd = scratch.diag_inv.nrows();
-    let dinv = scratch.diag_inv.as_ptr();
-    let lp = l.as_ptr();
-    // Blocked forward substitution L Z = I, one column block J at a time:
-    // Z[J,J] = inv(L[J,J]); below, R = -L[.., J] Z[J,J], then for each row block I:
-    // Z[I,J] = inv(L[I,I]) R[I] and R[below I] -= L[below I, I] Z[I,J].
-    {
-        let li = linv.as_mut_slice();
-        for j in 0..n {
-            li[j * ldi..j * ldi + n].fill(0.0);
-        }
-    }
-    let mut tmp = [0.0f64; BLOCK * BLOCK];
-    let lip = linv.as_mut_ptr();
-    let mut j0 = 0;
-    while j0 < n {
-        let j1 = (j0 + BLOCK).min(n);
-        let nj = j1 - j0;
-        // SAFETY: every pointer below addresses the n x n leading blocks of l, linv,
-        // diag_inv (n x BLOCK) or the local tmp (BLOCK x BLOCK); outputs never overlap
-        // their inputs (different matrices, or disjoint row ranges of linv).
-        unsafe {
-            for c in 0..nj {
-                for r in c..nj {
-                    *lip.add(j0 + r + (j0 + c) * ldi) = *dinv.add(j0 + r + c * ldd);
-                }
-            }
-            if j1 < n {
-                dgemm_raw(
-                    n - j1,
-                    nj,
-                    nj,
-                    -1.0,
-                    lp.add(j1 + j0 * ld),
-                    1,
-                    ld as isize,
-                    lip.add(j0 + j0 * ldi),
-                    1,
-                    ldi as isize,
-                    0.0,
-                    lip.add(j1 + j0 * ldi),
-                    1,
-                    ldi as isize,
-                );
-            }
-            let mut i0 = j1;
-            while i0 < n {
-                let i1 = (i0 + BLOCK).min(n);
-                let ni = i1 - i0;
-                for c in 0..nj {
-                    for r in 0..ni {
-                        tmp[r + c * BLOCK] = *lip.add(i0 + r + (j0 + c) * ldi);
-                    }
-                }
-                dgemm_raw(
-                    ni,
-                    nj,
-                    ni,
-                    1.0,
-                    dinv.add(i0),
-                    1,
-                    ldd as isize,
-                    tmp.as_ptr(),
-                    1,
-                    BLOCK as isize,
-                    0.0,
-                    lip.add(i0 + j0 * ldi),
-                    1,
-                    ldi as isize,
-                );
-                if i1 < n {
-                    dgemm_raw(
-                        n - i1,
-                        nj,
-                        ni,
-                        -1.0,
-                        lp.add(i1 + i0 * ld),
-                        1,
-                        ld as isize,
-                        lip.add(i0 + j0 * ldi),
-                        1,
-                        ldi as isize,
-                        1.0,
-                        lip.add(i1 + j0 * ldi),
-                        1,
-                        ldi as isize,
-                    );
-                }
-                i0 = i1;
-            }
-        }
-        j0 = j1;
-    }
-    // inv = L^-T L^-1, lower triangle by column blocks, then mirrored:
-    // inv[J.., J] = (L^-1[J.., J..])^T L^-1[J.., J] (rows of L^-1 above J vanish in J).
-    let lip = linv.as_ptr();
-    let ip = inv.as_mut_ptr();
-    let mut j0 = 0;
-    while j0 < n {
-        let j1 = (j0 + BLOCK).min(n);
-        // SAFETY: linv and inv are distinct matrices; all indices are inside n x n.
-        unsafe {
-            dgemm_raw(
-                n - j0,
-                j1 - j0,
-                n - j0,
-                1.0,
-                lip.add(j0 + j0 * ldi),
-                ldi as isize,
-                1,
-                lip.add(j0 + j0 * ldi),
-                1,
-                ldi as isize,
-                0.0,
-                ip.add(j0 + j0 * ldi),
-                1,
-                ldi as isize,
-            );
-        }
-        j0 = j1;
-    }
+    assert!(
+        n <= scratch.n,
+        "scratch for {} x {}, matrix {n} x {n}",
+        scratch.n,
+        scratch.n
+    );
+    let stack = MemStack::new(&mut scratch.stack);
+    llt::inverse::inverse(block_mut(inv, n), block_ref(l, n), Par::Seq, stack);
     mirror_lower_block(inv, n);
 }
 
@@ -451,10 +259,12 @@ mod tests {
     }
 
     #[test]
-    fn blocked_cholesky_and_inverse_match_nalgebra() {
+    fn cholesky_and_inverse_match_nalgebra() {
         for n in [1, 5, 64, 65, 150, 200] {
             let a = spd(n);
-            let mut l = a.clone();
+            // A larger storage than the block, as the objective's buffers may be.
+            let mut l = DMatrix::from_element(n + 3, n + 2, f64::NAN);
+            l.view_mut((0, 0), (n, n)).copy_from(&a);
             let mut scratch = CholeskyScratch::new(n);
             let logdet = cholesky_in_place(&mut l, n, &mut scratch).unwrap();
             let reference = a.clone().cholesky().unwrap();
@@ -466,9 +276,9 @@ mod tests {
             }
             let det_ref: f64 = (0..n).map(|i| 2.0 * lref[(i, i)].ln()).sum();
             assert!((logdet - det_ref).abs() < 1e-9);
-            let mut linv = DMatrix::zeros(n, n);
-            let mut inv = DMatrix::zeros(n, n);
-            spd_inverse_from_cholesky(&l, n, &scratch, &mut linv, &mut inv);
+            let mut inv = DMatrix::zeros(n + 3, n + 3);
+            spd_inverse_from_cholesky(&l, n, &mut scratch, &mut inv);
+            let inv = inv.view((0, 0), (n, n)).clone_owned();
             let err = (&a * &inv - DMatrix::identity(n, n)).amax();
             assert!(err < 1e-9, "n={n} err={err}");
             let b = DMatrix::from_fn(n, 7, |i, j| ((i * 3 + j * 5) % 11) as f64 - 5.0);
@@ -480,8 +290,10 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_rejects_indefinite() {
+    fn cholesky_rejects_indefinite_and_nan() {
         let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(cholesky_in_place(&mut a, 2, &mut CholeskyScratch::new(2)).is_none());
+        let mut a = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, f64::NAN]);
         assert!(cholesky_in_place(&mut a, 2, &mut CholeskyScratch::new(2)).is_none());
     }
 }

@@ -129,9 +129,8 @@ impl Gpdm {
         let mut scratch = CholeskyScratch::new(n);
         cholesky_in_place(&mut k, n, &mut scratch)
             .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
-        let mut linv = DMatrix::zeros(n, n);
         let mut kinv = DMatrix::zeros(n, n);
-        spd_inverse_from_cholesky(&k, n, &scratch, &mut linv, &mut kinv);
+        spd_inverse_from_cholesky(&k, n, &mut scratch, &mut kinv);
         let mut alpha = DMatrix::zeros(n, d);
         gemm(1.0, &kinv, &y, 0.0, &mut alpha);
         // Dynamics: K_X over x_1..x_{N-1}, B = K_X^-1 X_out.
@@ -151,9 +150,8 @@ impl Gpdm {
         let mut scratch_x = CholeskyScratch::new(m);
         cholesky_in_place(&mut kx, m, &mut scratch_x)
             .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
-        let mut linv_x = DMatrix::zeros(m, m);
         let mut kinv_x = DMatrix::zeros(m, m);
-        spd_inverse_from_cholesky(&kx, m, &scratch_x, &mut linv_x, &mut kinv_x);
+        spd_inverse_from_cholesky(&kx, m, &mut scratch_x, &mut kinv_x);
         let x_out = latent.rows(1, m).clone_owned();
         let mut dyn_b = DMatrix::zeros(m, q);
         gemm(1.0, &kinv_x, &x_out, 0.0, &mut dyn_b);

@@ -15,8 +15,9 @@
 //! The optimisation variables are packed as `[X (column-major N x d), ln pose params (3),
 //! ln dynamics params (4)]`; the scales `w` are held fixed here and updated in closed form
 //! by the trainer. One evaluation costs two Cholesky factorisations and two SPD inverses
-//! (`~ 2 N^3` flops in total with the blocked inverse) plus `~ 4 N^2 D` for the pose
-//! data term; every buffer lives in [`Objective`] so evaluations do not allocate.
+//! (`~ N^3` flops for each pair: a third each for `L`, `L^-1` and `L^-T L^-1`) plus
+//! `~ 4 N^2 D` for the pose data term; every buffer lives in [`Objective`] so evaluations
+//! do not allocate.
 
 use crate::error::GpdmError;
 use crate::kernels::{flushed_exp, DynamicsKernel, PoseKernel};
@@ -57,8 +58,6 @@ struct PoseWs {
     k: DMatrix<f64>,
     /// K_Y^-1, then G_Y = dL/dK_Y.
     kinv: DMatrix<f64>,
-    /// L^-1 scratch.
-    linv: DMatrix<f64>,
     /// K_Y^-1 Y W, N x D.
     a: DMatrix<f64>,
     chol: CholeskyScratch,
@@ -72,7 +71,6 @@ struct DynWs {
     dot: DMatrix<f64>,
     k: DMatrix<f64>,
     kinv: DMatrix<f64>,
-    linv: DMatrix<f64>,
     x_in: DMatrix<f64>,
     x_out: DMatrix<f64>,
     /// K_X^-1 X_out.
@@ -223,7 +221,6 @@ impl Objective {
                 rbf: DMatrix::zeros(n, n),
                 k: DMatrix::zeros(n, n),
                 kinv: DMatrix::zeros(n, n),
-                linv: DMatrix::zeros(n, n),
                 a: DMatrix::zeros(n, d),
                 chol: CholeskyScratch::new(n),
                 grad: vec![0.0; len],
@@ -233,7 +230,6 @@ impl Objective {
                 dot: DMatrix::zeros(m, m),
                 k: DMatrix::zeros(m, m),
                 kinv: DMatrix::zeros(m, m),
-                linv: DMatrix::zeros(m, m),
                 x_in: DMatrix::zeros(m, q),
                 x_out: DMatrix::zeros(m, q),
                 b: DMatrix::zeros(m, q),
@@ -507,7 +503,7 @@ fn pose_term(
     }
     let logdet = cholesky_in_place(&mut ws.k, n, &mut ws.chol)
         .ok_or(GpdmError::NotPositiveDefinite { which: "pose" })?;
-    spd_inverse_from_cholesky(&ws.k, n, &ws.chol, &mut ws.linv, &mut ws.kinv);
+    spd_inverse_from_cholesky(&ws.k, n, &mut ws.chol, &mut ws.kinv);
     gemm(1.0, &ws.kinv, yw, 0.0, &mut ws.a);
     let mut fit = 0.0;
     for k in 0..d {
@@ -610,7 +606,7 @@ fn dynamics_term(
     }
     let logdet = cholesky_in_place(&mut ws.k, m, &mut ws.chol)
         .ok_or(GpdmError::NotPositiveDefinite { which: "dynamics" })?;
-    spd_inverse_from_cholesky(&ws.k, m, &ws.chol, &mut ws.linv, &mut ws.kinv);
+    spd_inverse_from_cholesky(&ws.k, m, &mut ws.chol, &mut ws.kinv);
     gemm(1.0, &ws.kinv, &ws.x_out, 0.0, &mut ws.b);
     let fit: f64 = ws.x_out.iter().zip(ws.b.iter()).map(|(u, v)| u * v).sum();
     let x1_sq: f64 = (0..q).map(|c| xs[c * n] * xs[c * n]).sum();

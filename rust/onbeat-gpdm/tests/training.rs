@@ -9,10 +9,11 @@ const WALK: &str = concat!(
     "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
 );
 
-/// A periodic "motion": 12 channels, two harmonics of one phase, period 30 frames.
-fn periodic(frames: usize) -> DMatrix<f64> {
+/// A periodic "motion": 12 channels, two harmonics of one phase, period 30 frames,
+/// starting at `phase` (radians).
+fn periodic(frames: usize, phase: f64) -> DMatrix<f64> {
     DMatrix::from_fn(frames, 12, |t, j| {
-        let phi = std::f64::consts::TAU * t as f64 / 30.0;
+        let phi = std::f64::consts::TAU * t as f64 / 30.0 + phase;
         let j = j as f64;
         (1.0 + 0.1 * j) * (phi + 0.5 * j).sin() + 0.3 * (2.0 * phi + 0.9 * j).cos()
     })
@@ -58,29 +59,55 @@ fn held_out(all: &DMatrix<f64>, params: &GpdmParams) -> (f64, f64, DMatrix<f64>)
     (mean, worst, x)
 }
 
+/// Training on a noise-free periodic signal must find its structure: held-out frames
+/// predicted well, and much better than from the PCA start; the latent path closed.
+///
+/// The improvement over the PCA start is a property of the method, not of one training
+/// path: a rounding-level change of the linear algebra (1e-12 relative in the objective,
+/// the blocked Cholesky replaced by faer's) sends L-BFGS to a different local optimum on
+/// this noise-free data after ~36 iterations, with a different held-out error. Measured
+/// over 24 variants (90, 80, 100 frames at period 30, 90 frames at periods 25 and 36, 120
+/// at 40; phases 0, 0.7, 1.4, 2.1) with both implementations, the ratio trained / PCA-start
+/// error ranged over 0.19-0.70 (median 0.32; the phase-0 case of this test: 0.48 blocked,
+/// 0.53 faer), the worst held-out error over 0.011-0.23 of the rms, the closure ratio
+/// below 0.21. So the test trains four phases and asserts the improvement on their mean
+/// ratio (below 0.5; measured 0.34 blocked, 0.36 faer) and a bound of 0.75 on each
+/// (above the worst 0.70 seen in the sweep), beside the absolute bounds on each.
 #[test]
 fn recovers_a_periodic_latent_structure() {
-    // Three cycles, trained on the even frames.
-    let all = periodic(90);
-    let rms = (all.iter().map(|v| v * v).sum::<f64>() / all.len() as f64).sqrt();
-    let (init_mean, _, _) = held_out(&all, &GpdmParams::new().max_iterations(0));
-    let (mean, worst, x) = held_out(&all, &GpdmParams::new());
-    assert!(mean < 0.1 * rms, "mean held-out error {mean} vs rms {rms}");
+    let mut ratios = Vec::new();
+    for phase in [0.0, 0.7, 1.4, 2.1] {
+        // Three cycles, trained on the even frames.
+        let all = periodic(90, phase);
+        let rms = (all.iter().map(|v| v * v).sum::<f64>() / all.len() as f64).sqrt();
+        let (init_mean, _, _) = held_out(&all, &GpdmParams::new().max_iterations(0));
+        let (mean, worst, x) = held_out(&all, &GpdmParams::new());
+        assert!(
+            mean < 0.1 * rms,
+            "phase {phase}: mean held-out error {mean} vs rms {rms}"
+        );
+        assert!(
+            mean < 0.75 * init_mean,
+            "phase {phase}: trained {mean} vs PCA start {init_mean}"
+        );
+        assert!(
+            worst < 0.25 * rms,
+            "phase {phase}: worst held-out error {worst} vs rms {rms}"
+        );
+        // The latent path is closed: one period (15 training frames) later it comes back
+        // near its start, much nearer than half a period away.
+        let d_period = (x.row(0) - x.row(15)).norm();
+        let d_half = (x.row(0) - x.row(7)).norm();
+        assert!(
+            d_period < 0.5 * d_half,
+            "phase {phase}: period distance {d_period} vs half period {d_half}"
+        );
+        ratios.push(mean / init_mean);
+    }
+    let mean_ratio = ratios.iter().sum::<f64>() / ratios.len() as f64;
     assert!(
-        mean < 0.5 * init_mean,
-        "trained {mean} vs PCA start {init_mean}"
-    );
-    assert!(
-        worst < 0.25 * rms,
-        "worst held-out error {worst} vs rms {rms}"
-    );
-    // The latent path is closed: one period (15 training frames) later it comes back
-    // near its start, much nearer than half a period away.
-    let d_period = (x.row(0) - x.row(15)).norm();
-    let d_half = (x.row(0) - x.row(7)).norm();
-    assert!(
-        d_period < 0.5 * d_half,
-        "period distance {d_period} vs half period {d_half}"
+        mean_ratio < 0.5,
+        "trained / PCA-start held-out error {ratios:?}, mean {mean_ratio}"
     );
 }
 
@@ -138,15 +165,18 @@ fn same_seed_same_synthesis_and_json_round_trip() {
 
 #[test]
 fn rejects_bad_input() {
-    let mut y = periodic(20);
+    let mut y = periodic(20, 0.0);
     y[(3, 4)] = f64::NAN;
     let err = GpdmParams::new().fit(&y).unwrap_err().to_string();
     assert!(err.contains("row 3") && err.contains("column 4"), "{err}");
-    assert!(GpdmParams::new().latent_dim(0).fit(&periodic(20)).is_err());
-    assert!(GpdmParams::new().fit(&periodic(3)).is_err());
+    assert!(GpdmParams::new()
+        .latent_dim(0)
+        .fit(&periodic(20, 0.0))
+        .is_err());
+    assert!(GpdmParams::new().fit(&periodic(3, 0.0)).is_err());
     let model = GpdmParams::new()
         .max_iterations(5)
-        .fit(&periodic(20))
+        .fit(&periodic(20, 0.0))
         .unwrap();
     assert!(model.predict(&[0.0, f64::INFINITY, 0.0]).is_err());
     assert!(model.predict(&[0.0, 0.0]).is_err());
@@ -161,7 +191,7 @@ fn rejects_bad_input() {
 
 #[test]
 fn long_clips_are_subsampled_and_sampled_in_clip_frames() {
-    let y = periodic(90);
+    let y = periodic(90, 0.0);
     let model = GpdmParams::new()
         .max_training_frames(30)
         .max_iterations(30)

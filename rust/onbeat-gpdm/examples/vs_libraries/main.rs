@@ -1,14 +1,16 @@
-//! Our L-BFGS (`lbfgs.rs`) and Cholesky/SPD inverse (`linalg.rs`) against the libraries
-//! that could replace them, on the same work (issue 8). Run with `--release`:
+//! Our L-BFGS (`lbfgs.rs`) and the Cholesky/SPD inverse against the libraries that could
+//! replace them, on the same work (issue 8). Run with `--release`:
 //!
 //! `cargo run --release -p onbeat-gpdm --example vs_libraries [-- linalg|lbfgs] [-- N...]`
 //!
 //! 1. Cholesky + SPD inverse at N = 136, 500, 1000 (default) on the GPDM's pose kernel
 //!    matrices (RBF on the PCA latent points of the walk, as at the start of training;
 //!    and the same with noise precision 1e4, the ill-conditioned matrices of late
-//!    training): ours (blocked, on matrixmultiply, caller-owned storage), nalgebra's
-//!    `Cholesky::new(..).inverse()`, faer's `llt(..).inverse()` (sequential, as the
-//!    objective calls it). Best and median wall time of repeated runs, and the accuracy
+//!    training): the blocked code `linalg.rs` had before (`blocked.rs`, on
+//!    matrixmultiply, caller-owned storage), `linalg.rs` now (faer's in-place
+//!    factorisation and inverse on caller-owned storage, what the objective runs),
+//!    faer's allocating `llt(..).inverse()` (sequential), nalgebra's
+//!    `Cholesky::new(..).inverse()`. Best and median wall time of repeated runs, and the accuracy
 //!    `max |A A^-1 - I|`.
 //! 2. L-BFGS on the GPDM objective (the walk at N = 136 and its 500-frame extension,
 //!    PCA start, default kernels, memory 10, c1 = 1e-4, c2 = 0.9): ours (bounded, strong
@@ -22,6 +24,8 @@
 //!    separately; a one-point cache makes a cost+gradient pair at the same point one
 //!    evaluation, so the counts compare the work done).
 
+mod blocked;
+
 use argmin::core::{CostFunction, Executor, Gradient, State};
 use argmin::solver::linesearch::MoreThuenteLineSearch;
 use argmin::solver::quasinewton::LBFGS;
@@ -30,7 +34,7 @@ use nalgebra::DMatrix;
 use onbeat_gpdm::init::{centre, pca_latent};
 use onbeat_gpdm::kernels::{PARAM_MAX, PARAM_MIN};
 use onbeat_gpdm::lbfgs::{Lbfgs, LbfgsOptions};
-use onbeat_gpdm::linalg::{cholesky_in_place, spd_inverse_from_cholesky, CholeskyScratch};
+use onbeat_gpdm::linalg;
 use onbeat_gpdm::objective::{pack, Objective};
 use onbeat_gpdm::{read_matrix_csv, DynamicsKernel, PoseKernel};
 use std::cell::RefCell;
@@ -90,8 +94,10 @@ fn time(reps: usize, mut f: impl FnMut()) -> (f64, f64) {
 
 fn linalg(walk: &DMatrix<f64>, sizes: &[usize]) {
     println!("## Cholesky + SPD inverse (ms best / median; max |A A^-1 - I|)");
-    println!("| N | kernel | ours | nalgebra | faer | error ours | nalgebra | faer |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!(
+        "| N | kernel | blocked | linalg.rs (faer) | nalgebra | faer llt | error blocked | linalg.rs | nalgebra | faer llt |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for &n in sizes {
         let (yc, _) = centre(&training_set(walk, n));
         let x = pca_latent(&yc, 3).expect("pca");
@@ -102,15 +108,22 @@ fn linalg(walk: &DMatrix<f64>, sizes: &[usize]) {
             };
             let a = pose_kernel_matrix(&x, &k);
             let reps = (4e9 / (n as f64).powi(3)).clamp(5.0, 400.0) as usize;
-            // Ours: storage allocated once, as the objective does.
+            // Storage allocated once, as the objective does.
             let mut l = a.clone();
-            let mut scratch = CholeskyScratch::new(n);
+            let mut scratch = blocked::CholeskyScratch::new(n);
             let mut linv = DMatrix::zeros(n, n);
             let mut ours = DMatrix::zeros(n, n);
             let t_ours = time(reps, || {
                 l.copy_from(&a);
-                cholesky_in_place(&mut l, n, &mut scratch).expect("spd");
-                spd_inverse_from_cholesky(&l, n, &scratch, &mut linv, &mut ours);
+                blocked::cholesky_in_place(&mut l, n, &mut scratch).expect("spd");
+                blocked::spd_inverse_from_cholesky(&l, n, &scratch, &mut linv, &mut ours);
+            });
+            let mut scratch = linalg::CholeskyScratch::new(n);
+            let mut now = DMatrix::zeros(n, n);
+            let t_now = time(reps, || {
+                l.copy_from(&a);
+                linalg::cholesky_in_place(&mut l, n, &mut scratch).expect("spd");
+                linalg::spd_inverse_from_cholesky(&l, n, &mut scratch, &mut now);
             });
             let mut na = DMatrix::zeros(n, n);
             let t_na = time(reps, || {
@@ -123,14 +136,17 @@ fn linalg(walk: &DMatrix<f64>, sizes: &[usize]) {
             });
             let fi_n = DMatrix::from_fn(n, n, |i, j| fi[(i, j)]);
             println!(
-                "| {n} | {label} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.1e} | {:.1e} | {:.1e} |",
+                "| {n} | {label} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.3} / {:.3} | {:.1e} | {:.1e} | {:.1e} | {:.1e} |",
                 t_ours.0 * 1e3,
                 t_ours.1 * 1e3,
+                t_now.0 * 1e3,
+                t_now.1 * 1e3,
                 t_na.0 * 1e3,
                 t_na.1 * 1e3,
                 t_fa.0 * 1e3,
                 t_fa.1 * 1e3,
                 inverse_error(&a, &ours),
+                inverse_error(&a, &now),
                 inverse_error(&a, &na),
                 inverse_error(&a, &fi_n),
             );
