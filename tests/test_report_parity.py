@@ -11,6 +11,8 @@ from test_cli_parity import cli
 
 # Keys that name the inputs or time the run: the same keys, not the same values.
 NAMES_AND_TIMES = {"source", "target", "seconds"}
+# The same inside the nested summaries.
+NESTED_TIMES = {"gpdm.training_seconds"}
 # The re-timed channels: the CLI writes them to its BVH instead.
 CHANNELS = {"rotations", "translations"}
 
@@ -43,7 +45,9 @@ def binding_transfer(nat, source, target, **options):
 
 
 def assert_same_value(key, a, b):
-    if isinstance(b, dict):
+    if key in NESTED_TIMES:
+        assert isinstance(a, float) and isinstance(b, float), key
+    elif isinstance(b, dict):
         assert a.keys() == b.keys(), key
         for k in b:
             assert_same_value(f"{key}.{k}", a[k], b[k])
@@ -55,20 +59,10 @@ def assert_same_value(key, a, b):
         )
 
 
-@pytest.mark.parametrize(
-    "method",
-    [
-        "warp",
-        pytest.param(
-            "gpdm",
-            marks=pytest.mark.xfail(
-                reason="open: the GPDM's per-frame variance differs between the CLI and the "
-                "binding by up to 3e-6 on values of ~1e-6 (first seen on the merged main)",
-                strict=False,
-            ),
-        ),
-    ],
-)
+# gpdm: GPDM training amplifies rounding-level input differences into another local
+# optimum, so this case needs the binding's target motion to be the loader's bit for bit
+# (it was not: the quaternions were normalised again, moving their last bits).
+@pytest.mark.parametrize("method", ["warp", "gpdm"])
 def test_binding_result_is_the_cli_report(tmp_path, method):
     nat = native_or_skip()
     dancer, walker = tmp_path / "dancer.bvh", tmp_path / "walker.bvh"

@@ -207,7 +207,16 @@ pub fn motion_from_arrays(m: MotionArrays, what: &str) -> Result<Motion, InputEr
                     m.names[j]
                 ));
             }
-            rotations.push(UnitQuaternion::from_quaternion(q));
+            // A quaternion that is unit to rounding is kept bit for bit: normalising it
+            // again moves its last bits, and GPDM training amplifies such differences
+            // (1e-16 in the target's rotations gave another local optimum and variances
+            // differing by 3e-6 from the CLI's on the same file). Anything else, e.g.
+            // Blender's f32 keys, is normalised.
+            rotations.push(if (norm - 1.0).abs() <= 4.0 * f64::EPSILON {
+                UnitQuaternion::new_unchecked(q)
+            } else {
+                UnitQuaternion::from_quaternion(q)
+            });
         }
         poses.push(Pose {
             translations,
@@ -320,5 +329,40 @@ mod tests {
         let (back, tra) = motion_to_arrays(&m);
         assert_eq!(tra.dim(), (3, 2, 3));
         assert!((back[[2, 1, 0]] - h).abs() < 1e-12 && (back[[2, 1, 3]] - h).abs() < 1e-12);
+    }
+
+    /// The loader's motion through `motion_to_arrays` and back is the same motion, bit
+    /// for bit (the binding's transfer must see what the CLI sees); a quaternion off unit
+    /// length is still normalised.
+    #[test]
+    fn unit_rotations_round_trip_exactly_and_others_are_normalised() {
+        let frames = 200;
+        let mut rot = identity(frames, 2);
+        let mut expected = Vec::new();
+        for f in 0..frames {
+            let t = f as f64;
+            let q = UnitQuaternion::from_euler_angles(0.37 * t, -0.11 * t + 0.3, 0.05 * t * t);
+            for (k, v) in [q.w, q.i, q.j, q.k].into_iter().enumerate() {
+                rot[[f, 1, k]] = v;
+            }
+            expected.push(q);
+        }
+        // Normalising again would have moved some of them (what the test guards against).
+        let moved = expected
+            .iter()
+            .filter(|q| UnitQuaternion::from_quaternion(*q.quaternion()) != **q)
+            .count();
+        assert!(moved > 0);
+        let m = motion(vec![-1, 0], &rot).unwrap();
+        for (f, q) in expected.iter().enumerate() {
+            assert_eq!(
+                m.poses[f].rotations[1].quaternion(),
+                q.quaternion(),
+                "frame {f}"
+            );
+        }
+        rot[[0, 1, 0]] = 2.0;
+        let m = motion(vec![-1, 0], &rot).unwrap();
+        assert!((m.poses[0].rotations[1].quaternion().norm() - 1.0).abs() < 1e-15);
     }
 }
