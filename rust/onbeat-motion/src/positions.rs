@@ -72,3 +72,192 @@ impl JointPositions {
         out
     }
 }
+
+/// Why joint positions cannot be analysed. Every variant names the problem: the counts,
+/// the rate, or the frame, joint and value of the first non-finite position.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PositionsError {
+    /// No joints, no frames, an incomplete last frame or a root that is not a joint.
+    #[error("malformed joint positions: {0}")]
+    Malformed(String),
+    /// The frame rate is not a positive finite number.
+    #[error("invalid frame rate {fps}: it must be positive and finite")]
+    BadFps { fps: f64 },
+    /// A position is NaN or infinite.
+    #[error("non-finite position {value:?} at frame {frame}, joint {joint} (`{name}`)")]
+    NonFinite {
+        frame: usize,
+        joint: usize,
+        name: String,
+        value: [f64; 3],
+    },
+}
+
+impl JointPositions {
+    /// Checks everything the analysis stages rely on (at least one joint and one frame,
+    /// whole frames, a root among the joints, a positive finite rate, finite values) and
+    /// returns the positions as [`ValidPositions`], which the stages take. This is the one
+    /// place joint positions are checked: from a file (after FK), from Blender (the
+    /// binding) or built by code.
+    pub fn check(self) -> Result<ValidPositions, PositionsError> {
+        self.check_ref()?;
+        Ok(ValidPositions(self))
+    }
+
+    /// The checks of [`JointPositions::check`], without taking the positions.
+    pub fn check_ref(&self) -> Result<(), PositionsError> {
+        let bad = |m: String| Err(PositionsError::Malformed(m));
+        let joints = self.joints();
+        if joints == 0 {
+            return bad("no joints".into());
+        }
+        if !self.data.len().is_multiple_of(joints) {
+            return bad(format!(
+                "{} positions is not a whole number of frames of {joints} joints",
+                self.data.len()
+            ));
+        }
+        if self.data.is_empty() {
+            return bad("no frames".into());
+        }
+        if self.root >= joints {
+            return bad(format!(
+                "root index {} is not one of the {joints} joints",
+                self.root
+            ));
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0) {
+            return Err(PositionsError::BadFps { fps: self.fps });
+        }
+        if let Some(k) = self
+            .data
+            .iter()
+            .position(|v| !v.iter().all(|x| x.is_finite()))
+        {
+            let v = self.data[k];
+            return Err(PositionsError::NonFinite {
+                frame: k / joints,
+                joint: k % joints,
+                name: self.names[k % joints].clone(),
+                value: [v.x, v.y, v.z],
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Joint positions that passed [`JointPositions::check`]: a type that proves it, so that
+/// no stage checks them again. Read them through `Deref` (`positions.fps`,
+/// `positions.frame(i)`); they cannot be changed in place, only taken back with
+/// [`ValidPositions::into_inner`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ValidPositions(JointPositions);
+
+impl std::ops::Deref for ValidPositions {
+    type Target = JointPositions;
+    fn deref(&self) -> &JointPositions {
+        &self.0
+    }
+}
+
+impl ValidPositions {
+    /// The positions, no longer marked as checked.
+    pub fn into_inner(self) -> JointPositions {
+        self.0
+    }
+
+    /// The positions at `fps` (positive and finite: a checked rate), linearly interpolated
+    /// between frames, on the same timeline (frame 0 at time 0, the last output frame at or
+    /// before the last input frame); unchanged when already at that rate (within 1e-9).
+    /// Positions of a rigid skeleton between two close frames: a [`crate::Motion`] is
+    /// better resampled by slerp before FK ([`crate::Motion::resample`]). Interpolating
+    /// finite values gives finite values, so the result needs no new check.
+    pub fn at_rate(&self, fps: f64) -> ValidPositions {
+        debug_assert!(fps.is_finite() && fps > 0.0, "rate {fps}");
+        let p = &self.0;
+        if (p.fps - fps).abs() <= 1e-9 * fps {
+            return self.clone();
+        }
+        let joints = p.joints();
+        let n = p.frames();
+        let duration = (n - 1) as f64 / p.fps;
+        let out_frames = (duration * fps + 1e-9).floor() as usize + 1;
+        let mut data = Vec::with_capacity(out_frames * joints);
+        for k in 0..out_frames {
+            let f = (k as f64 / fps * p.fps).min((n - 1) as f64);
+            let i = (f.floor() as usize).min(n - 1);
+            let j = (i + 1).min(n - 1);
+            let u = f - i as f64;
+            let (a, b) = (p.frame(i), p.frame(j));
+            data.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * u));
+        }
+        ValidPositions(JointPositions {
+            fps,
+            up: p.up,
+            root: p.root,
+            names: p.names.clone(),
+            data,
+        })
+    }
+
+    /// [`JointPositions::without_root_horizontal`], still checked (a translation of finite
+    /// values).
+    pub fn without_root_horizontal(&self) -> ValidPositions {
+        ValidPositions(self.0.without_root_horizontal())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_joints(fps: f64, frames: usize) -> JointPositions {
+        JointPositions {
+            fps,
+            up: Axis::Y,
+            root: 0,
+            names: vec!["hip".into(), "hand".into()],
+            data: (0..frames)
+                .flat_map(|i| {
+                    let t = i as f64 / fps;
+                    [Vector3::new(t, 0.0, 0.0), Vector3::new(t, 1.0, 2.0 * t)]
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn bad_positions_are_named() {
+        let mut p = two_joints(30.0, 10);
+        p.data[7].y = f64::NAN;
+        let e = p.check().unwrap_err();
+        assert!(
+            matches!(&e, PositionsError::NonFinite { frame: 3, joint: 1, name, .. } if name == "hand"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("frame 3") && e.to_string().contains("hand"));
+        let mut p = two_joints(30.0, 10);
+        p.data.pop();
+        assert!(matches!(p.check(), Err(PositionsError::Malformed(_))));
+        let mut p = two_joints(30.0, 10);
+        p.data.clear();
+        assert!(matches!(p.check(), Err(PositionsError::Malformed(_))));
+        let mut p = two_joints(30.0, 10);
+        p.root = 2;
+        assert!(matches!(p.check(), Err(PositionsError::Malformed(_))));
+        let p = two_joints(0.0, 10);
+        assert_eq!(p.check(), Err(PositionsError::BadFps { fps: 0.0 }));
+    }
+
+    #[test]
+    fn resampling_keeps_the_timeline() {
+        let p = two_joints(120.0, 121).check().unwrap();
+        let q = p.at_rate(30.0);
+        assert_eq!(q.frames(), 31);
+        for k in 0..31 {
+            let t = k as f64 / 30.0;
+            assert!((q.frame(k)[1] - Vector3::new(t, 1.0, 2.0 * t)).norm() < 1e-12);
+        }
+        assert_eq!(q.at_rate(30.0), q);
+    }
+}
