@@ -23,4 +23,4 @@ mod pace;
 pub use dp::{match_cost, match_points};
 pub use error::{MatchError, Sequence};
 pub use extend::extend_beats;
-pub use pace::{match_points_paced, paced_cost, PaceParams, Paced};
+pub use pace::{match_points_paced, paced_cost, PaceParams, Paced, ValidPaceParams};

@@ -67,9 +67,13 @@ impl Default for PaceParams {
 }
 
 impl PaceParams {
-    /// Checks the bounds and weights: finite, `0 < min_speed <= 1 <= max_speed`, weights
-    /// `>= 0`.
-    pub fn check(&self) -> Result<(), MatchError> {
+    /// Checks the bounds and weights (finite, `0 < min_speed <= 1 <= max_speed`, weights
+    /// `>= 0`) and returns the [`ValidPaceParams`] that [`match_points_paced`] takes.
+    ///
+    /// The workspace's convention (onbeat-params' `ParamGuard`) but without `check_ref`:
+    /// the fields are public (plain data that the tests build with struct update syntax),
+    /// so the checked form is a copy, not a view.
+    pub fn check(self) -> Result<ValidPaceParams, MatchError> {
         let ok = self.min_speed.is_finite()
             && self.max_speed.is_finite()
             && self.min_speed > 0.0
@@ -90,7 +94,18 @@ impl PaceParams {
                 return Err(MatchError::BadWeight { name, value: w });
             }
         }
-        Ok(())
+        Ok(ValidPaceParams(self))
+    }
+}
+
+/// [`PaceParams`] that passed [`PaceParams::check`] (read through `Deref`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValidPaceParams(PaceParams);
+
+impl std::ops::Deref for ValidPaceParams {
+    type Target = PaceParams;
+    fn deref(&self) -> &PaceParams {
+        &self.0
     }
 }
 
@@ -195,18 +210,17 @@ struct Cell {
 pub fn match_points_paced(
     beats: &[usize],
     points: &[usize],
-    params: &PaceParams,
+    params: &ValidPaceParams,
 ) -> Result<Paced, MatchError> {
     check(beats, Sequence::Beats)?;
     check(points, Sequence::FeaturePoints)?;
-    params.check()?;
     if params.output_end.is_none() && beats.len() < points.len() {
         return Err(MatchError::TooFewBeats {
             beats: beats.len(),
             points: points.len(),
         });
     }
-    let mut p = *params;
+    let mut p: PaceParams = **params;
     let mut widened = false;
     // Widening stops once the bounds admit every speed the beats can give (one frame per
     // beat interval at least, the whole target at most).
@@ -334,7 +348,8 @@ mod tests {
         // the paced match takes every other beat (0.83x) instead.
         let beats: Vec<usize> = (0..20).map(|k| 12 * k).collect();
         let points: Vec<usize> = (0..6).map(|k| 20 * k).collect();
-        let paced = match_points_paced(&beats, &points, &PaceParams::default()).unwrap();
+        let paced =
+            match_points_paced(&beats, &points, &PaceParams::default().check().unwrap()).unwrap();
         assert!(!paced.widened);
         for w in paced.pairs.windows(2) {
             let s = (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64;
@@ -351,7 +366,12 @@ mod tests {
     #[test]
     fn bounds_are_widened_only_when_nothing_fits() {
         // Two points 10 frames apart, beats 40 apart: speed 0.25 at best.
-        let paced = match_points_paced(&[0, 40, 80], &[0, 10], &PaceParams::default()).unwrap();
+        let paced = match_points_paced(
+            &[0, 40, 80],
+            &[0, 10],
+            &PaceParams::default().check().unwrap(),
+        )
+        .unwrap();
         assert!(paced.widened && paced.min_speed <= 0.25);
         assert_eq!(paced.pairs, vec![(0, 0), (10, 40)]);
     }
@@ -364,11 +384,11 @@ mod tests {
             output_end: Some(45),
             ..PaceParams::default()
         };
-        let paced = match_points_paced(&beats, &points, &p).unwrap();
+        let paced = match_points_paced(&beats, &points, &p.check().unwrap()).unwrap();
         assert_eq!(paced.pairs.len(), 5);
         assert!(paced.pairs.iter().all(|&(v, u)| v == u));
         assert!(
-            match_points_paced(&beats, &points, &PaceParams::default()).is_err(),
+            match_points_paced(&beats, &points, &PaceParams::default().check().unwrap()).is_err(),
             "all points must be matched without an output end"
         );
     }
@@ -379,14 +399,12 @@ mod tests {
             min_speed: 1.2,
             ..PaceParams::default()
         };
-        let e = match_points_paced(&[1, 2], &[1], &p)
-            .unwrap_err()
-            .to_string();
+        let e = p.check().unwrap_err().to_string();
         assert!(e.contains("speed"), "{e}");
         let p = PaceParams {
             change_weight: f64::NAN,
             ..PaceParams::default()
         };
-        assert!(match_points_paced(&[1, 2], &[1], &p).is_err());
+        assert!(p.check().is_err());
     }
 }

@@ -191,7 +191,7 @@ fn paced_dp_equals_brute_force_on_random_cases() {
             output_end,
             ..PaceParams::default()
         };
-        let Ok(paced) = match_points_paced(&beats, &points, &params) else {
+        let Ok(paced) = match_points_paced(&beats, &points, &params.check().unwrap()) else {
             assert!(output_end.is_none() && m < n, "case {case}");
             continue;
         };
