@@ -34,11 +34,12 @@ use crate::lbfgs::{Lbfgs, LbfgsOptions, StopReason};
 use crate::model::{matrix_to_rows, neighbour_correlation, Gpdm, GpdmModel};
 use crate::objective::{pack, unpack, Objective};
 use nalgebra::DMatrix;
+use onbeat_params::ParamGuard;
 use std::time::Instant;
 
-/// Learning parameters (validated by [`GpdmParams::fit`]).
+/// Checked learning parameters ([`GpdmParams::check`]): the type that trains.
 #[derive(Clone, Debug, PartialEq)]
-pub struct GpdmParams {
+pub struct ValidGpdmParams {
     latent_dim: usize,
     balanced: bool,
     max_iterations: usize,
@@ -51,9 +52,14 @@ pub struct GpdmParams {
     parallel: Option<bool>,
 }
 
+/// Learning parameters (unchecked: setters that cannot fail; [`GpdmParams::check`] makes
+/// the [`ValidGpdmParams`] that train, the convention of [`onbeat_params::ParamGuard`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GpdmParams(ValidGpdmParams);
+
 impl Default for GpdmParams {
     fn default() -> Self {
-        GpdmParams {
+        GpdmParams(ValidGpdmParams {
             latent_dim: 3,
             balanced: false,
             max_iterations: 1000,
@@ -64,7 +70,7 @@ impl Default for GpdmParams {
             min_neighbour_correlation: 0.9,
             max_training_frames: 1000,
             parallel: None,
-        }
+        })
     }
 }
 
@@ -76,51 +82,51 @@ impl GpdmParams {
 
     /// Latent dimension d (>= 1).
     pub fn latent_dim(mut self, d: usize) -> Self {
-        self.latent_dim = d;
+        self.0.latent_dim = d;
         self
     }
 
     /// Balanced GPDM: weight the dynamics term by D/d (smoother latent paths).
     pub fn balanced(mut self, on: bool) -> Self {
-        self.balanced = on;
+        self.0.balanced = on;
         self
     }
 
     /// Total L-BFGS iteration budget (0 = return the initial point).
     pub fn max_iterations(mut self, n: usize) -> Self {
-        self.max_iterations = n;
+        self.0.max_iterations = n;
         self
     }
 
     /// L-BFGS iterations between two closed-form W steps (>= 1).
     pub fn cycle_iterations(mut self, n: usize) -> Self {
-        self.cycle_iterations = n;
+        self.0.cycle_iterations = n;
         self
     }
 
     /// Relative objective decrease per cycle below which training stops (>= 0; 0 runs
     /// the whole budget).
     pub fn tolerance(mut self, t: f64) -> Self {
-        self.tolerance = t;
+        self.0.tolerance = t;
         self
     }
 
     /// L-BFGS memory (>= 1).
     pub fn memory(mut self, m: usize) -> Self {
-        self.memory = m;
+        self.0.memory = m;
         self
     }
 
     /// Whether to run the W steps (off: W = 1 throughout, for comparisons).
     pub fn optimize_scales(mut self, on: bool) -> Self {
-        self.optimize_scales = on;
+        self.0.optimize_scales = on;
         self
     }
 
     /// Overfitting guard: stop (keeping the previous cycle) when the mean pose-kernel
     /// correlation of consecutive latent points falls below this (in [0, 1); 0 = off).
     pub fn min_neighbour_correlation(mut self, c: f64) -> Self {
-        self.min_neighbour_correlation = c;
+        self.0.min_neighbour_correlation = c;
         self
     }
 
@@ -129,7 +135,7 @@ impl GpdmParams {
     /// and `O(N^2)` memory per evaluation (measured in the crate README: N = 1000 is
     /// about 50x the cost of N = 136 per evaluation). Must be >= 3.
     pub fn max_training_frames(mut self, n: usize) -> Self {
-        self.max_training_frames = n;
+        self.0.max_training_frames = n;
         self
     }
 
@@ -137,11 +143,75 @@ impl GpdmParams {
     /// [`Objective::set_parallel`]; same result). Unset (the default), the trainer
     /// measures both and uses the faster ([`Objective::set_auto_threads`]).
     pub fn parallel(mut self, on: bool) -> Self {
-        self.parallel = Some(on);
+        self.0.parallel = Some(on);
         self
     }
 
-    fn validate(&self, y: &DMatrix<f64>) -> Result<(), GpdmError> {
+    /// Checks the parameters (see [`onbeat_params::ParamGuard`]).
+    pub fn check(self) -> Result<ValidGpdmParams, GpdmError> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks the parameters and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidGpdmParams, GpdmError> {
+        ParamGuard::check_ref(self)
+    }
+
+    /// Checks the parameters, then [`ValidGpdmParams::fit`].
+    pub fn fit(&self, y: &DMatrix<f64>) -> Result<Gpdm, GpdmError> {
+        self.check_ref()?.fit(y)
+    }
+}
+
+impl ParamGuard for GpdmParams {
+    type Checked = ValidGpdmParams;
+    type Error = GpdmError;
+
+    fn check_ref(&self) -> Result<&ValidGpdmParams, GpdmError> {
+        let p = &self.0;
+        if p.latent_dim == 0 {
+            return Err(GpdmError::InvalidParameter {
+                name: "latent_dim",
+                problem: "must be at least 1".into(),
+            });
+        }
+        if p.cycle_iterations == 0 || p.memory == 0 {
+            return Err(GpdmError::InvalidParameter {
+                name: "cycle_iterations/memory",
+                problem: "must be at least 1".into(),
+            });
+        }
+        if p.max_training_frames < 3 {
+            return Err(GpdmError::InvalidParameter {
+                name: "max_training_frames",
+                problem: format!("{} is below 3", p.max_training_frames),
+            });
+        }
+        if !(0.0..1.0).contains(&p.min_neighbour_correlation) {
+            return Err(GpdmError::InvalidParameter {
+                name: "min_neighbour_correlation",
+                problem: format!("{} is not in [0, 1)", p.min_neighbour_correlation),
+            });
+        }
+        if !(p.tolerance.is_finite() && p.tolerance >= 0.0) {
+            return Err(GpdmError::InvalidParameter {
+                name: "tolerance",
+                problem: format!("{} is not a finite number >= 0", p.tolerance),
+            });
+        }
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidGpdmParams, GpdmError> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidGpdmParams {
+    /// The training data's own checks: finite values, enough frames for the latent
+    /// dimension.
+    fn check_data(&self, y: &DMatrix<f64>) -> Result<(), GpdmError> {
         for j in 0..y.ncols() {
             if let Some(i) = y.column(j).iter().position(|v| !v.is_finite()) {
                 return Err(GpdmError::NonFinite {
@@ -150,36 +220,6 @@ impl GpdmParams {
                     column: j,
                 });
             }
-        }
-        if self.latent_dim == 0 {
-            return Err(GpdmError::InvalidParameter {
-                name: "latent_dim",
-                problem: "must be at least 1".into(),
-            });
-        }
-        if self.cycle_iterations == 0 || self.memory == 0 {
-            return Err(GpdmError::InvalidParameter {
-                name: "cycle_iterations/memory",
-                problem: "must be at least 1".into(),
-            });
-        }
-        if self.max_training_frames < 3 {
-            return Err(GpdmError::InvalidParameter {
-                name: "max_training_frames",
-                problem: format!("{} is below 3", self.max_training_frames),
-            });
-        }
-        if !(0.0..1.0).contains(&self.min_neighbour_correlation) {
-            return Err(GpdmError::InvalidParameter {
-                name: "min_neighbour_correlation",
-                problem: format!("{} is not in [0, 1)", self.min_neighbour_correlation),
-            });
-        }
-        if !(self.tolerance.is_finite() && self.tolerance >= 0.0) {
-            return Err(GpdmError::InvalidParameter {
-                name: "tolerance",
-                problem: format!("{} is not a finite number >= 0", self.tolerance),
-            });
         }
         if y.nrows() < self.latent_dim + 2 || y.nrows() < 3 {
             return Err(GpdmError::Shape(format!(
@@ -193,7 +233,7 @@ impl GpdmParams {
 
     /// Learn a GPDM of the poses `y` (N x D, one frame a row, not necessarily centred).
     pub fn fit(&self, y: &DMatrix<f64>) -> Result<Gpdm, GpdmError> {
-        self.validate(y)?;
+        self.check_data(y)?;
         let start = Instant::now();
         let stride = y.nrows().div_ceil(self.max_training_frames).max(1);
         let subsampled;

@@ -35,12 +35,14 @@ use crate::error::GpdmError;
 use crate::linalg::gemm;
 use crate::model::Gpdm;
 use nalgebra::DMatrix;
+use onbeat_params::ParamGuard;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// HMC sampler settings (builder; validated when sampling).
+/// Checked HMC sampler settings ([`SegmentSampler::check`]): the type that samples, so
+/// that a clip's segments (one `sample_times` call each) never re-check them.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SegmentSampler {
+pub struct ValidSegmentSampler {
     seed: u64,
     samples: usize,
     burn_in: usize,
@@ -52,9 +54,15 @@ pub struct SegmentSampler {
     dynamics_weight: f64,
 }
 
+/// HMC sampler settings (unchecked; setters that cannot fail, [`SegmentSampler::check`]
+/// makes the [`ValidSegmentSampler`] that samples; the crate-wide convention of
+/// [`onbeat_params::ParamGuard`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentSampler(ValidSegmentSampler);
+
 impl Default for SegmentSampler {
     fn default() -> Self {
-        SegmentSampler {
+        SegmentSampler(ValidSegmentSampler {
             seed: 0,
             samples: 60,
             burn_in: 20,
@@ -64,7 +72,7 @@ impl Default for SegmentSampler {
             smooth_scale: 0.2,
             reliability_weight: 1.0,
             dynamics_weight: 1.0,
-        }
+        })
     }
 }
 
@@ -84,81 +92,131 @@ impl SegmentSampler {
     }
     /// Seed of the generator.
     pub fn seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
+        self.0.seed = seed;
         self
     }
     /// Samples averaged (>= 1).
     pub fn samples(mut self, n: usize) -> Self {
-        self.samples = n;
+        self.0.samples = n;
         self
     }
     /// Samples discarded first.
     pub fn burn_in(mut self, n: usize) -> Self {
-        self.burn_in = n;
+        self.0.burn_in = n;
         self
     }
     /// Leapfrog steps per proposal (>= 1).
     pub fn leapfrog_steps(mut self, n: usize) -> Self {
-        self.leapfrog_steps = n;
+        self.0.leapfrog_steps = n;
         self
     }
     /// Leapfrog step size in whitened units (> 0).
     pub fn step_size(mut self, eps: f64) -> Self {
-        self.step_size = eps;
+        self.0.step_size = eps;
         self
     }
     /// `tau` as a fraction of the mean anchor step (> 0).
     pub fn anchor_scale(mut self, s: f64) -> Self {
-        self.anchor_scale = s;
+        self.0.anchor_scale = s;
         self
     }
     /// `tau_a` as a fraction of the mean anchor step (> 0).
     pub fn smooth_scale(mut self, s: f64) -> Self {
-        self.smooth_scale = s;
+        self.0.smooth_scale = s;
         self
     }
     /// Weight `rho` of the reliability term (>= 0).
     pub fn reliability_weight(mut self, w: f64) -> Self {
-        self.reliability_weight = w;
+        self.0.reliability_weight = w;
         self
     }
 
     /// Weight of the time-scaled dynamics term (>= 0; 0 = off, see the module doc).
     pub fn dynamics_weight(mut self, w: f64) -> Self {
-        self.dynamics_weight = w;
+        self.0.dynamics_weight = w;
         self
     }
 
-    fn validate(&self) -> Result<(), GpdmError> {
+    /// Checks the settings (see [`onbeat_params::ParamGuard`]).
+    pub fn check(self) -> Result<ValidSegmentSampler, GpdmError> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks the settings and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidSegmentSampler, GpdmError> {
+        ParamGuard::check_ref(self)
+    }
+
+    /// Latent point of (fractional) clip frame `t` on the learned path
+    /// ([`ValidSegmentSampler::path_point`]).
+    pub fn path_point(gpdm: &Gpdm, t: f64) -> Vec<f64> {
+        ValidSegmentSampler::path_point(gpdm, t)
+    }
+
+    /// Checks the settings once, then [`ValidSegmentSampler::sample`].
+    pub fn sample(
+        &self,
+        gpdm: &Gpdm,
+        from: f64,
+        to: f64,
+        frames: usize,
+        stream: u64,
+    ) -> Result<SegmentSample, GpdmError> {
+        self.check_ref()?.sample(gpdm, from, to, frames, stream)
+    }
+
+    /// Checks the settings once, then [`ValidSegmentSampler::sample_path`].
+    pub fn sample_path(
+        &self,
+        gpdm: &Gpdm,
+        keys: &[(f64, usize)],
+    ) -> Result<DMatrix<f64>, GpdmError> {
+        self.check_ref()?.sample_path(gpdm, keys)
+    }
+}
+
+impl ParamGuard for SegmentSampler {
+    type Checked = ValidSegmentSampler;
+    type Error = GpdmError;
+
+    fn check_ref(&self) -> Result<&ValidSegmentSampler, GpdmError> {
+        let p = &self.0;
         let bad =
             |name: &'static str, problem: String| GpdmError::InvalidParameter { name, problem };
-        if self.samples == 0 || self.leapfrog_steps == 0 {
+        if p.samples == 0 || p.leapfrog_steps == 0 {
             return Err(bad("samples/leapfrog_steps", "must be at least 1".into()));
         }
         for (name, v) in [
-            ("step_size", self.step_size),
-            ("anchor_scale", self.anchor_scale),
-            ("smooth_scale", self.smooth_scale),
+            ("step_size", p.step_size),
+            ("anchor_scale", p.anchor_scale),
+            ("smooth_scale", p.smooth_scale),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(bad(name, format!("{v} is not positive and finite")));
             }
         }
-        if !(self.dynamics_weight.is_finite() && self.dynamics_weight >= 0.0) {
+        if !(p.dynamics_weight.is_finite() && p.dynamics_weight >= 0.0) {
             return Err(bad(
                 "dynamics_weight",
-                format!("{} is not finite and >= 0", self.dynamics_weight),
+                format!("{} is not finite and >= 0", p.dynamics_weight),
             ));
         }
-        if !(self.reliability_weight.is_finite() && self.reliability_weight >= 0.0) {
+        if !(p.reliability_weight.is_finite() && p.reliability_weight >= 0.0) {
             return Err(bad(
                 "reliability_weight",
-                format!("{} is not finite and >= 0", self.reliability_weight),
+                format!("{} is not finite and >= 0", p.reliability_weight),
             ));
         }
-        Ok(())
+        Ok(p)
     }
 
+    fn check(self) -> Result<ValidSegmentSampler, GpdmError> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidSegmentSampler {
     /// Latent point of (fractional) clip frame `t` on the learned path (clip frames are
     /// training frames times the model's frame stride).
     pub fn path_point(gpdm: &Gpdm, t: f64) -> Vec<f64> {
@@ -182,7 +240,6 @@ impl SegmentSampler {
         frames: usize,
         stream: u64,
     ) -> Result<SegmentSample, GpdmError> {
-        self.validate()?;
         let last = gpdm.last_clip_frame();
         for (name, t) in [("from", from), ("to", to)] {
             if !(t.is_finite() && (0.0..=last).contains(&t)) {
@@ -214,7 +271,6 @@ impl SegmentSampler {
         times: &[f64],
         stream: u64,
     ) -> Result<SegmentSample, GpdmError> {
-        self.validate()?;
         let frames = times.len();
         if frames < 2 {
             return Err(GpdmError::InvalidParameter {
@@ -260,7 +316,6 @@ impl SegmentSampler {
         rates: &[f64],
         stream: u64,
     ) -> Result<SegmentSample, GpdmError> {
-        self.validate()?;
         let (frames, q) = anchors.shape();
         if frames < 2 || q != gpdm.latent_dim() || rates.len() + 1 != frames {
             return Err(GpdmError::InvalidParameter {

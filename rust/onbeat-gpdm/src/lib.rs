@@ -21,8 +21,8 @@ pub mod objective;
 
 pub use csv::{parse_matrix_csv, read_matrix_csv};
 pub use error::GpdmError;
-pub use fit::GpdmParams;
-pub use hmc::SegmentSampler;
+pub use fit::{GpdmParams, ValidGpdmParams};
+pub use hmc::{SegmentSampler, ValidSegmentSampler};
 pub use kernels::{DynamicsKernel, PoseKernel};
 pub use model::{Gpdm, GpdmModel};
 pub use objective::Objective;

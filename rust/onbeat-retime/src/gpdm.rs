@@ -238,10 +238,13 @@ pub fn retime_gpdm(
     params: &GpdmRetimeParams,
 ) -> Result<GpdmRetimed, GpdmRetimeError> {
     let r = params.fps;
-    let (sampler, follow_map) = (&params.sampler, params.follow_map);
     if matches.is_empty() {
         return Err(GpdmRetimeError::NoMatches);
     }
+    // Both parameter sets checked once, before any work: every segment below samples
+    // with the checked sampler and never re-checks it.
+    let model = params.model.check_ref()?;
+    let (sampler, follow_map) = (params.sampler.check_ref()?, params.follow_map);
     let at_r = target.resample(r)?;
     let up = target.up.unit();
     let encoding = ChannelEncoding::fit(&at_r, up)?;
@@ -251,7 +254,7 @@ pub fn retime_gpdm(
     for (k, s) in scales.iter().enumerate() {
         y.column_mut(k).unscale_mut(*s);
     }
-    let gpdm = onbeat_progress::span("GPDM training", 0.0, 0.85, || params.model.fit(&y))?;
+    let gpdm = onbeat_progress::span("GPDM training", 0.0, 0.85, || model.fit(&y))?;
 
     // Time map and the target frame (at R) shown at every output frame (at R).
     let pairs: Vec<(f64, f64)> = matches

@@ -52,8 +52,9 @@ pub fn warp_motion(target: &Motion, map: &TimeMap, params: &WarpParams) -> Resul
     }
     // A tolerance so that a duration of exactly k frames is not lost to rounding.
     let frames = (duration * params.fps + 1e-9).floor() as usize + 1;
+    check_motion(target)?;
     let times = map.sample(params.fps, frames);
-    warp_at(target, &times, params.fps, params.up)
+    warp_checked(target, &times, params.fps, params.up)
 }
 
 /// Resamples `target` at the given target times (seconds, one per output frame; usually
@@ -63,6 +64,11 @@ pub fn warp_at(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Re
     if !fps.is_finite() || fps <= 0.0 {
         return Err(RetimeError::BadOutputFps(fps));
     }
+    warp_checked(target, times, fps, up)
+}
+
+/// [`warp_at`] after its motion and rate checks (done once by the caller).
+fn warp_checked(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
     for (frame, &time) in times.iter().enumerate() {
         if !time.is_finite() {
             return Err(RetimeError::NonFiniteTime { frame, time });
