@@ -10,7 +10,7 @@ use onbeat_samples::{walker, WalkerParams};
 fn main() {
     println!("{:>8} {:>7} {:>12}", "frames", "joints", "time (ms)");
     for frames in [300, 3_000, 30_000] {
-        let Ok(params) = WalkerParams::builder().frames(frames).noise(0.005).build() else {
+        let Ok(params) = WalkerParams::new().frames(frames).noise(0.005).check() else {
             return;
         };
         let pos = walker(&params).positions();

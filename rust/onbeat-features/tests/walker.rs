@@ -1,12 +1,12 @@
 //! Feature points of the procedural walker sit at its known step phase.
 
 use onbeat_features::{FeatureParams, Preset};
-use onbeat_samples::{walker, walker_step_frames, WalkerParams};
+use onbeat_samples::{walker, walker_step_frames, ValidWalkerParams, WalkerParams};
 
 /// Every feature point within `tol` frames of a step key moment (steps just outside the
 /// clip included, as `step_period * (k + 1/2)` for any integer `k`), no two points on one
 /// step, and every step at least 2 frames inside the clip with its point.
-fn check(params: &WalkerParams, preset: Preset, tol: f64) {
+fn check(params: &ValidWalkerParams, preset: Preset, tol: f64) {
     let pos = walker(params).positions();
     let f = FeatureParams::preset(preset).extract(&pos).unwrap();
     let period = params.step_period();
@@ -41,10 +41,10 @@ fn check(params: &WalkerParams, preset: Preset, tol: f64) {
 #[test]
 fn points_on_the_step_phase_without_noise() {
     for period in [12.0, 15.5, 16.0, 18.25] {
-        let p = WalkerParams::builder()
+        let p = WalkerParams::new()
             .frames(200)
             .step_period(period)
-            .build()
+            .check()
             .unwrap();
         // The nearest frame: half a frame at most.
         check(&p, Preset::Walk, 0.5 + 1e-9);
@@ -55,12 +55,12 @@ fn points_on_the_step_phase_without_noise() {
 #[test]
 fn points_on_the_step_phase_with_noise() {
     for seed in 0..4 {
-        let p = WalkerParams::builder()
+        let p = WalkerParams::new()
             .frames(240)
             .step_period(16.5)
             .noise(0.005)
             .seed(seed)
-            .build()
+            .check()
             .unwrap();
         check(&p, Preset::Walk, 2.0);
     }
@@ -68,11 +68,11 @@ fn points_on_the_step_phase_with_noise() {
 
 #[test]
 fn at_sixty_fps_the_phase_holds_in_frames() {
-    let p = WalkerParams::builder()
+    let p = WalkerParams::new()
         .fps(60.0)
         .frames(300)
         .step_period(33.0)
-        .build()
+        .check()
         .unwrap();
     check(&p, Preset::Walk, 0.5 + 1e-9);
 }

@@ -129,14 +129,14 @@ fn main() -> Result<(), String> {
     let (mut ok2, mut tot) = (0, 0);
     for (metre, bar, accent) in [("2/4", 2, 0.0), ("3/4", 3, 0.5)] {
         for (k, bpm) in (70..=180).step_by(10).enumerate() {
-            let p = DancerParams::builder()
+            let p = DancerParams::new()
                 .bpm(bpm as f64)
                 .seconds(24.0)
                 .noise(0.01)
                 .beats_per_bar(bar)
                 .accent(accent)
                 .seed(k as u64 + 1)
-                .build()
+                .check()
                 .map_err(|e| e.to_string())?;
             let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
             let r = params

@@ -51,14 +51,14 @@ fn ballroom_dances_keep_their_level_and_f_measure() {
 fn procedural_dancer_level_and_beats_at_70_to_180_bpm_in_2_4_and_3_4() {
     for (bar, accent) in [(2, 0.0), (3, 0.5)] {
         for (k, bpm) in [70.0, 90.0, 110.0, 140.0, 180.0].into_iter().enumerate() {
-            let p = DancerParams::builder()
+            let p = DancerParams::new()
                 .bpm(bpm)
                 .seconds(24.0)
                 .noise(0.01)
                 .beats_per_bar(bar)
                 .accent(accent)
                 .seed(20 + k as u64)
-                .build()
+                .check()
                 .expect("dancer params");
             let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
             let r = RhythmParams::new()

@@ -7,12 +7,12 @@ use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
 #[test]
 fn samples_dancer_tempo_and_beats() {
     for (k, bpm) in [120.0, 140.0, 170.0, 200.0].into_iter().enumerate() {
-        let params = DancerParams::builder()
+        let params = DancerParams::new()
             .bpm(bpm)
             .seconds(24.0)
             .noise(0.01)
             .seed(k as u64 + 1)
-            .build()
+            .check()
             .expect("dancer params");
         let pos = dancer(&params).positions();
         let truth = dancer_beat_frames(&params);

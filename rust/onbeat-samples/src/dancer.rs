@@ -15,14 +15,16 @@ use std::f64::consts::TAU;
 use nalgebra::Vector3;
 use onbeat_motion::{Axis, Motion};
 
+use onbeat_params::ParamGuard;
+
 use crate::error::{check_range, SampleError};
 use crate::noise::Jitter;
 use crate::rig::{rest_pose, rx, ry, rz};
 use crate::skeleton::{human_skeleton, joint, HIP_HEIGHT, SHIN, THIGH};
 
-/// Parameters of [`dancer`]; build them with [`DancerParams::builder`].
+/// Checked parameters of [`dancer`] ([`DancerParams::check`]; the defaults are valid).
 #[derive(Debug, Clone, PartialEq)]
-pub struct DancerParams {
+pub struct ValidDancerParams {
     fps: f64,
     seconds: f64,
     bpm: f64,
@@ -36,10 +38,10 @@ pub struct DancerParams {
     seed: u64,
 }
 
-impl Default for DancerParams {
+impl Default for ValidDancerParams {
     /// 20 s at 30 fps, 120 BPM drifting by +-3 % over 8 s, 8 cm dips, 0.08 rad sway.
     fn default() -> Self {
-        DancerParams {
+        ValidDancerParams {
             fps: 30.0,
             seconds: 20.0,
             bpm: 120.0,
@@ -55,13 +57,7 @@ impl Default for DancerParams {
     }
 }
 
-impl DancerParams {
-    /// A builder starting from the defaults.
-    pub fn builder() -> DancerParamsBuilder {
-        DancerParamsBuilder {
-            p: DancerParams::default(),
-        }
-    }
+impl ValidDancerParams {
     /// Frames per second.
     pub fn fps(&self) -> f64 {
         self.fps
@@ -114,63 +110,76 @@ impl DancerParams {
     }
 }
 
-/// Builder of [`DancerParams`]; [`DancerParamsBuilder::build`] validates.
-#[derive(Debug, Clone)]
-pub struct DancerParamsBuilder {
-    p: DancerParams,
-}
+/// Parameters of [`dancer`] (unchecked): setters that cannot fail, [`DancerParams::check`]
+/// the one check (the convention of [`onbeat_params::ParamGuard`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DancerParams(ValidDancerParams);
 
-impl DancerParamsBuilder {
+impl DancerParams {
+    /// The defaults.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Checks every parameter (see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidDancerParams, SampleError> {
+        ParamGuard::check(self)
+    }
     pub fn fps(mut self, fps: f64) -> Self {
-        self.p.fps = fps;
+        self.0.fps = fps;
         self
     }
     pub fn seconds(mut self, seconds: f64) -> Self {
-        self.p.seconds = seconds;
+        self.0.seconds = seconds;
         self
     }
     pub fn bpm(mut self, bpm: f64) -> Self {
-        self.p.bpm = bpm;
+        self.0.bpm = bpm;
         self
     }
     pub fn drift(mut self, fraction: f64) -> Self {
-        self.p.drift = fraction;
+        self.0.drift = fraction;
         self
     }
     pub fn drift_period(mut self, seconds: f64) -> Self {
-        self.p.drift_period = seconds;
+        self.0.drift_period = seconds;
         self
     }
     pub fn depth(mut self, metres: f64) -> Self {
-        self.p.depth = metres;
+        self.0.depth = metres;
         self
     }
     pub fn sway(mut self, radians: f64) -> Self {
-        self.p.sway = radians;
+        self.0.sway = radians;
         self
     }
     pub fn beats_per_bar(mut self, beats: u32) -> Self {
-        self.p.beats_per_bar = beats;
+        self.0.beats_per_bar = beats;
         self
     }
     pub fn accent(mut self, fraction: f64) -> Self {
-        self.p.accent = fraction;
+        self.0.accent = fraction;
         self
     }
     pub fn noise(mut self, radians: f64) -> Self {
-        self.p.noise = radians;
+        self.0.noise = radians;
         self
     }
     pub fn seed(mut self, seed: u64) -> Self {
-        self.p.seed = seed;
+        self.0.seed = seed;
         self
     }
-    /// Validate: fps in (0, 1000], at least 2 frames, bpm in [20, 400], drift in
+}
+
+impl ParamGuard for DancerParams {
+    type Checked = ValidDancerParams;
+    type Error = SampleError;
+
+    /// Checks: fps in (0, 1000], at least 2 frames, bpm in [20, 400], drift in
     /// [0, 0.5] (beyond that the tempo could stall), a positive drift period, a dip in
     /// [0, 0.4] m (what the bent legs can reach), sway in [0, 1] rad, 1-12 beats per
     /// bar, an accent in [0, 1] (with the dip, still within 0.4 m), noise in [0, 0.5].
-    pub fn build(self) -> Result<DancerParams, SampleError> {
-        let p = self.p;
+    fn check_ref(&self) -> Result<&ValidDancerParams, SampleError> {
+        let p = &self.0;
         check_range("fps", p.fps, f64::MIN_POSITIVE, 1000.0, "in (0, 1000]")?;
         check_range("seconds", p.seconds, 0.0, 1e6, "in [0, 1e6]")?;
         check_range(
@@ -209,10 +218,15 @@ impl DancerParamsBuilder {
         check_range("noise", p.noise, 0.0, 0.5, "in [0, 0.5] radians")?;
         Ok(p)
     }
+
+    fn check(self) -> Result<ValidDancerParams, SampleError> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
 }
 
 /// The seeded phases of the beat (`theta0`) and of the drift (`psi`).
-fn phases(params: &DancerParams) -> (f64, f64, Jitter) {
+fn phases(params: &ValidDancerParams) -> (f64, f64, Jitter) {
     let mut jitter = Jitter::new(params.seed, params.noise);
     let theta0 = TAU * jitter.unit();
     let psi = TAU * jitter.unit();
@@ -220,7 +234,7 @@ fn phases(params: &DancerParams) -> (f64, f64, Jitter) {
 }
 
 /// Beat phase at `t` seconds (see the module documentation).
-fn beat_phase(params: &DancerParams, theta0: f64, psi: f64, t: f64) -> f64 {
+fn beat_phase(params: &ValidDancerParams, theta0: f64, psi: f64, t: f64) -> f64 {
     let f0 = params.bpm / 60.0;
     let w = TAU / params.drift_period;
     theta0 + TAU * f0 * (t + params.drift / w * (psi.cos() - (w * t + psi).cos()))
@@ -234,7 +248,7 @@ fn bump(theta: f64) -> f64 {
 
 /// A bouncing dancer at a slowly drifting tempo, standing in place, facing +Z.
 /// Deterministic given the parameters (seed included).
-pub fn dancer(params: &DancerParams) -> Motion {
+pub fn dancer(params: &ValidDancerParams) -> Motion {
     let skeleton = human_skeleton();
     let (theta0, psi, mut jitter) = phases(params);
     let leg_len = (THIGH + SHIN) / 2.0;
@@ -300,7 +314,7 @@ pub fn dancer(params: &DancerParams) -> Motion {
 /// The true beats of [`dancer`] as fractional frames, in the clip `[0, frames - 1]`:
 /// the instants where the beat phase crosses a multiple of 2 pi (the bottom of each dip),
 /// found by bisection on the monotone phase to 1e-9 frames.
-pub fn dancer_beat_frames(params: &DancerParams) -> Vec<f64> {
+pub fn dancer_beat_frames(params: &ValidDancerParams) -> Vec<f64> {
     let (theta0, psi, _) = phases(params);
     let end = (params.frames() - 1) as f64 / params.fps;
     let phase = |t: f64| beat_phase(params, theta0, psi, t);
@@ -329,7 +343,7 @@ mod tests {
 
     #[test]
     fn beats_follow_the_drifting_tempo() {
-        let p = DancerParams::default();
+        let p = ValidDancerParams::default();
         let beats = dancer_beat_frames(&p);
         let period = p.fps() * 60.0 / p.bpm();
         // 20 s at 120 BPM: 40 beats, give or take one at the ends.
@@ -352,7 +366,7 @@ mod tests {
 
     #[test]
     fn hips_are_lowest_on_the_beats() {
-        let p = DancerParams::builder().drift(0.0).build().unwrap();
+        let p = DancerParams::new().drift(0.0).check().unwrap();
         let m = dancer(&p);
         let h: Vec<f64> = m
             .poses
@@ -375,21 +389,18 @@ mod tests {
 
     #[test]
     fn builder_rejects_bad_values() {
-        assert!(DancerParams::builder().bpm(0.0).build().is_err());
-        assert!(DancerParams::builder().drift(0.9).build().is_err());
-        assert!(DancerParams::builder()
-            .seconds(f64::INFINITY)
-            .build()
-            .is_err());
-        assert!(DancerParams::builder().seconds(0.01).build().is_err());
-        assert!(DancerParams::builder().build().is_ok());
+        assert!(DancerParams::new().bpm(0.0).check().is_err());
+        assert!(DancerParams::new().drift(0.9).check().is_err());
+        assert!(DancerParams::new().seconds(f64::INFINITY).check().is_err());
+        assert!(DancerParams::new().seconds(0.01).check().is_err());
+        assert!(DancerParams::new().check().is_ok());
     }
 
     #[test]
     fn same_seed_same_motion_other_seed_other_phase() {
-        let p = DancerParams::builder().noise(0.01).seed(5).build().unwrap();
+        let p = DancerParams::new().noise(0.01).seed(5).check().unwrap();
         assert_eq!(dancer(&p), dancer(&p));
-        let q = DancerParams::builder().noise(0.01).seed(6).build().unwrap();
+        let q = DancerParams::new().noise(0.01).seed(6).check().unwrap();
         assert_ne!(dancer_beat_frames(&p)[0], dancer_beat_frames(&q)[0]);
     }
 }

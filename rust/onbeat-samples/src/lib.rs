@@ -7,8 +7,8 @@
 //!
 //! Both are full [`onbeat_motion::Motion`]s on a 21-joint human skeleton in metres, Y-up,
 //! facing +Z ([`human_skeleton`]), so they go through the same FK, analysis and writers
-//! as real mocap. Parameters are validated when built ([`WalkerParams::builder`],
-//! [`DancerParams::builder`]), so generating a motion cannot fail. Noise is seeded
+//! as real mocap. Parameters are checked once ([`WalkerParams::check`],
+//! [`DancerParams::check`]), so generating a motion cannot fail. Noise is seeded
 //! (ChaCha8): the same parameters give the same motion.
 
 mod dancer;
@@ -18,7 +18,7 @@ mod rig;
 mod skeleton;
 mod walker;
 
-pub use dancer::{dancer, dancer_beat_frames, DancerParams, DancerParamsBuilder};
+pub use dancer::{dancer, dancer_beat_frames, DancerParams, ValidDancerParams};
 pub use error::SampleError;
 pub use skeleton::{human_skeleton, joint};
-pub use walker::{walker, walker_step_frames, WalkerParams, WalkerParamsBuilder};
+pub use walker::{walker, walker_step_frames, ValidWalkerParams, WalkerParams};

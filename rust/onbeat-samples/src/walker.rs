@@ -13,14 +13,16 @@ use std::f64::consts::PI;
 use nalgebra::Vector3;
 use onbeat_motion::{Axis, Motion};
 
+use onbeat_params::ParamGuard;
+
 use crate::error::{check_range, SampleError};
 use crate::noise::Jitter;
 use crate::rig::{rest_pose, rx, ry, rz};
 use crate::skeleton::{human_skeleton, joint, HIP_HEIGHT, SHIN, THIGH};
 
-/// Parameters of [`walker`]; build them with [`WalkerParams::builder`].
+/// Checked parameters of [`walker`] ([`WalkerParams::check`]; the defaults are valid).
 #[derive(Debug, Clone, PartialEq)]
-pub struct WalkerParams {
+pub struct ValidWalkerParams {
     fps: f64,
     frames: usize,
     step_period: f64,
@@ -29,10 +31,10 @@ pub struct WalkerParams {
     seed: u64,
 }
 
-impl Default for WalkerParams {
+impl Default for ValidWalkerParams {
     /// 10 s at 30 fps, a step every 16 frames (about 112 steps/min), 1.4 m strides.
     fn default() -> Self {
-        WalkerParams {
+        ValidWalkerParams {
             fps: 30.0,
             frames: 300,
             step_period: 16.0,
@@ -43,13 +45,7 @@ impl Default for WalkerParams {
     }
 }
 
-impl WalkerParams {
-    /// A builder starting from the defaults.
-    pub fn builder() -> WalkerParamsBuilder {
-        WalkerParamsBuilder {
-            p: WalkerParams::default(),
-        }
-    }
+impl ValidWalkerParams {
     /// Frames per second.
     pub fn fps(&self) -> f64 {
         self.fps
@@ -76,48 +72,66 @@ impl WalkerParams {
     }
 }
 
-/// Builder of [`WalkerParams`]; [`WalkerParamsBuilder::build`] validates.
-#[derive(Debug, Clone)]
-pub struct WalkerParamsBuilder {
-    p: WalkerParams,
-}
+/// Parameters of [`walker`] (unchecked): setters that cannot fail, [`WalkerParams::check`]
+/// the one check (the convention of [`onbeat_params::ParamGuard`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WalkerParams(ValidWalkerParams);
 
-impl WalkerParamsBuilder {
+impl WalkerParams {
+    /// The defaults.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Checks every parameter (see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidWalkerParams, SampleError> {
+        ParamGuard::check(self)
+    }
     pub fn fps(mut self, fps: f64) -> Self {
-        self.p.fps = fps;
+        self.0.fps = fps;
         self
     }
     pub fn frames(mut self, frames: usize) -> Self {
-        self.p.frames = frames;
+        self.0.frames = frames;
         self
     }
     pub fn step_period(mut self, frames: f64) -> Self {
-        self.p.step_period = frames;
+        self.0.step_period = frames;
         self
     }
     pub fn stride(mut self, metres: f64) -> Self {
-        self.p.stride = metres;
+        self.0.stride = metres;
         self
     }
     pub fn noise(mut self, radians: f64) -> Self {
-        self.p.noise = radians;
+        self.0.noise = radians;
         self
     }
     pub fn seed(mut self, seed: u64) -> Self {
-        self.p.seed = seed;
+        self.0.seed = seed;
         self
     }
-    /// Validate: fps in (0, 1000], at least 2 frames, a step of at least 4 frames (so a
+}
+
+impl ParamGuard for WalkerParams {
+    type Checked = ValidWalkerParams;
+    type Error = SampleError;
+
+    /// Checks: fps in (0, 1000], at least 2 frames, a step of at least 4 frames (so a
     /// step's key moment is resolved), a stride in [0, 3] m (the leg swing is derived from
     /// it and a longer stride cannot be reached by the legs), noise in [0, 0.5] rad.
-    pub fn build(self) -> Result<WalkerParams, SampleError> {
-        let p = self.p;
+    fn check_ref(&self) -> Result<&ValidWalkerParams, SampleError> {
+        let p = &self.0;
         check_range("fps", p.fps, f64::MIN_POSITIVE, 1000.0, "in (0, 1000]")?;
         check_range("frames", p.frames as f64, 2.0, f64::MAX, "at least 2")?;
         check_range("step_period", p.step_period, 4.0, 1e6, "in [4, 1e6] frames")?;
         check_range("stride", p.stride, 0.0, 3.0, "in [0, 3] metres")?;
         check_range("noise", p.noise, 0.0, 0.5, "in [0, 0.5] radians")?;
         Ok(p)
+    }
+
+    fn check(self) -> Result<ValidWalkerParams, SampleError> {
+        self.check_ref()?;
+        Ok(self.0)
     }
 }
 
@@ -145,7 +159,7 @@ fn leg(phi: f64, swing: f64) -> (f64, f64, f64) {
 /// A walk along +Z at a steady speed: legs swing, knees bend, arms counter-swing, the
 /// pelvis twists against the chest and the hips bob twice per cycle (lowest at double
 /// support). Deterministic given the parameters.
-pub fn walker(params: &WalkerParams) -> Motion {
+pub fn walker(params: &ValidWalkerParams) -> Motion {
     let skeleton = human_skeleton();
     let leg_len = THIGH + SHIN;
     let step_len = params.stride / 2.0;
@@ -207,7 +221,7 @@ pub fn walker(params: &WalkerParams) -> Motion {
 /// The frames (fractional) of the walker's step key moments: double support, where every
 /// joint is still relative to the root, at `step_period * (k + 1/2)` for every `k` with
 /// the moment inside the clip. Left heel strikes are the even entries, right the odd.
-pub fn walker_step_frames(params: &WalkerParams) -> Vec<f64> {
+pub fn walker_step_frames(params: &ValidWalkerParams) -> Vec<f64> {
     let last = (params.frames - 1) as f64;
     (0..)
         .map(|k| params.step_period * (k as f64 + 0.5))
@@ -221,28 +235,28 @@ mod tests {
 
     #[test]
     fn builder_rejects_bad_values() {
-        assert!(WalkerParams::builder().fps(f64::NAN).build().is_err());
-        assert!(WalkerParams::builder().frames(1).build().is_err());
-        assert!(WalkerParams::builder().step_period(2.0).build().is_err());
-        assert!(WalkerParams::builder().stride(-1.0).build().is_err());
-        let err = WalkerParams::builder().noise(2.0).build().unwrap_err();
+        assert!(WalkerParams::new().fps(f64::NAN).check().is_err());
+        assert!(WalkerParams::new().frames(1).check().is_err());
+        assert!(WalkerParams::new().step_period(2.0).check().is_err());
+        assert!(WalkerParams::new().stride(-1.0).check().is_err());
+        let err = WalkerParams::new().noise(2.0).check().unwrap_err();
         assert!(err.to_string().contains("noise"), "{err}");
-        assert!(WalkerParams::builder().build().is_ok());
+        assert!(WalkerParams::new().check().is_ok());
     }
 
     #[test]
     fn step_frames_are_half_a_period_apart_from_the_start() {
-        let p = WalkerParams::builder()
+        let p = WalkerParams::new()
             .frames(50)
             .step_period(10.0)
-            .build()
+            .check()
             .unwrap();
         assert_eq!(walker_step_frames(&p), vec![5.0, 15.0, 25.0, 35.0, 45.0]);
     }
 
     #[test]
     fn walker_has_one_pose_per_frame_and_moves_forward() {
-        let p = WalkerParams::default();
+        let p = ValidWalkerParams::default();
         let m = walker(&p);
         assert_eq!(m.frames(), p.frames());
         let z0 = m.poses[0].translations[joint::HIPS].z;

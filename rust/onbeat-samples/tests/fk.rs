@@ -2,7 +2,8 @@
 
 use onbeat_motion::JointPositions;
 use onbeat_samples::{
-    dancer, dancer_beat_frames, joint, walker, walker_step_frames, DancerParams, WalkerParams,
+    dancer, dancer_beat_frames, joint, walker, walker_step_frames, DancerParams, ValidWalkerParams,
+    WalkerParams,
 };
 
 /// Sum over joints of the root-relative displacement between frames `a` and `b`.
@@ -18,10 +19,10 @@ fn relative_motion(p: &JointPositions, a: usize, b: usize) -> f64 {
 #[test]
 fn walker_is_still_relative_to_the_root_at_its_step_moments() {
     // An integer step period puts the key moments on frames 8, 24, ...
-    let params = WalkerParams::builder()
+    let params = WalkerParams::new()
         .frames(160)
         .step_period(16.0)
-        .build()
+        .check()
         .unwrap();
     let pos = walker(&params).positions();
     let typical: f64 = (1..pos.frames())
@@ -45,7 +46,7 @@ fn walker_is_still_relative_to_the_root_at_its_step_moments() {
 
 #[test]
 fn walker_is_human_sized_upright_and_steps_forward() {
-    let params = WalkerParams::default();
+    let params = ValidWalkerParams::default();
     let pos = walker(&params).positions();
     let head = joint::HEAD;
     let (lt, rt) = (joint::LEFT_TOE, joint::RIGHT_TOE);
@@ -72,7 +73,7 @@ fn walker_is_human_sized_upright_and_steps_forward() {
 
 #[test]
 fn dancer_feet_stay_planted_and_hips_dip_on_the_beats() {
-    let params = DancerParams::builder().seconds(8.0).build().unwrap();
+    let params = DancerParams::new().seconds(8.0).check().unwrap();
     let pos = dancer(&params).positions();
     let first = pos.frame(0).to_vec();
     for i in 0..pos.frames() {
@@ -99,11 +100,7 @@ fn dancer_feet_stay_planted_and_hips_dip_on_the_beats() {
 
 #[test]
 fn hands_accent_the_beat() {
-    let params = DancerParams::builder()
-        .seconds(8.0)
-        .sway(0.0)
-        .build()
-        .unwrap();
+    let params = DancerParams::new().seconds(8.0).sway(0.0).check().unwrap();
     let pos = dancer(&params).positions().relative_to_root();
     let beats = dancer_beat_frames(&params);
     // Hands are higher (relative to the hips) on the beat than half-way between beats.
@@ -117,13 +114,13 @@ fn hands_accent_the_beat() {
 #[test]
 fn samples_survive_a_bvh_round_trip() {
     use onbeat_motion::{parse_bvh, write_bvh, LoadOptions};
-    let w = WalkerParams::builder()
+    let w = WalkerParams::new()
         .frames(40)
         .noise(0.01)
         .seed(3)
-        .build()
+        .check()
         .unwrap();
-    let d = DancerParams::builder().seconds(2.0).build().unwrap();
+    let d = DancerParams::new().seconds(2.0).check().unwrap();
     for motion in [walker(&w), dancer(&d)] {
         motion.validate().unwrap();
         let mut bytes = Vec::new();

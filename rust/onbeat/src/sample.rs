@@ -2,7 +2,7 @@
 //! their own inputs.
 
 use onbeat_motion::Motion;
-use onbeat_samples::{dancer, walker, DancerParams, WalkerParams};
+use onbeat_samples::{dancer, walker, DancerParams, ValidWalkerParams, WalkerParams};
 
 use crate::error::{Error, Result};
 
@@ -25,28 +25,28 @@ pub fn make_sample(
 ) -> Result<Motion> {
     match sample {
         Sample::Walker => {
-            let mut b = WalkerParams::builder().seed(seed);
+            let mut b = WalkerParams::new().seed(seed);
             if let Some(f) = fps {
                 b = b.fps(f);
             }
             if let Some(s) = seconds {
-                let f = fps.unwrap_or(WalkerParams::default().fps());
+                let f = fps.unwrap_or(ValidWalkerParams::default().fps());
                 if !(s.is_finite() && s > 0.0) {
                     return Err(Error::option("seconds", format!("{s}: must be > 0")));
                 }
                 b = b.frames((s * f).round() as usize + 1);
             }
-            Ok(walker(&b.build()?))
+            Ok(walker(&b.check()?))
         }
         Sample::Dancer { bpm } => {
-            let mut b = DancerParams::builder().bpm(bpm).seed(seed);
+            let mut b = DancerParams::new().bpm(bpm).seed(seed);
             if let Some(f) = fps {
                 b = b.fps(f);
             }
             if let Some(s) = seconds {
                 b = b.seconds(s);
             }
-            Ok(dancer(&b.build()?))
+            Ok(dancer(&b.check()?))
         }
     }
 }

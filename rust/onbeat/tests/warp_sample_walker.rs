@@ -31,7 +31,7 @@ fn warp(target: &Motion) -> (Motion, TimeMap) {
 
 #[test]
 fn the_warped_walker_keeps_its_feet_and_its_ground() {
-    let params = WalkerParams::builder().frames(241).build().unwrap();
+    let params = WalkerParams::new().frames(241).check().unwrap();
     let target = walker(&params);
     let (out, map) = warp(&target);
     let (tp, op) = (target.positions(), out.positions());
