@@ -13,7 +13,7 @@ use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_rhythm, analysis_positions, load, parse_tempo_range, parse_weights,
     save_bvh, transfer_motions, Axis, Error, Interpolation, LoadOptions, Method, Motion, Preset,
-    Timings, TransferOptions, TransferOptionsBuilder, TransferReport,
+    Timings, TransferOptions, TransferParams, TransferReport,
 };
 
 mod gpdm_cmd;
@@ -226,7 +226,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     }
 }
 
-fn analysis(b: TransferOptionsBuilder, a: &Analysis) -> TransferOptionsBuilder {
+fn analysis(b: TransferParams, a: &Analysis) -> TransferParams {
     match a.fps {
         Some(fps) => b.fps(fps),
         None => b,
@@ -260,10 +260,7 @@ fn display_name(path: &Path) -> String {
     )
 }
 
-fn rhythm_opts(
-    mut b: TransferOptionsBuilder,
-    a: &RhythmArgs,
-) -> Result<TransferOptionsBuilder, Error> {
+fn rhythm_opts(mut b: TransferParams, a: &RhythmArgs) -> Result<TransferParams, Error> {
     if let Some(w) = a.window {
         b = b.window(w);
     }
@@ -274,10 +271,7 @@ fn rhythm_opts(
     Ok(b)
 }
 
-fn weight_opts(
-    b: TransferOptionsBuilder,
-    a: &WeightsArgs,
-) -> Result<TransferOptionsBuilder, Error> {
+fn weight_opts(b: TransferParams, a: &WeightsArgs) -> Result<TransferParams, Error> {
     Ok(match (&a.preset, &a.weights) {
         (_, Some(w)) => b.weights(parse_weights(w)?),
         (Some(p), None) => b.preset(*p),
@@ -299,7 +293,7 @@ fn print_json(v: &serde_json::Value) -> Result<(), Error> {
 fn beats(a: BeatsArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = rhythm_opts(b, &a.rhythm)?;
-    let options = b.build()?;
+    let options = b.check()?;
     let mut timings = Timings::default();
     let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
     let motion = load_timed(&mut timings, "load", &a.source, &loading)?;
@@ -332,7 +326,7 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
 fn features(a: FeaturesArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = weight_opts(b, &a.weights)?;
-    let options = b.build()?;
+    let options = b.check()?;
     let mut timings = Timings::default();
     let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
     let motion = load_timed(&mut timings, "load", &a.target, &loading)?;
@@ -379,7 +373,7 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
         b = b.output_fps(f);
     }
     b = b.extend_beats(a.extend_beats);
-    let options = b.build()?;
+    let options = b.check()?;
     let mut loads = Timings::default();
     let source_loading = load_options(a.source_fps, a.source_asf.as_ref(), &a.analysis);
     let target_loading = load_options(a.target_fps, a.target_asf.as_ref(), &a.analysis);

@@ -65,7 +65,7 @@ fn main() {
                 continue;
             }
         };
-        let pos = motion.positions();
+        let pos = motion.positions().check().expect("FK positions are valid");
         let st = steps(&pos);
         println!(
             "\n{file} ({preset}): {} frames at 30 fps, {} reference steps (ends extended) {:?}",
@@ -76,8 +76,9 @@ fn main() {
         for &(name, smoothing, prominence, separation) in &variants {
             let params = FeatureParams::preset(preset)
                 .with_smoothing(smoothing / 30.0)
-                .and_then(|p| p.with_min_prominence(prominence))
-                .and_then(|p| p.with_min_separation(separation))
+                .with_min_prominence(prominence)
+                .with_min_separation(separation)
+                .check()
                 .expect("valid filter settings");
             match params.extract(&pos) {
                 Ok(feat) => {
@@ -116,7 +117,7 @@ fn main() {
         else {
             continue;
         };
-        let pos = motion.positions();
+        let pos = motion.positions().check().expect("FK positions are valid");
         let st = steps(&pos);
         let mut line = format!("  {file:>11} ({} steps):", st.len());
         for preset in Preset::ALL {

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use onbeat_features::FeatureParams;
-use onbeat_motion::{load, JointPositions, LoadOptions};
+use onbeat_motion::{load, LoadOptions, ValidPositions};
 
 #[path = "../tests/common/steps.rs"]
 mod reference;
@@ -15,7 +15,7 @@ use reference::reference_steps;
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
-fn clip(file: &str) -> Option<(JointPositions, Vec<usize>)> {
+fn clip(file: &str) -> Option<(ValidPositions, Vec<usize>)> {
     let mut opts = LoadOptions::default();
     if file.ends_with(".bvh") {
         opts.input_fps = Some(120.0);
@@ -23,7 +23,7 @@ fn clip(file: &str) -> Option<(JointPositions, Vec<usize>)> {
     let motion = load(&Path::new(DATA).join(file), &opts)
         .and_then(|m| m.resample(30.0))
         .ok()?;
-    let pos = motion.positions();
+    let pos = motion.positions().check().ok()?;
     let steps = reference_steps(&pos);
     Some((pos, steps))
 }
@@ -62,7 +62,7 @@ fn main() {
                 if a3 < -1e-9 {
                     continue;
                 }
-                let Ok(params) = FeatureParams::weights([a1, a2, a3.max(0.0)]) else {
+                let Ok(params) = FeatureParams::weights([a1, a2, a3.max(0.0)]).check() else {
                     continue;
                 };
                 let (mut hit, mut extra, mut points, mut dsum) = (0, 0, 0, 0usize);

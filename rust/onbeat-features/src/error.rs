@@ -19,23 +19,12 @@ pub enum FeatureError {
     /// An unknown preset name.
     #[error("unknown feature preset {0:?}: expected walk, run or dance")]
     UnknownPreset(String),
-    /// The positions have no joints or a data length that is not a whole number of
-    /// frames.
-    #[error("joint positions are malformed: {0}")]
-    Malformed(String),
-    /// The frame rate is not a positive finite number.
-    #[error("frame rate {0} is invalid: expected a positive finite number")]
-    Fps(f64),
+    /// The joint positions cannot be analysed (naming the frame, joint and value).
+    #[error(transparent)]
+    Positions(#[from] onbeat_motion::PositionsError),
     /// Fewer frames than a local minimum needs (one frame with a neighbour on each side).
     #[error("{frames} frames are too few to find feature points: at least {needed} are needed")]
     TooFewFrames { frames: usize, needed: usize },
-    /// A position that is NaN or infinite.
-    #[error("joint {joint:?} at frame {frame} has a non-finite position {value:?}")]
-    NonFinite {
-        frame: usize,
-        joint: String,
-        value: [f64; 3],
-    },
     /// The feature curve has no local minimum (a still or monotone clip).
     #[error(
         "the feature curve of {frames} frames has no local minimum: the clip is still or \

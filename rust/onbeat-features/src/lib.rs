@@ -65,6 +65,7 @@ mod raw;
 
 pub use error::FeatureError;
 pub use params::{
-    FeatureParams, Features, DEFAULT_MIN_PROMINENCE, DEFAULT_MIN_SEPARATION, DEFAULT_SMOOTHING,
+    FeatureParams, Features, ValidFeatureParams, DEFAULT_MIN_PROMINENCE, DEFAULT_MIN_SEPARATION,
+    DEFAULT_SMOOTHING,
 };
 pub use preset::Preset;

@@ -1,6 +1,7 @@
 //! Feature parameters (weights and key-moment filters) and the extraction itself.
 
-use onbeat_motion::JointPositions;
+use onbeat_motion::{JointPositions, ValidPositions};
+use onbeat_params::ParamGuard;
 use serde::Serialize;
 
 use crate::minima::{filter_minima, local_minima, smooth};
@@ -31,16 +32,22 @@ pub const DEFAULT_MIN_PROMINENCE: f64 = 0.1;
 /// 2 more extra on 10 walks for the run preset (`weights_sweep`).
 pub const RANGE_QUANTILE: f64 = 0.95;
 
-/// How to turn joint positions into feature points: the weights `a1, a2, a3` of weight
-/// effort, motion span and motion density, and the filters that keep only the real key
-/// moments among the local minima of the combined curve.
+/// How to turn joint positions into feature points, checked: the weights `a1, a2, a3` of
+/// weight effort, motion span and motion density, and the filters that keep only the real
+/// key moments among the local minima of the combined curve. Made by
+/// [`FeatureParams::check`]; the only type that runs [`ValidFeatureParams::extract`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct FeatureParams {
+pub struct ValidFeatureParams {
     weights: [f64; 3],
     smoothing: f64,
     min_separation: f64,
     min_prominence: f64,
 }
+
+/// Feature parameters (unchecked; see [`FeatureParams::check`]): setters that cannot fail,
+/// in the crate-wide convention ([`onbeat_params::ParamGuard`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeatureParams(ValidFeatureParams);
 
 /// The features of a clip and its feature points.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -65,6 +72,8 @@ pub struct Features {
     pub weights: [f64; 3],
 }
 
+/// Each weight finite and in [0, 1], their sum 1 within 1e-6: the one weights check (the
+/// facade and the binding hand custom weights here).
 fn check_weights(a: [f64; 3]) -> Result<(), FeatureError> {
     let sum: f64 = a.iter().sum();
     let each_ok = a.iter().all(|w| w.is_finite() && (0.0..=1.0).contains(w));
@@ -114,51 +123,90 @@ impl FeatureParams {
             Preset::Run => [0.1, 0.1, 0.8],
             Preset::Dance => [0.6, 0.2, 0.2],
         };
-        FeatureParams {
+        FeatureParams(ValidFeatureParams {
             weights,
             smoothing: DEFAULT_SMOOTHING,
             min_separation: DEFAULT_MIN_SEPARATION,
             min_prominence: DEFAULT_MIN_PROMINENCE,
-        }
-    }
-
-    /// User weights `[a1, a2, a3]` (effort, span, density), with the default filters.
-    /// Each must be finite and in [0, 1], and they must sum to 1 within 1e-6.
-    pub fn weights(a: [f64; 3]) -> Result<Self, FeatureError> {
-        check_weights(a)?;
-        Ok(FeatureParams {
-            weights: a,
-            ..Self::preset(Preset::Walk)
         })
     }
 
-    /// The weights `[a1, a2, a3]`.
+    /// User weights `[a1, a2, a3]` (effort, span, density), with the default filters.
+    /// [`FeatureParams::check`] requires each finite and in [0, 1], summing to 1 within
+    /// 1e-6.
+    pub fn weights(a: [f64; 3]) -> Self {
+        let mut p = Self::preset(Preset::Walk);
+        p.0.weights = a;
+        p
+    }
+
+    /// The weights `[a1, a2, a3]` as given (not yet checked).
     pub fn weights_of(&self) -> [f64; 3] {
-        self.weights
+        self.0.weights
     }
 
     /// Gaussian smoothing of the curve before its minima are taken, as a standard
     /// deviation in seconds (0 = none; at most 1 s).
-    pub fn with_smoothing(mut self, seconds: f64) -> Result<Self, FeatureError> {
-        check_param("smoothing", seconds, 1.0, "in [0, 1] seconds")?;
-        self.smoothing = seconds;
-        Ok(self)
+    pub fn with_smoothing(mut self, seconds: f64) -> Self {
+        self.0.smoothing = seconds;
+        self
     }
 
     /// Minimum time between two feature points, seconds (0 = none; at most 5 s): of two
     /// closer minima only the lower is kept.
-    pub fn with_min_separation(mut self, seconds: f64) -> Result<Self, FeatureError> {
-        check_param("min_separation", seconds, 5.0, "in [0, 5] seconds")?;
-        self.min_separation = seconds;
-        Ok(self)
+    pub fn with_min_separation(mut self, seconds: f64) -> Self {
+        self.0.min_separation = seconds;
+        self
     }
 
     /// Minimum prominence of a feature point as a fraction of the curve's range, from its
     /// minimum to its [`RANGE_QUANTILE`] quantile (0 = none; at most 1).
-    pub fn with_min_prominence(mut self, fraction: f64) -> Result<Self, FeatureError> {
-        check_param("min_prominence", fraction, 1.0, "in [0, 1]")?;
-        self.min_prominence = fraction;
-        Ok(self)
+    pub fn with_min_prominence(mut self, fraction: f64) -> Self {
+        self.0.min_prominence = fraction;
+        self
+    }
+
+    /// Checks every parameter (see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidFeatureParams, FeatureError> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks every parameter and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidFeatureParams, FeatureError> {
+        ParamGuard::check_ref(self)
+    }
+
+    /// Checks the parameters and the positions, then [`ValidFeatureParams::extract`]: for
+    /// callers that hold neither checked.
+    pub fn extract(&self, positions: &JointPositions) -> Result<Features, FeatureError> {
+        let params = self.check_ref()?;
+        params.extract(&positions.clone().check()?)
+    }
+}
+
+impl ParamGuard for FeatureParams {
+    type Checked = ValidFeatureParams;
+    type Error = FeatureError;
+
+    fn check_ref(&self) -> Result<&ValidFeatureParams, FeatureError> {
+        let p = &self.0;
+        check_weights(p.weights)?;
+        check_param("smoothing", p.smoothing, 1.0, "in [0, 1] seconds")?;
+        check_param("min_separation", p.min_separation, 5.0, "in [0, 5] seconds")?;
+        check_param("min_prominence", p.min_prominence, 1.0, "in [0, 1]")?;
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidFeatureParams, FeatureError> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidFeatureParams {
+    /// The weights `[a1, a2, a3]`.
+    pub fn weights(&self) -> [f64; 3] {
+        self.weights
     }
 
     /// The smoothing, seconds.
@@ -179,44 +227,14 @@ impl FeatureParams {
     /// Extract the features and feature points of `positions` (global positions at the
     /// analysis rate; the root is removed here with
     /// [`JointPositions::relative_to_root`]).
-    pub fn extract(&self, positions: &JointPositions) -> Result<Features, FeatureError> {
+    pub fn extract(&self, positions: &ValidPositions) -> Result<Features, FeatureError> {
         const NEEDED: usize = 3;
         let joints = positions.joints();
-        if joints == 0 {
-            return Err(FeatureError::Malformed("no joints".to_string()));
-        }
-        if !positions.data.len().is_multiple_of(joints) {
-            return Err(FeatureError::Malformed(format!(
-                "{} positions are not a whole number of frames of {joints} joints",
-                positions.data.len()
-            )));
-        }
-        if positions.root >= joints {
-            return Err(FeatureError::Malformed(format!(
-                "root index {} is not one of the {joints} joints",
-                positions.root
-            )));
-        }
-        if !(positions.fps.is_finite() && positions.fps > 0.0) {
-            return Err(FeatureError::Fps(positions.fps));
-        }
         let frames = positions.frames();
         if frames < NEEDED {
             return Err(FeatureError::TooFewFrames {
                 frames,
                 needed: NEEDED,
-            });
-        }
-        if let Some(k) = positions
-            .data
-            .iter()
-            .position(|p| !p.iter().all(|v| v.is_finite()))
-        {
-            let p = positions.data[k];
-            return Err(FeatureError::NonFinite {
-                frame: k / joints,
-                joint: positions.names[k % joints].clone(),
-                value: [p.x, p.y, p.z],
             });
         }
 

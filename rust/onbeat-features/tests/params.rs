@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use onbeat_features::{FeatureError, FeatureParams, Preset};
-use onbeat_motion::{Axis, JointPositions};
+use onbeat_motion::{Axis, JointPositions, PositionsError};
 
 fn positions(frames: usize, f: impl Fn(usize) -> [Vector3<f64>; 2]) -> JointPositions {
     JointPositions {
@@ -40,7 +40,7 @@ fn presets_parse_and_print() {
 fn preset_weights_are_valid_and_as_documented() {
     for p in Preset::ALL {
         let w = FeatureParams::preset(p).weights_of();
-        assert!(FeatureParams::weights(w).is_ok(), "{p}: {w:?}");
+        assert!(FeatureParams::weights(w).check().is_ok(), "{p}: {w:?}");
     }
     let walk = FeatureParams::preset(Preset::Walk).weights_of();
     let run = FeatureParams::preset(Preset::Run).weights_of();
@@ -52,10 +52,12 @@ fn preset_weights_are_valid_and_as_documented() {
 
 #[test]
 fn weights_are_validated() {
-    assert!(FeatureParams::weights([0.2, 0.3, 0.5]).is_ok());
-    assert!(FeatureParams::weights([1.0, 0.0, 0.0]).is_ok());
+    assert!(FeatureParams::weights([0.2, 0.3, 0.5]).check().is_ok());
+    assert!(FeatureParams::weights([1.0, 0.0, 0.0]).check().is_ok());
     // Within the 1e-6 tolerance.
-    assert!(FeatureParams::weights([0.3333333, 0.3333333, 0.3333333]).is_ok());
+    assert!(FeatureParams::weights([0.3333333, 0.3333333, 0.3333333])
+        .check()
+        .is_ok());
     for bad in [
         [0.5, 0.5, 0.5],
         [1.2, -0.1, -0.1],
@@ -63,28 +65,41 @@ fn weights_are_validated() {
         [f64::INFINITY, 0.0, 0.0],
         [0.0, 0.0, 0.0],
     ] {
-        let err = FeatureParams::weights(bad).unwrap_err();
+        let err = FeatureParams::weights(bad).check().unwrap_err();
         assert!(matches!(err, FeatureError::Weights { .. }), "{bad:?}");
     }
-    let w = FeatureParams::weights([0.2, 0.3, 0.5]).unwrap();
-    assert_eq!(w.weights_of(), [0.2, 0.3, 0.5]);
+    let w = FeatureParams::weights([0.2, 0.3, 0.5]).check().unwrap();
+    assert_eq!(w.weights(), [0.2, 0.3, 0.5]);
+    // Extraction checks the parameters before the positions.
+    let err = FeatureParams::weights([0.5, 0.5, 0.5])
+        .extract(&swinging(30))
+        .unwrap_err();
+    assert!(matches!(err, FeatureError::Weights { .. }), "{err}");
 }
 
 #[test]
 fn filter_parameters_are_validated() {
     let p = FeatureParams::preset(Preset::Walk);
-    assert!(p.with_smoothing(-0.1).is_err());
-    assert!(p.with_smoothing(f64::NAN).is_err());
-    assert!(p.with_min_separation(10.0).is_err());
-    assert!(p.with_min_prominence(1.5).is_err());
-    let q = p.with_min_prominence(0.3).unwrap();
+    for (bad, name) in [
+        (p.with_smoothing(-0.1), "smoothing"),
+        (p.with_smoothing(f64::NAN), "smoothing"),
+        (p.with_min_separation(10.0), "min_separation"),
+        (p.with_min_prominence(1.5), "min_prominence"),
+    ] {
+        let err = bad.check().unwrap_err();
+        assert!(
+            matches!(err, FeatureError::Param { name: n, .. } if n == name),
+            "{err}"
+        );
+    }
+    let q = p.with_min_prominence(0.3).check().unwrap();
     assert_eq!(q.min_prominence(), 0.3);
 }
 
 #[test]
 fn features_are_normalised_and_weighted() {
     let pos = swinging(60);
-    let params = FeatureParams::weights([0.5, 0.2, 0.3]).unwrap();
+    let params = FeatureParams::weights([0.5, 0.2, 0.3]);
     let f = params.extract(&pos).unwrap();
     assert_eq!(f.frames, 60);
     for series in [&f.effort, &f.span, &f.density, &f.curve] {
@@ -144,7 +159,10 @@ fn bad_inputs_are_clear_errors() {
     nan.data[2 * 7 + 1].y = f64::NAN;
     let err = params.extract(&nan).unwrap_err();
     assert!(
-        matches!(&err, FeatureError::NonFinite { frame: 7, joint, .. } if joint == "Hand"),
+        matches!(
+            &err,
+            FeatureError::Positions(PositionsError::NonFinite { frame: 7, name, .. }) if name == "Hand"
+        ),
         "{err}"
     );
     assert!(err.to_string().contains("frame 7"), "{err}");
@@ -158,7 +176,7 @@ fn bad_inputs_are_clear_errors() {
         let a = 0.001 * (i * i) as f64;
         [Vector3::zeros(), Vector3::new(a.sin(), a.cos(), 0.0)]
     });
-    let effort_only = FeatureParams::weights([1.0, 0.0, 0.0]).unwrap();
+    let effort_only = FeatureParams::weights([1.0, 0.0, 0.0]);
     assert!(matches!(
         effort_only.extract(&monotone).unwrap_err(),
         FeatureError::NoMinima { .. }
@@ -168,12 +186,15 @@ fn bad_inputs_are_clear_errors() {
     ragged.data.pop();
     assert!(matches!(
         params.extract(&ragged).unwrap_err(),
-        FeatureError::Malformed(_)
+        FeatureError::Positions(PositionsError::Malformed(_))
     ));
 
     let mut fps = swinging(30);
     fps.fps = 0.0;
-    assert_eq!(params.extract(&fps).unwrap_err(), FeatureError::Fps(0.0));
+    assert_eq!(
+        params.extract(&fps).unwrap_err(),
+        FeatureError::Positions(PositionsError::BadFps { fps: 0.0 })
+    );
 }
 
 #[test]

@@ -63,9 +63,7 @@ fn walk_35_01_double_minima_are_filtered() {
     let pos = load_at_30("35_01.amc");
     let raw = FeatureParams::preset(Preset::Walk)
         .with_min_separation(0.0)
-        .unwrap()
         .with_min_prominence(0.0)
-        .unwrap()
         .extract(&pos)
         .unwrap();
     let filtered = FeatureParams::preset(Preset::Walk).extract(&pos).unwrap();
@@ -78,9 +76,7 @@ fn start_walk_stop_131_01_jitter_is_filtered() {
     let pos = load_at_30("131_01.bvh");
     let raw = FeatureParams::preset(Preset::Walk)
         .with_min_separation(0.0)
-        .unwrap()
         .with_min_prominence(0.0)
-        .unwrap()
         .extract(&pos)
         .unwrap();
     let f = FeatureParams::preset(Preset::Walk).extract(&pos).unwrap();

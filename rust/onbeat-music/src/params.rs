@@ -1,11 +1,17 @@
-//! The settings of music beat tracking, in the `Params -> check() -> ValidParams`
-//! convention: [`MusicParams`] is a builder that anyone may fill in; only
+//! The settings of music beat tracking, in the crate-wide `Params -> check() ->
+//! ValidParams` convention ([`onbeat_params::ParamGuard`]): [`MusicParams`] is a builder
+//! that anyone may fill in; only
 //! [`MusicParams::check`] makes a [`ValidMusicParams`], and only that runs an analysis,
 //! so a bad value is reported once, with its name, before any work is done.
 
+use onbeat_params::ParamGuard;
+use onbeat_rhythm::TempoRange;
+
 use crate::error::MusicError;
 
-/// Default tempo search range, BPM (librosa searches up to 320).
+/// Default tempo search range, BPM (librosa searches up to 320). This is a default
+/// search range, not a validity limit: a user's range obeys the one rule of
+/// [`TempoRange::check`] (10-1000 BPM), the same as for motion.
 pub const DEFAULT_TEMPO_RANGE: (f64, f64) = (40.0, 240.0);
 /// Centre of the log-normal tempo prior, BPM (librosa's `start_bpm`).
 pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 120.0;
@@ -17,10 +23,10 @@ pub const DEFAULT_TIGHTNESS: f64 = 100.0;
 /// needed, but fewer than ~4 beats at 40 BPM cannot define a tempo.
 pub const DEFAULT_MIN_SECONDS: f64 = 3.0;
 
-/// Parameters of music beat tracking (unchecked; see [`MusicParams::check`]).
+/// Checked parameters: the only way to run an analysis (see [`crate::analyze`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct MusicParams {
-    tempo_range: Option<(f64, f64)>,
+pub struct ValidMusicParams {
+    tempo_range: Option<TempoRange>,
     prior_center_bpm: f64,
     prior_sigma_oct: f64,
     tightness: f64,
@@ -29,9 +35,13 @@ pub struct MusicParams {
     min_seconds: f64,
 }
 
+/// Parameters of music beat tracking (unchecked; see [`MusicParams::check`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MusicParams(ValidMusicParams);
+
 impl Default for MusicParams {
     fn default() -> Self {
-        Self {
+        Self(ValidMusicParams {
             tempo_range: None,
             prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
             prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
@@ -39,7 +49,7 @@ impl Default for MusicParams {
             follow_tempo: true,
             trim: true,
             min_seconds: DEFAULT_MIN_SECONDS,
-        }
+        })
     }
 }
 
@@ -50,143 +60,139 @@ impl MusicParams {
     }
 
     /// Search the tempo only in `min..max` BPM; the prior is centred at their geometric
-    /// mean (as onbeat-rhythm does for motion).
+    /// mean. The same [`TempoRange`] and the same rule as onbeat-rhythm's for motion.
     pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
-        self.tempo_range = Some((min_bpm, max_bpm));
+        self.0.tempo_range = Some(TempoRange::new(min_bpm, max_bpm));
         self
     }
 
     /// The log-normal tempo prior: centre (BPM) and spread (octaves).
     pub fn tempo_prior(mut self, center_bpm: f64, sigma_oct: f64) -> Self {
-        self.prior_center_bpm = center_bpm;
-        self.prior_sigma_oct = sigma_oct;
+        self.0.prior_center_bpm = center_bpm;
+        self.0.prior_sigma_oct = sigma_oct;
         self
     }
 
     /// Interval penalty of the DP: larger keeps beats closer to the local tempo.
     pub fn tightness(mut self, tightness: f64) -> Self {
-        self.tightness = tightness;
+        self.0.tightness = tightness;
         self
     }
 
     /// Follow tempo changes (default) or track against one global tempo (librosa's way).
     pub fn follow_tempo(mut self, follow: bool) -> Self {
-        self.follow_tempo = follow;
+        self.0.follow_tempo = follow;
         self
     }
 
     /// Drop weak beats at the start and end (librosa's `trim`, default on).
     pub fn trim(mut self, trim: bool) -> Self {
-        self.trim = trim;
+        self.0.trim = trim;
         self
     }
 
     /// Shortest clip analysed, seconds.
     pub fn min_seconds(mut self, seconds: f64) -> Self {
-        self.min_seconds = seconds;
+        self.0.min_seconds = seconds;
         self
     }
 
     /// Check every parameter and return the validated set.
-    pub fn check(&self) -> Result<ValidMusicParams, MusicError> {
-        self.check_ref()?;
-        Ok(ValidMusicParams(self.clone()))
+    pub fn check(self) -> Result<ValidMusicParams, MusicError> {
+        ParamGuard::check(self)
     }
 
     /// Check without consuming (linfa's `check_ref`).
-    pub fn check_ref(&self) -> Result<(), MusicError> {
+    pub fn check_ref(&self) -> Result<&ValidMusicParams, MusicError> {
+        ParamGuard::check_ref(self)
+    }
+}
+
+impl ParamGuard for MusicParams {
+    type Checked = ValidMusicParams;
+    type Error = MusicError;
+
+    fn check_ref(&self) -> Result<&ValidMusicParams, MusicError> {
+        let p = &self.0;
         let bad = |name: &'static str, reason: String| Err(MusicError::BadParam { name, reason });
-        if let Some((lo, hi)) = self.tempo_range {
-            if !(lo.is_finite() && hi.is_finite() && lo > 0.0) {
-                return bad(
-                    "tempo_range",
-                    format!("{lo}-{hi} BPM; both ends must be positive and finite"),
-                );
-            }
-            if lo >= hi {
-                return bad(
-                    "tempo_range",
-                    format!("{lo}-{hi} BPM; the minimum must be below the maximum"),
-                );
-            }
-            if lo < 10.0 || hi > 1000.0 {
-                return bad(
-                    "tempo_range",
-                    format!("{lo}-{hi} BPM; supported tempi are 10-1000 BPM"),
-                );
+        if let Some(range) = p.tempo_range {
+            if let Err(e) = range.check() {
+                return bad("tempo_range", e.to_string());
             }
         }
-        if !(self.prior_center_bpm.is_finite() && self.prior_center_bpm > 0.0) {
+        if !(p.prior_center_bpm.is_finite() && p.prior_center_bpm > 0.0) {
             return bad(
                 "tempo_prior",
                 format!(
                     "centre {} BPM; it must be positive and finite",
-                    self.prior_center_bpm
+                    p.prior_center_bpm
                 ),
             );
         }
-        if !(self.prior_sigma_oct.is_finite() && self.prior_sigma_oct > 0.0) {
+        if !(p.prior_sigma_oct.is_finite() && p.prior_sigma_oct > 0.0) {
             return bad(
                 "tempo_prior",
                 format!(
                     "spread {} octaves; it must be positive and finite",
-                    self.prior_sigma_oct
+                    p.prior_sigma_oct
                 ),
             );
         }
-        if !(self.tightness.is_finite() && self.tightness >= 0.0) {
+        if !(p.tightness.is_finite() && p.tightness >= 0.0) {
             return bad(
                 "tightness",
-                format!("{}; it must be finite and >= 0", self.tightness),
+                format!("{}; it must be finite and >= 0", p.tightness),
             );
         }
-        if !(self.min_seconds.is_finite() && self.min_seconds >= 1.0) {
+        if !(p.min_seconds.is_finite() && p.min_seconds >= 1.0) {
             return bad(
                 "min_seconds",
-                format!("{} s; it must be finite and at least 1 s", self.min_seconds),
+                format!("{} s; it must be finite and at least 1 s", p.min_seconds),
             );
         }
-        Ok(())
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidMusicParams, MusicError> {
+        self.check_ref()?;
+        Ok(self.0)
     }
 }
-
-/// Checked parameters: the only way to run an analysis (see [`crate::analyze`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ValidMusicParams(MusicParams);
 
 impl ValidMusicParams {
     /// Tempo search range, BPM.
     pub fn tempo_range(&self) -> (f64, f64) {
-        self.0.tempo_range.unwrap_or(DEFAULT_TEMPO_RANGE)
+        self.tempo_range
+            .map_or(DEFAULT_TEMPO_RANGE, |r| (r.min_bpm, r.max_bpm))
     }
 
     /// Prior centre (BPM) and spread (octaves); the centre is the range's geometric
     /// middle when the user gave a range.
     pub fn prior(&self) -> (f64, f64) {
-        match self.0.tempo_range {
-            Some((lo, hi)) => ((lo * hi).sqrt(), self.0.prior_sigma_oct),
-            None => (self.0.prior_center_bpm, self.0.prior_sigma_oct),
+        match self.tempo_range {
+            Some(r) => (r.center_bpm(), self.prior_sigma_oct),
+            None => (self.prior_center_bpm, self.prior_sigma_oct),
         }
     }
 
     /// DP interval penalty.
     pub fn tightness(&self) -> f64 {
-        self.0.tightness
+        self.tightness
     }
 
     /// Whether the local tempo is followed.
     pub fn follow_tempo(&self) -> bool {
-        self.0.follow_tempo
+        self.follow_tempo
     }
 
     /// Whether weak edge beats are trimmed.
     pub fn trim(&self) -> bool {
-        self.0.trim
+        self.trim
     }
 
     /// Shortest clip analysed, seconds.
     pub fn min_seconds(&self) -> f64 {
-        self.0.min_seconds
+        self.min_seconds
     }
 }
 
@@ -211,5 +217,22 @@ mod tests {
         let e = MusicParams::new().min_seconds(0.1).check().unwrap_err();
         assert!(e.to_string().contains("min_seconds"), "{e}");
         assert!(MusicParams::new().check().is_ok());
+    }
+
+    #[test]
+    fn the_tempo_rule_is_the_motion_one() {
+        for (lo, hi) in [(5.0, 9.0), (90.0, 2000.0), (150.0, 90.0), (90.0, 150.0)] {
+            let music = MusicParams::new().tempo_range(lo, hi).check().map(|_| ());
+            let motion = onbeat_rhythm::RhythmParams::new()
+                .tempo_range(lo, hi)
+                .check()
+                .map(|_| ());
+            assert_eq!(music.is_ok(), motion.is_ok(), "{lo}-{hi}");
+            if let (Err(a), Err(b)) = (music, motion) {
+                let reason = TempoRange::new(lo, hi).check().unwrap_err().to_string();
+                assert!(a.to_string().contains(&reason), "{a}");
+                assert!(b.to_string().contains(&reason), "{b}");
+            }
+        }
     }
 }

@@ -7,7 +7,9 @@
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use numpy::ndarray::{Array3, ArrayView2, ArrayView3};
-use onbeat_motion::{Axis, ChannelKind, Joint, JointPositions, Motion, Pose, Skeleton};
+use onbeat_motion::{
+    Axis, ChannelKind, Joint, JointPositions, Motion, Pose, Skeleton, ValidPositions,
+};
 
 /// An input problem, reported to Python as `OnbeatError` with this message.
 pub type InputError = String;
@@ -45,7 +47,9 @@ pub fn check_finite3(a: &ArrayView3<f64>, names: &[String], what: &str) -> Resul
     Ok(())
 }
 
-/// Global joint positions from a (frames, joints, 3) array.
+/// Global joint positions from a (frames, joints, 3) array, checked once here by
+/// onbeat-motion's [`JointPositions::check`] (counts, rate, root, finite values, naming
+/// the frame and joint): the facade takes the [`ValidPositions`] and checks nothing again.
 pub fn positions_from_array(
     a: ArrayView3<f64>,
     names: Vec<String>,
@@ -53,16 +57,11 @@ pub fn positions_from_array(
     up: Axis,
     root: usize,
     what: &str,
-) -> Result<JointPositions, InputError> {
-    let (frames, joints, k) = a.dim();
+) -> Result<ValidPositions, InputError> {
+    let (_, joints, k) = a.dim();
     if k != 3 {
         return Err(format!(
             "{what}: positions must have shape (frames, joints, 3), got last axis {k}"
-        ));
-    }
-    if frames == 0 || joints == 0 {
-        return Err(format!(
-            "{what}: positions are empty ({frames} frames, {joints} joints)"
         ));
     }
     if names.len() != joints {
@@ -71,13 +70,6 @@ pub fn positions_from_array(
             names.len()
         ));
     }
-    if root >= joints {
-        return Err(format!(
-            "{what}: root index {root} is out of range (0..{joints})"
-        ));
-    }
-    let fps = check_fps(fps, what)?;
-    check_finite3(&a, &names, what)?;
     let data = a
         .outer_iter()
         .flat_map(|frame| {
@@ -87,13 +79,15 @@ pub fn positions_from_array(
                 .collect::<Vec<_>>()
         })
         .collect();
-    Ok(JointPositions {
+    JointPositions {
         fps,
         up,
         root,
         names,
         data,
-    })
+    }
+    .check()
+    .map_err(|e| format!("{what}: {e}"))
 }
 
 /// The joint tree and the per-frame channels of a motion, as arrays.
@@ -260,7 +254,10 @@ mod tests {
         let mut a = Array3::<f64>::zeros((10, 3, 3));
         a[[7, 2, 1]] = f64::INFINITY;
         let err = positions_from_array(a.view(), names(3), 30.0, Axis::Z, 0, "src").unwrap_err();
-        assert!(err.contains("frame 7, joint 2 ('j2')"), "{err}");
+        assert!(
+            err.starts_with("src: ") && err.contains("frame 7, joint 2 (`j2`)"),
+            "{err}"
+        );
     }
 
     #[test]

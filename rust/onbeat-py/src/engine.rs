@@ -8,7 +8,7 @@ use onbeat::{
     parse_named, Features, Interpolation, Method, Motion, Preset, Rhythm, TransferOptions,
     TransferReport,
 };
-use onbeat_motion::JointPositions;
+use onbeat_motion::ValidPositions;
 
 use crate::error::BindError;
 
@@ -67,23 +67,23 @@ fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
     if let Some(s) = o.seed {
         b = b.seed(s);
     }
-    b.build()
+    b.check()
 }
 
-pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<Rhythm, BindError> {
+pub fn rhythm(positions: &ValidPositions, opts: &Options) -> Result<Rhythm, BindError> {
     let o = to_options(opts)?;
     Ok(onbeat::analyse_rhythm(positions, &o, "positions")?)
 }
 
-pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, BindError> {
+pub fn features(positions: &ValidPositions, opts: &Options) -> Result<Features, BindError> {
     let o = to_options(opts)?;
     Ok(onbeat::analyse_features(positions, &o, "positions")?)
 }
 
 /// The facade's transfer: its report (the CLI's, key for key) and the re-timed motion.
 pub fn transfer(
-    source: &JointPositions,
-    target_positions: &JointPositions,
+    source: &ValidPositions,
+    target_positions: &ValidPositions,
     target: &Motion,
     opts: &Options,
 ) -> Result<(TransferReport, Motion), BindError> {

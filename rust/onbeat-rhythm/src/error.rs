@@ -10,21 +10,9 @@ pub enum RhythmError {
     #[error("invalid rhythm parameter `{name}`: {reason}")]
     BadParam { name: &'static str, reason: String },
 
-    /// The positions carry no joints or an incomplete last frame.
-    #[error("malformed joint positions: {0}")]
-    Malformed(String),
-
-    /// The frame rate is not a positive finite number.
-    #[error("invalid frame rate {fps}: it must be positive and finite")]
-    BadFps { fps: f64 },
-
-    /// A position is NaN or infinite.
-    #[error("non-finite position at frame {frame}, joint {joint} (`{name}`)")]
-    NonFinite {
-        frame: usize,
-        joint: usize,
-        name: String,
-    },
+    /// The joint positions cannot be analysed (naming the frame, joint and value).
+    #[error(transparent)]
+    Positions(#[from] onbeat_motion::PositionsError),
 
     /// The clip is shorter than one analysis window.
     #[error("clip has {frames} frames, shorter than one analysis window of {window} frames ({seconds:.2} s at {fps} fps)")]

@@ -1,11 +1,11 @@
 //! The pipeline of [`RhythmParams::extract`] and its result [`Rhythm`].
 
-use onbeat_motion::JointPositions;
+use onbeat_motion::{JointPositions, ValidPositions};
 use serde::Serialize;
 
 use crate::error::RhythmError;
 use crate::extrema::local_extrema;
-use crate::params::RhythmParams;
+use crate::params::{RhythmParams, ValidRhythmParams};
 use crate::signals::motion_signals;
 use crate::tempo::{self, LevelEvidence, TempoCandidate, TempoSearch};
 use crate::{beats, steps, stpca};
@@ -42,10 +42,17 @@ pub struct Rhythm {
 }
 
 impl RhythmParams {
-    /// Extract the rhythm of `positions` (global joint positions at the analysis rate).
+    /// Checks the parameters and the positions (global joint positions at the analysis
+    /// rate), then [`ValidRhythmParams::extract`]: for callers that hold neither checked.
     pub fn extract(&self, positions: &JointPositions) -> Result<Rhythm, RhythmError> {
-        self.validate()?;
-        check_positions(positions)?;
+        let params = self.check_ref()?;
+        params.extract(&positions.clone().check()?)
+    }
+}
+
+impl ValidRhythmParams {
+    /// Extract the rhythm of `positions` (global joint positions at the analysis rate).
+    pub fn extract(&self, positions: &ValidPositions) -> Result<Rhythm, RhythmError> {
         let fps = positions.fps;
         let frames = positions.frames();
         let window = self.window_for(fps);
@@ -120,40 +127,4 @@ impl RhythmParams {
             steps: steps.onsets,
         })
     }
-}
-
-/// Reject malformed or non-finite input with a message naming the frame and joint.
-fn check_positions(p: &JointPositions) -> Result<(), RhythmError> {
-    if !(p.fps.is_finite() && p.fps > 0.0) {
-        return Err(RhythmError::BadFps { fps: p.fps });
-    }
-    let joints = p.joints();
-    if joints == 0 {
-        return Err(RhythmError::Malformed("no joints".into()));
-    }
-    if !p.data.len().is_multiple_of(joints) {
-        return Err(RhythmError::Malformed(format!(
-            "{} positions is not a whole number of frames of {joints} joints",
-            p.data.len()
-        )));
-    }
-    if p.root >= joints {
-        return Err(RhythmError::Malformed(format!(
-            "root index {} out of range for {joints} joints",
-            p.root
-        )));
-    }
-    if let Some(i) = p
-        .data
-        .iter()
-        .position(|v| !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()))
-    {
-        let joint = i % joints;
-        return Err(RhythmError::NonFinite {
-            frame: i / joints,
-            joint,
-            name: p.names[joint].clone(),
-        });
-    }
-    Ok(())
 }

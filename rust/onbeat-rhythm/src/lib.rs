@@ -7,7 +7,8 @@
 //!           -> beat strength envelope -> DP beats -> AFPR
 //! ```
 //!
-//! Entry point: [`RhythmParams::extract`].
+//! Entry point: [`RhythmParams::check`] then [`ValidRhythmParams::extract`] (or
+//! [`RhythmParams::extract`], which checks first).
 
 pub mod beats;
 pub mod error;
@@ -19,9 +20,11 @@ pub mod signals;
 mod steps;
 mod stpca;
 pub mod tempo;
+pub mod tempo_range;
 pub mod tempogram;
 
 pub use error::RhythmError;
 pub use extract::Rhythm;
-pub use params::RhythmParams;
+pub use params::{RhythmParams, ValidRhythmParams};
 pub use tempo::{LevelEvidence, TempoCandidate, TempoEstimate};
+pub use tempo_range::{TempoRange, TempoRangeError, SUPPORTED_BPM};

@@ -1,8 +1,13 @@
-//! The settings of rhythm extraction: a builder whose defaults are the paper's choices
-//! (and ours where the paper is silent), validated before use.
+//! The settings of rhythm extraction, in the crate-wide convention
+//! ([`onbeat_params::ParamGuard`]): [`RhythmParams`] has setters that cannot fail and
+//! defaults that are the paper's choices (and ours where the paper is silent);
+//! [`RhythmParams::check`] makes the [`ValidRhythmParams`] that run the extraction.
+
+use onbeat_params::ParamGuard;
 
 use crate::error::RhythmError;
 use crate::tempo::{DEFAULT_PRIOR_CENTER_BPM, DEFAULT_PRIOR_SIGMA_OCT};
+use crate::tempo_range::TempoRange;
 
 /// Window length in seconds when none is given: W = 60 frames at the paper's 30 fps.
 pub const DEFAULT_WINDOW_SECONDS: f64 = 2.0;
@@ -14,25 +19,30 @@ pub const DEFAULT_MAX_BPM: f64 = 320.0;
 /// strength envelope: a 20 % longer interval costs as much as a strong beat gains).
 pub const DEFAULT_TIGHTNESS: f64 = 100.0;
 
-/// Parameters of [`RhythmParams::extract`].
+/// Checked parameters of rhythm extraction: the only type that runs
+/// [`ValidRhythmParams::extract`].
 #[derive(Debug, Clone, PartialEq)]
-pub struct RhythmParams {
+pub struct ValidRhythmParams {
     pub(crate) window: Option<usize>,
-    pub(crate) tempo_range: Option<(f64, f64)>,
+    pub(crate) tempo_range: Option<TempoRange>,
     pub(crate) tightness: f64,
     pub(crate) prior_center_bpm: f64,
     pub(crate) prior_sigma_oct: f64,
 }
 
+/// Parameters of rhythm extraction (unchecked; see [`RhythmParams::check`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RhythmParams(ValidRhythmParams);
+
 impl Default for RhythmParams {
     fn default() -> Self {
-        Self {
+        Self(ValidRhythmParams {
             window: None,
             tempo_range: None,
             tightness: DEFAULT_TIGHTNESS,
             prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
             prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
-        }
+        })
     }
 }
 
@@ -45,31 +55,94 @@ impl RhythmParams {
 
     /// ST-PCA window length W in frames (default: 2 s at the clip's rate, 60 at 30 fps).
     pub fn window(mut self, frames: usize) -> Self {
-        self.window = Some(frames);
+        self.0.window = Some(frames);
         self
     }
 
     /// The user's tempo range in BPM: the beat period is searched only in it, and the
-    /// tempo prior is centred at its geometric middle.
+    /// tempo prior is centred at its geometric middle ([`TempoRange`]).
     pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
-        self.tempo_range = Some((min_bpm, max_bpm));
+        self.0.tempo_range = Some(TempoRange::new(min_bpm, max_bpm));
         self
     }
 
     /// Interval penalty weight of the beat DP (default [`DEFAULT_TIGHTNESS`]); larger
     /// keeps beats closer to the reference period, smaller follows the candidates.
     pub fn tightness(mut self, tightness: f64) -> Self {
-        self.tightness = tightness;
+        self.0.tightness = tightness;
         self
     }
 
     /// The log-normal tempo prior: centre in BPM and spread in octaves.
     pub fn tempo_prior(mut self, center_bpm: f64, sigma_octaves: f64) -> Self {
-        self.prior_center_bpm = center_bpm;
-        self.prior_sigma_oct = sigma_octaves;
+        self.0.prior_center_bpm = center_bpm;
+        self.0.prior_sigma_oct = sigma_octaves;
         self
     }
 
+    /// Checks the parameters (the one check, see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidRhythmParams, RhythmError> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks the parameters and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidRhythmParams, RhythmError> {
+        ParamGuard::check_ref(self)
+    }
+}
+
+impl ParamGuard for RhythmParams {
+    type Checked = ValidRhythmParams;
+    type Error = RhythmError;
+
+    fn check_ref(&self) -> Result<&ValidRhythmParams, RhythmError> {
+        let p = &self.0;
+        let bad = |name: &'static str, reason: String| Err(RhythmError::BadParam { name, reason });
+        if let Some(w) = p.window {
+            if w < 4 {
+                return bad("window", format!("{w} frames; at least 4 are needed"));
+            }
+        }
+        if let Some(range) = p.tempo_range {
+            range.check().map_err(|e| RhythmError::BadParam {
+                name: "tempo_range",
+                reason: e.to_string(),
+            })?;
+        }
+        if !(p.tightness.is_finite() && p.tightness >= 0.0) {
+            return bad(
+                "tightness",
+                format!("{}; it must be finite and >= 0", p.tightness),
+            );
+        }
+        if !(p.prior_center_bpm.is_finite() && p.prior_center_bpm > 0.0) {
+            return bad(
+                "tempo_prior",
+                format!(
+                    "centre {} BPM; it must be positive and finite",
+                    p.prior_center_bpm
+                ),
+            );
+        }
+        if !(p.prior_sigma_oct.is_finite() && p.prior_sigma_oct > 0.0) {
+            return bad(
+                "tempo_prior",
+                format!(
+                    "spread {} octaves; it must be positive and finite",
+                    p.prior_sigma_oct
+                ),
+            );
+        }
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidRhythmParams, RhythmError> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidRhythmParams {
     /// The window length for a clip at `fps`: the default's seconds at that rate, but
     /// never below the 4 frames an explicit window needs (at an absurdly low rate, e.g.
     /// 1e-300 fps, the default rounded to 0 frames and the ST-PCA panicked on an empty
@@ -82,63 +155,18 @@ impl RhythmParams {
     /// The tempo search range and prior centre in BPM.
     pub(crate) fn search_range(&self) -> (f64, f64, f64) {
         match self.tempo_range {
-            Some((lo, hi)) => (lo, hi, (lo * hi).sqrt()),
+            Some(r) => (r.min_bpm, r.max_bpm, r.center_bpm()),
             None => (DEFAULT_MIN_BPM, DEFAULT_MAX_BPM, self.prior_center_bpm),
         }
     }
 
-    /// Check every parameter; `extract` calls this first.
-    pub fn validate(&self) -> Result<(), RhythmError> {
-        let bad = |name: &'static str, reason: String| Err(RhythmError::BadParam { name, reason });
-        if let Some(w) = self.window {
-            if w < 4 {
-                return bad("window", format!("{w} frames; at least 4 are needed"));
-            }
-        }
-        if let Some((lo, hi)) = self.tempo_range {
-            if !(lo.is_finite() && hi.is_finite()) || lo <= 0.0 {
-                return bad(
-                    "tempo_range",
-                    format!("{lo}-{hi} BPM; both ends must be positive and finite"),
-                );
-            }
-            if lo >= hi {
-                return bad(
-                    "tempo_range",
-                    format!("{lo}-{hi} BPM; the minimum must be below the maximum"),
-                );
-            }
-            if lo < 10.0 || hi > 1000.0 {
-                return bad(
-                    "tempo_range",
-                    format!("{lo}-{hi} BPM; supported tempi are 10-1000 BPM"),
-                );
-            }
-        }
-        if !(self.tightness.is_finite() && self.tightness >= 0.0) {
-            return bad(
-                "tightness",
-                format!("{}; it must be finite and >= 0", self.tightness),
-            );
-        }
-        if !(self.prior_center_bpm.is_finite() && self.prior_center_bpm > 0.0) {
-            return bad(
-                "tempo_prior",
-                format!(
-                    "centre {} BPM; it must be positive and finite",
-                    self.prior_center_bpm
-                ),
-            );
-        }
-        if !(self.prior_sigma_oct.is_finite() && self.prior_sigma_oct > 0.0) {
-            return bad(
-                "tempo_prior",
-                format!(
-                    "spread {} octaves; it must be positive and finite",
-                    self.prior_sigma_oct
-                ),
-            );
-        }
-        Ok(())
+    /// The user's tempo range, if one was given.
+    pub fn tempo_range(&self) -> Option<TempoRange> {
+        self.tempo_range
+    }
+
+    /// The explicit window length, if one was given.
+    pub fn window(&self) -> Option<usize> {
+        self.window
     }
 }

@@ -4,7 +4,7 @@ mod common;
 
 use common::dancer;
 use nalgebra::Vector3;
-use onbeat_motion::{Axis, JointPositions};
+use onbeat_motion::{Axis, JointPositions, PositionsError};
 use onbeat_rhythm::{RhythmError, RhythmParams};
 
 #[test]
@@ -53,18 +53,23 @@ fn nan_is_rejected_with_frame_and_joint() {
     let j = pos.joints();
     pos.data[17 * j + 4].y = f64::NAN;
     let err = RhythmParams::new().extract(&pos).unwrap_err();
-    assert_eq!(
-        err,
-        RhythmError::NonFinite {
-            frame: 17,
-            joint: 4,
-            name: "lhand".into()
-        }
+    assert!(
+        matches!(
+            &err,
+            RhythmError::Positions(PositionsError::NonFinite {
+                frame: 17,
+                joint: 4,
+                name,
+                value,
+            }) if name == "lhand" && value[1].is_nan()
+        ),
+        "{err}"
     );
+    assert!(err.to_string().contains("frame 17") && err.to_string().contains("lhand"));
     pos.data[17 * j + 4].y = f64::INFINITY;
     assert!(matches!(
         RhythmParams::new().extract(&pos),
-        Err(RhythmError::NonFinite { .. })
+        Err(RhythmError::Positions(PositionsError::NonFinite { .. }))
     ));
 }
 
@@ -96,13 +101,13 @@ fn bad_frame_rate_and_malformed_positions() {
     pos.fps = 0.0;
     assert!(matches!(
         RhythmParams::new().extract(&pos),
-        Err(RhythmError::BadFps { .. })
+        Err(RhythmError::Positions(PositionsError::BadFps { .. }))
     ));
     pos.fps = 30.0;
     pos.data.pop();
     assert!(matches!(
         RhythmParams::new().extract(&pos),
-        Err(RhythmError::Malformed(_))
+        Err(RhythmError::Positions(PositionsError::Malformed(_)))
     ));
     let empty = JointPositions {
         fps: 30.0,
@@ -113,7 +118,7 @@ fn bad_frame_rate_and_malformed_positions() {
     };
     assert!(matches!(
         RhythmParams::new().extract(&empty),
-        Err(RhythmError::Malformed(_))
+        Err(RhythmError::Positions(PositionsError::Malformed(_)))
     ));
 }
 

@@ -41,7 +41,7 @@ fn main() {
     let options = TransferOptions::builder()
         .preset(Preset::Walk)
         .seed(3)
-        .build()
+        .check()
         .expect("options");
     let fps = options.fps();
     let at_60 = LoadOptions {

@@ -21,7 +21,7 @@ fn main() -> Result<(), onbeat::Error> {
     if let Some(name) = args.get(3) {
         builder = builder.interpolation(name.parse::<Interpolation>().expect("a time map"));
     }
-    let options = builder.build()?;
+    let options = builder.check()?;
     let out = std::env::temp_dir().join("onbeat-hits.bvh");
     let source = load(&source, &source_loading)?;
     let target = load(&target, &LoadOptions::default())?;

@@ -51,7 +51,7 @@ fn main() -> Result<(), onbeat::Error> {
         for target in TARGETS {
             let options = TransferOptions::builder()
                 .interpolation(interpolation)
-                .build()?;
+                .check()?;
             let (s, t): (PathBuf, PathBuf) = (data.join(source), data.join(target));
             let source_loading = LoadOptions {
                 input_fps: fps,

@@ -24,7 +24,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() -> Result<(), onbeat::Error> {
-    let options = TransferOptions::builder().build()?;
+    let options = TransferOptions::builder().check()?;
     let at_60 = LoadOptions {
         input_fps: Some(60.0),
         ..LoadOptions::default()

@@ -19,17 +19,18 @@ pub mod transfer;
 
 pub use error::{Error, Result};
 pub use options::{
-    parse_named, parse_tempo_range, parse_weights, Method, TransferOptions, TransferOptionsBuilder,
-    Weights,
+    parse_named, parse_tempo_range, parse_weights, Method, TransferOptions, TransferParams,
 };
 pub use report::TransferReport;
-pub use stages::{analyse_features, analyse_rhythm, analysis_positions, at_rate, check_positions};
+pub use stages::{analyse_features, analyse_rhythm, analysis_positions, check_positions};
 pub use transfer::{
     beat_hits, beats_to_match, match_to_beats, retime, transfer, transfer_motions, BeatHits,
     Matched, Retimed, Timings, Transfer,
 };
 
 pub use onbeat_features::{Features, Preset};
-pub use onbeat_motion::{load, save_bvh, Axis, JointPositions, LoadOptions, Motion, MotionError};
+pub use onbeat_motion::{
+    load, save_bvh, Axis, JointPositions, LoadOptions, Motion, MotionError, ValidPositions,
+};
 pub use onbeat_retime::{gpdm, onbeat_gpdm, GpdmSummary, Interpolation, TimeMap};
 pub use onbeat_rhythm::Rhythm;

@@ -1,9 +1,11 @@
-//! Options of the pipeline, validated once in a builder so every stage can trust them.
+//! Options of the pipeline, checked once ([`TransferParams::check`]) so every stage can
+//! trust them.
 
 use std::str::FromStr;
 
-use onbeat_features::Preset;
+use onbeat_features::{FeatureParams, Preset, ValidFeatureParams};
 use onbeat_retime::Interpolation;
+use onbeat_rhythm::{RhythmError, RhythmParams, ValidRhythmParams};
 
 use crate::error::{Error, Result};
 
@@ -59,19 +61,6 @@ impl FromStr for Method {
     }
 }
 
-/// The feature weights: a preset or three numbers `a1, a2, a3` in `[0, 1]` summing to 1.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Weights {
-    Preset(Preset),
-    Custom([f64; 3]),
-}
-
-impl Default for Weights {
-    fn default() -> Self {
-        Weights::Preset(Preset::Walk)
-    }
-}
-
 /// Parses one of the names a type owns (`Method`, `Interpolation`, `Preset`, `Axis`: each
 /// has `FromStr` and `NAMES`), its error naming the option.
 pub fn parse_named<T>(option: &'static str, s: &str) -> Result<T>
@@ -117,16 +106,18 @@ pub fn parse_tempo_range(s: &str) -> Result<(f64, f64)> {
     Ok((num(a)?, num(b)?))
 }
 
-/// Options of [`crate::transfer`] and of every stage. Build with
-/// [`TransferOptions::builder`]; [`TransferOptionsBuilder::build`] validates them.
+/// Options of [`crate::transfer`] and of every stage, checked: the facade holds the
+/// stages' validated parameters ([`ValidRhythmParams`], [`ValidFeatureParams`]) and the
+/// checked rates, so no stage checks them again. Made by [`TransferParams::check`] (start
+/// from [`TransferOptions::builder`]); the CLI and the binding fill in a
+/// [`TransferParams`] and check it once, at the edge.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TransferOptions {
     method: Method,
-    weights: Weights,
-    window: Option<usize>,
+    rhythm: ValidRhythmParams,
+    features: ValidFeatureParams,
     fps: f64,
     output_fps: Option<f64>,
-    tempo_range: Option<(f64, f64)>,
     extend_beats: bool,
     seed: u64,
     interpolation: Interpolation,
@@ -135,38 +126,37 @@ pub struct TransferOptions {
 impl Default for TransferOptions {
     /// Warp, walk preset, 30 fps analysis and output, default window and tempo prior.
     fn default() -> Self {
-        TransferOptions {
-            method: Method::Warp,
-            weights: Weights::default(),
-            window: None,
-            fps: 30.0,
-            output_fps: None,
-            tempo_range: None,
-            extend_beats: false,
-            seed: 0,
-            interpolation: Interpolation::default(),
-        }
+        TransferOptions::builder()
+            .check()
+            .expect("the default options are valid")
     }
 }
 
 impl TransferOptions {
-    /// A builder starting from the defaults.
-    pub fn builder() -> TransferOptionsBuilder {
-        TransferOptionsBuilder {
-            o: TransferOptions::default(),
+    /// Unchecked options starting from the defaults.
+    pub fn builder() -> TransferParams {
+        TransferParams {
+            method: Method::Warp,
+            rhythm: RhythmParams::new(),
+            features: FeatureParams::preset(Preset::Walk),
+            fps: 30.0,
+            output_fps: None,
+            extend_beats: false,
+            seed: 0,
+            interpolation: Interpolation::default(),
         }
     }
     /// Re-timing method.
     pub fn method(&self) -> Method {
         self.method
     }
-    /// Feature weights.
-    pub fn weights(&self) -> Weights {
-        self.weights
+    /// The checked rhythm parameters (window, tempo range).
+    pub fn rhythm(&self) -> &ValidRhythmParams {
+        &self.rhythm
     }
-    /// ST-PCA window in analysis frames (`None`: the rhythm crate's default, 2 s).
-    pub fn window(&self) -> Option<usize> {
-        self.window
+    /// The checked feature parameters (weights).
+    pub fn features(&self) -> &ValidFeatureParams {
+        &self.features
     }
     /// The analysis rate R.
     pub fn fps(&self) -> f64 {
@@ -175,10 +165,6 @@ impl TransferOptions {
     /// The output rate (default R).
     pub fn output_fps(&self) -> f64 {
         self.output_fps.unwrap_or(self.fps)
-    }
-    /// Allowed tempo range in BPM.
-    pub fn tempo_range(&self) -> Option<(f64, f64)> {
-        self.tempo_range
     }
     /// Extend the source's beats by its period when there are fewer than feature points.
     pub fn extend_beats(&self) -> bool {
@@ -194,58 +180,69 @@ impl TransferOptions {
     }
 }
 
-/// Builder of [`TransferOptions`].
+/// Unchecked options of [`TransferOptions`]: setters that cannot fail (the stages'
+/// `XParams` inside), [`TransferParams::check`] the one check. Not a
+/// [`onbeat_params::ParamGuard`]: its checked form holds the stages' checked types,
+/// not a copy of these fields, so there is no `check_ref` view of it.
 #[derive(Debug, Clone)]
-pub struct TransferOptionsBuilder {
-    o: TransferOptions,
+pub struct TransferParams {
+    method: Method,
+    rhythm: RhythmParams,
+    features: FeatureParams,
+    fps: f64,
+    output_fps: Option<f64>,
+    extend_beats: bool,
+    seed: u64,
+    interpolation: Interpolation,
 }
 
-impl TransferOptionsBuilder {
+impl TransferParams {
     pub fn method(mut self, method: Method) -> Self {
-        self.o.method = method;
+        self.method = method;
         self
     }
     pub fn preset(mut self, preset: Preset) -> Self {
-        self.o.weights = Weights::Preset(preset);
+        self.features = FeatureParams::preset(preset);
         self
     }
+    /// Custom weights `[a1, a2, a3]` (checked by onbeat-features' rule).
     pub fn weights(mut self, weights: [f64; 3]) -> Self {
-        self.o.weights = Weights::Custom(weights);
+        self.features = FeatureParams::weights(weights);
         self
     }
     pub fn window(mut self, frames: usize) -> Self {
-        self.o.window = Some(frames);
+        self.rhythm = self.rhythm.window(frames);
         self
     }
     /// The analysis rate R (frames per second).
     pub fn fps(mut self, fps: f64) -> Self {
-        self.o.fps = fps;
+        self.fps = fps;
         self
     }
     pub fn output_fps(mut self, fps: f64) -> Self {
-        self.o.output_fps = Some(fps);
+        self.output_fps = Some(fps);
         self
     }
-    /// Allowed tempo range, `min_bpm < max_bpm`.
+    /// Allowed tempo range (checked by onbeat-rhythm's [`onbeat_rhythm::TempoRange`]).
     pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
-        self.o.tempo_range = Some((min_bpm, max_bpm));
+        self.rhythm = self.rhythm.tempo_range(min_bpm, max_bpm);
         self
     }
     pub fn extend_beats(mut self, on: bool) -> Self {
-        self.o.extend_beats = on;
+        self.extend_beats = on;
         self
     }
     pub fn seed(mut self, seed: u64) -> Self {
-        self.o.seed = seed;
+        self.seed = seed;
         self
     }
     pub fn interpolation(mut self, interpolation: Interpolation) -> Self {
-        self.o.interpolation = interpolation;
+        self.interpolation = interpolation;
         self
     }
-    /// Checks every option and returns them.
-    pub fn build(self) -> Result<TransferOptions> {
-        let o = self.o;
+    /// Checks every option once: the rates here, the stage parameters by their own
+    /// `check` (errors named by the CLI's option names).
+    pub fn check(self) -> Result<TransferOptions> {
         let rate = |name: &'static str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -256,40 +253,35 @@ impl TransferOptionsBuilder {
                 ))
             }
         };
-        rate("fps", o.fps)?;
-        if let Some(v) = o.output_fps {
+        rate("fps", self.fps)?;
+        if let Some(v) = self.output_fps {
             rate("output-fps", v)?;
         }
-        if let Some(w) = o.window {
-            if w < 4 {
-                return Err(Error::option(
-                    "window",
-                    format!("{w} frames: a window needs at least 4 frames"),
-                ));
-            }
-        }
-        if let Some((a, b)) = o.tempo_range {
-            if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b) {
-                return Err(Error::option(
-                    "tempo-range",
-                    format!("{a}:{b} BPM: need 0 < MIN < MAX, both finite"),
-                ));
-            }
-        }
-        if let Weights::Custom(w) = o.weights {
-            let ok = w.iter().all(|x| x.is_finite() && (0.0..=1.0).contains(x))
-                && (w.iter().sum::<f64>() - 1.0).abs() < 1e-6;
-            if !ok {
-                return Err(Error::option(
-                    "weights",
-                    format!(
-                        "{},{},{}: each must be in [0, 1] and they must sum to 1",
-                        w[0], w[1], w[2]
-                    ),
-                ));
-            }
-        }
-        Ok(o)
+        let rhythm = self.rhythm.check().map_err(|e| match e {
+            RhythmError::BadParam { name, reason } => Error::option(
+                if name == "tempo_range" {
+                    "tempo-range"
+                } else {
+                    name
+                },
+                reason,
+            ),
+            other => Error::option("rhythm", other.to_string()),
+        })?;
+        let features = self
+            .features
+            .check()
+            .map_err(|e| Error::option("weights", e.to_string()))?;
+        Ok(TransferOptions {
+            method: self.method,
+            rhythm,
+            features,
+            fps: self.fps,
+            output_fps: self.output_fps,
+            extend_beats: self.extend_beats,
+            seed: self.seed,
+            interpolation: self.interpolation,
+        })
     }
 }
 
@@ -299,15 +291,30 @@ mod tests {
 
     #[test]
     fn defaults_build_and_bad_values_are_named() {
-        let o = TransferOptions::builder().build().unwrap();
+        let o = TransferOptions::builder().check().unwrap();
         assert_eq!(o.fps(), 30.0);
         assert_eq!(o.output_fps(), 30.0);
-        let err = |b: TransferOptionsBuilder| b.build().unwrap_err().to_string();
+        let err = |b: TransferParams| b.check().unwrap_err().to_string();
         assert!(err(TransferOptions::builder().fps(f64::NAN)).contains("fps"));
         assert!(err(TransferOptions::builder().tempo_range(150.0, 90.0)).contains("tempo-range"));
+        // One tempo rule for the facade, the rhythm and the music crates.
+        assert!(err(TransferOptions::builder().tempo_range(5.0, 9.0)).contains("10-1000 BPM"));
         assert!(err(TransferOptions::builder().weights([0.5, 0.5, 0.5])).contains("weights"));
         assert!(err(TransferOptions::builder().window(1)).contains("window"));
         assert!(err(TransferOptions::builder().output_fps(0.0)).contains("output-fps"));
+        // The stages' checked parameters are what the options hold.
+        let o = TransferOptions::builder()
+            .window(40)
+            .tempo_range(90.0, 150.0)
+            .weights([0.2, 0.3, 0.5])
+            .check()
+            .unwrap();
+        assert_eq!(o.rhythm().window(), Some(40));
+        assert_eq!(
+            o.rhythm().tempo_range(),
+            Some(onbeat_rhythm::TempoRange::new(90.0, 150.0))
+        );
+        assert_eq!(o.features().weights(), [0.2, 0.3, 0.5]);
     }
 
     #[test]

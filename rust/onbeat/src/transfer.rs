@@ -5,14 +5,14 @@ use std::time::Instant;
 
 use onbeat_features::Features;
 use onbeat_matching::{extend_beats, match_points};
-use onbeat_motion::{JointPositions, Motion};
+use onbeat_motion::{Motion, ValidPositions};
 use onbeat_retime::{retime_gpdm, warp_motion, GpdmRetimeParams, GpdmSummary, TimeMap, WarpParams};
 use onbeat_rhythm::Rhythm;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::error::{Error, Result};
 use crate::options::{Method, TransferOptions};
-use crate::stages::{analyse_features, analyse_rhythm, analysis_positions};
+use crate::stages::{analyse_features, analyse_rhythm, analysis_positions, name_or};
 
 /// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -105,13 +105,13 @@ impl Transfer {
 
 /// Re-times `target` onto the beats of `source`.
 ///
-/// `source` and `target_positions` are global joint positions at any rate (brought to the
-/// analysis rate R); `target` is the target's motion (its channels, at its own rate) that
+/// `source` and `target_positions` are checked global joint positions at any rate
+/// ([`crate::check_positions`]; brought to the analysis rate R); `target` is the target's motion (its channels, at its own rate) that
 /// is re-timed. `target_positions` must cover the same time span as `target` (the FK of
 /// it, or Blender's bone heads). Names in errors: "source" and the target motion's name.
 pub fn transfer(
-    source: &JointPositions,
-    target_positions: &JointPositions,
+    source: &ValidPositions,
+    target_positions: &ValidPositions,
     target: &Motion,
     options: &TransferOptions,
 ) -> Result<Transfer> {
@@ -151,20 +151,12 @@ pub fn transfer_motions(
     )
 }
 
-fn name_or<'a>(name: &'a str, default: &'a str) -> &'a str {
-    if name.is_empty() {
-        default
-    } else {
-        name
-    }
-}
-
 /// The stages, in order, each timed: the one pipeline behind [`transfer`] and
 /// [`transfer_motions`].
 fn run(
-    source: &JointPositions,
+    source: &ValidPositions,
     sname: &str,
-    target_positions: &JointPositions,
+    target_positions: &ValidPositions,
     target: &Motion,
     options: &TransferOptions,
     mut timings: Timings,
@@ -251,8 +243,7 @@ pub struct Retimed {
 /// The feature points are found on `positions` and applied to `motion`: both must cover
 /// the same time span (to within a frame of either), or the matches would point at the
 /// wrong moments.
-fn check_same_span(positions: &JointPositions, motion: &Motion, name: &str) -> Result<()> {
-    crate::stages::check_positions(positions, name)?;
+fn check_same_span(positions: &ValidPositions, motion: &Motion, name: &str) -> Result<()> {
     if motion.frames() == 0 || !(motion.fps.is_finite() && motion.fps > 0.0) {
         return Err(Error::Positions {
             input: name.to_string(),
@@ -389,7 +380,7 @@ pub struct BeatHits {
 /// Finds the feature points again on `output` (same weights, same analysis rate) and
 /// measures, for every matched beat, the offset of the nearest one.
 pub fn beat_hits(
-    output: &JointPositions,
+    output: &ValidPositions,
     matches: &[(usize, usize)],
     options: &TransferOptions,
 ) -> Result<BeatHits> {

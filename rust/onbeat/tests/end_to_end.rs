@@ -43,7 +43,7 @@ fn salsa_onto_walk_puts_feature_points_on_beats() {
         let options = TransferOptions::builder()
             .preset(Preset::Walk)
             .interpolation(interpolation)
-            .build()
+            .check()
             .unwrap();
         let dir = scratch("salsa");
         let out = dir.join("out.bvh");
@@ -72,7 +72,7 @@ fn salsa_onto_walk_puts_feature_points_on_beats() {
 
 #[test]
 fn written_output_reads_back_as_the_same_motion() {
-    let options = TransferOptions::builder().build().unwrap();
+    let options = TransferOptions::builder().check().unwrap();
     let dir = scratch("readback");
     let out = dir.join("out.bvh");
     let t = salsa_onto_walk(&options, &out);
@@ -95,8 +95,14 @@ fn in_memory_transfer_of_samples_hits_the_beats() {
     let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(16.0), None, 3).unwrap();
     // At 60 fps (the analysis runs at 30): the walker steps every 16 frames, 3.75 steps/s.
     let walker = make_sample(Sample::Walker, Some(6.0), Some(60.0), 3).unwrap();
-    let options = TransferOptions::builder().build().unwrap();
-    let t = transfer(&dancer.positions(), &walker.positions(), &walker, &options).unwrap();
+    let options = TransferOptions::builder().check().unwrap();
+    let t = transfer(
+        &dancer.positions().check().unwrap(),
+        &walker.positions().check().unwrap(),
+        &walker,
+        &options,
+    )
+    .unwrap();
     assert!(t.matches.len() >= 5);
     // Time map exact at every matched pair.
     for &(v, u) in &t.matches {
@@ -118,6 +124,12 @@ fn in_memory_transfer_of_samples_hits_the_beats() {
     }
     // Positions of another clip than the motion are refused.
     let shorter = make_sample(Sample::Walker, Some(3.0), Some(60.0), 3).unwrap();
-    let err = transfer(&dancer.positions(), &shorter.positions(), &walker, &options).unwrap_err();
+    let err = transfer(
+        &dancer.positions().check().unwrap(),
+        &shorter.positions().check().unwrap(),
+        &walker,
+        &options,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("same clip"), "{err}");
 }

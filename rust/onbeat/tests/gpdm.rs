@@ -71,7 +71,7 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
         .tempo_range(160.0, 220.0)
         .preset(Preset::Walk)
         .seed(3)
-        .build()
+        .check()
         .unwrap();
     let fps = options.fps();
     let at_60 = LoadOptions {
