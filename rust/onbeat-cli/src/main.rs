@@ -14,8 +14,8 @@ use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
     save_bvh, transfer_from, Axis, BeatEdit, BpmGrid, Error, Interpolation, LoadOptions, Method,
-    Motion, Preset, Source, SourceBeats, SourceRhythm, Timings, TransferOptions,
-    TransferOptionsBuilder, TransferReport,
+    Motion, Preset, Source, SourceBeats, SourceRhythm, Timings, TransferOptions, TransferParams,
+    TransferReport,
 };
 
 mod gpdm_cmd;
@@ -253,7 +253,7 @@ fn run(cli: Cli) -> Result<(), Error> {
     }
 }
 
-fn analysis(b: TransferOptionsBuilder, a: &Analysis) -> TransferOptionsBuilder {
+fn analysis(b: TransferParams, a: &Analysis) -> TransferParams {
     match a.fps {
         Some(fps) => b.fps(fps),
         None => b,
@@ -287,10 +287,7 @@ fn display_name(path: &Path) -> String {
     )
 }
 
-fn rhythm_opts(
-    mut b: TransferOptionsBuilder,
-    a: &RhythmArgs,
-) -> Result<TransferOptionsBuilder, Error> {
+fn rhythm_opts(mut b: TransferParams, a: &RhythmArgs) -> Result<TransferParams, Error> {
     if let Some(w) = a.window {
         b = b.window(w);
     }
@@ -301,10 +298,7 @@ fn rhythm_opts(
     Ok(b)
 }
 
-fn weight_opts(
-    b: TransferOptionsBuilder,
-    a: &WeightsArgs,
-) -> Result<TransferOptionsBuilder, Error> {
+fn weight_opts(b: TransferParams, a: &WeightsArgs) -> Result<TransferParams, Error> {
     Ok(match (&a.preset, &a.weights) {
         (_, Some(w)) => b.weights(parse_weights(w)?),
         (Some(p), None) => b.preset(*p),
@@ -326,7 +320,7 @@ fn print_json(v: &serde_json::Value) -> Result<(), Error> {
 /// A source as loaded: a motion's positions at the analysis rate, beats known as times,
 /// or a grid. Which one follows the file's extension (music, beats file, else motion).
 enum Loaded {
-    Motion(onbeat::JointPositions),
+    Motion(onbeat::ValidPositions),
     Beats(SourceBeats),
     Grid(BpmGrid),
 }
@@ -378,7 +372,7 @@ fn beat_edit(r: &RhythmArgs) -> Result<onbeat::ValidBeatEdit, Error> {
 fn beats(a: BeatsArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = rhythm_opts(b, &a.rhythm)?;
-    let options = b.build()?;
+    let options = b.check()?;
     let edit = beat_edit(&a.rhythm)?;
     let mut timings = Timings::default();
     let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
@@ -431,7 +425,7 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
 fn features(a: FeaturesArgs) -> Result<(), Error> {
     let mut b = analysis(TransferOptions::builder(), &a.analysis);
     b = weight_opts(b, &a.weights)?;
-    let options = b.build()?;
+    let options = b.check()?;
     let mut timings = Timings::default();
     let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
     let motion = load_timed(&mut timings, "load", &a.target, &loading)?;
@@ -478,7 +472,7 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
         b = b.output_fps(f);
     }
     b = b.extend_beats(a.extend_beats);
-    let options = b.build()?;
+    let options = b.check()?;
     let edit = beat_edit(&a.rhythm)?;
     let (source_path, target_path) = match (a.rhythm.bpm, a.inputs.as_slice()) {
         (None, [source, target]) => (Some(source.as_path()), target.as_path()),

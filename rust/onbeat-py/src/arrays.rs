@@ -7,7 +7,9 @@
 
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use numpy::ndarray::{Array3, ArrayView2, ArrayView3};
-use onbeat_motion::{Axis, ChannelKind, Joint, JointPositions, Motion, Pose, Skeleton};
+use onbeat_motion::{
+    Axis, ChannelKind, Joint, JointPositions, Motion, Pose, Skeleton, ValidPositions,
+};
 
 /// An input problem, reported to Python as `OnbeatError` with this message.
 pub type InputError = String;
@@ -45,7 +47,9 @@ pub fn check_finite3(a: &ArrayView3<f64>, names: &[String], what: &str) -> Resul
     Ok(())
 }
 
-/// Global joint positions from a (frames, joints, 3) array.
+/// Global joint positions from a (frames, joints, 3) array, checked once here by
+/// onbeat-motion's [`JointPositions::check`] (counts, rate, root, finite values, naming
+/// the frame and joint): the facade takes the [`ValidPositions`] and checks nothing again.
 pub fn positions_from_array(
     a: ArrayView3<f64>,
     names: Vec<String>,
@@ -53,16 +57,11 @@ pub fn positions_from_array(
     up: Axis,
     root: usize,
     what: &str,
-) -> Result<JointPositions, InputError> {
-    let (frames, joints, k) = a.dim();
+) -> Result<ValidPositions, InputError> {
+    let (_, joints, k) = a.dim();
     if k != 3 {
         return Err(format!(
             "{what}: positions must have shape (frames, joints, 3), got last axis {k}"
-        ));
-    }
-    if frames == 0 || joints == 0 {
-        return Err(format!(
-            "{what}: positions are empty ({frames} frames, {joints} joints)"
         ));
     }
     if names.len() != joints {
@@ -71,13 +70,6 @@ pub fn positions_from_array(
             names.len()
         ));
     }
-    if root >= joints {
-        return Err(format!(
-            "{what}: root index {root} is out of range (0..{joints})"
-        ));
-    }
-    let fps = check_fps(fps, what)?;
-    check_finite3(&a, &names, what)?;
     let data = a
         .outer_iter()
         .flat_map(|frame| {
@@ -87,13 +79,15 @@ pub fn positions_from_array(
                 .collect::<Vec<_>>()
         })
         .collect();
-    Ok(JointPositions {
+    JointPositions {
         fps,
         up,
         root,
         names,
         data,
-    })
+    }
+    .check()
+    .map_err(|e| format!("{what}: {e}"))
 }
 
 /// The joint tree and the per-frame channels of a motion, as arrays.
@@ -207,7 +201,16 @@ pub fn motion_from_arrays(m: MotionArrays, what: &str) -> Result<Motion, InputEr
                     m.names[j]
                 ));
             }
-            rotations.push(UnitQuaternion::from_quaternion(q));
+            // A quaternion that is unit to rounding is kept bit for bit: normalising it
+            // again moves its last bits, and GPDM training amplifies such differences
+            // (1e-16 in the target's rotations gave another local optimum and variances
+            // differing by 3e-6 from the CLI's on the same file). Anything else, e.g.
+            // Blender's f32 keys, is normalised.
+            rotations.push(if (norm - 1.0).abs() <= 4.0 * f64::EPSILON {
+                UnitQuaternion::new_unchecked(q)
+            } else {
+                UnitQuaternion::from_quaternion(q)
+            });
         }
         poses.push(Pose {
             translations,
@@ -260,7 +263,10 @@ mod tests {
         let mut a = Array3::<f64>::zeros((10, 3, 3));
         a[[7, 2, 1]] = f64::INFINITY;
         let err = positions_from_array(a.view(), names(3), 30.0, Axis::Z, 0, "src").unwrap_err();
-        assert!(err.contains("frame 7, joint 2 ('j2')"), "{err}");
+        assert!(
+            err.starts_with("src: ") && err.contains("frame 7, joint 2 (`j2`)"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -320,5 +326,40 @@ mod tests {
         let (back, tra) = motion_to_arrays(&m);
         assert_eq!(tra.dim(), (3, 2, 3));
         assert!((back[[2, 1, 0]] - h).abs() < 1e-12 && (back[[2, 1, 3]] - h).abs() < 1e-12);
+    }
+
+    /// The loader's motion through `motion_to_arrays` and back is the same motion, bit
+    /// for bit (the binding's transfer must see what the CLI sees); a quaternion off unit
+    /// length is still normalised.
+    #[test]
+    fn unit_rotations_round_trip_exactly_and_others_are_normalised() {
+        let frames = 200;
+        let mut rot = identity(frames, 2);
+        let mut expected = Vec::new();
+        for f in 0..frames {
+            let t = f as f64;
+            let q = UnitQuaternion::from_euler_angles(0.37 * t, -0.11 * t + 0.3, 0.05 * t * t);
+            for (k, v) in [q.w, q.i, q.j, q.k].into_iter().enumerate() {
+                rot[[f, 1, k]] = v;
+            }
+            expected.push(q);
+        }
+        // Normalising again would have moved some of them (what the test guards against).
+        let moved = expected
+            .iter()
+            .filter(|q| UnitQuaternion::from_quaternion(*q.quaternion()) != **q)
+            .count();
+        assert!(moved > 0);
+        let m = motion(vec![-1, 0], &rot).unwrap();
+        for (f, q) in expected.iter().enumerate() {
+            assert_eq!(
+                m.poses[f].rotations[1].quaternion(),
+                q.quaternion(),
+                "frame {f}"
+            );
+        }
+        rot[[0, 1, 0]] = 2.0;
+        let m = motion(vec![-1, 0], &rot).unwrap();
+        assert!((m.poses[0].rotations[1].quaternion().norm() - 1.0).abs() < 1e-15);
     }
 }

@@ -8,7 +8,7 @@ use onbeat::{
     parse_named, BeatEdit, BpmGrid, Features, Interpolation, Method, Motion, MusicBeats,
     MusicParams, Preset, Rhythm, Source, SourceBeats, TransferOptions, TransferReport,
 };
-use onbeat_motion::JointPositions;
+use onbeat_motion::ValidPositions;
 
 use crate::error::BindError;
 
@@ -67,15 +67,15 @@ fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
     if let Some(s) = o.seed {
         b = b.seed(s);
     }
-    b.build()
+    b.check()
 }
 
-pub fn rhythm(positions: &JointPositions, opts: &Options) -> Result<Rhythm, BindError> {
+pub fn rhythm(positions: &ValidPositions, opts: &Options) -> Result<Rhythm, BindError> {
     let o = to_options(opts)?;
     Ok(onbeat::analyse_rhythm(positions, &o, "positions")?)
 }
 
-pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, BindError> {
+pub fn features(positions: &ValidPositions, opts: &Options) -> Result<Features, BindError> {
     let o = to_options(opts)?;
     Ok(onbeat::analyse_features(positions, &o, "positions")?)
 }
@@ -85,7 +85,7 @@ pub fn features(positions: &JointPositions, opts: &Options) -> Result<Features, 
 #[derive(Debug, Clone)]
 pub enum SourceArg {
     /// Global joint positions of a rhythmic motion.
-    Positions(JointPositions),
+    Positions(ValidPositions),
     /// A sound file, decoded and tracked by the core.
     Music(std::path::PathBuf),
     /// A beats file (.txt, .beats, .csv).
@@ -106,7 +106,7 @@ pub fn transfer_from(
     source: &SourceArg,
     every: Option<usize>,
     nudge: Option<f64>,
-    target_positions: &JointPositions,
+    target_positions: &ValidPositions,
     target: &Motion,
     opts: &Options,
 ) -> Result<(TransferReport, Motion), BindError> {

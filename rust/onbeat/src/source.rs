@@ -10,7 +10,7 @@
 
 use std::path::Path;
 
-use onbeat_motion::JointPositions;
+use onbeat_motion::ValidPositions;
 use onbeat_music::{BpmGrid, MusicBeats, MusicParams};
 use onbeat_rhythm::{LevelEvidence, Rhythm, TempoCandidate};
 use serde::Serialize;
@@ -94,8 +94,8 @@ impl SourceBeats {
     /// any) bounds the tempo as it does for motion.
     pub fn from_music_file(path: &Path, options: &TransferOptions) -> Result<Self> {
         let mut params = MusicParams::new();
-        if let Some((lo, hi)) = options.tempo_range() {
-            params = params.tempo_range(lo, hi);
+        if let Some(r) = options.rhythm().tempo_range() {
+            params = params.tempo_range(r.min_bpm, r.max_bpm);
         }
         Ok(Self::from_music(params.check()?.analyze_file(path)?))
     }
@@ -169,7 +169,7 @@ impl SourceBeats {
 #[derive(Debug, Clone, Copy)]
 pub enum Source<'a> {
     /// Global joint positions of a rhythmic motion (any rate).
-    Motion(&'a JointPositions),
+    Motion(&'a ValidPositions),
     /// Beats known as times.
     Beats(&'a SourceBeats),
     /// An exact grid: it has no end of its own, so it spans the target's length plus
@@ -486,7 +486,7 @@ mod tests {
     use super::*;
 
     fn opts() -> TransferOptions {
-        TransferOptions::builder().fps(30.0).build().unwrap()
+        TransferOptions::builder().fps(30.0).check().unwrap()
     }
 
     #[test]
