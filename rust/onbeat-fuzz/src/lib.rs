@@ -7,8 +7,9 @@
 //! compiler or external tool.
 //!
 //! - [`rng`]: a seeded generator (same seed, same inputs);
-//! - [`mutate`]: token-level and byte-level mutations;
+//! - [`mutate`]: token-level and byte-level mutations of text, field-level ones of binary files;
 //! - [`gen`]: generated BVH, ASF, AMC and CSV files (valid and almost valid);
+//! - [`music`]: onbeat-music's beats-file dialects and WAV files (generated, seeded, checked);
 //! - [`targets`]: one entry per parser: its seeds and how to call it;
 //! - [`alloc`]: a counting global allocator with a hard cap (an input that asks for more
 //!   is written out before the process aborts) and per-input peaks;
@@ -17,6 +18,7 @@
 
 pub mod alloc;
 pub mod gen;
+pub mod music;
 pub mod mutate;
 pub mod rng;
 pub mod runner;

@@ -247,6 +247,100 @@ pub fn mutate(data: &[u8], dictionary: &[&str], rng: &mut Rng) -> Vec<u8> {
     out
 }
 
+/// Values binary header fields are set to: zero, one, sign and width limits.
+const INTERESTING_U32: &[u32] = &[
+    0,
+    1,
+    2,
+    3,
+    8,
+    16,
+    0x7F,
+    0x80,
+    0xFF,
+    0x7FFF,
+    0x8000,
+    0xFFFF,
+    0x1_0000,
+    0x7FFF_FFFF,
+    0x8000_0000,
+    0xFFFF_FFFE,
+    0xFFFF_FFFF,
+];
+
+/// Applies one random mutation to a binary file (a WAV): bit flips, bytes and
+/// little-endian 16/32-bit fields set to limit values (mostly in the first 64 bytes,
+/// where the headers are), ranges deleted, duplicated or filled with random bytes, a
+/// chunk header inserted, or the file cut.
+pub fn mutate_binary_once(data: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut out = data.to_vec();
+    let at = |rng: &mut Rng, len: usize| {
+        if rng.one_in(4) || len <= 64 {
+            rng.below(len.max(1))
+        } else {
+            rng.below(64)
+        }
+    };
+    match rng.below(9) {
+        0 if !out.is_empty() => {
+            let i = at(rng, out.len()).min(out.len() - 1);
+            out[i] ^= 1 << rng.below(8);
+        }
+        1 if !out.is_empty() => {
+            let i = at(rng, out.len()).min(out.len() - 1);
+            out[i] = *rng.pick(INTERESTING_U32) as u8;
+        }
+        2 | 3 if out.len() >= 4 => {
+            let i = at(rng, out.len()).min(out.len() - 4);
+            let v = *rng.pick(INTERESTING_U32);
+            if rng.one_in(2) {
+                out[i..i + 2].copy_from_slice(&(v as u16).to_le_bytes());
+            } else {
+                out[i..i + 4].copy_from_slice(&v.to_le_bytes());
+            }
+        }
+        4 if !out.is_empty() => {
+            let a = rng.below(out.len());
+            let b = (a + rng.range(1, 256)).min(out.len());
+            out.drain(a..b);
+        }
+        5 if !out.is_empty() => {
+            let a = rng.below(out.len());
+            let b = (a + rng.range(1, 256)).min(out.len());
+            let copy = out[a..b].to_vec();
+            let to = rng.below(out.len() + 1);
+            out.splice(to..to, copy);
+        }
+        6 => {
+            let to = at(rng, out.len()).min(out.len());
+            const IDS: [&[u8; 4]; 6] = [b"data", b"fmt ", b"LIST", b"RIFF", b"WAVE", b"fact"];
+            let mut chunk = rng.pick(&IDS).to_vec();
+            chunk.extend_from_slice(&rng.pick(INTERESTING_U32).to_le_bytes());
+            out.splice(to..to, chunk);
+        }
+        7 if !out.is_empty() => {
+            let a = rng.below(out.len());
+            let b = (a + rng.range(1, 64)).min(out.len());
+            for x in &mut out[a..b] {
+                *x = rng.next_u64() as u8;
+            }
+        }
+        _ => out.truncate(rng.below(out.len() + 1)),
+    }
+    out
+}
+
+/// One to eight stacked binary mutations, the result capped at [`MAX_INPUT`] bytes.
+pub fn mutate_binary(data: &[u8], _dictionary: &[&str], rng: &mut Rng) -> Vec<u8> {
+    let mut out = data.to_vec();
+    let rounds = if rng.one_in(3) { rng.range(2, 8) } else { 1 };
+    for _ in 0..rounds {
+        out = mutate_binary_once(&out, rng);
+        out.truncate(MAX_INPUT);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

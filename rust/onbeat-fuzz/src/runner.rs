@@ -3,7 +3,6 @@
 //! allocation, and keeps every finding with its input.
 
 use crate::alloc;
-use crate::mutate;
 use crate::rng::Rng;
 use crate::targets::Target;
 use std::panic::{self, AssertUnwindSafe};
@@ -124,11 +123,11 @@ pub fn input(target: &Target, seeds: &[Vec<u8>], seed: u64, index: u64) -> Vec<u
         if roll == 0 {
             fresh
         } else {
-            mutate::mutate(&fresh, target.dictionary, &mut rng)
+            (target.mutate)(&fresh, target.dictionary, &mut rng)
         }
     } else {
         let seed_input: &Vec<u8> = rng.pick(seeds);
-        mutate::mutate(seed_input, target.dictionary, &mut rng)
+        (target.mutate)(seed_input, target.dictionary, &mut rng)
     }
 }
 

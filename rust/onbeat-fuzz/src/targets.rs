@@ -4,6 +4,8 @@
 //! `validate` and forward kinematics, as every loader's caller does next.
 
 use crate::gen;
+use crate::music;
+use crate::mutate;
 use crate::rng::Rng;
 use onbeat_motion::{parse_amc, parse_asf, parse_bvh, Asf, LoadOptions, Motion};
 use std::path::PathBuf;
@@ -18,6 +20,8 @@ pub struct Target {
     pub generate: fn(&mut Rng) -> Vec<u8>,
     /// Keywords the mutator inserts.
     pub dictionary: &'static [&'static str],
+    /// How an input is mutated: [`mutate::mutate`] (text) or [`mutate::mutate_binary`].
+    pub mutate: fn(&[u8], &[&str], &mut Rng) -> Vec<u8>,
     /// Runs the parser; true when it accepted the input.
     pub call: fn(&[u8]) -> bool,
 }
@@ -54,6 +58,7 @@ pub const TARGETS: &[Target] = &[
             "OFFSET 0 0",
             "Frames: 1000000000000",
         ],
+        mutate: mutate::mutate,
         call: call_bvh,
     },
     Target {
@@ -101,6 +106,7 @@ pub const TARGETS: &[Target] = &[
             "lfemur",
             "(1 2 3)",
         ],
+        mutate: mutate::mutate,
         call: call_asf,
     },
     Target {
@@ -121,6 +127,7 @@ pub const TARGETS: &[Target] = &[
             "2",
             "#",
         ],
+        mutate: mutate::mutate,
         call: call_amc,
     },
     Target {
@@ -128,7 +135,48 @@ pub const TARGETS: &[Target] = &[
         seeds: csv_seeds,
         generate: gen::csv,
         dictionary: &[",", "#", "nan", "inf", "\n", "1e999", ",,", " "],
+        mutate: mutate::mutate,
         call: call_csv,
+    },
+    Target {
+        name: "beats-plain",
+        seeds: music::plain_seeds,
+        generate: music::generate_plain,
+        dictionary: music::BEATS_DICTIONARY,
+        mutate: mutate::mutate,
+        call: music::call_beats,
+    },
+    Target {
+        name: "beats-csv",
+        seeds: music::csv_seeds,
+        generate: music::generate_csv,
+        dictionary: music::BEATS_DICTIONARY,
+        mutate: mutate::mutate,
+        call: music::call_beats,
+    },
+    Target {
+        name: "beats-audacity",
+        seeds: music::audacity_seeds,
+        generate: music::generate_audacity,
+        dictionary: music::BEATS_DICTIONARY,
+        mutate: mutate::mutate,
+        call: music::call_beats,
+    },
+    Target {
+        name: "beats-numbered",
+        seeds: music::numbered_seeds,
+        generate: music::generate_numbered,
+        dictionary: music::BEATS_DICTIONARY,
+        mutate: mutate::mutate,
+        call: music::call_beats,
+    },
+    Target {
+        name: "wav",
+        seeds: music::wav_seeds,
+        generate: music::wav,
+        dictionary: &[],
+        mutate: mutate::mutate_binary,
+        call: music::call_wav,
     },
 ];
 
@@ -141,7 +189,7 @@ fn data_dir() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
 }
 
-fn read(rel: &str) -> Option<Vec<u8>> {
+pub(crate) fn read(rel: &str) -> Option<Vec<u8>> {
     std::fs::read(data_dir().join(rel)).ok()
 }
 

@@ -12,7 +12,7 @@ use symphonia::core::codecs::audio::AudioDecoderOptions;
 use symphonia::core::errors::Error as SymError;
 use symphonia::core::formats::probe::Hint;
 use symphonia::core::formats::{FormatOptions, TrackType};
-use symphonia::core::io::MediaSourceStream;
+use symphonia::core::io::{MediaSource, MediaSourceStream};
 use symphonia::core::meta::MetadataOptions;
 
 use crate::audio::Audio;
@@ -49,9 +49,29 @@ pub fn read_audio(path: &Path) -> Result<Audio, MusicError> {
         path: name.clone(),
         reason: e.to_string(),
     })?;
-    let mss = MediaSourceStream::new(Box::new(file), Default::default());
+    decode(Box::new(file), ext.as_deref(), name)
+}
+
+/// Decode a sound file held in memory into mono audio; `ext` (lower case, e.g. `"wav"`)
+/// is the probe's hint, `name` is used in the errors. The same decoder as
+/// [`read_audio`]: the fuzz harness feeds it generated and mutated files without a file
+/// system round trip per input.
+pub fn decode_audio_bytes(
+    bytes: Vec<u8>,
+    ext: Option<&str>,
+    name: &str,
+) -> Result<Audio, MusicError> {
+    decode(Box::new(std::io::Cursor::new(bytes)), ext, name.to_string())
+}
+
+fn decode(
+    source: Box<dyn MediaSource>,
+    ext: Option<&str>,
+    name: String,
+) -> Result<Audio, MusicError> {
+    let mss = MediaSourceStream::new(source, Default::default());
     let mut hint = Hint::new();
-    if let Some(e) = &ext {
+    if let Some(e) = ext {
         hint.with_extension(e);
     }
     let mut format = symphonia::default::get_probe()
