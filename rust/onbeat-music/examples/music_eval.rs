@@ -12,7 +12,8 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use onbeat_music::{metrics, Audio, MusicParams};
+use onbeat_music::{Audio, MusicParams};
+use onbeat_rhythm::evaluate;
 
 fn main() {
     let out: Option<PathBuf> = std::env::args().nth(1).map(PathBuf::from);
@@ -62,7 +63,7 @@ fn main() {
     }
     let mut sum = (0.0, 0.0, 0.0, 0.0);
     for (name, truth, r, meter) in &rows {
-        let s = metrics::score(truth, &r.beat_times);
+        let s = evaluate::score(&r.beat_times, truth);
         let true_bpm = 60.0 * (truth.len() - 1) as f64 / (truth[truth.len() - 1] - truth[0]);
         println!(
             "{:<16} {:>6.3} {:>6.3} {:>6.3} {:>8.1} {:>7.1} {:>7.1} {:>5}",

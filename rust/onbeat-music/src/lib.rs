@@ -10,7 +10,8 @@
 //! ```
 //!
 //! Also: beats files ([`read_beats_file`]) and exact BPM grids ([`BpmGrid`]), and the
-//! mir_eval metrics ([`metrics`]) the tests and the measurement script report.
+//! mir_eval metrics the tests and the measurement script report
+//! (`onbeat_rhythm::evaluate`, shared with the motion side).
 //!
 //! Entry point: `MusicParams::new().check()?.analyze_file(path)`.
 
@@ -21,7 +22,6 @@ mod downbeat;
 pub mod error;
 pub mod grid;
 mod mel;
-pub mod metrics;
 pub mod onset;
 pub mod params;
 pub mod tempo;

@@ -5,7 +5,8 @@
 
 mod common;
 
-use onbeat_music::{metrics, Audio, MusicBeats, MusicParams};
+use onbeat_music::{Audio, MusicBeats, MusicParams};
+use onbeat_rhythm::evaluate;
 
 fn analyze(samples: Vec<f32>, rate: u32) -> MusicBeats {
     let audio = Audio::from_mono(samples, rate).unwrap();
@@ -19,8 +20,8 @@ fn synth_clip(name: &str) -> common::set::Clip {
         .unwrap()
 }
 
-fn check(name: &str, truth: &[f64], r: &MusicBeats, min_f: f64) -> metrics::Scores {
-    let s = metrics::score(truth, &r.beat_times);
+fn check(name: &str, truth: &[f64], r: &MusicBeats, min_f: f64) -> evaluate::Scores {
+    let s = evaluate::score(&r.beat_times, truth);
     eprintln!(
         "{name}: F {:.3} CMLt {:.3} AMLt {:.3} offset {:+.1} ms, {:.1} BPM",
         s.f,
@@ -76,7 +77,7 @@ fn the_drumless_waltz_is_found_at_the_beat_level_in_three() {
     assert_eq!(r.meter, Some(3));
     // Downbeats are reported separately and are a subset of the beats, on bar starts.
     let bars: Vec<f64> = c.beats.iter().step_by(3).cloned().collect();
-    let f = metrics::f_measure(&bars, &r.downbeat_times, 0.07);
+    let f = evaluate::f_measure(&r.downbeat_times, &bars, 0.07);
     assert!(f > 0.9, "downbeat F {f}");
     for d in &r.downbeat_times {
         assert!(r.beat_times.contains(d));
@@ -88,7 +89,7 @@ fn latency_is_compensated_within_10_ms_on_average() {
     let mut offs = Vec::new();
     for c in common::set::all() {
         let r = analyze(c.samples, c.rate);
-        let s = metrics::score(&c.beats, &r.beat_times);
+        let s = evaluate::score(&r.beat_times, &c.beats);
         eprintln!("{}: mean offset {:+.1} ms", c.name, 1000.0 * s.mean_offset);
         offs.push(s.mean_offset);
     }
