@@ -5,34 +5,35 @@
 
 use std::ops::Range;
 
-use nalgebra::{Quaternion, UnitQuaternion};
+use nalgebra::UnitQuaternion;
 
 use crate::{Motion, MotionError, Pose};
 
-/// Spherical linear interpolation on the shorter arc; nlerp where the two are nearly
-/// equal (there slerp's division is ill-conditioned and nlerp is as exact).
+/// Spherical linear interpolation on the shorter arc: nalgebra's `try_slerp`, with a
+/// normalised lerp where the two rotations are within 1e-9 of each other (there nalgebra
+/// refuses, its division by sin(angle) being ill-conditioned, and nlerp is exact to
+/// rounding). The one slerp of the workspace: resampling, the warp's pose sampling and
+/// the cycle blends all call it.
+///
+/// Why not the nlerp-above-dot-0.9995 shortcut this crate had: at that threshold nlerp
+/// deviates from slerp by up to ~1e-6 rad, and consecutive frames of a 120 fps capture are
+/// nearly all that close, so resampled clips were not on the slerp path they claimed.
 pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, t: f64) -> UnitQuaternion<f64> {
-    let qa = a.quaternion();
-    let mut qb = *b.quaternion();
-    let mut dot = qa.dot(&qb);
-    if dot < 0.0 {
-        qb = -qb;
-        dot = -dot;
-    }
-    if dot > 0.9995 {
-        let q: Quaternion<f64> = qa * (1.0 - t) + qb * t;
-        return UnitQuaternion::new_normalize(q);
-    }
-    let theta = dot.min(1.0).acos();
-    let s = theta.sin();
-    let wa = ((1.0 - t) * theta).sin() / s;
-    let wb = (t * theta).sin() / s;
-    UnitQuaternion::new_normalize(qa * wa + qb * wb)
+    a.try_slerp(b, t, 1e-9).unwrap_or_else(|| {
+        let qa = a.quaternion();
+        let mut qb = *b.quaternion();
+        if qa.dot(&qb) < 0.0 {
+            qb = -qb;
+        }
+        UnitQuaternion::new_normalize(qa * (1.0 - t) + qb * t)
+    })
 }
 
 impl Motion {
-    /// The pose at fractional frame `t_frames` (0 = first frame), clamped to the clip.
-    /// A non-finite time gives the first frame. An empty motion gives an empty pose.
+    /// The pose at fractional frame `t_frames` (0 = first frame), clamped to the clip:
+    /// translations by lerp, rotations by [`slerp`], per joint in local space. A
+    /// non-finite time gives the first frame. An empty motion gives an empty pose. The
+    /// one pose sampler of the workspace (resampling and the warp both use it).
     pub fn sample_at(&self, t_frames: f64) -> Pose {
         let n = self.frames();
         if n == 0 {

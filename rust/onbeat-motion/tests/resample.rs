@@ -94,3 +94,40 @@ fn scaling_scales_positions_only() {
     assert!(hips > 0.7 && hips < 1.1, "{hips}");
     assert!(m.scaled(0.0).is_err() && m.scaled(f64::INFINITY).is_err());
 }
+
+/// The one slerp against its definition, `a * exp(t * log(a^-1 b))` on the shorter arc,
+/// from nearly equal rotations (1e-12 rad apart, nalgebra's refusal and the nlerp path)
+/// to nearly opposite ones.
+#[test]
+fn slerp_follows_the_geodesic() {
+    use nalgebra::{UnitQuaternion, Vector3};
+    use onbeat_motion::resample::slerp;
+    let mut state = 99u64;
+    let mut unit = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut worst: f64 = 0.0;
+    for k in 0..2000 {
+        let axis =
+            |u: &mut dyn FnMut() -> f64| Vector3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
+        let a = UnitQuaternion::from_scaled_axis(axis(&mut unit) * 3.0 * unit());
+        let angle = [1e-12, 1e-7, 1e-3, 0.05, 1.0, 3.1, 3.14159][k % 7];
+        let mut b = a * UnitQuaternion::from_scaled_axis(axis(&mut unit) * angle);
+        if k % 2 == 1 {
+            // The same rotation with the other sign: still the shorter arc.
+            b = UnitQuaternion::new_unchecked(-b.into_inner());
+        }
+        for t in [0.0, 0.25, 0.5, 0.9, 1.0] {
+            let want = a * UnitQuaternion::from_scaled_axis((a.inverse() * b).scaled_axis() * t);
+            let got = slerp(&a, &b, t);
+            worst = worst.max(got.angle_to(&want));
+        }
+    }
+    assert!(
+        worst < 1e-12,
+        "largest deviation from the geodesic {worst:e} rad"
+    );
+}

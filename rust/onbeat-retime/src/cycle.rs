@@ -24,8 +24,9 @@ use nalgebra::{UnitQuaternion, Vector3};
 use onbeat_motion::{JointPositions, Motion};
 
 use crate::heading::Heading;
-use crate::warp::{check_motion, slerp};
+use crate::warp::check_motion;
 use crate::Result;
+use onbeat_motion::resample::slerp;
 
 /// The rate whose frame step is the unit of the loop mismatch.
 const REFERENCE_FPS: f64 = 30.0;

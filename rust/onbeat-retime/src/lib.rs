@@ -36,8 +36,9 @@ pub use gpdm::{
 pub use heading::Heading;
 pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};
 pub use onbeat_gpdm;
+pub use onbeat_motion::resample::slerp;
 pub use time_map::{Interpolation, TimeMap};
-pub use warp::{sample_pose, slerp, warp_at, warp_motion, warp_root_translation, WarpParams};
+pub use warp::{warp_at, warp_motion, warp_root_translation, WarpParams};
 
 /// Result type of this crate.
 pub type Result<T> = std::result::Result<T, RetimeError>;

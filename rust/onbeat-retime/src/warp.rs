@@ -76,7 +76,7 @@ fn warp_checked(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> R
     }
     let heading = Heading::new(up)?;
     let frames: Vec<f64> = times.iter().map(|&s| s * target.fps).collect();
-    let mut poses: Vec<Pose> = frames.iter().map(|&f| sample_pose(target, f)).collect();
+    let mut poses: Vec<Pose> = frames.iter().map(|&f| target.sample_at(f)).collect();
 
     let root_positions: Vec<Vector3<f64>> =
         target.poses.iter().map(|p| p.translations[0]).collect();
@@ -164,45 +164,6 @@ pub fn warp_root_translation(
         out.push(heading.compose(&current, height));
     }
     Ok(out)
-}
-
-/// The pose of `motion` at fractional frame `f` (clamped to the clip): rotations by slerp,
-/// translations by lerp.
-pub fn sample_pose(motion: &Motion, f: f64) -> Pose {
-    let n = motion.poses.len();
-    let (i, u) = split_frame(f, n);
-    let j = (i + 1).min(n - 1);
-    let (a, b) = (&motion.poses[i], &motion.poses[j]);
-    if u == 0.0 || i == j {
-        return a.clone();
-    }
-    Pose {
-        translations: a
-            .translations
-            .iter()
-            .zip(&b.translations)
-            .map(|(p, q)| p.lerp(q, u))
-            .collect(),
-        rotations: a
-            .rotations
-            .iter()
-            .zip(&b.rotations)
-            .map(|(p, q)| slerp(p, q, u))
-            .collect(),
-    }
-}
-
-/// Slerp along the shorter arc that never panics: nalgebra's slerp refuses nearly equal
-/// rotations, where a normalised lerp is exact to rounding.
-pub fn slerp(a: &UnitQuaternion<f64>, b: &UnitQuaternion<f64>, u: f64) -> UnitQuaternion<f64> {
-    a.try_slerp(b, u, 1e-9).unwrap_or_else(|| {
-        let qa = a.quaternion();
-        let mut qb = *b.quaternion();
-        if qa.dot(&qb) < 0.0 {
-            qb = -qb;
-        }
-        UnitQuaternion::new_normalize(qa * (1.0 - u) + qb * u)
-    })
 }
 
 /// Integer frame and fraction of a fractional frame, clamped to `0..n`.

@@ -191,3 +191,18 @@ fn bad_motion_is_an_error_not_a_panic() {
     empty.poses.clear();
     assert!(warp_motion(&empty, &map, &WarpParams::new(30.0, empty.up.unit())).is_err());
 }
+
+/// The warp samples poses with onbeat-motion's sampler (the one of resampling): every
+/// joint but the root's translation is `sample_at` of the warped time, bit for bit.
+#[test]
+fn warp_poses_are_the_motion_sampler() {
+    let m = walker(2.0);
+    let times: Vec<f64> = (0..90).map(|i| 0.013 + i as f64 * 0.0211).collect();
+    let out = onbeat_retime::warp_at(&m, &times, 45.0, Vector3::y()).unwrap();
+    for (k, &t) in times.iter().enumerate() {
+        let want = m.sample_at(t * m.fps);
+        let got = &out.poses[k];
+        assert_eq!(got.rotations[1..], want.rotations[1..], "frame {k}");
+        assert_eq!(got.translations[1..], want.translations[1..], "frame {k}");
+    }
+}
