@@ -66,6 +66,10 @@ fn over_cap(size: usize) -> ! {
         b"onbeat-fuzz: an input made the parser allocate past the cap; input written to the dump file\n",
     );
     let _ = size;
+    if CURRENT.load(Ordering::SeqCst).is_null() {
+        let _ = std::io::stderr()
+            .write_all(b"onbeat-fuzz: (no input was running: the harness itself allocated it)\n");
+    }
     dump_current();
     std::process::abort();
 }

@@ -1,7 +1,8 @@
 //! `onbeat-fuzz`: runs the parser fuzz targets and prints their figures.
 //!
-//! `onbeat-fuzz [--inputs N] [--seed S] [--findings DIR] [TARGET...]` (default: every
-//! target, 10^6 inputs each, seed 1, findings in `target/fuzz-findings`);
+//! `onbeat-fuzz [--inputs N] [--seed S] [--start I] [--findings DIR] [TARGET...]`
+//! (default: every target, 10^6 inputs each from index 0, seed 1, findings in
+//! `target/fuzz-findings`);
 //! `onbeat-fuzz --replay TARGET FILE` runs one saved input and prints the outcome.
 //! Exit status 1 when there was a finding.
 
@@ -16,7 +17,7 @@ static ALLOC: CappedAlloc = CappedAlloc;
 fn usage() -> ExitCode {
     let names: Vec<&str> = TARGETS.iter().map(|t| t.name).collect();
     eprintln!(
-        "usage: onbeat-fuzz [--inputs N] [--seed S] [--findings DIR] [TARGET...]\n       onbeat-fuzz --replay TARGET FILE\ntargets: {}",
+        "usage: onbeat-fuzz [--inputs N] [--seed S] [--start I] [--findings DIR] [TARGET...]\n       onbeat-fuzz --replay TARGET FILE\ntargets: {}",
         names.join(", ")
     );
     ExitCode::from(2)
@@ -41,6 +42,10 @@ fn main() -> ExitCode {
             },
             ("--seed", Some(v)) => match v.parse() {
                 Ok(n) => options.seed = n,
+                Err(_) => return usage(),
+            },
+            ("--start", Some(v)) => match v.parse() {
+                Ok(n) => options.start = n,
                 Err(_) => return usage(),
             },
             ("--findings", Some(v)) => options.findings = Some(PathBuf::from(v)),

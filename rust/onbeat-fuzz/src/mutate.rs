@@ -165,6 +165,10 @@ pub fn mutate_once(data: &[u8], dictionary: &[&str], rng: &mut Rng) -> Vec<u8> {
             } else {
                 rng.range(1, 4)
             };
+            // Bounded by MAX_INPUT before the copies are made: a long line repeated 3000
+            // times asked the allocator for gigabytes (the long CSV run aborted on it, in
+            // the harness, not in a parser).
+            let times = times.min(MAX_INPUT / (e - s + 1)).max(1);
             let mut with = Vec::new();
             for _ in 0..times {
                 with.extend_from_slice(&data[s..e]);
@@ -354,6 +358,18 @@ mod tests {
             .collect();
         assert_eq!(toks, [&b"ab"[..], b"c", b"d", b"e"]);
         assert_eq!(line_spans(text), [(0, 5), (6, 6), (7, 10)]);
+    }
+
+    #[test]
+    fn a_repeated_long_line_stays_bounded() {
+        // Regression: the long CSV run aborted when a line of ~1 MB was repeated up to
+        // 3000 times (gigabytes) before the result was cut to MAX_INPUT.
+        let line = vec![b'7'; MAX_INPUT - 10];
+        let mut rng = Rng::new(3);
+        for _ in 0..400 {
+            let out = mutate_once(&line, &[","], &mut rng);
+            assert!(out.len() <= 2 * MAX_INPUT + 16, "{} bytes", out.len());
+        }
     }
 
     #[test]

@@ -18,6 +18,8 @@ pub struct RunOptions {
     pub inputs: u64,
     /// Seed of the input sequence (input `i` depends only on the seed and `i`).
     pub seed: u64,
+    /// Index of the first input (a run can be continued where another stopped).
+    pub start: u64,
     /// Where findings (and the input of an abort) are written; none: kept in memory only.
     pub findings: Option<PathBuf>,
     /// An input taking longer than this is a finding (not fatal).
@@ -37,6 +39,7 @@ impl Default for RunOptions {
         RunOptions {
             inputs: 10_000,
             seed: 1,
+            start: 0,
             findings: None,
             slow: Duration::from_secs(1),
             hang: Duration::from_secs(30),
@@ -180,7 +183,7 @@ pub fn run(target: &Target, options: &RunOptions) -> Report {
         findings: Vec::new(),
     };
     let t0 = Instant::now();
-    for index in 0..options.inputs {
+    for index in options.start..options.start + options.inputs {
         let data = input(target, &seeds, options.seed, index);
         alloc::set_current(&data);
         let base = alloc::reset_peak();
@@ -216,13 +219,14 @@ pub fn run(target: &Target, options: &RunOptions) -> Report {
         if alloc::installed() && peak > budget {
             kinds.push(FindingKind::Allocation(peak));
         }
-        if options.progress && (index + 1) % 100_000 == 0 {
+        if options.progress && (index + 1 - options.start) % 100_000 == 0 {
             let s = t0.elapsed().as_secs_f64();
             eprintln!(
-                "onbeat-fuzz: {}: {} inputs, {:.0} inputs/s, {} findings",
+                "onbeat-fuzz: {}: {} inputs (to index {}), {:.0} inputs/s, {} findings",
                 target.name,
-                index + 1,
-                (index + 1) as f64 / s,
+                index + 1 - options.start,
+                index,
+                (index + 1 - options.start) as f64 / s,
                 report.findings.len()
             );
         }
