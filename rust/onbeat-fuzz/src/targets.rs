@@ -186,7 +186,7 @@ pub fn target(name: &str) -> Option<&'static Target> {
 }
 
 fn data_dir() -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data"))
+    onbeat_testdata::data_root()
 }
 
 pub(crate) fn read(rel: &str) -> Option<Vec<u8>> {

@@ -6,13 +6,8 @@ use onbeat_gpdm::init::{centre, pca_latent};
 use onbeat_gpdm::objective::{pack, Objective, KAPPA_SQUARED};
 use onbeat_gpdm::{read_matrix_csv, DynamicsKernel, PoseKernel};
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
-
 fn walk() -> DMatrix<f64> {
-    let y = read_matrix_csv(WALK).expect("the shared GPDM walk matrix");
+    let y = read_matrix_csv(onbeat_testdata::gpdm_walk_csv()).expect("the shared GPDM walk matrix");
     assert_eq!((y.nrows(), y.ncols()), (136, 90));
     centre(&y).0
 }

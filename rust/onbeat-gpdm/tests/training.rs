@@ -4,11 +4,6 @@
 use nalgebra::DMatrix;
 use onbeat_gpdm::{read_matrix_csv, Gpdm, GpdmParams, SegmentSampler};
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
-
 /// A periodic "motion": 12 channels, two harmonics of one phase, period 30 frames,
 /// starting at `phase` (radians).
 fn periodic(frames: usize, phase: f64) -> DMatrix<f64> {
@@ -21,7 +16,10 @@ fn periodic(frames: usize, phase: f64) -> DMatrix<f64> {
 
 #[test]
 fn training_decreases_the_objective_monotonically() {
-    let y = read_matrix_csv(WALK).unwrap().rows(0, 60).clone_owned();
+    let y = read_matrix_csv(onbeat_testdata::gpdm_walk_csv())
+        .unwrap()
+        .rows(0, 60)
+        .clone_owned();
     let model = GpdmParams::new().max_iterations(60).fit(&y).unwrap();
     let m = model.model();
     assert!(
@@ -113,7 +111,10 @@ fn recovers_a_periodic_latent_structure() {
 
 #[test]
 fn same_seed_same_synthesis_and_json_round_trip() {
-    let y = read_matrix_csv(WALK).unwrap().rows(0, 50).clone_owned();
+    let y = read_matrix_csv(onbeat_testdata::gpdm_walk_csv())
+        .unwrap()
+        .rows(0, 50)
+        .clone_owned();
     let model = GpdmParams::new().max_iterations(40).fit(&y).unwrap();
     let keys = [(0.0, 0), (20.0, 30), (49.0, 45)];
     let a = SegmentSampler::new()

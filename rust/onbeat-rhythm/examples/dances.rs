@@ -3,52 +3,11 @@
 //!
 //! `cargo run --release -p onbeat-rhythm --example dances`
 
-use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use onbeat_motion::{load, JointPositions, LoadOptions};
+use onbeat_motion::JointPositions;
 use onbeat_rhythm::RhythmParams;
-
-/// (clip, file, ASF skeleton, real frame rate)
-const DANCES: &[(&str, &str, Option<&str>, f64)] = &[
-    ("salsa 60_10", "60_10_scaled.bvh", None, 60.0),
-    ("salsa 61_10", "61_10_scaled.bvh", None, 60.0),
-    (
-        "charleston1",
-        "charleston1.amc",
-        Some("charleston.asf"),
-        120.0,
-    ),
-    (
-        "charleston2",
-        "charleston2.amc",
-        Some("charleston.asf"),
-        120.0,
-    ),
-    ("lambada", "lambada.amc", Some("lambada.asf"), 120.0),
-    ("modern 05_02", "05_02.amc", Some("05.asf"), 120.0),
-    ("modern 05_03", "05_03.amc", Some("05.asf"), 120.0),
-    ("modern 05_04", "05_04.amc", Some("05.asf"), 120.0),
-    ("modern 05_05", "05_05.amc", Some("05.asf"), 120.0),
-    ("modern 05_11", "05_11.amc", Some("05.asf"), 120.0),
-    ("modern 05_16", "05_16.amc", Some("05.asf"), 120.0),
-];
-
-fn data_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/cmu")
-}
-
-fn positions(file: &str, asf: Option<&str>, fps: f64) -> Result<JointPositions, String> {
-    let dir = data_dir();
-    let options = LoadOptions {
-        input_fps: Some(fps),
-        asf: asf.map(|a| dir.join(a)),
-        up: None,
-    };
-    let motion = load(&dir.join(file), &options).map_err(|e| e.to_string())?;
-    let motion = motion.resample(30.0).map_err(|e| e.to_string())?;
-    Ok(motion.positions())
-}
+use onbeat_testdata::{cmu, ANALYSIS_FPS};
 
 fn main() {
     let params = RhythmParams::new();
@@ -58,8 +17,8 @@ fn main() {
     );
     let mut longest: Option<(String, JointPositions)> = None;
     let mut salsa: Vec<Vec<usize>> = Vec::new();
-    for &(name, file, asf, fps) in DANCES {
-        let pos = match positions(file, asf, fps) {
+    for &(name, file) in cmu::DANCES {
+        let pos = match cmu::positions(file, ANALYSIS_FPS) {
             Ok(p) => p,
             Err(e) => {
                 println!("{name:13} cannot load: {e}");

@@ -9,8 +9,7 @@
 //!
 //! `cargo run --release -p onbeat-rhythm --example dances_eval`
 
-#[path = "dev_data/mod.rs"]
-mod dev_data;
+use onbeat_testdata::{agreement, cmu, dances, seconds, ANALYSIS_FPS};
 
 use onbeat_rhythm::evaluate::{f_measure, f_measure_any_level};
 use onbeat_rhythm::{Rhythm, RhythmParams};
@@ -51,13 +50,13 @@ fn main() -> Result<(), String> {
         "{:11} {:12} {:>7} {:>7} {:>6} {:>5} {:>6} {:>6} {:>5} {:>6}  evidence",
         "clip", "dance", "music", "found", "ratio", "level", "F", "F-any", "at", "chance"
     );
-    let dances = dev_data::dances()?;
+    let dances = dances::load_all(ANALYSIS_FPS)?;
     let (mut sum_f, mut sum_any, mut right) = (0.0, 0.0, 0);
     for d in &dances {
         let r = params
             .extract(&d.positions)
             .map_err(|e| format!("{}: {e}", d.name))?;
-        let est = dev_data::seconds(&r.beats);
+        let est = seconds(&r.beats, ANALYSIS_FPS);
         let f = f_measure(&est, &d.beats_s, TOL);
         let (fa, at) = f_measure_any_level(&est, &d.beats_s, TOL);
         let bpm = 60.0 * r.fps / r.afpr;
@@ -99,8 +98,8 @@ fn main() -> Result<(), String> {
         "clip", "frames", "BPM", "beats"
     );
     let mut salsa: Vec<Vec<usize>> = Vec::new();
-    for &(name, file, asf, fps) in dev_data::CMU_DANCES {
-        let pos = dev_data::cmu(file, asf, fps)?;
+    for &(name, file) in cmu::DANCES {
+        let pos = cmu::positions(file, ANALYSIS_FPS)?;
         let r = params.extract(&pos).map_err(|e| format!("{name}: {e}"))?;
         println!(
             "{name:13} {:>6} {:>7.1} {:>5}  {}",
@@ -116,8 +115,8 @@ fn main() -> Result<(), String> {
     if let [a, b] = salsa.as_slice() {
         println!(
             "salsa partners: {:.0} % of 60_10's beats within 2 frames of 61_10's, {:.0} % the other way",
-            100.0 * dev_data::agreement(a, b, 2),
-            100.0 * dev_data::agreement(b, a, 2)
+            100.0 * agreement(a, b, 2),
+            100.0 * agreement(b, a, 2)
         );
     }
 
@@ -143,7 +142,7 @@ fn main() -> Result<(), String> {
                 .extract(&dancer(&p).positions())
                 .map_err(|e| e.to_string())?;
             let found = 60.0 * r.fps / r.afpr;
-            let f = f_measure(&dev_data::seconds(&r.beats), &truth, TOL);
+            let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
             let ratio = found / bpm as f64;
             ok2 += usize::from((ratio - 1.0).abs() <= 0.04);
             tot += 1;

@@ -2,8 +2,9 @@
 
 mod common;
 
-use common::{agreement, cmu_positions};
+use common::cmu_positions;
 use onbeat_rhythm::RhythmParams;
+use onbeat_testdata::agreement;
 
 /// The partners share their tempo and their beats agree far above chance: both at
 /// 90 BPM (the step evidence, 120-150 BPM, and the periodicities of the 8-beat figure
@@ -13,8 +14,8 @@ use onbeat_rhythm::RhythmParams;
 #[test]
 fn salsa_partners_share_their_rhythm() {
     // 60_10 and 61_10 dance together; the BVH headers say 120 fps, the data is 60 fps.
-    let a = cmu_positions("60_10_scaled.bvh", None, 60.0);
-    let b = cmu_positions("61_10_scaled.bvh", None, 60.0);
+    let a = cmu_positions("60_10_scaled.bvh");
+    let b = cmu_positions("61_10_scaled.bvh");
     let params = RhythmParams::new();
     let ra = params.extract(&a).expect("60_10");
     let rb = params.extract(&b).expect("61_10");
@@ -44,8 +45,8 @@ fn salsa_partners_share_their_rhythm() {
 #[test]
 #[ignore = "issue 11 goal not reached: partners agree on 58-60 % of beats, goal 80 %"]
 fn salsa_partners_reach_the_issue_goal() {
-    let a = cmu_positions("60_10_scaled.bvh", None, 60.0);
-    let b = cmu_positions("61_10_scaled.bvh", None, 60.0);
+    let a = cmu_positions("60_10_scaled.bvh");
+    let b = cmu_positions("61_10_scaled.bvh");
     let params = RhythmParams::new();
     let ra = params.extract(&a).expect("60_10");
     let rb = params.extract(&b).expect("61_10");
@@ -65,24 +66,12 @@ fn salsa_partners_reach_the_issue_goal() {
 #[test]
 fn dances_land_in_their_genre_tempo_range() {
     let clips = [
-        (
-            "charleston1.amc",
-            Some("charleston.asf"),
-            120.0,
-            170.0,
-            300.0,
-        ),
-        (
-            "charleston2.amc",
-            Some("charleston.asf"),
-            120.0,
-            170.0,
-            300.0,
-        ),
-        ("lambada.amc", Some("lambada.asf"), 120.0, 100.0, 160.0),
+        ("charleston1.amc", 170.0, 300.0),
+        ("charleston2.amc", 170.0, 300.0),
+        ("lambada.amc", 100.0, 160.0),
     ];
-    for (file, asf, fps, lo, hi) in clips {
-        let pos = cmu_positions(file, asf, fps);
+    for (file, lo, hi) in clips {
+        let pos = cmu_positions(file);
         let r = RhythmParams::new().extract(&pos).expect(file);
         assert!(
             (lo..=hi).contains(&r.tempo_bpm),

@@ -2,8 +2,7 @@
 //! place), and of the procedural dancer at 70-180 BPM in 2/4 and 3/4: the measurements of
 //! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
 
-#[path = "../examples/dev_data/mod.rs"]
-mod dev_data;
+use onbeat_testdata::{dances, seconds, ANALYSIS_FPS};
 
 use onbeat_rhythm::evaluate::f_measure;
 use onbeat_rhythm::RhythmParams;
@@ -21,14 +20,14 @@ const TOL: f64 = 0.07;
 /// the F from falling further; it cannot certify the phase.
 #[test]
 fn ballroom_dances_keep_their_level_and_f_measure() {
-    let dances = dev_data::dances().expect("../shared/data/dances");
+    let dances = dances::load_all(ANALYSIS_FPS).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(dances.len(), 12);
     let params = RhythmParams::new();
     let mut sum_f = 0.0;
     let mut right = Vec::new();
     for d in &dances {
         let r = params.extract(&d.positions).expect(&d.name);
-        let est = dev_data::seconds(&r.beats);
+        let est = seconds(&r.beats, ANALYSIS_FPS);
         sum_f += f_measure(&est, &d.beats_s, TOL);
         let bpm = 60.0 * r.fps / r.afpr;
         if (bpm / d.music_bpm - 1.0).abs() <= 0.04 {
@@ -71,7 +70,7 @@ fn procedural_dancer_level_and_beats_at_70_to_180_bpm_in_2_4_and_3_4() {
                 r.level_evidence,
                 r.tempo_candidates
             );
-            let f = f_measure(&dev_data::seconds(&r.beats), &truth, TOL);
+            let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
             assert!(f >= 0.95, "{bar} beats a bar, {bpm} BPM: F {f:.3}");
         }
     }

@@ -3,22 +3,10 @@
 
 pub mod steps;
 
-use std::path::Path;
+use onbeat_motion::JointPositions;
 
-use onbeat_motion::{load, JointPositions, LoadOptions};
-
-/// The CMU clips, beside the repository (never copied into it).
-pub const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
-
-/// Load a CMU clip at 30 fps and run FK. The 131_* BVHs are CMU 120 fps.
+/// Load a CMU clip at its true rate with its skeleton (onbeat-testdata's table), resample
+/// it to 30 fps and run FK.
 pub fn load_at_30(file: &str) -> JointPositions {
-    let mut opts = LoadOptions::default();
-    if file.starts_with("131_") {
-        opts.input_fps = Some(120.0);
-    }
-    let path = Path::new(DATA).join(file);
-    let motion = load(&path, &opts)
-        .and_then(|m| m.resample(30.0))
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    motion.positions()
+    onbeat_testdata::cmu::positions(file, 30.0).unwrap_or_else(|e| panic!("{e}"))
 }

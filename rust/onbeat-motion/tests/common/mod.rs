@@ -7,18 +7,12 @@ use onbeat_motion::{load, LoadOptions, Motion};
 
 /// The shared CMU data directory (outside the repository; never copied into it).
 pub fn data_dir() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/cmu"
-    ))
+    onbeat_testdata::cmu::dir()
 }
 
 /// The shared GPDM oracle directory.
 pub fn gpdm_dir() -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/gpdm"
-    ))
+    onbeat_testdata::data_dir("gpdm")
 }
 
 /// Every file of the data directory with the given extension, sorted.

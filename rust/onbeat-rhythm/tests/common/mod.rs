@@ -2,10 +2,9 @@
 #![allow(dead_code)]
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
 
 use nalgebra::Vector3;
-use onbeat_motion::{load, Axis, JointPositions, LoadOptions};
+use onbeat_motion::{Axis, JointPositions};
 
 /// A dancer bouncing at `bpm` (drifting by +-`drift` of it over 8 s): hips lowest on every
 /// beat, arms swinging to their extremes on the beats, feet stepping alternately with a
@@ -106,39 +105,8 @@ impl Gauss {
     }
 }
 
-/// The shared CMU data directory (never copied into the repository).
-pub fn cmu_dir() -> PathBuf {
-    Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/cmu"
-    ))
-    .to_path_buf()
-}
-
-/// Load a CMU clip at its real rate and resample it to the 30 fps analysis rate.
-pub fn cmu_positions(file: &str, asf: Option<&str>, input_fps: f64) -> JointPositions {
-    let dir = cmu_dir();
-    let options = LoadOptions {
-        input_fps: Some(input_fps),
-        asf: asf.map(|a| dir.join(a)),
-        up: None,
-    };
-    let motion =
-        load(&dir.join(file), &options).unwrap_or_else(|e| panic!("cannot load {file}: {e}"));
-    motion
-        .resample(30.0)
-        .unwrap_or_else(|e| panic!("cannot resample {file}: {e}"))
-        .positions()
-}
-
-/// Fraction of `a`'s beats with one of `b`'s within `tol` frames.
-pub fn agreement(a: &[usize], b: &[usize], tol: usize) -> f64 {
-    if a.is_empty() {
-        return 0.0;
-    }
-    let hits = a
-        .iter()
-        .filter(|&&x| b.iter().any(|&y| x.abs_diff(y) <= tol))
-        .count();
-    hits as f64 / a.len() as f64
+/// A CMU clip (true rate and skeleton from onbeat-testdata) at the 30 fps analysis rate.
+pub fn cmu_positions(file: &str) -> JointPositions {
+    onbeat_testdata::cmu::positions(file, onbeat_testdata::ANALYSIS_FPS)
+        .unwrap_or_else(|e| panic!("cannot load {e}"))
 }

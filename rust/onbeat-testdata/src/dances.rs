@@ -1,0 +1,59 @@
+//! The ballroom dances of `dances/` with their music's beats (`dances/README.md`): 23
+//! marker points, 25 fps, beats from librosa on each clip's song (a tracker's output,
+//! compare at half/double too).
+
+use onbeat_motion::{load, JointPositions, LoadOptions};
+
+/// One dance with its music's beats.
+pub struct Dance {
+    pub name: String,
+    /// E.g. "cha-cha 4/4".
+    pub kind: String,
+    pub music_bpm: f64,
+    /// The music's beats, seconds from motion frame 0.
+    pub beats_s: Vec<f64>,
+    /// The motion at `fps` (the loader's argument), as joint positions.
+    pub positions: JointPositions,
+}
+
+/// Every clip of `dances/beats.json`, sorted by name, resampled to `fps`.
+pub fn load_all(fps: f64) -> Result<Vec<Dance>, String> {
+    let dir = crate::try_data_dir("dances").ok_or_else(|| {
+        format!(
+            "the dances are missing: looked in {}",
+            crate::data_root().join("dances").display()
+        )
+    })?;
+    let index = dir.join("beats.json");
+    let text = std::fs::read_to_string(&index).map_err(|e| format!("{}: {e}", index.display()))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("beats.json: {e}"))?;
+    let obj = json.as_object().ok_or("beats.json: not an object")?;
+    let mut out = Vec::new();
+    for (name, v) in obj {
+        let beats_s: Vec<f64> = v["beat_times_s"]
+            .as_array()
+            .ok_or(format!("beats.json: {name} has no beat_times_s"))?
+            .iter()
+            .filter_map(|b| b.as_f64())
+            .collect();
+        let path = dir.join(format!("{name}.bvh"));
+        let options = LoadOptions {
+            input_fps: v["fps"].as_f64(),
+            ..LoadOptions::default()
+        };
+        let motion = load(&path, &options).map_err(|e| format!("{}: {e}", path.display()))?;
+        let motion = motion
+            .resample(fps)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        out.push(Dance {
+            name: name.clone(),
+            kind: v["dance"].as_str().unwrap_or("").to_string(),
+            music_bpm: v["bpm"].as_f64().unwrap_or(f64::NAN),
+            beats_s,
+            positions: motion.positions(),
+        });
+    }
+    out.sort_by(|a, b| a.name.cmp(&b.name));
+    Ok(out)
+}

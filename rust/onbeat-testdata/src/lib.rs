@@ -1,0 +1,87 @@
+//! Test support of the onbeat workspace: one place for where the development data is and
+//! how each clip is read, so that the tests, examples and the fuzz seeds do not each
+//! spell out `../shared/data/cmu` and the clips' rates.
+//!
+//! - [`data_root`]: `../shared/data` beside the repository (the data is never copied into
+//!   it), or `$ONBEAT_DATA`; [`data_dir`] panics with a message naming both when missing.
+//! - [`cmu`]: the CMU clips with their true frame rates and ASF skeletons
+//!   (`cmu/SOURCES.md`: several BVH headers state a rate CMU's index contradicts).
+//! - [`dances`]: the ballroom dances with their music's beats (`dances/README.md`);
+//! - [`gpdm_walk_csv`]: the GPDM oracle's walk matrix.
+
+pub mod cmu;
+pub mod dances;
+
+use std::path::PathBuf;
+
+/// The environment variable that overrides where the development data is.
+pub const DATA_ENV: &str = "ONBEAT_DATA";
+
+/// The analysis rate of the rhythm and matching stages (ALGORITHM.md: everything is
+/// analysed at 30 fps).
+pub const ANALYSIS_FPS: f64 = 30.0;
+
+/// The development data directory: `$ONBEAT_DATA` if set, else `../shared/data` from the
+/// repository root (this crate sits at `rust/onbeat-testdata`). It may not exist.
+pub fn data_root() -> PathBuf {
+    match std::env::var_os(DATA_ENV) {
+        Some(dir) if !dir.is_empty() => PathBuf::from(dir),
+        _ => PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data")),
+    }
+}
+
+/// `data_root()/sub` when it exists.
+pub fn try_data_dir(sub: &str) -> Option<PathBuf> {
+    let dir = data_root().join(sub);
+    dir.exists().then_some(dir)
+}
+
+/// `data_root()/sub`; panics with a message saying where the data was looked for and
+/// how to point to it when it is missing (a test without its data must not pass).
+pub fn data_dir(sub: &str) -> PathBuf {
+    try_data_dir(sub).unwrap_or_else(|| {
+        panic!(
+            "the development data `{sub}` is missing: looked in {} (the data sits in \
+             ../shared/data beside the repository; set {DATA_ENV} to another location)",
+            data_root().join(sub).display()
+        )
+    })
+}
+
+/// The GPDM oracle's walk matrix (CMU 02_01 frames 15-150, 136 x 90, Y positions):
+/// `gpdm/walk_02_01_pos_y.csv`.
+pub fn gpdm_walk_csv() -> PathBuf {
+    data_dir("gpdm").join("walk_02_01_pos_y.csv")
+}
+
+/// Beat frames at `fps` as seconds.
+pub fn seconds(beats: &[usize], fps: f64) -> Vec<f64> {
+    beats.iter().map(|&b| b as f64 / fps).collect()
+}
+
+/// Fraction of `a`'s beats with one of `b`'s within `tol` frames.
+pub fn agreement(a: &[usize], b: &[usize], tol: usize) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    let hits = a
+        .iter()
+        .filter(|&&x| b.iter().any(|&y| x.abs_diff(y) <= tol))
+        .count();
+    hits as f64 / a.len() as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_missing_directory_is_named_in_the_panic() {
+        let e = std::panic::catch_unwind(|| data_dir("no-such-dir-here")).unwrap_err();
+        let text = e.downcast_ref::<String>().unwrap();
+        assert!(
+            text.contains("no-such-dir-here") && text.contains(DATA_ENV),
+            "{text}"
+        );
+    }
+}
