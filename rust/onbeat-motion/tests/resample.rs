@@ -114,7 +114,15 @@ fn slerp_follows_the_geodesic() {
         let axis =
             |u: &mut dyn FnMut() -> f64| Vector3::new(u() - 0.5, u() - 0.5, u() - 0.5).normalize();
         let a = UnitQuaternion::from_scaled_axis(axis(&mut unit) * 3.0 * unit());
-        let angle = [1e-12, 1e-7, 1e-3, 0.05, 1.0, 3.1, 3.14159][k % 7];
+        let angle = [
+            1e-12,
+            1e-7,
+            1e-3,
+            0.05,
+            1.0,
+            3.1,
+            std::f64::consts::PI - 1e-5,
+        ][k % 7];
         let mut b = a * UnitQuaternion::from_scaled_axis(axis(&mut unit) * angle);
         if k % 2 == 1 {
             // The same rotation with the other sign: still the shorter arc.
