@@ -219,7 +219,7 @@ pub fn run(target: &Target, options: &RunOptions) -> Report {
         if alloc::installed() && peak > budget {
             kinds.push(FindingKind::Allocation(peak));
         }
-        if options.progress && (index + 1 - options.start) % 100_000 == 0 {
+        if options.progress && (index + 1 - options.start).is_multiple_of(100_000) {
             let s = t0.elapsed().as_secs_f64();
             eprintln!(
                 "onbeat-fuzz: {}: {} inputs (to index {}), {:.0} inputs/s, {} findings",
