@@ -545,8 +545,11 @@ def scenario():
     for key in ("frame", "selected", "source_action"):
         check(f"C: {key} as before", after[key] == before[key], f"{before[key]} -> {after[key]}")
 
-    # E: Esc in the middle of the native work (GPDM training on the worker thread).
+    # E: Esc in the middle of the native work (GPDM training on the worker thread). At a
+    # 60 fps analysis rate the GPDM trains on twice the frames (about 8 times the work):
+    # at 30 fps, since the faer Cholesky, training could end within two timer ticks.
     p.method = "GPDM"
+    p.analysis_fps = 60.0
     actions_before = sorted(a.name for a in bpy.data.actions)
     LOG["progress"].clear()
     result, n = invoke()
@@ -591,6 +594,7 @@ def scenario():
         "",
     )
     p.method = "WARP"
+    p.analysis_fps = 30.0
 
     # D: a file loaded in the middle of a run: Blender drops the run through cancel().
     LOG["progress"].clear()
