@@ -14,3 +14,16 @@ def test_entry_point_survives_generated_calls(function):
     assert not findings, f"{function}: {findings[:5]}"
     # Some calls must get through the argument checks, or the generator is broken.
     assert accepted > 0, f"{function}: no call was accepted"
+
+
+@pytest.mark.parametrize("function", ["features", "rhythm"])
+def test_an_analysis_rate_that_would_exhaust_memory_is_an_error(function):
+    """The long fuzz run found `features(pos, input_fps=60, fps=1e9)` aborting the whole
+    process on a 10^9-frame allocation (replay `features 36896`, `features 48373`)."""
+    import numpy as np
+
+    nat = native_or_skip()
+    pos = np.zeros((61, 2, 3))
+    pos[:, 1, 1] = 1.0
+    with pytest.raises(ValueError, match=r"1000000000 fps.*more than the 2000000 allowed"):
+        getattr(nat, function)(pos, input_fps=60.0, fps=1e9)

@@ -34,6 +34,6 @@ pub use error::MotionError;
 pub use input::LoadOptions;
 pub use load::load;
 pub use model::{Axis, ChannelKind, Joint, Motion, Pose, Skeleton};
-pub use positions::{JointPositions, PositionsError, ValidPositions};
+pub use positions::{resampled_frames, JointPositions, PositionsError, ValidPositions, MAX_FRAMES};
 pub use rest_frame::{Basis, RestFrames};
 pub use up::detect_up;

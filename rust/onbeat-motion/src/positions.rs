@@ -83,6 +83,18 @@ pub enum PositionsError {
     /// The frame rate is not a positive finite number.
     #[error("invalid frame rate {fps}: it must be positive and finite")]
     BadFps { fps: f64 },
+    /// Resampling would make more frames than [`MAX_FRAMES`] (a rate far above any
+    /// animation's, or a clip hours long): refused before any memory is taken.
+    #[error(
+        "{frames} frames at {from} fps brought to {to} fps would be {out} frames, more than the {max} allowed: use a lower rate",
+        max = MAX_FRAMES
+    )]
+    TooManyFrames {
+        frames: usize,
+        from: f64,
+        to: f64,
+        out: f64,
+    },
     /// A position is NaN or infinite.
     #[error("non-finite position {value:?} at frame {frame}, joint {joint} (`{name}`)")]
     NonFinite {
@@ -91,6 +103,29 @@ pub enum PositionsError {
         name: String,
         value: [f64; 3],
     },
+}
+
+/// The most frames a resampling may make: 2 million (4.6 hours at 120 fps, far beyond any
+/// clip), so that a wrong rate (the fuzzer's `fps=1e9`) is an error naming it, not an
+/// allocation that aborts the process.
+pub const MAX_FRAMES: usize = 2_000_000;
+
+/// Frames spanned by `frames` frames at `from` fps when brought to `to` fps (every output
+/// frame at or before the last input frame), or the error when beyond [`MAX_FRAMES`]. The
+/// one rule of [`ValidPositions::at_rate`] and [`crate::Motion::resample`].
+pub fn resampled_frames(frames: usize, from: f64, to: f64) -> Result<usize, PositionsError> {
+    let last = frames.saturating_sub(1) as f64;
+    let out = ((last / from * to) * (1.0 + 1e-12) + 1e-9).floor() + 1.0;
+    if out.is_finite() && out <= MAX_FRAMES as f64 {
+        Ok(out as usize)
+    } else {
+        Err(PositionsError::TooManyFrames {
+            frames,
+            from,
+            to,
+            out,
+        })
+    }
 }
 
 impl JointPositions {
@@ -171,17 +206,19 @@ impl ValidPositions {
     /// before the last input frame); unchanged when already at that rate (within 1e-9).
     /// Positions of a rigid skeleton between two close frames: a [`crate::Motion`] is
     /// better resampled by slerp before FK ([`crate::Motion::resample`]). Interpolating
-    /// finite values gives finite values, so the result needs no new check.
-    pub fn at_rate(&self, fps: f64) -> ValidPositions {
-        debug_assert!(fps.is_finite() && fps > 0.0, "rate {fps}");
+    /// finite values gives finite values, so the result needs no new check. Refused when
+    /// it would make more than [`MAX_FRAMES`] frames.
+    pub fn at_rate(&self, fps: f64) -> Result<ValidPositions, PositionsError> {
+        if !(fps.is_finite() && fps > 0.0) {
+            return Err(PositionsError::BadFps { fps });
+        }
         let p = &self.0;
         if (p.fps - fps).abs() <= 1e-9 * fps {
-            return self.clone();
+            return Ok(self.clone());
         }
         let joints = p.joints();
         let n = p.frames();
-        let duration = (n - 1) as f64 / p.fps;
-        let out_frames = (duration * fps + 1e-9).floor() as usize + 1;
+        let out_frames = resampled_frames(n, p.fps, fps)?;
         let mut data = Vec::with_capacity(out_frames * joints);
         for k in 0..out_frames {
             let f = (k as f64 / fps * p.fps).min((n - 1) as f64);
@@ -191,13 +228,13 @@ impl ValidPositions {
             let (a, b) = (p.frame(i), p.frame(j));
             data.extend(a.iter().zip(b).map(|(x, y)| x + (y - x) * u));
         }
-        ValidPositions(JointPositions {
+        Ok(ValidPositions(JointPositions {
             fps,
             up: p.up,
             root: p.root,
             names: p.names.clone(),
             data,
-        })
+        }))
     }
 
     /// [`JointPositions::without_root_horizontal`], still checked (a translation of finite
@@ -252,12 +289,30 @@ mod tests {
     #[test]
     fn resampling_keeps_the_timeline() {
         let p = two_joints(120.0, 121).check().unwrap();
-        let q = p.at_rate(30.0);
+        let q = p.at_rate(30.0).unwrap();
         assert_eq!(q.frames(), 31);
         for k in 0..31 {
             let t = k as f64 / 30.0;
             assert!((q.frame(k)[1] - Vector3::new(t, 1.0, 2.0 * t)).norm() < 1e-12);
         }
-        assert_eq!(q.at_rate(30.0), q);
+        assert_eq!(q.at_rate(30.0).unwrap(), q);
+    }
+
+    /// The binding's fuzzer found `features(positions, fps=1e9)` aborting the process on
+    /// a huge allocation (replay indices 36896 and 48373): now an error naming the rates.
+    #[test]
+    fn a_rate_that_would_make_too_many_frames_is_refused() {
+        let p = two_joints(60.0, 61).check().unwrap();
+        let msg = p.at_rate(1e9).unwrap_err().to_string();
+        assert!(
+            msg.contains("1000000000 fps") && msg.contains("61 frames at 60 fps"),
+            "{msg}"
+        );
+        assert!(p.at_rate(f64::INFINITY).is_err());
+        assert!(p.at_rate(0.0).is_err());
+        // The largest allowed output is still made.
+        assert_eq!(resampled_frames(61, 60.0, 1000.0).unwrap(), 1001);
+        assert!(resampled_frames(3, 1.0, MAX_FRAMES as f64).is_err());
+        assert_eq!(resampled_frames(3, 1.0, (MAX_FRAMES / 2 - 1) as f64).unwrap(), MAX_FRAMES - 1);
     }
 }

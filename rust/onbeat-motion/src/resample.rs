@@ -90,7 +90,8 @@ impl Motion {
         let ratio = self.fps / fps; // source frames per output frame
         let last = (self.frames() - 1) as f64;
         // Output frame count: every i with i * ratio <= last (with round-off slack).
-        let count = ((last / ratio) * (1.0 + 1e-12) + 1e-9).floor() as usize + 1;
+        let count = crate::positions::resampled_frames(self.frames(), self.fps, fps)
+            .map_err(|e| MotionError::invalid(&self.name, e.to_string()))?;
         let poses = (0..count)
             .map(|i| self.sample_at((i as f64 * ratio).min(last)))
             .collect();

@@ -21,7 +21,8 @@ pub mod transfer;
 
 pub use error::{Error, Result};
 pub use options::{
-    parse_named, parse_tempo_range, parse_weights, Method, TransferOptions, TransferParams,
+    parse_named, parse_tempo_range, parse_weights, Length, MatchCost, Method, TransferOptions,
+    TransferParams, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 pub use report::TransferReport;
 pub use source::{

@@ -61,6 +61,102 @@ impl FromStr for Method {
     }
 }
 
+/// How long the output is (issue 12).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Length {
+    /// As long as the source (the music, the dance): a short target is continued,
+    /// looped when it is cyclic, its last pose held when not (the default).
+    #[default]
+    Source,
+    /// Until the target ends (the paper's output: it may stop before the music does).
+    Target,
+    /// This many seconds (the target continued as for `Source` when needed).
+    Seconds(f64),
+}
+
+impl Length {
+    /// The named lengths (the default first); a number of seconds is the third form.
+    pub const NAMES: [&'static str; 2] = ["source", "target"];
+}
+
+impl std::fmt::Display for Length {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Length::Source => f.write_str(Self::NAMES[0]),
+            Length::Target => f.write_str(Self::NAMES[1]),
+            Length::Seconds(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+impl FromStr for Length {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "source" => Ok(Length::Source),
+            "target" => Ok(Length::Target),
+            other => other.parse::<f64>().map(Length::Seconds).map_err(|_| {
+                Error::option(
+                    "length",
+                    format!("'{s}': expected source, target or a number of seconds"),
+                )
+            }),
+        }
+    }
+}
+
+/// Which cost the matching minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MatchCost {
+    /// The playback speed each choice implies and its change between segments, bounded
+    /// by the speed range (onbeat-matching's `match_points_paced`; the default).
+    #[default]
+    Pace,
+    /// The paper's `(u - v)^2` (onbeat-matching's `match_points`).
+    Distance,
+}
+
+impl MatchCost {
+    /// Every name (the default first): the CLI's `--match-cost`, the binding's and the
+    /// add-on's choices.
+    pub const NAMES: [&'static str; 2] = ["pace", "distance"];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            MatchCost::Pace => Self::NAMES[0],
+            MatchCost::Distance => Self::NAMES[1],
+        }
+    }
+}
+
+impl std::fmt::Display for MatchCost {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for MatchCost {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "pace" => Ok(MatchCost::Pace),
+            "distance" => Ok(MatchCost::Distance),
+            other => Err(Error::option(
+                "match-cost",
+                format!(
+                    "unknown matching cost '{other}': accepted: {}",
+                    MatchCost::NAMES.join(", ")
+                ),
+            )),
+        }
+    }
+}
+
+/// Default slowest playback speed of the paced matching (issue 12: 0.67).
+pub const DEFAULT_MIN_SPEED: f64 = 0.67;
+/// Default fastest playback speed of the paced matching (issue 12: 1.5).
+pub const DEFAULT_MAX_SPEED: f64 = 1.5;
+
 /// Parses one of the names a type owns (`Method`, `Interpolation`, `Preset`, `Axis`: each
 /// has `FromStr` and `NAMES`), its error naming the option.
 pub fn parse_named<T>(option: &'static str, s: &str) -> Result<T>
@@ -121,6 +217,10 @@ pub struct TransferOptions {
     extend_beats: bool,
     seed: u64,
     interpolation: Interpolation,
+    length: Length,
+    match_cost: MatchCost,
+    min_speed: f64,
+    max_speed: f64,
 }
 
 impl Default for TransferOptions {
@@ -144,6 +244,10 @@ impl TransferOptions {
             extend_beats: false,
             seed: 0,
             interpolation: Interpolation::default(),
+            length: Length::default(),
+            match_cost: MatchCost::default(),
+            min_speed: DEFAULT_MIN_SPEED,
+            max_speed: DEFAULT_MAX_SPEED,
         }
     }
     /// Re-timing method.
@@ -178,6 +282,22 @@ impl TransferOptions {
     pub fn interpolation(&self) -> Interpolation {
         self.interpolation
     }
+    /// How long the output is.
+    pub fn length(&self) -> Length {
+        self.length
+    }
+    /// The matching's cost.
+    pub fn match_cost(&self) -> MatchCost {
+        self.match_cost
+    }
+    /// Slowest playback speed the paced matching allows (`0 < min <= 1`).
+    pub fn min_speed(&self) -> f64 {
+        self.min_speed
+    }
+    /// Fastest playback speed the paced matching allows (`max >= 1`).
+    pub fn max_speed(&self) -> f64 {
+        self.max_speed
+    }
 }
 
 /// Unchecked options of [`TransferOptions`]: setters that cannot fail (the stages'
@@ -194,6 +314,10 @@ pub struct TransferParams {
     extend_beats: bool,
     seed: u64,
     interpolation: Interpolation,
+    length: Length,
+    match_cost: MatchCost,
+    min_speed: f64,
+    max_speed: f64,
 }
 
 impl TransferParams {
@@ -240,6 +364,20 @@ impl TransferParams {
         self.interpolation = interpolation;
         self
     }
+    pub fn length(mut self, length: Length) -> Self {
+        self.length = length;
+        self
+    }
+    pub fn match_cost(mut self, cost: MatchCost) -> Self {
+        self.match_cost = cost;
+        self
+    }
+    /// Playback speed range of the paced matching, `0 < min <= 1 <= max`.
+    pub fn speed_range(mut self, min: f64, max: f64) -> Self {
+        self.min_speed = min;
+        self.max_speed = max;
+        self
+    }
     /// Checks every option once: the rates here, the stage parameters by their own
     /// `check` (errors named by the CLI's option names).
     pub fn check(self) -> Result<TransferOptions> {
@@ -272,6 +410,26 @@ impl TransferParams {
             .features
             .check()
             .map_err(|e| Error::option("weights", e.to_string()))?;
+        if let Length::Seconds(s) = self.length {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(Error::option(
+                    "length",
+                    format!("{s} seconds: must be finite and > 0"),
+                ));
+            }
+        }
+        if !(self.min_speed.is_finite() && self.min_speed > 0.0 && self.min_speed <= 1.0) {
+            return Err(Error::option(
+                "min-speed",
+                format!("{}: must be finite, > 0 and <= 1", self.min_speed),
+            ));
+        }
+        if !(self.max_speed.is_finite() && self.max_speed >= 1.0) {
+            return Err(Error::option(
+                "max-speed",
+                format!("{}: must be finite and >= 1", self.max_speed),
+            ));
+        }
         Ok(TransferOptions {
             method: self.method,
             rhythm,
@@ -281,6 +439,10 @@ impl TransferParams {
             extend_beats: self.extend_beats,
             seed: self.seed,
             interpolation: self.interpolation,
+            length: self.length,
+            match_cost: self.match_cost,
+            min_speed: self.min_speed,
+            max_speed: self.max_speed,
         })
     }
 }
@@ -302,6 +464,13 @@ mod tests {
         assert!(err(TransferOptions::builder().weights([0.5, 0.5, 0.5])).contains("weights"));
         assert!(err(TransferOptions::builder().window(1)).contains("window"));
         assert!(err(TransferOptions::builder().output_fps(0.0)).contains("output-fps"));
+        assert!(err(TransferOptions::builder().speed_range(1.2, 1.5)).contains("min-speed"));
+        assert!(err(TransferOptions::builder().speed_range(0.5, f64::NAN)).contains("max-speed"));
+        assert!(err(TransferOptions::builder().speed_range(0.5, 0.9)).contains("max-speed"));
+        assert!(err(TransferOptions::builder().length(Length::Seconds(-1.0))).contains("length"));
+        assert_eq!(o.length(), Length::Source);
+        assert_eq!(o.match_cost(), MatchCost::Pace);
+        assert_eq!((o.min_speed(), o.max_speed()), (0.67, 1.5));
         // The stages' checked parameters are what the options hold.
         let o = TransferOptions::builder()
             .window(40)
@@ -328,5 +497,11 @@ mod tests {
         assert_eq!("gpdm".parse::<Method>().unwrap(), Method::Gpdm);
         assert!("spline".parse::<Method>().is_err());
         assert!("dance".parse::<Preset>().is_ok() && "tango".parse::<Preset>().is_err());
+        assert_eq!("source".parse::<Length>().unwrap(), Length::Source);
+        assert_eq!("Target".parse::<Length>().unwrap(), Length::Target);
+        assert_eq!("12.5".parse::<Length>().unwrap(), Length::Seconds(12.5));
+        assert!("long".parse::<Length>().is_err());
+        assert_eq!("distance".parse::<MatchCost>().unwrap(), MatchCost::Distance);
+        assert!("area".parse::<MatchCost>().is_err());
     }
 }

@@ -20,7 +20,7 @@ pub fn analyse_rhythm(
 ) -> Result<Rhythm> {
     options
         .rhythm()
-        .extract(&positions.at_rate(options.fps()))
+        .extract(&at_analysis_rate(positions, options, input)?)
         .map_err(|source| Error::Rhythm {
             input: input.to_string(),
             source,
@@ -36,10 +36,25 @@ pub fn analyse_features(
 ) -> Result<Features> {
     options
         .features()
-        .extract(&positions.at_rate(options.fps()))
+        .extract(&at_analysis_rate(positions, options, input)?)
         .map_err(|source| Error::Features {
             input: input.to_string(),
             source,
+        })
+}
+
+/// `positions` at the analysis rate, the error naming `input` (a rate that would make
+/// more frames than onbeat-motion's `MAX_FRAMES`).
+fn at_analysis_rate(
+    positions: &ValidPositions,
+    options: &TransferOptions,
+    input: &str,
+) -> Result<ValidPositions> {
+    positions
+        .at_rate(options.fps())
+        .map_err(|e| Error::Positions {
+            input: input.to_string(),
+            reason: e.to_string(),
         })
 }
 
