@@ -5,8 +5,9 @@ use std::path::Path;
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    parse_named, BeatEdit, BpmGrid, Features, Interpolation, Method, Motion, MusicBeats,
-    MusicParams, Preset, Rhythm, Source, SourceBeats, TransferOptions, TransferReport,
+    parse_named, BeatEdit, BpmGrid, Features, Interpolation, Length, MatchCost, Method, Motion,
+    MusicBeats, MusicParams, Preset, Rhythm, Source, SourceBeats, TransferOptions, TransferReport,
+    DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 use onbeat_motion::ValidPositions;
 
@@ -30,6 +31,12 @@ pub struct Options {
     pub tempo_range: Option<(f64, f64)>,
     pub extend_beats: Option<bool>,
     pub seed: Option<u64>,
+    /// How long the output is (converted from Python's str or number in `stages.rs`).
+    pub length: Option<Length>,
+    /// One of [`MatchCost::NAMES`].
+    pub match_cost: Option<String>,
+    pub min_speed: Option<f64>,
+    pub max_speed: Option<f64>,
 }
 
 fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
@@ -66,6 +73,18 @@ fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
     }
     if let Some(s) = o.seed {
         b = b.seed(s);
+    }
+    if let Some(l) = o.length {
+        b = b.length(l);
+    }
+    if let Some(c) = &o.match_cost {
+        b = b.match_cost(parse_named::<MatchCost>("match_cost", c)?);
+    }
+    if o.min_speed.is_some() || o.max_speed.is_some() {
+        b = b.speed_range(
+            o.min_speed.unwrap_or(DEFAULT_MIN_SPEED),
+            o.max_speed.unwrap_or(DEFAULT_MAX_SPEED),
+        );
     }
     b.check()
 }

@@ -7,7 +7,9 @@ use pyo3::types::{PyDict, PyList};
 use serde_json::Value;
 
 use crate::arrays::{self, MotionArrays};
-use onbeat::{parse_named, Axis, Features, Interpolation, Method, Preset, Rhythm};
+use onbeat::{
+    parse_named, Axis, Features, Interpolation, Length, MatchCost, Method, Preset, Rhythm,
+};
 
 use crate::engine::{self, Options, SourceArg};
 use crate::error::{guarded, onbeat_err, BindError};
@@ -15,6 +17,7 @@ use crate::progress::{cancelled_or, within, PyProgress};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(names, m)?)?;
+    m.add_function(wrap_pyfunction!(defaults, m)?)?;
     m.add_function(wrap_pyfunction!(rhythm, m)?)?;
     m.add_function(wrap_pyfunction!(features, m)?)?;
     m.add_function(wrap_pyfunction!(match_points, m)?)?;
@@ -35,7 +38,41 @@ fn names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("preset", Preset::NAMES.to_vec())?;
     d.set_item("axis", Axis::NAMES.to_vec())?;
     d.set_item("source_kind", onbeat::SourceKind::NAMES.to_vec())?;
+    d.set_item("length", Length::NAMES.to_vec())?;
+    d.set_item("match_cost", MatchCost::NAMES.to_vec())?;
     Ok(d)
+}
+
+/// The default of every option (the CLI's, written once in the core): `method`,
+/// `interpolation`, `preset`, `preset_weights` (weights of each preset), `fps`,
+/// `window_seconds`, `window` (frames at the default `fps`), `tempo_range`, `length`,
+/// `match_cost`, `min_speed`, `max_speed`, `extend_beats`, `seed`. The add-on's settings
+/// start from these.
+#[pyfunction]
+fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    let value = serde_json::to_value(onbeat::defaults())
+        .map_err(|e| onbeat_err(format!("defaults: {e}")))?;
+    to_python(py, &value)
+}
+
+/// `length` as Python gives it: "source", "target", or a number of seconds (also as a
+/// string); anything else is an error naming the option.
+fn length_arg(length: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Length>> {
+    let Some(v) = length else {
+        return Ok(None);
+    };
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(Some(
+            parse_named::<Length>("length", &s).map_err(BindError::from)?,
+        ));
+    }
+    match v.extract::<f64>() {
+        Ok(seconds) => Ok(Some(Length::Seconds(seconds))),
+        Err(_) => Err(onbeat_err(format!(
+            "length: expected \"source\", \"target\" or a number of seconds, got {}",
+            v.get_type().name()?
+        ))),
+    }
 }
 
 /// A JSON value (a serialised report) as plain Python values: dicts, lists, numbers,
@@ -201,7 +238,11 @@ fn match_points(
 /// `joint_names`/`parents` (-1 for joint 0; parents first)/`offsets` (J, 3), whose up
 /// axis is `motion_up`. `source_names`/`target_names` name the joints of the positions
 /// (the analysis recognises feet and hands by name). The output shares the source's
-/// timeline at `output_fps` (default: `fps`). `method`, `interpolation` and `preset` take
+/// timeline at `output_fps` (default: `fps`) and lasts `length`: "source" (the whole
+/// source, a short target continued; the default), "target" (until the target ends) or a
+/// number of seconds. `match_cost` "pace" (the default) keeps the playback speed within
+/// `min_speed`..`max_speed` (0.67..1.5) by skipping beats rather than rushing; "distance"
+/// is the paper's `(u - v)^2`. `method`, `interpolation` and `preset` take
 /// the names of `names()`; every option left `None` takes onbeat's default (the CLI's).
 /// Returns the CLI's transfer report as a dict, key for key (`beats` are the beats matched
 /// against, extended with `extend_beats`; `target_times`, `seconds`, `weights`, `gpdm`,
@@ -219,7 +260,8 @@ fn match_points(
     up = "z", motion_up = "z",
     method = None, interpolation = None, preset = None, weights = None, window = None,
     fps = None,
-    output_fps = None, tempo_range = None, extend_beats = None, seed = None, progress = None
+    output_fps = None, tempo_range = None, extend_beats = None, seed = None,
+    length = None, match_cost = None, min_speed = None, max_speed = None, progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn transfer<'py>(
@@ -257,8 +299,13 @@ fn transfer<'py>(
     tempo_range: Option<(f64, f64)>,
     extend_beats: Option<bool>,
     seed: Option<u64>,
+    length: Option<Bound<'py, PyAny>>,
+    match_cost: Option<String>,
+    min_speed: Option<f64>,
+    max_speed: Option<f64>,
     progress: Option<Bound<'py, PyProgress>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let length = length_arg(length.as_ref())?;
     let up = parse_up(up, "up")?;
     let motion_up = parse_up(motion_up, "motion_up")?;
     let tview = target_positions.as_array();
@@ -310,6 +357,10 @@ fn transfer<'py>(
         tempo_range,
         extend_beats,
         seed,
+        length,
+        match_cost,
+        min_speed,
+        max_speed,
     };
     let progress = progress.map(|p| p.get().0.clone());
     let (report, out) = py

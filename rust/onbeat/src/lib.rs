@@ -11,6 +11,7 @@
 //! ([`load`], [`save_bvh`]) and the command line. [`report`] holds the one report the CLI
 //! and the Python binding share, [`sample`] the procedural inputs.
 
+pub mod defaults;
 pub mod error;
 pub mod options;
 pub mod report;
@@ -19,6 +20,7 @@ pub mod source;
 pub mod stages;
 pub mod transfer;
 
+pub use defaults::{defaults, Defaults};
 pub use error::{Error, Result};
 pub use options::{
     parse_named, parse_tempo_range, parse_weights, Length, MatchCost, Method, TransferOptions,

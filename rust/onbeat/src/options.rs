@@ -22,44 +22,56 @@ pub enum Method {
     Gpdm,
 }
 
-impl Method {
-    /// Every method, in [`Method::NAMES`]'s order.
-    pub const ALL: [Method; 2] = [Method::Warp, Method::Gpdm];
-    /// Every name (the default first): what [`Method::name`] gives and `FromStr` and serde
-    /// accept; the CLI's `--method`, the binding's and the add-on's choices.
-    pub const NAMES: [&'static str; 2] = ["warp", "gpdm"];
+/// Gives a unit-only enum of user choices its names, once: `ALL` and `NAMES` (the same
+/// order, the default first), `name`, `Display`, and a `FromStr` (trimmed, any case) whose
+/// error names the CLI option and lists what is accepted.
+macro_rules! named_choices {
+    ($ty:ident, $option:literal, $what:literal, [$($variant:ident => $name:literal),+ $(,)?]) => {
+        impl $ty {
+            /// Every choice, in the order of `NAMES`.
+            pub const ALL: [$ty; [$($name),+].len()] = [$($ty::$variant),+];
+            /// Every name (the default first): what `name` gives and `FromStr` accepts;
+            /// the CLI's choices, the binding's and the add-on's.
+            pub const NAMES: [&'static str; [$($name),+].len()] = [$($name),+];
 
-    /// The method's name on the command line, in reports and in Python.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::Warp => Self::NAMES[0],
-            Method::Gpdm => Self::NAMES[1],
+            /// The name on the command line, in reports and in Python.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name,)+
+                }
+            }
         }
-    }
-}
 
-impl std::fmt::Display for Method {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Method {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "warp" => Ok(Method::Warp),
-            "gpdm" => Ok(Method::Gpdm),
-            other => Err(Error::option(
-                "method",
-                format!(
-                    "unknown method '{other}': accepted: {}",
-                    Method::NAMES.join(", ")
-                ),
-            )),
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
         }
-    }
+
+        impl FromStr for $ty {
+            type Err = Error;
+            fn from_str(s: &str) -> Result<Self> {
+                let wanted = s.trim().to_ascii_lowercase();
+                $ty::ALL
+                    .into_iter()
+                    .find(|c| c.name() == wanted)
+                    .ok_or_else(|| {
+                        Error::option(
+                            $option,
+                            format!(
+                                "unknown {} '{}': accepted: {}",
+                                $what,
+                                s.trim(),
+                                $ty::NAMES.join(", ")
+                            ),
+                        )
+                    })
+            }
+        }
+    };
 }
+
+named_choices!(Method, "method", "method", [Warp => "warp", Gpdm => "gpdm"]);
 
 /// How long the output is (issue 12).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -116,41 +128,10 @@ pub enum MatchCost {
     Distance,
 }
 
-impl MatchCost {
-    /// Every name (the default first): the CLI's `--match-cost`, the binding's and the
-    /// add-on's choices.
-    pub const NAMES: [&'static str; 2] = ["pace", "distance"];
+named_choices!(MatchCost, "match-cost", "matching cost", [Pace => "pace", Distance => "distance"]);
 
-    pub fn name(self) -> &'static str {
-        match self {
-            MatchCost::Pace => Self::NAMES[0],
-            MatchCost::Distance => Self::NAMES[1],
-        }
-    }
-}
-
-impl std::fmt::Display for MatchCost {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for MatchCost {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "pace" => Ok(MatchCost::Pace),
-            "distance" => Ok(MatchCost::Distance),
-            other => Err(Error::option(
-                "match-cost",
-                format!(
-                    "unknown matching cost '{other}': accepted: {}",
-                    MatchCost::NAMES.join(", ")
-                ),
-            )),
-        }
-    }
-}
+/// The feature preset when neither a preset nor weights are given.
+pub const DEFAULT_PRESET: Preset = Preset::Walk;
 
 /// Default slowest playback speed of the paced matching (issue 12: 0.67).
 pub const DEFAULT_MIN_SPEED: f64 = 0.67;
@@ -238,7 +219,7 @@ impl TransferOptions {
         TransferParams {
             method: Method::Warp,
             rhythm: RhythmParams::new(),
-            features: FeatureParams::preset(Preset::Walk),
+            features: FeatureParams::preset(DEFAULT_PRESET),
             fps: 30.0,
             output_fps: None,
             extend_beats: false,
@@ -501,7 +482,10 @@ mod tests {
         assert_eq!("Target".parse::<Length>().unwrap(), Length::Target);
         assert_eq!("12.5".parse::<Length>().unwrap(), Length::Seconds(12.5));
         assert!("long".parse::<Length>().is_err());
-        assert_eq!("distance".parse::<MatchCost>().unwrap(), MatchCost::Distance);
+        assert_eq!(
+            "distance".parse::<MatchCost>().unwrap(),
+            MatchCost::Distance
+        );
         assert!("area".parse::<MatchCost>().is_err());
     }
 }
