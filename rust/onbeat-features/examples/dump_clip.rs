@@ -3,29 +3,21 @@
 //!
 //! Run: `cargo run --release -p onbeat-features --example dump_clip -- 131_01.bvh`
 
-use std::path::Path;
-
 use onbeat_features::{FeatureParams, Preset};
-use onbeat_motion::{load, LoadOptions};
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+use onbeat_testdata::{cmu, ANALYSIS_FPS};
 
 fn main() {
     let file = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "131_01.bvh".to_string());
-    let mut opts = LoadOptions::default();
-    if file.ends_with(".bvh") {
-        opts.input_fps = Some(120.0);
-    }
-    let motion = match load(&Path::new(DATA).join(&file), &opts).and_then(|m| m.resample(30.0)) {
-        Ok(m) => m,
+    // At the clip's true rate and with its skeleton (onbeat-testdata's table).
+    let pos = match cmu::positions(&file, ANALYSIS_FPS) {
+        Ok(p) => p,
         Err(e) => {
-            eprintln!("{file}: {e}");
+            eprintln!("{e}");
             std::process::exit(1);
         }
     };
-    let pos = motion.positions();
     let find = |names: &[&str]| {
         names
             .iter()

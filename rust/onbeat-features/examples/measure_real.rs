@@ -5,12 +5,8 @@
 //!
 //! Run: `cargo run --release -p onbeat-features --example measure_real`
 
-use std::path::Path;
-
 use onbeat_features::{FeatureParams, Preset};
-use onbeat_motion::{load, LoadOptions};
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+use onbeat_testdata::{cmu, ANALYSIS_FPS};
 
 #[path = "../tests/common/steps.rs"]
 mod reference;
@@ -53,19 +49,13 @@ fn main() {
         ("prom.2+sep.2", 0.0, 0.2, 0.2),
     ];
     for (file, preset) in clips {
-        let path = Path::new(DATA).join(file);
-        let mut opts = LoadOptions::default();
-        if file.ends_with(".bvh") {
-            opts.input_fps = Some(120.0);
-        }
-        let motion = match load(&path, &opts).and_then(|m| m.resample(30.0)) {
-            Ok(m) => m,
+        let pos = match cmu::positions(file, ANALYSIS_FPS) {
+            Ok(p) => p.check().expect("FK positions are valid"),
             Err(e) => {
-                println!("{file}: {e}");
+                println!("{e}");
                 continue;
             }
         };
-        let pos = motion.positions().check().expect("FK positions are valid");
         let st = steps(&pos);
         println!(
             "\n{file} ({preset}): {} frames at 30 fps, {} reference steps (ends extended) {:?}",
@@ -109,15 +99,10 @@ fn main() {
     // The presets' weights, with the default filters, on every clip.
     println!("\nPresets with the default filters: points, mean |point - step|, steps hit (<= 3 f)");
     for (file, _) in clips {
-        let mut opts = LoadOptions::default();
-        if file.ends_with(".bvh") {
-            opts.input_fps = Some(120.0);
-        }
-        let Ok(motion) = load(&Path::new(DATA).join(file), &opts).and_then(|m| m.resample(30.0))
-        else {
+        let Ok(pos) = cmu::positions(file, ANALYSIS_FPS) else {
             continue;
         };
-        let pos = motion.positions().check().expect("FK positions are valid");
+        let pos = pos.check().expect("FK positions are valid");
         let st = steps(&pos);
         let mut line = format!("  {file:>11} ({} steps):", st.len());
         for preset in Preset::ALL {

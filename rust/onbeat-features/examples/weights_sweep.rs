@@ -4,26 +4,16 @@
 //!
 //! Run: `cargo run --release -p onbeat-features --example weights_sweep`
 
-use std::path::Path;
-
 use onbeat_features::FeatureParams;
-use onbeat_motion::{load, LoadOptions, ValidPositions};
+use onbeat_motion::ValidPositions;
+use onbeat_testdata::{cmu, ANALYSIS_FPS};
 
 #[path = "../tests/common/steps.rs"]
 mod reference;
 use reference::reference_steps;
 
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
-
 fn clip(file: &str) -> Option<(ValidPositions, Vec<usize>)> {
-    let mut opts = LoadOptions::default();
-    if file.ends_with(".bvh") {
-        opts.input_fps = Some(120.0);
-    }
-    let motion = load(&Path::new(DATA).join(file), &opts)
-        .and_then(|m| m.resample(30.0))
-        .ok()?;
-    let pos = motion.positions().check().ok()?;
+    let pos = cmu::positions(file, ANALYSIS_FPS).ok()?.check().ok()?;
     let steps = reference_steps(&pos);
     Some((pos, steps))
 }
