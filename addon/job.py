@@ -16,6 +16,7 @@ import numpy as np
 from mathutils import Vector
 
 from . import beat_source, blender_io, compat, results
+from .core_defaults import DEFAULTS
 from .results import ORIGINAL_KEY
 from .rig import RigTree
 
@@ -63,15 +64,22 @@ class Settings:
         self.target_object = kw.pop("target_object")
         self.target_action = kw.pop("target_action", None)
         self.target_range = kw.pop("target_range", None)
-        self.method = kw.pop("method", "warp")
-        self.interpolation = kw.pop("interpolation", "steady")
-        self.preset = kw.pop("preset", "walk")
+        self.method = kw.pop("method", DEFAULTS["method"])
+        self.interpolation = kw.pop("interpolation", DEFAULTS["interpolation"])
+        self.preset = kw.pop("preset", DEFAULTS["preset"])
         self.weights = kw.pop("weights", None)
         self.window = kw.pop("window", None)
-        self.fps = kw.pop("fps", 30.0)
+        self.fps = kw.pop("fps", DEFAULTS["fps"])
         self.tempo_range = kw.pop("tempo_range", None)
-        self.extend_beats = kw.pop("extend_beats", False)
-        self.seed = kw.pop("seed", 0)
+        self.extend_beats = kw.pop("extend_beats", DEFAULTS["extend_beats"])
+        self.seed = kw.pop("seed", DEFAULTS["seed"])
+        #: "source" (the whole source), "target", "scene" (to the scene's end frame) or
+        #: a number of output frames.
+        self.length = kw.pop("length", DEFAULTS["length"])
+        #: "pace" (within the speed range) or "distance" (the paper's cost).
+        self.match_cost = kw.pop("match_cost", DEFAULTS["match_cost"])
+        self.min_speed = kw.pop("min_speed", DEFAULTS["min_speed"])
+        self.max_speed = kw.pop("max_speed", DEFAULTS["max_speed"])
         self.output_name = kw.pop("output_name", "")
         #: "beats" (beats and hits), "hits" or "none".
         self.markers = kw.pop("markers", "beats")
@@ -120,6 +128,10 @@ class Settings:
             tempo_range=(p.tempo_min, p.tempo_max) if p.use_tempo_range else None,
             extend_beats=p.extend_beats,
             seed=p.seed,
+            length=p.length_frames if p.length == "FRAMES" else p.length.lower(),
+            match_cost=p.match_cost.lower(),
+            min_speed=p.min_speed,
+            max_speed=p.max_speed,
             output_name=p.output_name,
             markers=p.markers.lower(),
             keys=p.keys.lower(),
@@ -289,6 +301,25 @@ class TransferJob:
         self._writer = None
         self._call = None
 
+    def output_length(self):
+        """The core's ``length``: "source" or "target" as they are; the scene's end frame
+        and a number of frames as the seconds they span from the output's first frame
+        (``origin``), at the scene's rate."""
+        length = self.s.length
+        if length == "scene":
+            frames = self.scene.frame_end - self.origin + 1
+            if frames < 2:
+                raise OnbeatUserError(
+                    f"The scene ends at frame {self.scene.frame_end}, before the source "
+                    f"starts (frame {self.origin}): nothing to fill"
+                )
+            return (frames - 1) / self.fps
+        if isinstance(length, (int, float)) and not isinstance(length, bool):
+            if length < 2:
+                raise OnbeatUserError(f"Length: {length} frames; at least 2 are needed")
+            return (length - 1) / self.fps
+        return length
+
     def run(self):
         self.blocking = True
         for _ in self.steps():
@@ -385,6 +416,10 @@ class TransferJob:
                 tempo_range=s.tempo_range,
                 extend_beats=s.extend_beats,
                 seed=s.seed,
+                length=self.output_length(),
+                match_cost=s.match_cost,
+                min_speed=s.min_speed,
+                max_speed=s.max_speed,
             ),
         )
         while self._call.running:
@@ -411,7 +446,10 @@ class TransferJob:
         self._writer = results.ResultWriter(self.scene, tgt_obj, self.target_action, s)
         try:
             dense = blender_io.is_dense(compat.action_fcurves(self.target_action, tgt_obj))
-            retime = s.keys == "retime" and s.method == "warp" and not dense
+            # A target continued past its end (looped, or its last pose held) shows
+            # times the original's keys do not reach: such a result is baked.
+            continued = (out.get("continuation") or {}).get("kind", "none") != "none"
+            retime = s.keys == "retime" and s.method == "warp" and not dense and not continued
             keys_mode = "retime" if retime else "bake"
             name = s.output_name or f"{self.target_action.name}.onbeat"
             writer = self._writer.new_action(name)
@@ -433,7 +471,10 @@ class TransferJob:
                 self.keys = {"mode": "bake", "keys": int(len(frames)), "added": 0}
             self.keys["mode"] = keys_mode
             self.keys["dense_original"] = dense
-            self.markers = self._writer.markers(out["beats"], out["matches"], self._scene_frame)
+            self.keys["continued"] = continued
+            self.markers = self._writer.markers(
+                out["beats"], out["matches"], self._scene_frame, int(frames[-1])
+            )
             # Nothing can fail past this point (it replaces the previous result).
             self.action = self._writer.finish()
         except Exception:

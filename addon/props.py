@@ -18,23 +18,13 @@ from bpy.props import (
 )
 
 from . import job
-
-
-def _native_names():
-    """The names each choice accepts, owned by the Rust enums (``onbeat_native.names()``);
-    empty when the wheel is not installed (the add-on still registers, and says so when
-    run)."""
-    try:
-        import onbeat_native
-    except ImportError:  # pragma: no cover - depends on the installation
-        return {}
-    return onbeat_native.names()
+from .core_defaults import DEFAULTS, NAMES, custom_weights
 
 
 def _items(kind, texts):
     """EnumProperty items in the order of the binding's list of ``kind`` names (the Rust
     enum's), each with its label and description from ``texts`` (UI text only)."""
-    names = _native_names().get(kind) or list(texts)
+    names = NAMES.get(kind) or list(texts)
     return [(name.upper(), *texts.get(name, (name.title(), name.title()))) for name in names]
 
 
@@ -101,6 +91,34 @@ MUSIC_FROM = [
     ("STRIP", "Sound Strip", "A sound strip of the scene's sequencer"),
     ("FILE", "File", "A sound file on disk (WAV, FLAC, OGG)"),
 ]
+
+LENGTHS = [
+    (
+        "SOURCE",
+        "Whole Source",
+        "As long as the dance or the music: a short target is continued (looped when it is "
+        "cyclic, its last pose held when not)",
+    ),
+    ("TARGET", "Target Only", "Until the target ends (the paper's output: may stop early)"),
+    ("SCENE", "Scene End", "Until the scene's end frame"),
+    ("FRAMES", "Frames", "This many frames from the start of the source"),
+]
+
+PACES = _items(
+    "match_cost",
+    {
+        "pace": (
+            "Natural Pace",
+            "Keep the playback speed within the speed range: a step skips a beat rather "
+            "than rushing onto it",
+        ),
+        "distance": (
+            "Nearest Beats",
+            "The paper's matching: every key moment on a beat near its own time, whatever "
+            "speed that takes",
+        ),
+    },
+)
 
 MARKERS = [
     ("BEATS", "Beats and Hits", "Mark every beat (b1, b2...) and the beats hit (h1, h2...)"),
@@ -174,38 +192,69 @@ def run_options():
         "preset": EnumProperty(
             name="Motion Type",
             items=PRESETS,
-            default="WALK",
+            default=DEFAULTS["preset"].upper(),
             description="What kind of motion the target is: how its key moments are found",
         ),
         "weight_effort": FloatProperty(
             name="Effort",
-            default=0.6,
+            default=custom_weights()[0],
             min=0.0,
             max=1.0,
             description="Weight of weight effort (how hard the body accelerates)",
         ),
         "weight_span": FloatProperty(
             name="Span",
-            default=0.2,
+            default=custom_weights()[1],
             min=0.0,
             max=1.0,
             description="Weight of motion span (how far the limbs reach)",
         ),
         "weight_density": FloatProperty(
             name="Density",
-            default=0.2,
+            default=custom_weights()[2],
             min=0.0,
             max=1.0,
             description="Weight of motion density (how much moves at once)",
         ),
-        "method": EnumProperty(name="Method", items=METHODS, default="WARP"),
+        "method": EnumProperty(name="Method", items=METHODS, default=DEFAULTS["method"].upper()),
         "interpolation": EnumProperty(
             name="Time Map",
             items=TIME_MAPS,
-            default="STEADY",
+            default=DEFAULTS["interpolation"].upper(),
             description="How the playback speed runs between the key moments",
         ),
-        "seed": IntProperty(name="Seed", default=0, min=0, description="Seed of the GPDM"),
+        "seed": IntProperty(
+            name="Seed", default=DEFAULTS["seed"], min=0, description="Seed of the GPDM"
+        ),
+        "length": EnumProperty(
+            name="Length",
+            items=LENGTHS,
+            default="SOURCE",
+            description="How long the new action is",
+        ),
+        "length_frames": IntProperty(
+            name="Frames", default=250, min=1, description="Length of the new action in frames"
+        ),
+        "match_cost": EnumProperty(
+            name="Pace",
+            items=PACES,
+            default=DEFAULTS["match_cost"].upper(),
+            description="How key moments are matched to beats",
+        ),
+        "min_speed": FloatProperty(
+            name="Slowest",
+            default=DEFAULTS["min_speed"],
+            min=0.05,
+            max=1.0,
+            description="Slowest playback speed allowed (1: the target's own speed)",
+        ),
+        "max_speed": FloatProperty(
+            name="Fastest",
+            default=DEFAULTS["max_speed"],
+            min=1.0,
+            max=10.0,
+            description="Fastest playback speed allowed (1: the target's own speed)",
+        ),
         "keys": EnumProperty(
             name="Keys",
             items=KEYS,
@@ -237,17 +286,18 @@ def run_options():
         ),
         "use_window": BoolProperty(
             name="Custom Window",
-            description="Set the analysis window yourself (off: 2 seconds)",
+            description="Set the analysis window yourself "
+            f"(off: {DEFAULTS['window_seconds']:g} seconds)",
         ),
         "window": IntProperty(
             name="Window",
-            default=60,
+            default=DEFAULTS["window"],
             min=4,
             description="Analysis window in analysis frames (at the analysis rate)",
         ),
         "analysis_fps": FloatProperty(
             name="Analysis Rate",
-            default=30.0,
+            default=DEFAULTS["fps"],
             min=1.0,
             max=240.0,
             description="Frames per second at which the motions are analysed",
@@ -259,6 +309,7 @@ def run_options():
         "tempo_max": FloatProperty(name="Max BPM", default=180.0, min=1.0),
         "extend_beats": BoolProperty(
             name="Extend Beats",
+            default=DEFAULTS["extend_beats"],
             description="When the source has fewer beats than the target has key moments, "
             "continue its beats at its tempo",
         ),
@@ -337,6 +388,8 @@ class OnbeatSettings(bpy.types.PropertyGroup):
         "result_matches": IntProperty(name="Key Moments on Beats"),
         "result_points": IntProperty(name="Key Moments"),
         "result_keys": StringProperty(name="Keys"),
+        "result_length": StringProperty(name="Length"),
+        "result_speed": StringProperty(name="Speed"),
         #: JSON list of [name, frame] of the markers the add-on made (and only those).
         "marker_record": StringProperty(name="Markers Made", default="[]"),
     }

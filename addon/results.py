@@ -98,9 +98,10 @@ class ResultWriter:
             self.writer.discard()
             self.writer = None
 
-    def markers(self, beats, matches, to_frame):
+    def markers(self, beats, matches, to_frame, last_frame):
         """Replaces the markers of earlier runs by this run's (as chosen): ``b1, b2...``
-        for beats, ``h1, h2...`` for the beats hit by a key moment. Returns their names.
+        for beats, ``h1, h2...`` for the beats hit by a key moment, none past the
+        result's ``last_frame`` (a beat there has nothing on it). Returns their names.
         Undone by :meth:`undo`."""
         earlier = _record(self.scene)
         clear_markers(self.scene)
@@ -110,6 +111,8 @@ class ResultWriter:
         hit = sorted({beat for _, beat in matches})
         made = []
         for k, beat in enumerate(beats):
+            if to_frame(beat) > last_frame:
+                break
             if beat in hit:
                 made.append((f"h{hit.index(beat) + 1}", to_frame(beat)))
             elif self.s.markers == "beats":
@@ -163,4 +166,35 @@ def record(scene, report, action, original, obj):
         f"{keys['keys']} keys retimed, {keys['added']} added"
         if keys["mode"] == "retime"
         else "baked: a key on every frame"
+    )
+    p.result_length = length_summary(report)
+    p.result_speed = speed_summary(report)
+
+
+def length_summary(report):
+    """'16.0 s, the target looped' and the like: how long the result is and how the target
+    was carried to that length (empty for a report without it)."""
+    if "output_seconds" not in report:
+        return ""
+    text = f"{report['output_seconds']:.1f} s"
+    cont = report.get("continuation") or {}
+    kind = cont.get("kind", "none")
+    if kind == "loop":
+        joins = len(cont.get("joins") or [])
+        text += f", target looped ({joins} join{'s' if joins != 1 else ''})"
+    elif kind == "hold":
+        held = cont.get("held_from")
+        text += ", last pose held" + (f" from {held:.1f} s" if held is not None else "")
+    return text
+
+
+def speed_summary(report):
+    """'0.92x-1.21x' (5th to 95th percentile of the playback speed) and the share of frames
+    inside the allowed range (empty for a report without it)."""
+    sp = report.get("speed")
+    if not sp:
+        return ""
+    return (
+        f"{sp['p5']:.2f}x-{sp['p95']:.2f}x, {100 * sp['inside']:.0f} % within "
+        f"{sp['min_speed']:.2f}x-{sp['max_speed']:.2f}x"
     )

@@ -54,6 +54,14 @@ def draw_settings(layout, p):
         col.prop(p, "weight_effort")
         col.prop(p, "weight_span")
         col.prop(p, "weight_density")
+    layout.prop(p, "length")
+    if p.length == "FRAMES":
+        layout.prop(p, "length_frames")
+    layout.prop(p, "match_cost")
+    if p.match_cost == "PACE":
+        col = layout.column(align=True, heading="Speed")
+        col.prop(p, "min_speed")
+        col.prop(p, "max_speed")
     layout.prop(p, "method")
     if p.method == "GPDM":
         layout.prop(p, "seed")
@@ -169,6 +177,10 @@ class _LastRun(_Sidebar):
             col.label(text=f"On: {p.result_object.name}", icon="ARMATURE_DATA")
         col.label(text=f"Tempo: {p.result_tempo:.0f} BPM, {p.result_beats} beats")
         col.label(text=f"On beats: {p.result_matches} of {p.result_points} key moments")
+        if p.result_length:
+            col.label(text=f"Length: {p.result_length}")
+        if p.result_speed:
+            col.label(text=f"Speed: {p.result_speed}")
         col.label(text=f"Keys: {p.result_keys}")
         row = self.layout.row(align=True)
         row.operator("anim.onbeat_show", text="Result", icon="ACTION").original = False

@@ -64,22 +64,37 @@ def parse_args(argv):
     )
     p.add_argument("--beat-every", type=int, default=1, help="use every Nth beat (2: half tempo)")
     p.add_argument("--nudge", type=float, default=0.0, help="shift every beat by S seconds")
-    p.add_argument("--method", choices=["warp", "gpdm"], default="warp")
+    # Options left out take the core's defaults (the add-on's Settings, read from
+    # onbeat_native.defaults()): no default is written twice.
+    p.add_argument("--method", choices=["warp", "gpdm"], help="re-timing method (default warp)")
     p.add_argument(
         "--interpolation",
         choices=["steady", "linear", "cubic", "quintic"],
-        default="steady",
         help="the warp's time map between matched points (default steady)",
     )
-    p.add_argument("--preset", choices=["walk", "run", "dance"], default="walk")
+    p.add_argument("--preset", choices=["walk", "run", "dance"], help="motion type (default walk)")
     p.add_argument("--weights", metavar="A1,A2,A3", help="feature weights instead of a preset")
     p.add_argument("--window", type=int, help="ST-PCA window in analysis frames")
-    p.add_argument("--fps", type=float, default=30.0, help="analysis rate (default 30)")
+    p.add_argument("--fps", type=float, help="analysis rate (default 30)")
+    p.add_argument(
+        "--length",
+        metavar="source|target|scene|FRAMES",
+        help="length of the new action: the whole source (default; a short target is "
+        "continued), the target's own, up to the scene's end, or this many frames",
+    )
+    p.add_argument(
+        "--match-cost",
+        choices=["pace", "distance"],
+        help="pace (default): keep the playback speed within --min-speed..--max-speed; "
+        "distance: the paper's nearest-beat cost",
+    )
+    p.add_argument("--min-speed", type=float, help="slowest playback speed (default 0.67)")
+    p.add_argument("--max-speed", type=float, help="fastest playback speed (default 1.5)")
     p.add_argument("--tempo-range", metavar="MIN:MAX", help="tempo range of the source in BPM")
     p.add_argument(
         "--extend-beats", action="store_true", help="extend the beats by the period when short"
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the GPDM sampler")
+    p.add_argument("--seed", type=int, help="seed of the GPDM sampler (default 0)")
     p.add_argument("--output-name", default="", help="name of the new action")
     p.add_argument(
         "--markers",
@@ -240,6 +255,39 @@ def export_bvh(obj, action, path, frame_range):
         raise BatchError(f"{path}: Blender's BVH exporter failed")
 
 
+def core_options(args):
+    """The options given on the command line; the others are left to the add-on's
+    Settings, whose defaults are the core's."""
+    given = {
+        "method": args.method,
+        "interpolation": args.interpolation,
+        "preset": "custom" if args.weights else args.preset,
+        "fps": args.fps,
+        "seed": args.seed,
+        "length": _length(args.length) if args.length else None,
+        "match_cost": args.match_cost,
+        "min_speed": args.min_speed,
+        "max_speed": args.max_speed,
+    }
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def _length(text):
+    """--length: source, target, scene, or a whole number of frames."""
+    t = text.strip().lower()
+    if t in ("source", "target", "scene"):
+        return t
+    try:
+        frames = int(t)
+    except ValueError:
+        raise BatchError(
+            f"--length '{text}': expected source, target, scene or a number of frames"
+        ) from None
+    if frames < 2:
+        raise BatchError(f"--length {frames}: at least 2 frames are needed")
+    return frames
+
+
 def beats_settings(args):
     """The job's "Beats From" settings for the source options."""
     edit = {"beat_every": args.beat_every, "nudge": args.nudge}
@@ -336,15 +384,11 @@ def run(argv):
         target_object=target,
         target_action=target_action,
         target_range=_range(args.target_range, "target") if args.target_range else None,
-        method=args.method,
-        interpolation=args.interpolation,
-        preset="custom" if args.weights else args.preset,
+        **core_options(args),
         weights=_floats(args.weights, ",", 3, "weights") if args.weights else None,
         window=args.window,
-        fps=args.fps,
         tempo_range=_floats(args.tempo_range, ":", 2, "tempo-range") if args.tempo_range else None,
         extend_beats=args.extend_beats,
-        seed=args.seed,
         output_name=args.output_name,
         markers="none" if args.no_markers else args.markers,
         keys=args.keys,

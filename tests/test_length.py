@@ -1,0 +1,94 @@
+"""How long the new action is (issue 12): the panel's Length (Whole Source, Target Only,
+Scene End, Frames) and Pace settings, on the sample walker (8 s) and the project's 120 BPM
+song (16 s): by default the walk is continued to the end of the song."""
+
+import numpy as np
+import pytest
+from conftest import bpy, native_or_skip
+from helpers import transfer_checked
+
+SCENE_FPS = 30
+SONG_SECONDS = 16.0
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    nat = native_or_skip()
+    d = tmp_path_factory.mktemp("length")
+    song = d / "song120.wav"
+    nat.sample("song", str(song), bpm=120.0, seconds=SONG_SECONDS)
+    walker = d / "walker.bvh"
+    nat.sample("walker", str(walker), seconds=8.0)
+    return {"song": song, "walker": walker}
+
+
+def _scene(files, length, **settings):
+    scene = bpy.context.scene
+    scene.render.fps = SCENE_FPS
+    scene.render.fps_base = 1.0
+    scene.frame_start = 1
+    scene.frame_end = 300
+    bpy.ops.import_anim.bvh(filepath=str(files["walker"]), use_fps_scale=True)
+    tgt = bpy.context.object
+    p = scene.onbeat
+    p.target_object = tgt
+    p.beats_from = "MUSIC"
+    p.music_from = "FILE"
+    p.music_file = str(files["song"])
+    p.length = length
+    for k, v in settings.items():
+        setattr(p, k, v)
+    return tgt
+
+
+def test_whole_source_covers_the_song(addon, files):
+    tgt = _scene(files, "SOURCE")
+    _, _, report, _ = transfer_checked(addon, tgt)
+    start, end = report["output_range"]
+    seconds = (end - start) / SCENE_FPS
+    print(f"\nwhole source: {report['output_frames']} frames = {seconds:.2f} s of a 16 s song")
+    # The song's last beat is at 15.5 s; the output reaches the end of the song.
+    assert seconds >= SONG_SECONDS - 2.0 / SCENE_FPS
+    assert start == bpy.context.scene.frame_start
+
+
+def test_target_only_stops_with_the_target(addon, files):
+    tgt = _scene(files, "TARGET")
+    _, _, report, _ = transfer_checked(addon, tgt)
+    seconds = report["output_frames"] / SCENE_FPS
+    # The walk is 8 s; played at the allowed speeds it cannot fill the 16 s song.
+    assert seconds < SONG_SECONDS - 2.0
+
+
+def test_scene_end_sets_the_length(addon, files):
+    tgt = _scene(files, "SCENE")
+    _, _, report, _ = transfer_checked(addon, tgt)
+    assert report["output_range"] == [1, 300]
+
+
+def test_frames_set_the_length(addon, files):
+    tgt = _scene(files, "FRAMES", length_frames=200)
+    _, _, report, _ = transfer_checked(addon, tgt)
+    assert report["output_frames"] == 200
+
+
+def test_a_scene_ending_before_the_source_is_refused_and_changes_nothing(addon, files):
+    _scene(files, "SCENE")
+    bpy.context.scene.frame_start = 1
+    bpy.context.scene.frame_end = 1
+    actions = set(bpy.data.actions)
+    with pytest.raises(RuntimeError, match="scene ends at frame 1"):
+        bpy.ops.anim.onbeat_transfer()
+    assert set(bpy.data.actions) == actions
+
+
+def test_pace_keeps_the_speed_in_range(addon, files):
+    nat = native_or_skip()
+    tgt = _scene(files, "SOURCE", match_cost="PACE", min_speed=0.8, max_speed=1.25)
+    _, _, report, _ = transfer_checked(addon, tgt)
+    speed = np.asarray(report["playback_speed"])
+    speed = speed[speed > 0]  # frames holding a pose (none for the cyclic walker)
+    inside = np.mean((speed >= 0.8 - 1e-6) & (speed <= 1.25 + 1e-6))
+    print(f"\npace 0.8-1.25: {100 * inside:.1f} % of frames inside")
+    assert inside >= 0.95
+    assert nat.defaults()["match_cost"] == "pace"
