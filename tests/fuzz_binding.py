@@ -272,6 +272,16 @@ def call_transfer(nat, r, ctx):
     if r.random() < 0.1:
         kwargs["source_root"] = odd_int(r, 0)
         kwargs["target_root"] = odd_int(r, 0)
+    if r.random() < 0.2:
+        kwargs["length"] = r.choice(
+            ["source", "target", "Target", "7.5", "-1", "x"] + [odd_float(r)]
+        )
+    if r.random() < 0.2:
+        kwargs["match_cost"] = r.choice(["pace", "distance", "area"])
+    if r.random() < 0.2:
+        kwargs["min_speed"] = odd_float(r)
+    if r.random() < 0.2:
+        kwargs["max_speed"] = odd_float(r)
     return nat.transfer(
         array(r, (sf, j, 3)),
         array(r, (tf, j, 3)),

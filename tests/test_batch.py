@@ -65,6 +65,37 @@ def test_batch_fails_clearly(tmp_path):
     assert not (tmp_path / "r.blend").exists()
 
 
+def test_batch_length_and_pace(tmp_path):
+    """--length FRAMES and --match-cost/--min-speed/--max-speed reach the core; a bad
+    --length is refused before anything is written."""
+    nat = native_or_skip()
+    walker = tmp_path / "walker.bvh"
+    nat.sample("walker", str(walker), seconds=6.0)
+    out, rep = tmp_path / "r.blend", tmp_path / "r.json"
+    base = [sys.executable, str(BATCH), "--bpm", "100", "--target-bvh", str(walker)]
+    res = subprocess.run(
+        [*base, "--length", "450", "--match-cost", "pace", "--min-speed", "0.8"]
+        + ["--max-speed", "1.25", "--out", str(out), "--report", str(rep)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    report = json.loads(rep.read_text())
+    # 450 frames of the scene's rate, from a 6 s walk: continued.
+    assert report["output_frames"] == 450
+    assert report["speed"]["min_speed"] == 0.8 and report["speed"]["max_speed"] == 1.25
+    assert report["match_cost"] == "pace"
+    bad = subprocess.run(
+        [*base, "--length", "forever", "--out", str(tmp_path / "bad.blend")],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert bad.returncode == 1 and "--length 'forever'" in bad.stderr
+    assert not (tmp_path / "bad.blend").exists()
+
+
 def test_batch_on_objects_of_a_blend(tmp_path):
     """The `blender -b scene.blend --python ... -- --source OBJ --target OBJ:ACTION` form,
     with the bpy module (`--blend` opens the scene first)."""

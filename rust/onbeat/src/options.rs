@@ -398,6 +398,18 @@ impl TransferParams {
                     format!("{s} seconds: must be finite and > 0"),
                 ));
             }
+            // Bounded like every resampling (onbeat-motion's MAX_FRAMES), so that a
+            // mistyped length is an error, not an allocation that aborts the process.
+            let rate = self.fps.max(self.output_fps.unwrap_or(self.fps));
+            if s * rate > onbeat_motion::MAX_FRAMES as f64 {
+                return Err(Error::option(
+                    "length",
+                    format!(
+                        "{s} seconds at {rate} fps is more than the {} frames allowed",
+                        onbeat_motion::MAX_FRAMES
+                    ),
+                ));
+            }
         }
         if !(self.min_speed.is_finite() && self.min_speed > 0.0 && self.min_speed <= 1.0) {
             return Err(Error::option(
@@ -449,6 +461,7 @@ mod tests {
         assert!(err(TransferOptions::builder().speed_range(0.5, f64::NAN)).contains("max-speed"));
         assert!(err(TransferOptions::builder().speed_range(0.5, 0.9)).contains("max-speed"));
         assert!(err(TransferOptions::builder().length(Length::Seconds(-1.0))).contains("length"));
+        assert!(err(TransferOptions::builder().length(Length::Seconds(1e9))).contains("length"));
         assert_eq!(o.length(), Length::Source);
         assert_eq!(o.match_cost(), MatchCost::Pace);
         assert_eq!((o.min_speed(), o.max_speed()), (0.67, 1.5));
