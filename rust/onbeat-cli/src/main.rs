@@ -13,9 +13,9 @@ use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
-    save_bvh, transfer_from, Axis, BeatEdit, BpmGrid, Error, Interpolation, LoadOptions, Method,
-    Motion, Preset, Source, SourceBeats, SourceRhythm, Timings, TransferOptions, TransferParams,
-    TransferReport,
+    save_bvh, transfer_from, Axis, BeatEdit, BpmGrid, Error, Interpolation, Length, LoadOptions,
+    MatchCost, Method, Motion, Preset, Source, SourceBeats, SourceRhythm, Timings, TransferOptions,
+    TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 
 mod gpdm_cmd;
@@ -188,6 +188,24 @@ struct TransferArgs {
     #[arg(long, ignore_case = true,
           value_parser = names::<Interpolation>(&Interpolation::NAMES))]
     interpolation: Option<Interpolation>,
+    /// How long the output is: source (the default: as long as the music or the dance; a
+    /// shorter target is looped when it is cyclic, its last pose held when not), target
+    /// (until the target ends, the paper's output) or a number of SECONDS.
+    #[arg(long, value_name = "source|target|SECONDS", value_parser = parse_length)]
+    length: Option<Length>,
+    /// The matching's cost: pace (the default: keep the playback speed near the
+    /// target's own, inside --min-speed..--max-speed, a step skipping a beat rather than
+    /// rushing) or distance (the paper's (u - v)^2: each key moment on its nearest beat).
+    #[arg(long, ignore_case = true, value_parser = names::<MatchCost>(&MatchCost::NAMES))]
+    match_cost: Option<MatchCost>,
+    /// Slowest playback speed the pace cost allows, target seconds per output second,
+    /// 0 < S <= 1 (default: 0.67).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    min_speed: Option<f64>,
+    /// Fastest playback speed the pace cost allows, S >= 1 (default: 1.5). When no
+    /// choice of beats keeps inside the range, it is widened and the report says so.
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    max_speed: Option<f64>,
     /// Write the report (beats, feature points, matches, timings) as JSON here.
     #[arg(long, value_name = "REPORT.json")]
     report: Option<PathBuf>,
@@ -394,6 +412,7 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
         kind,
         beat_times,
         downbeat_times,
+        ..
     } = timings.time("rhythm", || {
         analyse_source(loaded.source(), &edit, &options, &name, 0.0)
     })?;
@@ -471,6 +490,16 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
     if let Some(f) = a.output_fps {
         b = b.output_fps(f);
     }
+    if let Some(l) = a.length {
+        b = b.length(l);
+    }
+    if let Some(c) = a.match_cost {
+        b = b.match_cost(c);
+    }
+    b = b.speed_range(
+        a.min_speed.unwrap_or(DEFAULT_MIN_SPEED),
+        a.max_speed.unwrap_or(DEFAULT_MAX_SPEED),
+    );
     b = b.extend_beats(a.extend_beats);
     let options = b.check()?;
     let edit = beat_edit(&a.rhythm)?;
@@ -532,8 +561,50 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
             t.output_frames(),
             t.output_fps()
         );
+        let c = &t.continuation;
+        match c.kind {
+            "loop" => eprintln!(
+                "onbeat: the target ({:.2} s) is looped over {:.2}-{:.2} s to fill {:.2} s \
+                 ({} joins)",
+                t.target_seconds,
+                c.loop_start.unwrap_or(0.0),
+                c.loop_end.unwrap_or(0.0),
+                t.output_seconds(),
+                c.joins.len()
+            ),
+            "hold" => eprintln!(
+                "onbeat: the target ({:.2} s) is not cyclic: its last pose is held from {:.2} s \
+                 to {:.2} s",
+                t.target_seconds,
+                c.held_from.unwrap_or(0.0),
+                t.output_seconds()
+            ),
+            _ => {}
+        }
+        let sp = &t.speed;
+        eprintln!(
+            "onbeat: playback speed p5 {:.2}, median {:.2}, p95 {:.2}, max {:.2}; {:.0} % of \
+             frames within {}..{}{}",
+            sp.p5,
+            sp.p50,
+            sp.p95,
+            sp.max,
+            100.0 * sp.inside,
+            sp.min_speed,
+            sp.max_speed,
+            match (sp.widened, sp.bounds) {
+                (true, Some([lo, hi])) =>
+                    format!(" (no choice of beats fitted: widened to {lo:.2}..{hi:.2})"),
+                _ => String::new(),
+            }
+        );
     }
     Ok(())
+}
+
+/// `--length`: source, target or a number of seconds (checked with the other options).
+fn parse_length(s: &str) -> Result<Length, Error> {
+    s.parse()
 }
 
 fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), Error> {

@@ -313,6 +313,9 @@ mod tests {
         // The largest allowed output is still made.
         assert_eq!(resampled_frames(61, 60.0, 1000.0).unwrap(), 1001);
         assert!(resampled_frames(3, 1.0, MAX_FRAMES as f64).is_err());
-        assert_eq!(resampled_frames(3, 1.0, (MAX_FRAMES / 2 - 1) as f64).unwrap(), MAX_FRAMES - 1);
+        assert_eq!(
+            resampled_frames(3, 1.0, (MAX_FRAMES / 2 - 1) as f64).unwrap(),
+            MAX_FRAMES - 1
+        );
     }
 }

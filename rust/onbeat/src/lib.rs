@@ -5,20 +5,24 @@
 //! [`analyse_rhythm`] (ST-PCA beats of the source; [`analyse_source`] for any [`Source`]:
 //! a motion, music, beat times or a BPM grid), [`analyse_features`] (weighted
 //! feature points of the target), [`match_to_beats`] (order-preserving DP), [`retime`]
-//! (time map and warp, or the GPDM method of [`onbeat_retime::gpdm`]), and [`transfer`]
+//! (time map and warp, or the GPDM method of [`onbeat_retime::gpdm`]; a short target
+//! continued to the output's length by [`continuation`]), and [`transfer`]
 //! (or [`transfer_motions`]) for all of them: the one pipeline, on in-memory data. Files
 //! are read and written where files are the point: onbeat-motion's loaders
 //! ([`load`], [`save_bvh`]) and the command line. [`report`] holds the one report the CLI
 //! and the Python binding share, [`sample`] the procedural inputs.
 
+pub mod continuation;
 pub mod error;
 pub mod options;
 pub mod report;
 pub mod sample;
 pub mod source;
+pub mod speed;
 pub mod stages;
 pub mod transfer;
 
+pub use continuation::{ContinuationReport, Seam};
 pub use error::{Error, Result};
 pub use options::{
     parse_named, parse_tempo_range, parse_weights, Length, MatchCost, Method, TransferOptions,
@@ -28,10 +32,11 @@ pub use report::TransferReport;
 pub use source::{
     analyse_source, BeatEdit, Onset, Source, SourceBeats, SourceKind, SourceRhythm, ValidBeatEdit,
 };
+pub use speed::SpeedSummary;
 pub use stages::{analyse_features, analyse_rhythm, analysis_positions, check_positions};
 pub use transfer::{
-    beat_hits, beats_to_match, match_to_beats, retime, transfer, transfer_from, transfer_motions,
-    BeatHits, Matched, Retimed, Timings, Transfer,
+    beat_hits, beats_to_match, match_to_beats, match_until, original_time, retime, retime_to,
+    transfer, transfer_from, transfer_motions, BeatHits, Matched, Retimed, Timings, Transfer,
 };
 
 pub use onbeat_features::{Features, Preset};

@@ -501,7 +501,10 @@ mod tests {
         assert_eq!("Target".parse::<Length>().unwrap(), Length::Target);
         assert_eq!("12.5".parse::<Length>().unwrap(), Length::Seconds(12.5));
         assert!("long".parse::<Length>().is_err());
-        assert_eq!("distance".parse::<MatchCost>().unwrap(), MatchCost::Distance);
+        assert_eq!(
+            "distance".parse::<MatchCost>().unwrap(),
+            MatchCost::Distance
+        );
         assert!("area".parse::<MatchCost>().is_err());
     }
 }

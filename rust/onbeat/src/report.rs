@@ -9,8 +9,10 @@ use onbeat_features::Features;
 use onbeat_retime::GpdmSummary;
 use onbeat_rhythm::Rhythm;
 
+use crate::continuation::ContinuationReport;
 use crate::options::Method;
 use crate::source::SourceKind;
+use crate::speed::SpeedSummary;
 use crate::transfer::{Timings, Transfer};
 
 /// `{fps, frames, candidates, beats, period, afpr, tempo_bpm, curve}`.
@@ -97,6 +99,23 @@ pub struct TransferReport {
     pub gpdm: Option<GpdmSummary>,
     /// Seconds per stage, in the order they ran, and `total`.
     pub seconds: Timings,
+    /// How long the output was asked to be: "source", "target" or a number of seconds.
+    pub length: String,
+    /// The output's, the source's and the target's own length, seconds (first to last
+    /// frame; a grid's source length is the target's).
+    pub output_seconds: f64,
+    pub source_seconds: f64,
+    pub target_seconds: f64,
+    /// How the target was continued past its end: `kind` none/loop/hold, the loop,
+    /// the joins in output seconds with their seams, where a held pose starts.
+    pub continuation: ContinuationReport,
+    /// The matching's cost: "pace" or "distance".
+    pub match_cost: &'static str,
+    /// Playback speed (target seconds per output second) at every output frame.
+    pub playback_speed: Vec<f64>,
+    /// Its range (min, p5, p50, p95, max), the share inside the bounds, the bounds asked
+    /// for and used, whether they were widened, the frames holding a pose.
+    pub speed: SpeedSummary,
 }
 
 impl TransferReport {
@@ -127,6 +146,14 @@ impl TransferReport {
             variance: t.variance.clone(),
             gpdm: t.gpdm.clone(),
             seconds: t.timings.clone(),
+            length: t.length.to_string(),
+            output_seconds: t.output_seconds(),
+            source_seconds: t.source_seconds,
+            target_seconds: t.target_seconds,
+            continuation: t.continuation.clone(),
+            match_cost: t.match_cost.name(),
+            playback_speed: t.playback_speed.clone(),
+            speed: t.speed.clone(),
         }
     }
 

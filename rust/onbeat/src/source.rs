@@ -262,6 +262,9 @@ pub struct SourceRhythm {
     pub beat_times: Vec<f64>,
     /// Bar starts, seconds (after the edit), when the source knows them.
     pub downbeat_times: Vec<f64>,
+    /// The source's length, seconds: a motion's first to last frame, a song's or a beat
+    /// list's duration, a grid's span.
+    pub duration: f64,
 }
 
 /// The rhythm stage for every source: ST-PCA for a motion, the given times for beats,
@@ -282,15 +285,16 @@ pub fn analyse_source(
                 .iter()
                 .map(|&b| b as f64 / rhythm.fps)
                 .collect();
+            let duration = (rhythm.frames - 1) as f64 / rhythm.fps;
             if edit.is_identity() {
                 return Ok(SourceRhythm {
                     rhythm,
                     kind: SourceKind::Motion,
                     beat_times: times,
                     downbeat_times: Vec::new(),
+                    duration,
                 });
             }
-            let duration = (rhythm.frames - 1) as f64 / rhythm.fps;
             let edited = edit.apply(&times, duration);
             check_count(&edited, name, edit)?;
             let mut out = rhythm.clone();
@@ -301,6 +305,7 @@ pub fn analyse_source(
                 kind: SourceKind::Motion,
                 beat_times: edited,
                 downbeat_times: Vec::new(),
+                duration,
             })
         }
         Source::Beats(beats) => from_beats(beats, edit, options, name),
@@ -399,6 +404,7 @@ fn from_beats(
         kind: beats.kind,
         beat_times: times,
         downbeat_times,
+        duration: beats.duration,
     })
 }
 

@@ -4,15 +4,20 @@
 use std::time::Instant;
 
 use onbeat_features::Features;
-use onbeat_matching::{extend_beats, match_points};
+use onbeat_matching::{extend_beats, match_points, match_points_paced, PaceParams};
 use onbeat_motion::{Motion, ValidPositions};
-use onbeat_retime::{retime_gpdm, warp_motion, GpdmRetimeParams, GpdmSummary, TimeMap, WarpParams};
+use onbeat_retime::{
+    retime_gpdm, warp_motion, Continuation, Continued, GpdmRetimeParams, GpdmSummary, TimeMap,
+    WarpParams,
+};
 use onbeat_rhythm::Rhythm;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
+use crate::continuation::{continue_target, output_seconds, ContinuationReport};
 use crate::error::{Error, Result};
-use crate::options::{Method, TransferOptions};
+use crate::options::{Length, MatchCost, Method, TransferOptions};
 use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
+use crate::speed::{held_frames, playback_speed, summarise, SpeedSummary};
 use crate::stages::{analyse_features, analysis_positions, name_or};
 
 /// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
@@ -76,22 +81,43 @@ pub struct Transfer {
     /// What the source was: a motion, music or beat times.
     pub kind: SourceKind,
     /// The source's beats in seconds (sub-frame for music and lists, `frame / R` for a
-    /// motion), after `every`/`nudge`, before any extension.
+    /// motion), after `every`/`nudge`, before any extension, inside the output (an output
+    /// shorter than the source, `--length target` or SECONDS, shows fewer of them).
     pub beat_times: Vec<f64>,
     /// Bar starts, seconds, when the source knows them (music with a meter, numbered
-    /// beats files).
+    /// beats files), inside the output.
     pub downbeat_times: Vec<f64>,
-    /// The target's features (points in analysis frames).
+    /// The target's features (points in analysis frames) on the target as continued
+    /// (its first frames are the target's; a looped target's copies follow).
     pub features: Features,
-    /// The beats matched against: the source's, extended by its period when
-    /// `extend_beats` was needed.
+    /// The beats matched against, inside the output: the source's, extended by its
+    /// period when `extend_beats` was needed.
     pub beats: Vec<usize>,
-    /// Pairs `(target feature frame, source beat frame)`, analysis frames.
+    /// Pairs `(target feature frame, source beat frame)`, analysis frames (target frames
+    /// of the continued target).
     pub matches: Vec<(usize, usize)>,
-    /// Output seconds -> target seconds.
+    /// Output seconds -> seconds of the continued target.
     pub time_map: TimeMap,
-    /// Target time (seconds) shown at every output frame.
+    /// Target time (seconds of the original clip) shown at every output frame: a loop's
+    /// copies map back into the loop, a held end stays at the target's last second.
     pub target_times: Vec<f64>,
+    /// Seconds of the continued target shown at every output frame (non-decreasing; the
+    /// same as `target_times` while the output shows the target itself).
+    pub continued_times: Vec<f64>,
+    /// How long the output was asked to be.
+    pub length: Length,
+    /// The source's own length, seconds (a grid's: the target's).
+    pub source_seconds: f64,
+    /// The target's own length, seconds.
+    pub target_seconds: f64,
+    /// How the target was continued to the output's length.
+    pub continuation: ContinuationReport,
+    /// The matching's cost.
+    pub match_cost: MatchCost,
+    /// Playback speed (target seconds per output second) at every output frame.
+    pub playback_speed: Vec<f64>,
+    /// Its range, and the bounds the matching used.
+    pub speed: SpeedSummary,
     /// Per-frame predictive variance (GPDM only).
     pub variance: Option<Vec<f64>>,
     /// The learned model's summary (GPDM only).
@@ -110,6 +136,10 @@ impl Transfer {
     /// Output frames per second.
     pub fn output_fps(&self) -> f64 {
         self.motion.fps
+    }
+    /// Output seconds (first to last frame).
+    pub fn output_seconds(&self) -> f64 {
+        self.output_frames().saturating_sub(1) as f64 / self.output_fps()
     }
 }
 
@@ -213,34 +243,95 @@ fn run(
         Ok(())
     };
     stage("rhythm", 0.0)?;
-    let source_rhythm = onbeat_progress::span("rhythm", 0.0, retime_from * 0.6, || {
+    let target_seconds = target.duration();
+    // A grid has no end of its own: it spans the output (the target's length unless
+    // `--length SECONDS` says otherwise), plus four beats.
+    let grid_span = match options.length() {
+        Length::Seconds(s) => s,
+        _ => target_seconds,
+    };
+    let source_rhythm = onbeat_progress::span("rhythm", 0.0, retime_from * 0.5, || {
         timings.time("rhythm", || {
-            analyse_source(source, edit, options, sname, target.duration())
+            analyse_source(source, edit, options, sname, grid_span)
         })
     })?;
     let rhythm = source_rhythm.rhythm;
+    let source_seconds = match source {
+        Source::Grid(_) => target_seconds,
+        _ => source_rhythm.duration,
+    };
+    let out_seconds = output_seconds(options.length(), source_seconds);
+    stage("continue", retime_from * 0.5)?;
+    let continued = timings.time("continue", || {
+        continue_target(target, out_seconds, options, tname)
+    })?;
+    // A loop's copies have feature points of their own, found on its forward kinematics
+    // (the given positions cover the target alone); a held end has none (a still pose is
+    // one flat run of the feature curve, whose middle would count as a point).
+    let looped = matches!(continued.continuation, Continuation::Loop(_));
     stage("features", retime_from * 0.6)?;
     let features = onbeat_progress::span("features", retime_from * 0.6, retime_from, || {
         timings.time("features", || {
-            analyse_features(target_positions, options, tname)
+            if looped {
+                let positions = analysis_positions(&continued.motion, options.fps())?;
+                analyse_features(&positions, options, tname)
+            } else {
+                analyse_features(target_positions, options, tname)
+            }
         })
     })?;
     stage("matching", retime_from)?;
-    // A grid has no end of its own: extending it by its period is exact, so it always
-    // gives every key moment a beat.
+    // A grid extended by its period is exact, so it always gives every key moment a beat.
     let extend = options.extend_beats() || matches!(source, Source::Grid(_));
+    let end_frame = out_seconds.map(|s| (s * options.fps() + 1e-9).floor() as usize);
     let matched = timings.time("matching", || {
-        match_extended(&rhythm, &features, extend, sname, tname)
+        match_until(
+            &rhythm,
+            &features,
+            options,
+            end_frame,
+            extend,
+            (sname, tname),
+        )
     })?;
     stage("retime", retime_from)?;
+    let motion = if looped { &continued.motion } else { target };
     let retimed = onbeat_progress::span("retime", retime_from, 1.0, || {
         timings.time("retime", || {
-            retime(target, &matched.matches, options, tname)
+            retime_to(motion, &matched.matches, options, out_seconds, tname)
         })
     })?;
     if onbeat_progress::cancelled() {
         return Err(Error::Cancelled);
     }
+    let out_fps = retimed.motion.fps;
+    let continued_times = retimed.target_times;
+    let playback = playback_speed(&continued_times, out_fps);
+    let held = held_frames(&continued_times, motion.duration());
+    let speed = summarise(
+        &playback,
+        held,
+        (options.min_speed(), options.max_speed()),
+        matched.speed_bounds,
+    );
+    let continuation = timings.time("report", || {
+        crate::continuation::report(
+            &continued,
+            target,
+            &retimed.motion,
+            &continued_times,
+            &playback,
+        )
+    });
+    let target_times = continued_times
+        .iter()
+        .map(|&t| original_time(&continued, t))
+        .collect();
+    // What lies beyond the output is not shown: no beat (nor marker) after its end.
+    let shown = retimed.motion.frames().saturating_sub(1) as f64 / out_fps + 0.5 / out_fps;
+    let last_frame = (shown * options.fps()).floor() as usize;
+    let inside =
+        |times: Vec<f64>| -> Vec<f64> { times.into_iter().filter(|&t| t <= shown).collect() };
     onbeat_progress::report("done", 1.0);
     Ok(Transfer {
         source_name: sname.to_string(),
@@ -249,18 +340,54 @@ fn run(
         motion: retimed.motion,
         rhythm,
         kind: source_rhythm.kind,
-        beat_times: source_rhythm.beat_times,
-        downbeat_times: source_rhythm.downbeat_times,
+        beat_times: inside(source_rhythm.beat_times),
+        downbeat_times: inside(source_rhythm.downbeat_times),
         features,
-        beats: matched.beats,
+        beats: matched
+            .beats
+            .into_iter()
+            .filter(|&b| b <= last_frame)
+            .collect(),
         matches: matched.matches,
         time_map: retimed.time_map,
-        target_times: retimed.target_times,
+        target_times,
+        continued_times,
+        length: options.length(),
+        source_seconds,
+        target_seconds,
+        continuation,
+        match_cost: options.match_cost(),
+        playback_speed: playback,
+        speed,
         variance: retimed.variance,
         gpdm: retimed.gpdm,
         fps: options.fps(),
         timings,
     })
+}
+
+/// The target's own time (seconds) that time `t` of the continued target shows: itself
+/// inside the target, the loop frame it copies after the loop's end, the last second once
+/// held.
+pub fn original_time(c: &Continued, t: f64) -> f64 {
+    let fps = c.motion.fps;
+    let end = c.original_frames.saturating_sub(1) as f64 / fps;
+    match &c.continuation {
+        Continuation::None => t,
+        Continuation::Hold { .. } => t.min(end),
+        Continuation::Loop(cycle) => {
+            let (a, b) = (cycle.start as f64, cycle.end as f64);
+            let f = t * fps;
+            if f <= b {
+                return t;
+            }
+            // Copy k (from 1) shows frames a + 1 ..= b as continued frames
+            // b + 1 + (k - 1) L ..= b + k L, L = b - a.
+            let len = b - a;
+            let k = ((f - b) / len).ceil().max(1.0);
+            (a + (f - b) - (k - 1.0) * len) / fps
+        }
+    }
 }
 
 /// Feature points matched to beats.
@@ -270,6 +397,9 @@ pub struct Matched {
     pub beats: Vec<usize>,
     /// Pairs `(target feature frame, beat frame)`, analysis frames.
     pub matches: Vec<(usize, usize)>,
+    /// The speed bounds the paced matching used and whether it had to widen them
+    /// (`None` for the distance cost).
+    pub speed_bounds: Option<(f64, f64, bool)>,
 }
 
 /// The re-timed target and how it was re-timed.
@@ -319,7 +449,8 @@ fn check_same_span(positions: &ValidPositions, motion: &Motion, name: &str) -> R
 }
 
 /// The beats to match against (extended when allowed and needed) and the matches
-/// `(feature point, beat)`.
+/// `(feature point, beat)` with the options' cost, every feature point matched (the
+/// output ends with the target, as in the paper).
 pub fn match_to_beats(
     rhythm: &Rhythm,
     features: &Features,
@@ -327,30 +458,102 @@ pub fn match_to_beats(
     source_name: &str,
     target_name: &str,
 ) -> Result<Matched> {
-    match_extended(
+    match_until(
         rhythm,
         features,
+        options,
+        None,
         options.extend_beats(),
-        source_name,
-        target_name,
+        (source_name, target_name),
     )
 }
 
-fn match_extended(
+/// The matching of [`transfer`]: with an output end (`end`, analysis frames) only the
+/// beats up to it are matched against and the feature points after what the output can
+/// show may stay unmatched (the paced cost leaves out trailing points; the paper's
+/// distance cost takes the points up to `end`, each of which needs a beat); without one
+/// every point is matched. `extend` lengthens the beats by the source's period: to one
+/// per point without an end, up to the end with one.
+pub fn match_until(
     rhythm: &Rhythm,
     features: &Features,
+    options: &TransferOptions,
+    end: Option<usize>,
     extend: bool,
-    source_name: &str,
-    target_name: &str,
+    (source_name, target_name): (&str, &str),
 ) -> Result<Matched> {
-    let points = &features.points;
-    let beats = beats_to_match(&rhythm.beats, rhythm.period, points.len(), extend);
-    let matches = match_points(&beats, points).map_err(|source| Error::Matching {
+    let wrap = |source| Error::Matching {
         source_name: source_name.to_string(),
         target: target_name.to_string(),
         source,
-    })?;
-    Ok(Matched { beats, matches })
+    };
+    let all = &features.points;
+    let points: Vec<usize> = match (options.match_cost(), end) {
+        (MatchCost::Distance, Some(e)) => {
+            let kept: Vec<usize> = all.iter().copied().filter(|&v| v <= e).collect();
+            if kept.is_empty() {
+                all.iter().copied().take(1).collect()
+            } else {
+                kept
+            }
+        }
+        _ => all.clone(),
+    };
+    let beats = match end {
+        None => beats_to_match(&rhythm.beats, rhythm.period, points.len(), extend),
+        Some(e) => {
+            let mut beats = rhythm.beats.clone();
+            if extend && rhythm.period >= 1.0 {
+                let last = beats.last().copied().unwrap_or(0);
+                let more = ((e as f64 - last as f64) / rhythm.period).floor().max(0.0) as usize;
+                // The distance cost needs a beat per point: extended past the end if need
+                // be (the pairs after it are not shown).
+                let needed = (beats.len() + more).max(match options.match_cost() {
+                    MatchCost::Distance => points.len(),
+                    MatchCost::Pace => 0,
+                });
+                beats = extend_beats(&beats, rhythm.period, needed);
+            }
+            match options.match_cost() {
+                MatchCost::Pace => beats.retain(|&b| b <= e),
+                MatchCost::Distance => {}
+            }
+            beats
+        }
+    };
+    match options.match_cost() {
+        MatchCost::Distance => {
+            let mut matches = match_points(&beats, &points).map_err(wrap)?;
+            if let Some(e) = end {
+                let first = matches[0];
+                matches.retain(|&(_, u)| u <= e);
+                if matches.is_empty() {
+                    matches.push(first);
+                }
+            }
+            Ok(Matched {
+                beats,
+                matches,
+                speed_bounds: None,
+            })
+        }
+        MatchCost::Pace => {
+            let params = PaceParams {
+                min_speed: options.min_speed(),
+                max_speed: options.max_speed(),
+                output_end: end,
+                ..PaceParams::default()
+            }
+            .check()
+            .map_err(wrap)?;
+            let paced = match_points_paced(&beats, &points, &params).map_err(wrap)?;
+            Ok(Matched {
+                beats,
+                matches: paced.pairs,
+                speed_bounds: Some((paced.min_speed, paced.max_speed, paced.widened)),
+            })
+        }
+    }
 }
 
 /// The beats to match `points` feature points against: `beats`, extended by `period` when
@@ -366,27 +569,55 @@ pub fn beats_to_match(beats: &[usize], period: f64, points: usize, extend: bool)
 
 /// The time map through `matches` (analysis frames) and the re-timed target, with the
 /// target time of each output frame and, for methods that have one, a per-frame variance
-/// and the learned model's summary.
+/// and the learned model's summary. The output ends with the target (the paper's).
 pub fn retime(
     target: &Motion,
     matches: &[(usize, usize)],
     options: &TransferOptions,
     target_name: &str,
 ) -> Result<Retimed> {
+    retime_to(target, matches, options, None, target_name)
+}
+
+/// [`retime`] to an output of `duration` seconds (`None`: until the map reaches the
+/// target's end). After the last matched pair the target plays on at its own speed; when
+/// it ends before the output does, its last pose is held.
+pub fn retime_to(
+    target: &Motion,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    duration: Option<f64>,
+    target_name: &str,
+) -> Result<Retimed> {
     let r = options.fps();
+    let wrap = |source| Error::Retime {
+        input: target_name.to_string(),
+        source,
+    };
+    let pairs: Vec<(f64, f64)> = matches
+        .iter()
+        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
+        .collect();
+    let map = TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
+    if let Some(d) = duration {
+        let frames = d * options.output_fps().max(r);
+        if !(frames <= onbeat_motion::MAX_FRAMES as f64) {
+            return Err(Error::option(
+                "length",
+                format!(
+                    "{d} s at {} fps would be more than {} frames",
+                    options.output_fps().max(r),
+                    onbeat_motion::MAX_FRAMES
+                ),
+            ));
+        }
+    }
     match options.method() {
         Method::Warp => {
-            let wrap = |source| Error::Retime {
-                input: target_name.to_string(),
-                source,
+            let params = WarpParams {
+                duration,
+                ..WarpParams::new(options.output_fps(), target.up.unit())
             };
-            let pairs: Vec<(f64, f64)> = matches
-                .iter()
-                .map(|&(v, u)| (v as f64 / r, u as f64 / r))
-                .collect();
-            let map =
-                TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
-            let params = WarpParams::new(options.output_fps(), target.up.unit());
             let motion = warp_motion(target, &map, &params).map_err(wrap)?;
             let target_times = map.sample(params.fps, motion.frames());
             Ok(Retimed {
@@ -404,16 +635,47 @@ pub fn retime(
                 options.interpolation(),
                 options.seed(),
             );
-            let out = retime_gpdm(target, matches, &params).map_err(|source| Error::Gpdm {
+            // The model learns what the output shows (and half a second more): a looped
+            // target's copies beyond it would only slow its training down.
+            let learned = match duration {
+                Some(d) => {
+                    let shown = map.target_time(d) + 0.5;
+                    let keep = (shown * target.fps).ceil() as usize + 1;
+                    let mut m = target.clone();
+                    if keep < m.frames() && keep >= 2 {
+                        m.poses.truncate(keep);
+                    }
+                    m
+                }
+                None => target.clone(),
+            };
+            let out = retime_gpdm(&learned, matches, &params).map_err(|source| Error::Gpdm {
                 input: target_name.to_string(),
                 source,
             })?;
             let gpdm = Some(out.summary());
+            let (mut motion, mut variance) = (out.motion, out.variance);
+            let mut target_times = out.target_times;
+            if let Some(d) = duration {
+                // As long as asked: cut, or the last pose held (the model's map clamps at
+                // its clip's end).
+                let frames = (d * motion.fps + 1e-9).floor() as usize + 1;
+                if frames <= motion.frames() {
+                    motion.poses.truncate(frames);
+                    variance.truncate(frames);
+                } else {
+                    let last = motion.poses[motion.frames() - 1].clone();
+                    let v = variance.last().copied().unwrap_or(0.0);
+                    motion.poses.resize(frames, last);
+                    variance.resize(frames, v);
+                }
+                target_times = out.time_map.sample(motion.fps, frames);
+            }
             Ok(Retimed {
-                motion: out.motion,
+                motion,
                 time_map: out.time_map,
-                target_times: out.target_times,
-                variance: Some(out.variance),
+                target_times,
+                variance: Some(variance),
                 gpdm,
             })
         }

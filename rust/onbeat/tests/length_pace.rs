@@ -1,0 +1,174 @@
+//! Issue 12 end to end: the output covers the whole source at a natural pace. A short
+//! cyclic target is looped to the end of the source, a non-cyclic one holds its last pose
+//! (and the report says which), the playback speed stays inside its bounds, the feature
+//! points land on their beats, and `Length::Target` keeps the paper's output.
+
+use onbeat::sample::{make_sample, Sample};
+use onbeat::{
+    analysis_positions, beat_hits, transfer, transfer_from, BpmGrid, Length, MatchCost, Motion,
+    Source, Transfer, TransferOptions, TransferReport,
+};
+
+const FPS: f64 = 30.0;
+
+fn run(source: &Motion, target: &Motion, options: &TransferOptions) -> Transfer {
+    transfer(
+        &source.positions().check().unwrap(),
+        &target.positions().check().unwrap(),
+        target,
+        options,
+    )
+    .unwrap()
+}
+
+/// Share of matched points found again on the output within 1 analysis frame.
+fn hits_within_one(t: &Transfer, options: &TransferOptions) -> (usize, usize) {
+    let out = analysis_positions(&t.motion, FPS).unwrap();
+    let hits = beat_hits(&out, &t.matches, options).unwrap();
+    let within = hits.offsets.iter().filter(|d| d.abs() <= 1).count();
+    eprintln!("offsets {:?}", hits.offsets);
+    (within, hits.offsets.len())
+}
+
+/// The walker with its root sinking steadily (a crouch that never comes back up): no
+/// loop point matches its pose.
+fn sinking_walker(seconds: f64) -> Motion {
+    let mut m = make_sample(Sample::Walker, Some(seconds), None, 2).unwrap();
+    let up = m.up.unit();
+    let fps = m.fps;
+    for (i, p) in m.poses.iter_mut().enumerate() {
+        p.translations[0] -= up * (0.12 * i as f64 / fps);
+    }
+    m
+}
+
+#[test]
+fn a_short_walker_covers_a_longer_dance_at_a_natural_pace() {
+    let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(20.0), None, 5).unwrap();
+    let walker = make_sample(Sample::Walker, Some(4.0), None, 5).unwrap();
+    let options = TransferOptions::default();
+    let t = run(&dancer, &walker, &options);
+    // The whole dance: as many output frames as the dance has (both at 30 fps).
+    assert_eq!(t.output_frames(), dancer.frames());
+    assert!((t.output_seconds() - t.source_seconds).abs() < 1e-9);
+    assert_eq!(t.continuation.kind, "loop");
+    assert!(!t.continuation.joins.is_empty());
+    let (lo, hi) = (
+        t.continuation.loop_start.unwrap(),
+        t.continuation.loop_end.unwrap(),
+    );
+    assert!(0.0 <= lo && lo < hi && hi <= walker.duration() + 1e-9);
+    // Seams no larger than the walker's own largest frame-to-frame change.
+    for s in &t.continuation.seams {
+        assert!(s.pose_jump <= 1.0, "{s:?}");
+        assert!(s.velocity_jump <= 1.05, "{s:?}");
+    }
+    // The pace: per output frame, inside the bounds on at least 95 % of the frames.
+    assert_eq!(t.playback_speed.len(), t.output_frames());
+    assert!(t.speed.inside >= 0.95, "{:?}", t.speed);
+    assert!(!t.speed.widened);
+    let own_inside = t
+        .playback_speed
+        .iter()
+        .filter(|&&s| (0.67 - 1e-9..=1.5 + 1e-9).contains(&s))
+        .count();
+    assert!((own_inside as f64 / t.playback_speed.len() as f64 - t.speed.inside).abs() < 1e-9);
+    // Matched all the way: the last matched beat is in the last two seconds.
+    let last = t.matches.last().unwrap().1 as f64 / FPS;
+    assert!(last > t.output_seconds() - 2.0, "last match at {last} s");
+    let (within, of) = hits_within_one(&t, &options);
+    assert!(within * 100 >= 95 * of, "{within} of {of} within 1 frame");
+    // No beat, and so no marker, after the end of the output.
+    assert!(t.beat_times.iter().all(|&b| b <= t.output_seconds() + 1e-9));
+    assert!(t.beats.iter().all(|&b| b < t.output_frames()));
+    // Target times are the walker's own: the loop's copies map back into the loop.
+    assert!(t
+        .target_times
+        .iter()
+        .all(|&s| (0.0..=walker.duration() + 1e-9).contains(&s)));
+    let report = TransferReport::of(&t).to_json();
+    assert_eq!(report["continuation"]["kind"], "loop");
+    assert_eq!(report["length"], "source");
+    assert_eq!(report["match_cost"], "pace");
+}
+
+#[test]
+fn a_grid_gives_as_many_seconds_as_asked() {
+    let walker = make_sample(Sample::Walker, Some(5.0), None, 1).unwrap();
+    let grid = BpmGrid::new(100.0, 0.3).unwrap();
+    let options = TransferOptions::builder()
+        .length(Length::Seconds(16.0))
+        .check()
+        .unwrap();
+    let t = transfer_from(
+        Source::Grid(grid),
+        "grid",
+        &Default::default(),
+        &walker.positions().check().unwrap(),
+        &walker,
+        &options,
+    )
+    .unwrap();
+    assert_eq!(t.output_frames(), 16 * 30 + 1);
+    assert_eq!(t.continuation.kind, "loop");
+    assert!(t.speed.inside >= 0.95, "{:?}", t.speed);
+    let (within, of) = hits_within_one(&t, &options);
+    assert!(within * 100 >= 95 * of, "{within} of {of} within 1 frame");
+    // Without a length a grid lasts as long as the target.
+    let t = transfer_from(
+        Source::Grid(grid),
+        "grid",
+        &Default::default(),
+        &walker.positions().check().unwrap(),
+        &walker,
+        &TransferOptions::default(),
+    )
+    .unwrap();
+    assert!((t.output_seconds() - walker.duration()).abs() < 1.0 / 30.0 + 1e-9);
+}
+
+#[test]
+fn a_target_that_is_not_cyclic_holds_its_last_pose_and_says_so() {
+    let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(12.0), None, 4).unwrap();
+    let target = sinking_walker(4.0);
+    let options = TransferOptions::default();
+    let t = run(&dancer, &target, &options);
+    assert_eq!(t.output_frames(), dancer.frames());
+    assert_eq!(t.continuation.kind, "hold", "{:?}", t.continuation);
+    let from = t.continuation.held_from.unwrap();
+    assert!(
+        from > 2.0 && from < t.output_seconds(),
+        "held from {from} s"
+    );
+    // After `held_from` the pose does not change, and the frames are counted as held.
+    let k = (from * 30.0).round() as usize;
+    let last = t.motion.poses.last().unwrap();
+    assert_eq!(&t.motion.poses[k + 1], last);
+    assert!(t.speed.held_frames + k + 1 >= t.output_frames());
+    assert!(t.speed.held_frames > 0);
+    // The report carries it.
+    let report = TransferReport::of(&t).to_json();
+    assert_eq!(report["continuation"]["kind"], "hold");
+}
+
+#[test]
+fn length_target_keeps_the_papers_output() {
+    let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(20.0), None, 5).unwrap();
+    let walker = make_sample(Sample::Walker, Some(4.0), None, 5).unwrap();
+    let options = TransferOptions::builder()
+        .length(Length::Target)
+        .match_cost(MatchCost::Distance)
+        .check()
+        .unwrap();
+    let t = run(&dancer, &walker, &options);
+    assert_eq!(t.continuation.kind, "none");
+    // The output ends when the target does, every feature point matched by the paper's
+    // DP.
+    let end = t.continued_times.last().copied().unwrap();
+    assert!((end - walker.duration()).abs() < 1e-9, "{end}");
+    assert!(t.output_seconds() < t.source_seconds);
+    let paper = onbeat_matching::match_points(&t.rhythm.beats, &t.features.points).unwrap();
+    assert_eq!(t.matches, paper);
+    assert_eq!(t.speed.bounds, None);
+    assert!(t.beat_times.iter().all(|&b| b <= t.output_seconds() + 1e-9));
+}
