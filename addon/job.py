@@ -553,6 +553,15 @@ class TransferJob:
             if out.get("variance") is None
             else np.asarray(out["variance"]).tolist(),
             "target_times": np.asarray(out["target_times"]).tolist(),
+            # How long the result is, how the target reached that length, at what pace.
+            "length": out.get("length"),
+            "output_seconds": out.get("output_seconds"),
+            "source_seconds": out.get("source_seconds"),
+            "target_seconds": out.get("target_seconds"),
+            "continuation": out.get("continuation"),
+            "match_cost": out.get("match_cost"),
+            "speed": out.get("speed"),
+            "playback_speed": np.asarray(out.get("playback_speed", [])).tolist(),
         }
 
 
