@@ -217,6 +217,10 @@ def valid_transfer(nat, r):
         kwargs["extend_beats"] = True
     if r.random() < 0.2:
         kwargs["output_fps"] = r.choice([24.0, 60.0, odd_float(r)])
+    if r.random() < 0.5:
+        # The target's own span: its random channels are not the FK of its positions, so
+        # a loop found on them has no key moments half the time.
+        kwargs["length"] = "target"
     return nat.transfer(
         bouncing(r, sf, j, 30.0),
         bouncing(r, tf, j, 30.0),

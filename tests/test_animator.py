@@ -82,6 +82,9 @@ def test_hand_set_keys_come_back_retimed_not_baked(addon):
     hand, per_curve = _hand_keyed(tgt)
     p = bpy.context.scene.onbeat
     p.target_action = hand
+    # Keys are retimed over the target's own span; a result continued past it is baked
+    # (test_length.py).
+    p.length = "TARGET"
     assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}
     report = dict(addon.job.LAST_REPORT)
     keys = report["keys"]

@@ -52,6 +52,13 @@ def test_whole_source_covers_the_song(addon, files):
     assert start == bpy.context.scene.frame_start
 
 
+def test_a_continued_result_is_baked_even_with_retime_keys(addon, files):
+    tgt = _scene(files, "SOURCE")
+    _, _, report, _ = transfer_checked(addon, tgt, keys="RETIME")
+    assert report["continuation"]["kind"] in ("loop", "hold")
+    assert report["keys"]["mode"] == "bake" and report["keys"]["continued"]
+
+
 def test_target_only_stops_with_the_target(addon, files):
     tgt = _scene(files, "TARGET")
     _, _, report, _ = transfer_checked(addon, tgt)

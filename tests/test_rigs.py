@@ -64,6 +64,9 @@ def run_operator(addon, src, tgt, preset="WALK"):
     p = bpy.context.scene.onbeat
     p.source_object, p.target_object = src, tgt
     p.preset = preset
+    # The target's own span: these tests compare every output frame with the original
+    # at its mapped time (a continuation past the target's end is test_length.py's).
+    p.length = "TARGET"
     return transfer_checked(addon, tgt)
 
 
