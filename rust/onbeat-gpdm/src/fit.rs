@@ -209,6 +209,11 @@ impl ParamGuard for GpdmParams {
 }
 
 impl ValidGpdmParams {
+    /// Longest training set trained densely ([`GpdmParams::max_training_frames`]).
+    pub fn max_training_frames(&self) -> usize {
+        self.max_training_frames
+    }
+
     /// The training data's own checks: finite values, enough frames for the latent
     /// dimension.
     fn check_data(&self, y: &DMatrix<f64>) -> Result<(), GpdmError> {

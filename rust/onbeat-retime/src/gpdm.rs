@@ -7,30 +7,42 @@
 //!    in radians; the other columns are rescaled so that their spread matches the mean
 //!    spread of the rotation columns (a root speed in units/s would otherwise dominate the
 //!    kernel), and scaled back after prediction.
-//! 2. A GPDM is learned on that matrix ([`GpdmParams`], default stopping rule).
+//! 2. A GPDM is learned on that matrix ([`GpdmParams`], default stopping rule), on at most
+//!    [`GpdmRetimeParams::training_frames`] frames: a longer (e.g. continued, looped)
+//!    target is subsampled to every k-th frame, so that training (`O(N^3)` per
+//!    evaluation) and sampling (`O(N^2)` per latent point) stay bounded whatever its
+//!    length.
 //! 3. The time map through the matched pairs gives, for every output frame at R, the
 //!    target frame it shows. Between two consecutive keys (the matched pairs, plus the
-//!    first and last output frames) the segment is re-timed in latent space: endpoints
-//!    fixed at the learned latent points, interior points drawn by the seeded HMC sampler
-//!    around anchors equally spaced in time along the learned path (the paper's rule).
-//!    Measured on 60_10 -> 02_01 (`examples/gpdm_joins.rs`): beat offsets [0, 0, -1, 1],
-//!    joint acceleration at the four joins 3.0, 2.0, 4.8, 5.6 against 3.4, 2.3, 7.7, 6.6
-//!    for the warp; anchoring at a monotone cubic time map's frames instead gave slightly
-//!    larger join accelerations, so it is only an option (`GpdmRetimeParams::follow_map`). Consecutive segments share their key frame,
-//!    so the joined latent path has no jump.
-//! 4. Poses by mean prediction, the predictive variance per frame as reliability, the
-//!    rate channels scaled by the local playback speed, decoded back to a motion (root
-//!    motion integrated from the velocity channels: the output's root covers the target's
-//!    ground, 56.22 vs 56.23 units on 60_10 -> 02_01), resampled to the output rate when
-//!    it differs from R. Output poses stay near the target's: mean distance to the
-//!    nearest target pose 0.087 (warp 0.067; 0.22 before the speed scaling).
+//!    first and last output frames) the latent segment is drawn by the seeded HMC sampler
+//!    ([`onbeat_gpdm::SegmentSampler`]) with both endpoints fixed at the learned latent
+//!    points of the key frames.
+//! 4. Poses: [`GpdmPoses::Residual`] (the default, [`crate::gpdm_residual`]) or the
+//!    paper's plain mean prediction [`GpdmPoses::Mean`] ([`crate::gpdm_mean`]); the
+//!    predictive variance at each output frame's latent point is the reliability.
+//!
+//! Why the residual form. The plain mean prediction `mu(x)` is what the paper describes,
+//! but measured on the development pairs (`cargo run --release -p onbeat --example
+//! gpdm_quality`) it misses the warp's beat hits, leaves the target's poses (between two
+//! learned latent points the GP mean is not the pose between their frames: nearest-pose
+//! error p95 up to several % of body height) and jumps at the joins, where neighbouring
+//! segments meet with different latent velocities. The residual form keeps the paper's
+//! latent re-sampling and mean prediction but uses them for what the model adds to the
+//! target's own pose: output = the warp's pose at the frame the time map shows, plus the
+//! change `mu(x) - mu(a)` the sampled latent point `x` makes to the mean prediction at its
+//! anchor `a` (the learned path at that frame). Anchors follow the time map, the part of
+//! `x - a` along the learned path is removed (moving along the path is moving in time,
+//! which is the time map's job), and the change fades in and out of each segment with a
+//! Hann window: zero, with zero velocity, at every key, so a join is continuous in pose
+//! and velocity and the feature points stay where the warp puts them. Root motion is the
+//! warp's (integrated over the exact fractional target interval of each output frame).
 
 use nalgebra::DMatrix;
 use onbeat_gpdm::{Gpdm, GpdmError, GpdmParams, SegmentSampler};
 use onbeat_motion::{Motion, MotionError};
 use thiserror::Error;
 
-use crate::{ChannelEncoding, Column, Interpolation, RetimeError, TimeMap};
+use crate::{ChannelEncoding, Column, Interpolation, RetimeError, RootStart, TimeMap};
 
 /// What can go wrong in the GPDM re-timing (the caller names the input).
 #[derive(Debug, Error)]
@@ -137,12 +149,38 @@ pub struct GpdmRetimeParams {
     pub model: GpdmParams,
     /// How each segment is drawn (seeded).
     pub sampler: SegmentSampler,
-    /// Anchors at the time map's target frames (else equally spaced between the keys).
+    /// [`GpdmPoses::Mean`] only: anchors at the time map's target frames (else equally
+    /// spaced between the keys). The residual form always follows the map (its base pose
+    /// is the warp's).
     pub follow_map: bool,
+    /// How latent points become poses.
+    pub poses: GpdmPoses,
+    /// Most frames the GPDM is trained on (a longer target is subsampled; >= 3).
+    pub training_frames: usize,
+    /// Output duration in seconds; `None` plays until the time map reaches the target's
+    /// end (as [`crate::WarpParams::duration`]).
+    pub duration: Option<f64>,
 }
 
+/// How the GPDM method turns sampled latent points into poses (see the module doc).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GpdmPoses {
+    /// The warp's pose plus the model's change `mu(x) - mu(anchor)`, faded to zero at the
+    /// keys (the default).
+    #[default]
+    Residual,
+    /// The paper's plain mean prediction `mu(x)`, decoded, root motion from the predicted
+    /// velocity channels (for comparison).
+    Mean,
+}
+
+/// Default [`GpdmRetimeParams::training_frames`]: measured on the development pairs
+/// (`examples/gpdm_quality.rs`), see the crate README.
+pub const TRAINING_FRAMES: usize = 200;
+
 impl GpdmRetimeParams {
-    /// Default model and sampler seeded by `seed`, anchors equally spaced.
+    /// Default model and sampler seeded by `seed`, residual poses, at most
+    /// [`TRAINING_FRAMES`] training frames, the whole map's duration.
     pub fn new(fps: f64, output_fps: f64, interpolation: Interpolation, seed: u64) -> Self {
         GpdmRetimeParams {
             fps,
@@ -151,6 +189,9 @@ impl GpdmRetimeParams {
             model: GpdmParams::new(),
             sampler: SegmentSampler::new().seed(seed),
             follow_map: false,
+            poses: GpdmPoses::default(),
+            training_frames: TRAINING_FRAMES,
+            duration: None,
         }
     }
 }
@@ -230,24 +271,51 @@ fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
+
+/// What both pose forms start from: the target at R, its channel encoding, the column
+/// scales of the training matrix and the model learned on it.
+pub(crate) struct Learned {
+    pub at_r: Motion,
+    pub encoding: ChannelEncoding,
+    pub start: RootStart,
+    pub scales: Vec<f64>,
+    pub gpdm: Gpdm,
+}
+
 /// Re-times `target` through `matches` (analysis frames `(feature point, beat)`) in the
-/// latent space of a GPDM learned with `params.model`, sampling with `params.sampler`.
+/// latent space of a GPDM learned with `params.model`, sampling with `params.sampler`,
+/// poses as `params.poses` says (see the module doc).
 pub fn retime_gpdm(
     target: &Motion,
     matches: &[(usize, usize)],
     params: &GpdmRetimeParams,
 ) -> Result<GpdmRetimed, GpdmRetimeError> {
-    let r = params.fps;
     if matches.is_empty() {
         return Err(GpdmRetimeError::NoMatches);
     }
-    // Both parameter sets checked once, before any work: every segment below samples
-    // with the checked sampler and never re-checks it.
-    let model = params.model.check_ref()?;
-    let (sampler, follow_map) = (params.sampler.check_ref()?, params.follow_map);
-    let at_r = target.resample(r)?;
-    let up = target.up.unit();
-    let encoding = ChannelEncoding::fit(&at_r, up)?;
+    // Every parameter checked once, before any work: every segment below samples with
+    // the checked sampler and never re-checks it.
+    if params.training_frames < 3 {
+        return Err(GpdmError::InvalidParameter {
+            name: "training_frames",
+            problem: format!("{} is below 3", params.training_frames),
+        }
+        .into());
+    }
+    if let Some(d) = params.duration {
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(RetimeError::BadOutputDuration(d).into());
+        }
+    }
+    let cap = params
+        .model
+        .check_ref()?
+        .max_training_frames()
+        .min(params.training_frames);
+    let model = params.model.clone().max_training_frames(cap).check()?;
+    let sampler = params.sampler.check_ref()?;
+    let at_r = target.resample(params.fps)?;
+    let encoding = ChannelEncoding::fit(&at_r, target.up.unit())?;
     let start = encoding.start_of(&at_r)?;
     let mut y = encoding.encode(&at_r)?;
     let scales = column_scales(encoding.columns(), &y);
@@ -255,21 +323,24 @@ pub fn retime_gpdm(
         y.column_mut(k).unscale_mut(*s);
     }
     let gpdm = onbeat_progress::span("GPDM training", 0.0, 0.85, || model.fit(&y))?;
+    let learned = Learned {
+        at_r,
+        encoding,
+        start,
+        scales,
+        gpdm,
+    };
+    match params.poses {
+        GpdmPoses::Residual => crate::gpdm_residual::retime(target, matches, params, sampler, learned),
+        GpdmPoses::Mean => crate::gpdm_mean::retime(target, matches, params, sampler, learned),
+    }
+}
 
-    // Time map and the target frame (at R) shown at every output frame (at R).
-    let pairs: Vec<(f64, f64)> = matches
-        .iter()
-        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
-        .collect();
-    let map = TimeMap::new(&pairs, params.interpolation, at_r.duration())?;
-    let frames = (map.output_end() * r + 1e-9).floor() as usize + 1;
-    let last = gpdm.last_clip_frame();
-    let shown: Vec<f64> = map
-        .sample(r, frames)
-        .iter()
-        .map(|t| (t * r).clamp(0.0, last))
-        .collect();
-    // Keys: first output frame, the matched beats, last output frame.
+/// The segment keys `(clip frame at R, output frame at R)`: the first output frame, the
+/// matched beats (increasing, inside the output), the last output frame. `shown` is the
+/// clip frame every output frame shows.
+pub(crate) fn segment_keys(matches: &[(usize, usize)], shown: &[f64], last: f64) -> Vec<(f64, usize)> {
+    let frames = shown.len();
     let mut keys: Vec<(f64, usize)> = vec![(shown[0], 0)];
     for &(v, u) in matches {
         if u > keys[keys.len() - 1].1 && u < frames {
@@ -279,101 +350,5 @@ pub fn retime_gpdm(
     if frames - 1 > keys[keys.len() - 1].1 {
         keys.push((shown[frames - 1], frames - 1));
     }
-    let q = gpdm.latent_dim();
-    let mut latent = DMatrix::zeros(frames, q);
-    for (s, w) in keys.windows(2).enumerate() {
-        if onbeat_progress::cancelled() {
-            return Err(GpdmError::Cancelled.into());
-        }
-        onbeat_progress::report(
-            "GPDM sampling",
-            0.85 + 0.15 * s as f64 / (keys.len() - 1) as f64,
-        );
-        let ((t0, f0), (t1, f1)) = (w[0], w[1]);
-        let n = f1 - f0 + 1;
-        if t1 > t0 {
-            // Anchors at the time map's target frames: equally spaced for a linear map,
-            // and with a speed continuous across joins for the monotone cubic one.
-            let mut times: Vec<f64> = if follow_map {
-                shown[f0..=f1].to_vec()
-            } else {
-                (0..n)
-                    .map(|k| t0 + (t1 - t0) * k as f64 / (n - 1) as f64)
-                    .collect()
-            };
-            times[0] = t0;
-            times[n - 1] = t1;
-            let seg = sampler.sample_times(&gpdm, &times, s as u64)?;
-            for k in 0..n {
-                latent.row_mut(f0 + k).copy_from(&seg.latent.row(k));
-            }
-        } else {
-            // The time map holds the target still here (clamped at an end): hold the pose.
-            let p = SegmentSampler::path_point(&gpdm, t0);
-            for k in 0..n {
-                for c in 0..q {
-                    latent[(f0 + k, c)] = p[c];
-                }
-            }
-        }
-    }
-    if keys.len() == 1 {
-        let p = SegmentSampler::path_point(&gpdm, keys[0].0);
-        for c in 0..q {
-            latent[(0, c)] = p[c];
-        }
-    }
-    let (mut poses, variance) = gpdm.predict_many(&latent)?;
-    for (k, s) in scales.iter().enumerate() {
-        poses.column_mut(k).scale_mut(*s);
-    }
-    // The rate channels (root velocity, heading rate) are per second of the *target*:
-    // an output frame that advances the target by s frames must move and turn s times
-    // as far, so that a slower step covers the same ground and turns by the same angle
-    // (without this, 60_10 -> 02_01 drifted in heading: nearest-pose error 0.22 against
-    // 0.07 for the warp).
-    let speed: Vec<f64> = (0..frames)
-        .map(|k| {
-            let k = k.min(frames.saturating_sub(2));
-            if frames < 2 {
-                1.0
-            } else {
-                shown[k + 1] - shown[k]
-            }
-        })
-        .collect();
-    for (c, column) in encoding.columns().iter().enumerate() {
-        if matches!(column, Column::RootVelocity { .. } | Column::HeadingRate) {
-            for (k, s) in speed.iter().enumerate() {
-                poses[(k, c)] *= s;
-            }
-        }
-    }
-    let mut motion = encoding.decode(&poses, r, &start)?;
-    motion.name = target.name.clone();
-    let output_fps = params.output_fps;
-    let (motion, variance) = if (output_fps - r).abs() > 1e-9 * r {
-        let out = motion.resample(output_fps)?;
-        let var = (0..out.frames())
-            .map(|i| {
-                let f = (i as f64 * r / output_fps).min((frames - 1) as f64);
-                let a = f.floor() as usize;
-                let b = (a + 1).min(frames - 1);
-                let u = f - a as f64;
-                variance[a] * (1.0 - u) + variance[b] * u
-            })
-            .collect();
-        (out, var)
-    } else {
-        (motion, variance)
-    };
-    let target_times = map.sample(output_fps, motion.frames());
-    Ok(GpdmRetimed {
-        motion,
-        time_map: map,
-        target_times,
-        variance,
-        gpdm,
-        column_scales: scales,
-    })
+    keys
 }

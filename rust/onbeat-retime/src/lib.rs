@@ -19,6 +19,8 @@ pub mod channels;
 pub mod cycle;
 pub mod error;
 pub mod gpdm;
+pub(crate) mod gpdm_mean;
+pub(crate) mod gpdm_residual;
 pub mod heading;
 pub mod keys;
 pub(crate) mod slopes;
@@ -30,8 +32,8 @@ pub use channels::{ChannelEncoding, Column, RootStart};
 pub use cycle::{continue_motion, find_cycle, Continuation, Continued, Cycle, CycleParams};
 pub use error::RetimeError;
 pub use gpdm::{
-    retime_gpdm, training_matrix, Channels, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed,
-    GpdmSummary,
+    retime_gpdm, training_matrix, Channels, GpdmPoses, GpdmRetimeError, GpdmRetimeParams,
+    GpdmRetimed, GpdmSummary,
 };
 pub use heading::Heading;
 pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};

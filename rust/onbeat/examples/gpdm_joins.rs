@@ -34,6 +34,14 @@ fn gpdm_params(
         model: model.clone(),
         sampler: sampler.clone(),
         follow_map,
+        // The paper's plain mean prediction: the variants this example compares.
+        poses: onbeat::gpdm::GpdmPoses::Mean,
+        ..GpdmRetimeParams::new(
+            options.fps(),
+            options.output_fps(),
+            options.interpolation(),
+            options.seed(),
+        )
     }
 }
 
