@@ -30,10 +30,16 @@
 //! leapfrog integration of the exact energy gradient and a Metropolis correction; the
 //! generator is ChaCha8 seeded from `(seed, stream)`, so the same inputs and seed give the
 //! same output.
+//!
+//! The reliability term is by default its second-order model around each anchor
+//! (gradient and the positive semi-definite part of the Hessian of `ln sigma^2`, computed
+//! once per anchor; `SegmentSampler::local_reliability`): the exact term costs `N^2` per
+//! point and evaluation and made sampling the bulk of a long target's re-timing.
 
 use crate::error::GpdmError;
 use crate::linalg::gemm;
 use crate::model::Gpdm;
+use crate::reliability::{local_log_variance, LocalLogVariance};
 use nalgebra::DMatrix;
 use onbeat_params::ParamGuard;
 use rand::{RngExt, SeedableRng};
@@ -52,6 +58,7 @@ pub struct ValidSegmentSampler {
     smooth_scale: f64,
     reliability_weight: f64,
     dynamics_weight: f64,
+    local_reliability: bool,
 }
 
 /// HMC sampler settings (unchecked; setters that cannot fail, [`SegmentSampler::check`]
@@ -72,6 +79,7 @@ impl Default for SegmentSampler {
             smooth_scale: 0.2,
             reliability_weight: 1.0,
             dynamics_weight: 1.0,
+            local_reliability: true,
         })
     }
 }
@@ -134,6 +142,14 @@ impl SegmentSampler {
     /// Weight of the time-scaled dynamics term (>= 0; 0 = off, see the module doc).
     pub fn dynamics_weight(mut self, w: f64) -> Self {
         self.0.dynamics_weight = w;
+        self
+    }
+
+    /// The reliability term by its local quadratic model around each anchor (true, the
+    /// default: `O(q^2)` per point and evaluation instead of `O(N^2)`; the crate's
+    /// `reliability` module says why) or exactly (false).
+    pub fn local_reliability(mut self, on: bool) -> Self {
+        self.0.local_reliability = on;
         self
     }
 
@@ -346,7 +362,16 @@ impl ValidSegmentSampler {
             .sum::<f64>()
             / (frames - 1) as f64;
         let h = mean_step.max(1e-6);
+        let local = (self.local_reliability && self.reliability_weight > 0.0).then(|| {
+            (1..frames - 1)
+                .map(|k| {
+                    let a: Vec<f64> = anchors.row(k).iter().copied().collect();
+                    local_log_variance(gpdm, &a)
+                })
+                .collect()
+        });
         let energy = Energy {
+            local,
             gpdm,
             anchors: &anchors,
             tau: self.anchor_scale * h,
@@ -473,6 +498,8 @@ fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
 
 /// The sampler's energy in whitened coordinates.
 struct Energy<'a> {
+    /// Per interior point, the local model of `ln sigma^2` at its anchor (None: exact).
+    local: Option<Vec<LocalLogVariance>>,
     gpdm: &'a Gpdm,
     anchors: &'a DMatrix<f64>,
     tau: f64,
@@ -518,7 +545,20 @@ impl Energy<'_> {
                 }
             }
         }
-        if self.rho > 0.0 {
+        if let (Some(local), true) = (&self.local, self.rho > 0.0) {
+            // rho/2 (ln s(a) + g.d + d^T H d / 2) with d = tau v.
+            for (k, m) in local.iter().enumerate() {
+                let d: Vec<f64> = (0..q).map(|c| self.tau * v[k * q + c]).collect();
+                let mut quad = 0.0;
+                for a in 0..q {
+                    let hd: f64 = (0..q).map(|b| m.hessian[(a, b)] * d[b]).sum();
+                    quad += d[a] * hd;
+                    grad[k * q + a] += 0.5 * self.rho * self.tau * (m.gradient[a] + hd);
+                }
+                let lin: f64 = (0..q).map(|a| m.gradient[a] * d[a]).sum();
+                e += 0.5 * self.rho * (m.value + lin + 0.5 * quad);
+            }
+        } else if self.rho > 0.0 {
             let u = DMatrix::from_fn(interior, q, |k, c| {
                 self.anchors[(k + 1, c)] + self.tau * v[k * q + c]
             });
@@ -623,8 +663,21 @@ mod tests {
                 anchors[(k, c)] = p[c];
             }
         }
-        for (rho, dyn_weight) in [(0.0, 0.0), (1.0, 0.0), (0.0, 0.7), (1.0, 0.7)] {
+        let local: Vec<LocalLogVariance> = (1..frames - 1)
+            .map(|k| {
+                let a: Vec<f64> = anchors.row(k).iter().copied().collect();
+                local_log_variance(&gpdm, &a)
+            })
+            .collect();
+        for (rho, dyn_weight, local) in [
+            (0.0, 0.0, None),
+            (1.0, 0.0, None),
+            (0.0, 0.7, None),
+            (1.0, 0.7, None),
+            (1.0, 0.7, Some(local)),
+        ] {
             let energy = Energy {
+                local,
                 gpdm: &gpdm,
                 anchors: &anchors,
                 tau: 0.05,

@@ -5,7 +5,8 @@
 //! - [`lbfgs`]: bounded L-BFGS with a strong-Wolfe line search;
 //! - [`fit`]: [`GpdmParams`] (builder) -> [`Gpdm`], alternating with the closed-form W step;
 //! - [`model`]: the JSON model and mean/variance prediction;
-//! - [`hmc`]: the seeded hybrid Monte Carlo sampler of re-timed latent segments;
+//! - [`hmc`]: the seeded hybrid Monte Carlo sampler of re-timed latent segments (its
+//!   reliability term's local model in `reliability`);
 //! - [`csv`]: numeric CSV matrices (exchange with other GPDM code).
 
 pub mod csv;
@@ -18,6 +19,7 @@ pub mod lbfgs;
 pub mod linalg;
 pub mod model;
 pub mod objective;
+pub(crate) mod reliability;
 
 pub use csv::{parse_matrix_csv, read_matrix_csv};
 pub use error::GpdmError;

@@ -271,7 +271,6 @@ fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
-
 /// What both pose forms start from: the target at R, its channel encoding, the column
 /// scales of the training matrix and the model learned on it.
 pub(crate) struct Learned {
@@ -331,7 +330,9 @@ pub fn retime_gpdm(
         gpdm,
     };
     match params.poses {
-        GpdmPoses::Residual => crate::gpdm_residual::retime(target, matches, params, sampler, learned),
+        GpdmPoses::Residual => {
+            crate::gpdm_residual::retime(target, matches, params, sampler, learned)
+        }
         GpdmPoses::Mean => crate::gpdm_mean::retime(target, matches, params, sampler, learned),
     }
 }
@@ -339,7 +340,11 @@ pub fn retime_gpdm(
 /// The segment keys `(clip frame at R, output frame at R)`: the first output frame, the
 /// matched beats (increasing, inside the output), the last output frame. `shown` is the
 /// clip frame every output frame shows.
-pub(crate) fn segment_keys(matches: &[(usize, usize)], shown: &[f64], last: f64) -> Vec<(f64, usize)> {
+pub(crate) fn segment_keys(
+    matches: &[(usize, usize)],
+    shown: &[f64],
+    last: f64,
+) -> Vec<(f64, usize)> {
     let frames = shown.len();
     let mut keys: Vec<(f64, usize)> = vec![(shown[0], 0)];
     for &(v, u) in matches {

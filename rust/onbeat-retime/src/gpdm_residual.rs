@@ -141,9 +141,7 @@ fn latent_offsets(
             .map(|&t| SegmentSampler::path_point(gpdm, t))
             .collect();
         for k in 1..n - 1 {
-            let mut o: Vec<f64> = (0..q)
-                .map(|c| seg.latent[(k, c)] - anchors[k][c])
-                .collect();
+            let mut o: Vec<f64> = (0..q).map(|c| seg.latent[(k, c)] - anchors[k][c]).collect();
             let d: Vec<f64> = (0..q)
                 .map(|c| anchors[k + 1][c] - anchors[k - 1][c])
                 .collect();
@@ -218,8 +216,8 @@ fn add_change(warp: &Motion, with: &Motion, at: &Motion, heading: &Heading) -> M
             let translations = (0..w.translations.len())
                 .map(|j| {
                     if j == 0 {
-                        let lift = heading.height(&x.translations[0])
-                            - heading.height(&a.translations[0]);
+                        let lift =
+                            heading.height(&x.translations[0]) - heading.height(&a.translations[0]);
                         w.translations[0] + heading.up() * lift
                     } else {
                         w.translations[j] + (x.translations[j] - a.translations[j])

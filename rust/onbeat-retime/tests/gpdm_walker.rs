@@ -64,7 +64,10 @@ fn points(m: &Motion) -> Vec<usize> {
 
 /// Per frame of `out`: RMS joint distance (root-relative) to the nearest frame of `of`.
 fn nearest_errors(out: &Motion, of: &Motion) -> Vec<f64> {
-    let (a, b) = (out.positions().relative_to_root(), of.positions().relative_to_root());
+    let (a, b) = (
+        out.positions().relative_to_root(),
+        of.positions().relative_to_root(),
+    );
     (0..a.frames())
         .map(|i| {
             (0..b.frames())
@@ -128,7 +131,11 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
     let mut err = nearest_errors(motion, &walk);
     err.sort_by(f64::total_cmp);
     let p95 = err[(err.len() - 1) * 95 / 100] / height;
-    assert!(p95 < 0.02, "nearest-pose error p95 {:.3} % of body height", 100.0 * p95);
+    assert!(
+        p95 < 0.02,
+        "nearest-pose error p95 {:.3} % of body height",
+        100.0 * p95
+    );
 
     // Joins: no acceleration above the walker's own largest at the local speed squared.
     let rel = motion.positions().relative_to_root();
@@ -166,7 +173,10 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
                 .fold(0.0, f64::max)
         })
         .fold(0.0, f64::max);
-    assert!(changed > 1e-6, "the GPDM output is the warp's ({changed} rad)");
+    assert!(
+        changed > 1e-6,
+        "the GPDM output is the warp's ({changed} rad)"
+    );
     let again = retime_gpdm(&walk, &m, &params(7)).unwrap();
     assert_eq!(again.motion, *motion);
     assert_eq!(again.variance, out.variance);

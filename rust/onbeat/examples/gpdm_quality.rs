@@ -179,7 +179,10 @@ fn main() {
         source: make_sample(Sample::Dancer { bpm: 110.0 }, Some(50.0), None, 5).expect("dancer"),
         target: make_sample(Sample::Walker, Some(40.0), None, 5).expect("walker"),
     });
-    let options = TransferOptions::builder().seed(seed).check().expect("options");
+    let options = TransferOptions::builder()
+        .seed(seed)
+        .check()
+        .expect("options");
     let fps = options.fps();
     let mut totals = [(0usize, 0usize, 0.0f64, 0.0f64); 3];
     for pair in &pairs {
@@ -195,8 +198,8 @@ fn main() {
             .iter()
             .map(|&(v, u)| (v as f64 / fps, u as f64 / fps))
             .collect();
-        let map = TimeMap::new(&pairs_s, options.interpolation(), pair.target.duration())
-            .expect("map");
+        let map =
+            TimeMap::new(&pairs_s, options.interpolation(), pair.target.duration()).expect("map");
         let warp = warp_motion(
             &pair.target,
             &map,
