@@ -24,6 +24,8 @@ pub mod grid;
 mod mel;
 pub mod onset;
 pub mod params;
+#[doc(hidden)]
+pub mod stages;
 pub mod tempo;
 mod track;
 

@@ -61,22 +61,21 @@ impl OnsetEnvelope {
     /// Compute the envelope of `audio`.
     pub fn of(audio: &Audio) -> Self {
         let (x, rate) = decimate(&audio.samples, audio.rate as f64);
-        let hop = ((rate / TARGET_FPS).round() as usize).max(8);
-        let window = WINDOW_HOPS * hop;
-        let bank = mel::filterbank(rate, window, N_MELS);
+        let (hop, window) = framing(rate);
+        let bank = bank(rate, window);
         let logmel = log_mel(&x, hop, window, &bank);
-        let nb = bank.len();
-        let frames = logmel.len() / nb.max(1);
-        let mut values = vec![0.0; frames];
-        for t in 1..frames {
-            let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
-            let s: f32 = cur.iter().zip(prev).map(|(c, p)| (c - p).max(0.0)).sum();
-            values[t] = s as f64 / nb as f64;
+        let mut values = flux(&logmel, bank.len());
+        // Frames whose window runs past the end see the sound cut off by the zero
+        // padding: the cut spreads energy over every band, a rise that is no onset (a
+        // steady tone got "beats" from it). Their flux is set to 0.
+        for (t, v) in values.iter_mut().enumerate() {
+            if t * hop + window / 2 > x.len() {
+                *v = 0.0;
+            }
         }
-        let fps = rate / hop as f64;
         Self {
             values,
-            fps,
+            fps: rate / hop as f64,
             offset: -FRONT_END_LATENCY_WINDOWS * window as f64 / rate,
             hop,
             window,
@@ -85,9 +84,38 @@ impl OnsetEnvelope {
     }
 }
 
+/// Hop and window (samples) at `rate` (after the decimation).
+pub(crate) fn framing(rate: f64) -> (usize, usize) {
+    let hop = ((rate / TARGET_FPS).round() as usize).max(8);
+    (hop, WINDOW_HOPS * hop)
+}
+
+/// The mel filterbank of the analysis at `rate` for a `window`-point FFT.
+pub(crate) fn bank(rate: f64, window: usize) -> Vec<mel::Band> {
+    mel::filterbank(rate, window, N_MELS)
+}
+
+/// Positive first difference in time of a frames x `nb` log-mel spectrogram, averaged
+/// over the bands (frame 0 has no predecessor: 0).
+pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
+    let frames = logmel.len() / nb.max(1);
+    let mut values = vec![0.0; frames];
+    for t in 1..frames {
+        let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
+        let s: f32 = cur.iter().zip(prev).map(|(c, p)| (c - p).max(0.0)).sum();
+        values[t] = s as f64 / nb as f64;
+    }
+    values
+}
+
 /// Integer decimation of rates above 32 kHz to 16-32 kHz, after a windowed-sinc low-pass
 /// at 0.9 of the new Nyquist frequency (Blackman window, 8 zero crossings each side).
-fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
+///
+/// Computed in polyphase form: the input is split into its `d` phases (every d-th
+/// sample) and each output block accumulates `taps` scaled, contiguous runs of a phase
+/// (`out[j] += tap * phase[j + q]`), a loop that the compiler vectorises, where one dot
+/// product per output sample spends most of its time on the horizontal sum.
+pub(crate) fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
     let d = (rate / 16000.0).floor().max(1.0) as usize;
     let d = if rate > 32000.0 { d.max(2) } else { 1 };
     if d == 1 {
@@ -110,12 +138,35 @@ fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
         .collect();
     let n = x.len();
     let out_len = n.div_ceil(d);
-    // Zero-padded copy so every output uses the same straight-line dot product.
-    let mut padded = vec![0.0f32; n + 2 * half + 8];
-    padded[half..half + n].copy_from_slice(x);
-    let mut out = Vec::with_capacity(out_len);
-    for j in 0..out_len {
-        out.push(dot(&padded[j * d..j * d + taps.len()], &taps));
+    // Output j is sum_i taps[i] * padded[j d + i] with padded = `half` zeros, x, zeros.
+    // With i = q d + p: sum_p sum_q taps[q d + p] * phase_p[j + q], phase_p[m] =
+    // padded[m d + p].
+    let per_phase = out_len + taps.len().div_ceil(d) + 1;
+    let phases: Vec<Vec<f32>> = (0..d)
+        .map(|p| {
+            (0..per_phase)
+                .map(|m| {
+                    let s = (m * d + p) as isize - half as isize;
+                    if s >= 0 && (s as usize) < n {
+                        x[s as usize]
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    const BLOCK: usize = 2048;
+    let mut out = vec![0.0f32; out_len];
+    for (b, block) in out.chunks_mut(BLOCK).enumerate() {
+        let j0 = b * BLOCK;
+        for (i, &tap) in taps.iter().enumerate() {
+            let (q, p) = (i / d, i % d);
+            let src = &phases[p][j0 + q..j0 + q + block.len()];
+            for (o, s) in block.iter_mut().zip(src) {
+                *o += tap * s;
+            }
+        }
     }
     (out, rate / d as f64)
 }
@@ -136,8 +187,29 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     acc.iter().sum::<f32>() + tail
 }
 
+/// `10 log10(e)` for a positive normal `e`, without a call into libm: the exponent from
+/// the bits, the mantissa's logarithm from the atanh series `ln m = 2 atanh((m-1)/(m+1))`
+/// on `m` in [0.71, 1.41] (five terms; truncation error below 1e-9). Branch-free, so the
+/// loop over a frame's bands vectorises; it agrees with `f32::log10` to float rounding
+/// (see the test), while the libm call per band was a tenth of the analysis.
+#[inline]
+fn power_db(e: f32) -> f32 {
+    use std::f32::consts::{LN_10, LN_2, SQRT_2};
+    let bits = e.to_bits();
+    let mut ex = (bits >> 23) as i32 - 127;
+    let mut m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    if m > SQRT_2 {
+        m *= 0.5;
+        ex += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let ln_m = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 / 9.0))));
+    (ex as f32 * LN_2 + ln_m) * (10.0 / LN_10)
+}
+
 /// Log-power mel spectrogram, frames x bands (row-major), clipped `TOP_DB` below its max.
-fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32> {
+pub(crate) fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32> {
     let frames = x.len() / hop + 1;
     let mut planner = RealFftPlanner::<f32>::new();
     let fft = planner.plan_fft_forward(window);
@@ -176,8 +248,10 @@ fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32>
         }
         let row = &mut out[t * nb..(t + 1) * nb];
         for (r, b) in row.iter_mut().zip(bank) {
-            let e = dot(&power[b.start..b.start + b.weights.len()], &b.weights);
-            *r = 10.0 * e.max(1e-10).log10();
+            *r = dot(&power[b.start..b.start + b.weights.len()], &b.weights).max(1e-10);
+        }
+        for r in row.iter_mut() {
+            *r = power_db(*r);
         }
     }
     let top = out.iter().fold(f32::NEG_INFINITY, |m, v| m.max(*v));
@@ -191,6 +265,37 @@ fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32>
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn power_db_is_ten_log10() {
+        let mut e = 1e-10f64;
+        while e < 1e12 {
+            let want = 10.0 * e.log10();
+            let got = power_db(e as f32) as f64;
+            // f32 carries ~7 digits: 1e-6 relative of the dB value, plus the input's
+            // own rounding to f32 (4e-7 dB).
+            assert!(
+                (got - want).abs() < 2e-6 * want.abs().max(1.0),
+                "{e}: {got} vs {want}"
+            );
+            e *= 1.013_7;
+        }
+    }
+
+    #[test]
+    fn a_steady_tone_has_no_onset_at_its_end() {
+        let rate = 22050u32;
+        let s: Vec<f32> = (0..rate * 6)
+            .map(|i| (0.3 * (i as f64 * 0.05).sin()) as f32)
+            .collect();
+        let env = OnsetEnvelope::of(&Audio::from_mono(s, rate).unwrap());
+        let n = env.values.len();
+        let tail = env.values[n / 2..].iter().cloned().fold(0.0, f64::max);
+        assert!(
+            tail < 0.1,
+            "the envelope rises to {tail} dB in the second half"
+        );
+    }
 
     #[test]
     fn decimation_keeps_a_low_tone_and_removes_a_high_one() {

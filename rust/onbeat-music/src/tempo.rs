@@ -97,6 +97,36 @@ fn lerp(f: &[f64], x: f64) -> f64 {
 
 /// Tempo analysis of `env` (at `fps`) under `params`.
 pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
+    let (bpm, candidates) = global(env, fps, params);
+    at_level(env, fps, bpm, candidates, params)
+}
+
+/// The tempo analysis with the global tempo fixed at `bpm` (the local path is found
+/// around it): used by [`estimate`], and by the tracker when the beats it found at the
+/// tempogram's level turn out to be off-beats (see `crate::track`).
+pub(crate) fn at_level(
+    env: &[f64],
+    fps: f64,
+    bpm: f64,
+    candidates: Vec<(f64, f64)>,
+    params: &ValidMusicParams,
+) -> Tempo {
+    let (min_bpm, max_bpm) = params.tempo_range();
+    let (column_times, local_bpm) = if params.follow_tempo() {
+        local_path(env, fps, bpm, min_bpm, max_bpm)
+    } else {
+        (vec![0.0], vec![bpm])
+    };
+    Tempo {
+        bpm,
+        candidates,
+        column_times,
+        local_bpm,
+    }
+}
+
+/// The global tempo (BPM) and the local maxima of its score (bpm, score), best first.
+pub(crate) fn global(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
     let (min_bpm, max_bpm) = params.tempo_range();
     let (center, sigma) = params.prior();
     let max_lag = (60.0 * fps / min_bpm).ceil() as usize + 2;
@@ -129,21 +159,11 @@ pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
     candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
     candidates.truncate(8);
     let bpm = candidates.first().map(|c| c.0).unwrap_or(center);
-    let (column_times, local_bpm) = if params.follow_tempo() {
-        local_path(env, fps, bpm, min_bpm, max_bpm)
-    } else {
-        (vec![0.0], vec![bpm])
-    };
-    Tempo {
-        bpm,
-        candidates,
-        column_times,
-        local_bpm,
-    }
+    (bpm, candidates)
 }
 
 /// The Viterbi local tempo path around `global` BPM.
-fn local_path(
+pub(crate) fn local_path(
     env: &[f64],
     fps: f64,
     global: f64,

@@ -1,0 +1,145 @@
+//! Speed of each analysis stage and of decoding, on a synthesized 3.5-minute song:
+//! `cargo run --release -p onbeat-music [--features mp3] --example music_bench [RATE]`.
+//!
+//! Each stage is timed alone, `REPS` times; the figures are the fastest run's CPU time
+//! of this thread (from /proc/thread-self/schedstat, in nanoseconds: on a shared machine
+//! wall time mostly measures the other processes) and, beside it, the fastest wall time,
+//! each also as a multiple of real time (audio seconds / analysis seconds).
+//! Decoding: the same song as 16-bit stereo WAV, and as FLAC / MP3 when `flac` / `lame`
+//! are installed (scripts/install-music-tools) and the build can read them.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+use onbeat_music::{read_audio, stages, Audio, MusicParams};
+
+const REPS: usize = 7;
+const SECONDS: f64 = 210.0;
+
+/// CPU time of this thread so far, seconds (Linux; NaN elsewhere).
+fn thread_cpu() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+/// Fastest of `REPS` runs of `f`: ((CPU s, wall s), its last result).
+fn best<T>(mut f: impl FnMut() -> T) -> ((f64, f64), T) {
+    let (mut cpu, mut wall) = (f64::INFINITY, f64::INFINITY);
+    let mut out = None;
+    for _ in 0..REPS {
+        let (c0, t0) = (thread_cpu(), Instant::now());
+        let r = std::hint::black_box(f());
+        wall = wall.min(t0.elapsed().as_secs_f64());
+        cpu = cpu.min(thread_cpu() - c0);
+        out = Some(r);
+    }
+    ((cpu, wall), out.expect("REPS > 0"))
+}
+
+fn row(name: &str, (cpu, wall): (f64, f64), audio_s: f64) {
+    println!(
+        "{name:<28} CPU {:>8.2} ms {:>8.0}x | wall {:>8.2} ms {:>8.0}x",
+        1000.0 * cpu,
+        audio_s / cpu,
+        1000.0 * wall,
+        audio_s / wall
+    );
+}
+
+fn add(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    (a.0 + b.0, a.1 + b.1)
+}
+
+fn main() {
+    let rate: u32 = std::env::args()
+        .nth(1)
+        .map(|a| a.parse().expect("RATE: a sample rate in Hz"))
+        .unwrap_or(44100);
+    let beats = common::synth::beats_from_tempo(0.5, SECONDS - 0.5, |_| 118.0);
+    let st = common::synth::Style {
+        meter: 4,
+        drums: true,
+        swing: 0.5,
+        noise: 0.02,
+        intro: 0.0,
+    };
+    let samples = common::synth::render(&beats, &st, rate, SECONDS, 9);
+    let audio = Audio::from_mono(samples, rate).unwrap();
+    let p = MusicParams::new().check().unwrap();
+    println!("{SECONDS} s of synthesized music at {rate} Hz, fastest of {REPS} runs");
+
+    let (t_dec, (x, r)) = best(|| stages::decimate(&audio.samples, rate as f64));
+    row("decimation", t_dec, SECONDS);
+    let (t_mel, (logmel, nb)) = best(|| stages::log_mel(&x, r));
+    row("STFT + mel + log", t_mel, SECONDS);
+    let (t_flux, env) = best(|| stages::flux(&logmel, nb));
+    row("flux (onset envelope)", t_flux, SECONDS);
+    let fps = onbeat_music::OnsetEnvelope::of(&audio).fps;
+    let (t_glob, (bpm, _)) = best(|| stages::global_tempo(&env, fps, &p));
+    row("global tempo (8 s tempogram)", t_glob, SECONDS);
+    let (t_loc, periods) = best(|| stages::local_periods(&env, fps, bpm, &p));
+    row("local tempo (4 s + Viterbi)", t_loc, SECONDS);
+    let (t_score, local) = best(|| stages::local_score(&env, &periods));
+    row("DP local score", t_score, SECONDS);
+    let (t_dp, frames) = best(|| stages::beats(&local, &periods, &p));
+    row("beat DP + trim", t_dp, SECONDS);
+    let sum = [t_mel, t_flux, t_glob, t_loc, t_score, t_dp]
+        .into_iter()
+        .fold(t_dec, add);
+    row("sum of the stages", sum, SECONDS);
+    let (t_all, res) = best(|| p.analyze(&audio).unwrap());
+    row("whole analysis", t_all, SECONDS);
+    println!(
+        "{} beats ({} from the stages), {:.1} BPM",
+        res.beat_times.len(),
+        frames.len(),
+        res.tempo_bpm
+    );
+
+    // Decoding: stereo, as songs are.
+    let dir = common::scratch("bench");
+    let stereo: Vec<f32> = audio.samples.iter().flat_map(|v| [*v, *v]).collect();
+    let wav = dir.join("song.wav");
+    common::wav::write_pcm16(&wav, &stereo, rate, 2);
+    decode_row("decode WAV (16-bit stereo)", &wav);
+    let flac = dir.join("song.flac");
+    if encode("flac", &["-s", "-f", "-o", s(&flac), s(&wav)], &flac) {
+        decode_row("decode FLAC", &flac);
+    }
+    let mp3 = dir.join("song.mp3");
+    if encode("lame", &["--quiet", "-b", "192", s(&wav), s(&mp3)], &mp3) {
+        if cfg!(feature = "mp3") {
+            decode_row("decode MP3 (192 kbit/s)", &mp3);
+            let (t, _) = best(|| p.analyze_file(&mp3).unwrap());
+            row("MP3 decode + analysis", t, SECONDS);
+        } else {
+            println!("decode MP3: skipped (build with --features mp3)");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("scratch paths are UTF-8")
+}
+
+fn encode(tool: &str, args: &[&str], out: &Path) -> bool {
+    match Command::new(tool).args(args).status() {
+        Ok(st) if st.success() && out.exists() => true,
+        _ => {
+            println!("{tool}: not installed or failed; its format is skipped (scripts/install-music-tools)");
+            false
+        }
+    }
+}
+
+fn decode_row(name: &str, path: &Path) {
+    let (t, a) = best(|| read_audio(path).unwrap());
+    row(name, t, a.seconds());
+}

@@ -1,0 +1,53 @@
+//! The analysis stage by stage, for the benches only (`examples/music_bench.rs`): each
+//! function is one stage of [`crate::ValidMusicParams::analyze`], called the same way,
+//! so that its cost can be timed alone. Not a stable API.
+
+use crate::onset;
+use crate::params::ValidMusicParams;
+use crate::tempo;
+
+/// Decimation of rates above 32 kHz: (samples, new rate).
+pub fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
+    onset::decimate(x, rate)
+}
+
+/// STFT, power, mel bands and log of decimated audio: (frames x bands, bands).
+pub fn log_mel(x: &[f32], rate: f64) -> (Vec<f32>, usize) {
+    let (hop, window) = onset::framing(rate);
+    let bank = onset::bank(rate, window);
+    (onset::log_mel(x, hop, window, &bank), bank.len())
+}
+
+/// Spectral flux of a log-mel spectrogram: the onset envelope.
+pub fn flux(logmel: &[f32], bands: usize) -> Vec<f64> {
+    onset::flux(logmel, bands)
+}
+
+/// Global tempo from the 8 s tempogram: (BPM, candidates).
+pub fn global_tempo(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
+    tempo::global(env, fps, params)
+}
+
+/// Local tempo path (4 s tempogram + Viterbi) around `bpm`: the per-frame periods.
+pub fn local_periods(env: &[f64], fps: f64, bpm: f64, params: &ValidMusicParams) -> Vec<f64> {
+    let (lo, hi) = params.tempo_range();
+    let (column_times, local_bpm) = tempo::local_path(env, fps, bpm, lo, hi);
+    tempo::Tempo {
+        bpm,
+        candidates: Vec::new(),
+        column_times,
+        local_bpm,
+    }
+    .periods(env.len(), fps)
+}
+
+/// The DP's local score (the envelope smoothed per local period).
+pub fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
+    crate::track::local_score(env, periods)
+}
+
+/// The beat DP (onbeat-rhythm's) and the trimming: beat frames.
+pub fn beats(local: &[f64], periods: &[f64], params: &ValidMusicParams) -> Vec<usize> {
+    let frames = onbeat_rhythm::beats::track_local(local, periods, params.tightness());
+    crate::track::trim(local, frames)
+}
