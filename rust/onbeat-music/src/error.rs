@@ -39,6 +39,15 @@ pub enum MusicError {
     #[error("`{source_name}` is silent (peak level {peak_db:.0} dBFS): no beats found")]
     Silent { source_name: String, peak_db: f64 },
 
+    /// There is sound but (almost) no onset in it, so no rhythm to find (a steady tone,
+    /// a drone): reported instead of beats placed on noise.
+    #[error("`{source_name}` has no rhythm: {onsets} onset(s) found, at least {min_onsets} are needed to find beats")]
+    NoRhythm {
+        source_name: String,
+        onsets: usize,
+        min_onsets: usize,
+    },
+
     /// The tracker placed fewer than two beats.
     #[error("only {beats} beat(s) found in `{source_name}`; at least 2 are needed")]
     TooFewBeats { source_name: String, beats: usize },

@@ -15,6 +15,23 @@ use crate::tempo;
 
 /// Peak level below which a clip counts as silent, dBFS (16-bit dither is about -96).
 const SILENCE_DB: f64 = -90.0;
+/// Smallest onset, in the envelope's unit (mean rise of the log-power over the mel
+/// bands, dB). The unit does not depend on the level of the recording. A steady tone
+/// stays below 0.02 dB (float noise); in the development set the envelope's 99th
+/// percentile is at least 3.3 dB (noise-110, the densest) and its beats peak at 4-30 dB.
+pub const MIN_ONSET_DB: f64 = 0.5;
+/// Fewest onsets (envelope peaks of at least [`MIN_ONSET_DB`]) that can carry a tempo.
+pub const MIN_ONSETS: usize = 4;
+/// The off-beat test: when, at the tempogram's level, every other beat is this much
+/// weaker (median accent of the weak phase below this fraction of the strong phase's),
+/// the weak beats are the "and"s between the beats (eighth notes), and the beat is at
+/// half that tempo, on the strong phase. On the development set (8 synthesized clips, 6
+/// renders: `cargo run --release -p onbeat-music --example music_eval`) the ratio of
+/// the music tracked at its beat level is 0.62-0.99 (backbeat pop: kick and snare
+/// alternate with similar strength; noise-110 lowest); the rubato ballad, whose
+/// arpeggio in accented eighths put the tempogram's peak at twice the notated tempo,
+/// alternated 7.5 dB / 3.2 dB on average there, and is now tracked at its beat level.
+pub const OFFBEAT_RATIO: f64 = 0.5;
 
 /// Beats found in a piece of music.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -79,12 +96,21 @@ impl ValidMusicParams {
                 peak_db,
             });
         }
-        let tempo = tempo::estimate(&env.values, env.fps, self);
-        let periods = tempo.periods(env.values.len(), env.fps);
-        let local = local_score(&env.values, &periods);
-        let mut frames = onbeat_rhythm::beats::track_local(&local, &periods, self.tightness());
-        if self.trim() {
-            frames = trim(&local, frames);
+        let onsets = count_onsets(&env.values);
+        if onsets < MIN_ONSETS {
+            return Err(MusicError::NoRhythm {
+                source_name: name,
+                onsets,
+                min_onsets: MIN_ONSETS,
+            });
+        }
+        let mut tempo = tempo::estimate(&env.values, env.fps, self);
+        let (mut local, mut frames) = self.beats_at(&env, &tempo);
+        let half = tempo.bpm / 2.0;
+        if half >= self.tempo_range().0 && offbeats(&env.values, &frames) {
+            let t = tempo::at_level(&env.values, env.fps, half, tempo.candidates, self);
+            (local, frames) = self.beats_at(&env, &t);
+            tempo = t;
         }
         if frames.len() < 2 {
             return Err(MusicError::TooFewBeats {
@@ -116,9 +142,55 @@ impl ValidMusicParams {
     }
 }
 
+impl ValidMusicParams {
+    /// The DP's local score and the (trimmed) beat frames under `tempo`.
+    fn beats_at(&self, env: &OnsetEnvelope, tempo: &tempo::Tempo) -> (Vec<f64>, Vec<usize>) {
+        let periods = tempo.periods(env.values.len(), env.fps);
+        let local = local_score(&env.values, &periods);
+        let mut frames = onbeat_rhythm::beats::track_local(&local, &periods, self.tightness());
+        if self.trim() {
+            frames = trim(&local, frames);
+        }
+        (local, frames)
+    }
+}
+
+/// Peaks of the envelope of at least [`MIN_ONSET_DB`].
+fn count_onsets(env: &[f64]) -> usize {
+    (1..env.len().saturating_sub(1))
+        .filter(|&t| env[t] >= MIN_ONSET_DB && env[t] > env[t - 1] && env[t] >= env[t + 1])
+        .count()
+}
+
+/// Whether the beats alternate strong, weak ([`OFFBEAT_RATIO`]): the accent of a beat is
+/// the envelope's maximum within +-2 frames, and the phases are compared by their
+/// medians (robust to a few missing or extra notes). Needs 8 beats.
+fn offbeats(env: &[f64], frames: &[usize]) -> bool {
+    if frames.len() < 8 {
+        return false;
+    }
+    let accent = |f: usize| {
+        let a = f.saturating_sub(2);
+        let b = (f + 3).min(env.len());
+        env[a..b].iter().cloned().fold(0.0, f64::max)
+    };
+    let median = |phase: usize| {
+        let mut v: Vec<f64> = frames
+            .iter()
+            .skip(phase)
+            .step_by(2)
+            .map(|&f| accent(f))
+            .collect();
+        v.sort_by(|a, b| a.total_cmp(b));
+        v[v.len() / 2]
+    };
+    let (a, b) = (median(0), median(1));
+    a.min(b) < OFFBEAT_RATIO * a.max(b)
+}
+
 /// librosa's local score: the envelope over its standard deviation, smoothed by a
 /// Gaussian of sigma = period / 32 (here the local period), truncated at 5 sigma.
-fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
+pub(crate) fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
     let n = env.len();
     let mean = env.iter().sum::<f64>() / n as f64;
     let sd = (env.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64)
@@ -148,7 +220,7 @@ fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
 /// librosa's trimming: drop leading and trailing beats whose (Hann-5 smoothed) local
 /// score is below half the RMS of the smoothed scores at the beats, so a quiet intro or
 /// a fade-out carries no beats bridged through silence.
-fn trim(local: &[f64], beats: Vec<usize>) -> Vec<usize> {
+pub(crate) fn trim(local: &[f64], beats: Vec<usize>) -> Vec<usize> {
     if beats.len() < 3 {
         return beats;
     }

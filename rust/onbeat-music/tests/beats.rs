@@ -153,8 +153,9 @@ fn rendered_music_pop_swing_waltz_and_tempo_changes() {
                 );
                 0.95
             }
-            // The rubato ballad is tracked at twice its notated tempo (its eighth-note
-            // arpeggio is as strong as the beat); AMLt counts that level as right.
+            // The rubato ballad: its accented eighth-note arpeggio puts the tempogram's
+            // peak at twice the notated tempo; the off-beat test brings it back.
+            "ballad" => 0.85,
             _ => 0.0,
         };
         let s = check(p.name, &p.beats, &r, min_f);

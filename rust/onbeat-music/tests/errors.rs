@@ -60,8 +60,6 @@ fn silence_gives_no_beats_with_a_message() {
 }
 
 #[test]
-#[ignore = "known bug, open: a steady 0.3-amplitude tone of 8 s yields 3 beats near its end \
-            (7.06-7.99 s, the onset envelope spikes in its last frames); silence is caught"]
 fn a_constant_tone_without_onsets_gives_no_beats() {
     let a = Audio::from_mono(
         (0..22050 * 8)
@@ -71,13 +69,9 @@ fn a_constant_tone_without_onsets_gives_no_beats() {
     )
     .unwrap();
     let e = params().analyze(&a).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            MusicError::Silent { .. } | MusicError::TooFewBeats { .. }
-        ),
-        "{e:?}"
-    );
+    // Not silent (the tone is loud), but without onsets: no rhythm, said so.
+    assert!(matches!(e, MusicError::NoRhythm { .. }), "{e:?}");
+    assert!(e.to_string().contains("no rhythm"), "{e}");
 }
 
 #[test]
