@@ -497,7 +497,8 @@ pub fn match_until(
                 kept
             }
         }
-        _ => all.clone(),
+        (MatchCost::Pace, _) => thinned(all, rhythm.period),
+        (MatchCost::Distance, None) => all.clone(),
     };
     let beats = match end {
         None => beats_to_match(&rhythm.beats, rhythm.period, points.len(), extend),
@@ -554,6 +555,21 @@ pub fn match_until(
             })
         }
     }
+}
+
+/// Every `k`th feature point, `k` the beat period over the points' median spacing
+/// (rounded; 1 when the points are not denser than the beats): the paced matching skips
+/// beats but never an interior point, so a target stepping twice per beat would
+/// otherwise have to play at half speed (below the bounds) or stop being matched.
+fn thinned(points: &[usize], period: f64) -> Vec<usize> {
+    let mut gaps: Vec<usize> = points.windows(2).map(|w| w[1] - w[0]).collect();
+    if gaps.is_empty() || !(period.is_finite() && period > 0.0) {
+        return points.to_vec();
+    }
+    gaps.sort_unstable();
+    let spacing = gaps[gaps.len() / 2].max(1) as f64;
+    let k = (period / spacing).round().max(1.0) as usize;
+    points.iter().copied().step_by(k).collect()
 }
 
 /// The beats to match `points` feature points against: `beats`, extended by `period` when

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{analysis_positions, beat_hits, load, save_bvh, transfer, transfer_motions};
-use onbeat::{Interpolation, LoadOptions, Preset, Transfer, TransferOptions};
+use onbeat::{Interpolation, Length, LoadOptions, MatchCost, Preset, Transfer, TransferOptions};
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
@@ -40,9 +40,13 @@ fn salsa_onto_walk_puts_feature_points_on_beats() {
         Interpolation::MonotoneCubic,
         Interpolation::Linear,
     ] {
+        // The paper's output (the target's own span, every feature point on its nearest
+        // beat) under each time map: the whole-length default is tested in length_pace.rs.
         let options = TransferOptions::builder()
             .preset(Preset::Walk)
             .interpolation(interpolation)
+            .length(Length::Target)
+            .match_cost(MatchCost::Distance)
             .check()
             .unwrap();
         let dir = scratch("salsa");
