@@ -234,27 +234,95 @@ fn too_few_beats_fails_unless_extended() {
     let d = dancer(&dir, "3");
     let w = walker(&dir, "12");
     let out = dir.join("o.bvh");
-    let err = fails(&["transfer", p(&d), p(&w), "-o", p(&out)]);
+    // The paper's output (until the target ends): every feature point needs a beat.
+    let mut args = vec![
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--length",
+        "target",
+    ];
+    let err = fails(&args);
     assert!(
         err.contains("beats") && err.contains("--extend-beats"),
         "{err}"
     );
     let report = dir.join("r.json");
+    args.extend(["--extend-beats", "--report", p(&report)]);
+    succeeds(&args);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let beats = r["beats"].as_array().unwrap().len();
+    let points = r["feature_points"].as_array().unwrap().len();
+    assert!(beats >= points && r["matches"].as_array().unwrap().len() == points);
+    // The default: as long as the source, the points after its end left unmatched.
     succeeds(&[
         "transfer",
         p(&d),
         p(&w),
         "-o",
         p(&out),
-        "--extend-beats",
         "--report",
         p(&report),
     ]);
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-    let beats = r["beats"].as_array().unwrap().len();
-    let points = r["feature_points"].as_array().unwrap().len();
-    assert!(beats >= points && r["matches"].as_array().unwrap().len() == points);
+    assert_eq!(r["continuation"]["kind"], "none");
+    assert_eq!(r["output_frames"].as_u64(), Some(91), "3 s at 30 fps");
+    // The new options' errors name them.
+    for (opt, bad) in [
+        ("--length", "long"),
+        ("--match-cost", "area"),
+        ("--min-speed", "1.2"),
+        ("--max-speed", "0.5"),
+    ] {
+        let err = fails(&["transfer", p(&d), p(&w), "-o", p(&out), opt, bad]);
+        assert!(err.contains(&opt[2..]), "{opt} {bad}: {err}");
+    }
+}
+
+/// A 4 s walker onto a 12 s dance: looped to the end of the dance at a natural pace.
+#[test]
+fn a_short_cyclic_target_is_continued_to_the_end_of_the_source() {
+    let dir = scratch("continue");
+    let d = dancer(&dir, "12");
+    let w = walker(&dir, "4");
+    let (out, report) = (dir.join("o.bvh"), dir.join("r.json"));
+    succeeds(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--report",
+        p(&report),
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["output_frames"].as_u64(), Some(361));
+    assert_eq!(r["continuation"]["kind"], "loop");
+    assert_eq!(r["playback_speed"].as_array().unwrap().len(), 361);
+    assert!(
+        r["speed"]["inside"].as_f64().unwrap() >= 0.95,
+        "{}",
+        r["speed"]
+    );
+    succeeds(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--report",
+        p(&report),
+        "--length",
+        "7.5",
+    ]);
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(r["output_frames"].as_u64(), Some(226));
 }
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");

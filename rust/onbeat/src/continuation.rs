@@ -111,15 +111,18 @@ pub fn report(
     let end = (c.original_frames.saturating_sub(1)) as f64 / fps;
     // The first output frame showing target time `t` or later.
     let shown_at = |t: f64| target_times.iter().position(|&s| s >= t - 1e-9);
-    let beyond = shown_at(end + 0.5 / fps);
+    // A loop shows times past the target's end; a hold (the original target re-timed,
+    // its time map clamped at the end) reaches the end before the output's last frame.
+    let beyond = match c.continuation {
+        Continuation::Hold { .. } => shown_at(end).filter(|&k| k + 1 < target_times.len()),
+        _ => shown_at(end + 0.5 / fps),
+    };
     match (&c.continuation, beyond) {
         (Continuation::None, _) | (_, None) => ContinuationReport::none(),
         (Continuation::Hold { best_mismatch }, Some(k)) => ContinuationReport {
             kind: "hold",
             mismatch: *best_mismatch,
-            held_from: shown_at(end)
-                .map(|k| k as f64 / out_fps)
-                .or(Some(k as f64 / out_fps)),
+            held_from: Some(k as f64 / out_fps),
             ..ContinuationReport::none()
         },
         (Continuation::Loop(cycle), Some(_)) => {
