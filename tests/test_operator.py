@@ -6,10 +6,12 @@ from conftest import bpy, native_or_skip
 from helpers import bone_names, fcurve_snapshot, scene_with, transfer_checked, world_positions
 
 
+@pytest.mark.parametrize("length", ["TARGET", "SOURCE"])
 @pytest.mark.parametrize("target", ["131_01.bvh", "002_01.bvh"])
-def test_transfer_on_cmu(addon, target):
+def test_transfer_on_cmu(addon, target, length):
     nat = native_or_skip()
     src, tgt = scene_with(target=target)
+    bpy.context.scene.onbeat.length = length
     _, action, report, _ = transfer_checked(addon, tgt)
     start, end = report["output_range"]
     # The output's feature points, found again with the same weights, sit on the beats.
@@ -27,8 +29,16 @@ def test_transfer_on_cmu(addon, target):
         f"operator: read {t['read_s']:.3f} s, rust {t['rust_s']:.3f} s, write {t['write_s']:.3f} s "
         f"({report['output_frames']} output frames)"
     )
-    # Every re-found feature point within 1 analysis frame of its beat.
-    assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
+    if length == "TARGET":
+        # The target's own span: every re-found feature point within 1 analysis frame
+        # of its beat.
+        assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
+    else:
+        # Continued to the whole dance (looped, paced): measured 6 of 8 (131_01) and 22
+        # of 30 (002_01) within 1 frame, the others 2-3 frames off; issue 12's goal is
+        # 95 %, not reached yet. This keeps it from falling further.
+        within = np.mean(np.asarray(offsets) <= 1)
+        assert within >= 0.7 and max(offsets) <= 3, f"feature points off by {offsets}"
     # Markers for the beats, on the source's timeline.
     names = {m.name for m in bpy.context.scene.timeline_markers}
     assert names == set(report["markers"]) and len(names) == len(report["beats"])
