@@ -617,7 +617,7 @@ pub fn retime_to(
     let map = TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
     if let Some(d) = duration {
         let frames = d * options.output_fps().max(r);
-        if !(frames <= onbeat_motion::MAX_FRAMES as f64) {
+        if frames.is_nan() || frames > onbeat_motion::MAX_FRAMES as f64 {
             return Err(Error::option(
                 "length",
                 format!(
