@@ -11,7 +11,10 @@ from helpers import bone_names, fcurve_snapshot, scene_with, transfer_checked, w
 def test_transfer_on_cmu(addon, target, length):
     nat = native_or_skip()
     src, tgt = scene_with(target=target)
-    bpy.context.scene.onbeat.length = length
+    p = bpy.context.scene.onbeat
+    p.length = length
+    # The target's own span is the paper's output, matched by the paper's cost.
+    p.match_cost = "DISTANCE" if length == "TARGET" else "PACE"
     _, action, report, _ = transfer_checked(addon, tgt)
     start, end = report["output_range"]
     # The output's feature points, found again with the same weights, sit on the beats.

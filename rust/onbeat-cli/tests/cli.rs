@@ -270,7 +270,8 @@ fn too_few_beats_fails_unless_extended() {
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
     assert_eq!(r["continuation"]["kind"], "none");
-    assert_eq!(r["output_frames"].as_u64(), Some(91), "3 s at 30 fps");
+    // As many frames as the source (a 3 s sample: 90 frames at 30 fps).
+    assert_eq!(r["output_frames"].as_u64(), Some(90), "3 s at 30 fps");
     // The new options' errors name them.
     for (opt, bad) in [
         ("--length", "long"),
@@ -301,9 +302,10 @@ fn a_short_cyclic_target_is_continued_to_the_end_of_the_source() {
     ]);
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-    assert_eq!(r["output_frames"].as_u64(), Some(361));
+    // As many frames as the source (the 12 s dancer: 360 frames at 30 fps).
+    assert_eq!(r["output_frames"].as_u64(), Some(360));
     assert_eq!(r["continuation"]["kind"], "loop");
-    assert_eq!(r["playback_speed"].as_array().unwrap().len(), 361);
+    assert_eq!(r["playback_speed"].as_array().unwrap().len(), 360);
     assert!(
         r["speed"]["inside"].as_f64().unwrap() >= 0.95,
         "{}",
