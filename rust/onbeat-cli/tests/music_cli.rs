@@ -194,10 +194,13 @@ fn beats_files_grids_and_the_beat_edits() {
         );
     }
     assert!((g["tempo_bpm"].as_f64().unwrap() - 45.0).abs() < 1e-6);
-    assert!(times.last().unwrap() > &6.0);
-    // The grid goes on (exactly, by its period) for every key moment of the walk.
+    // The grid spans the output (a grid has no end: `--length source` is the target's
+    // length), its beats clipped to it, one period apart.
+    let end = g["output_seconds"].as_f64().unwrap();
+    assert!(times.last().unwrap() <= &(end + 1e-9));
+    assert!(times.last().unwrap() + 4.0 / 3.0 > end);
     let beats = ints(&g["beats"]);
-    assert!(beats.len() >= ints(&g["feature_points"]).len());
+    assert!(beats.len() >= g["matches"].as_array().unwrap().len() && beats.len() >= 3);
     for w in beats.windows(2) {
         assert!((w[1] - w[0] - 40).abs() <= 1, "{beats:?}");
     }
