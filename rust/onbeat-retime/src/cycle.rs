@@ -104,7 +104,9 @@ fn pose_positions(motion: &Motion, heading: &Heading) -> JointPositions {
     m.positions()
 }
 
-fn rms(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
+/// Root mean square distance between two poses' joint positions (the loop search's pose
+/// mismatch; also the facade's seam measure).
+pub fn rms(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
     (a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).norm_squared())

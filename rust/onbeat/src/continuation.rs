@@ -4,8 +4,8 @@
 //! non-cyclic one. The report says which, where the loop joins are shown in the output
 //! and how large the seams are against the target's own largest frame-to-frame change.
 
-use nalgebra::Vector3;
 use onbeat_motion::{JointPositions, Motion};
+use onbeat_retime::cycle::rms;
 use onbeat_retime::{continue_motion, Continuation, Continued, CycleParams};
 use serde::Serialize;
 
@@ -144,15 +144,6 @@ pub fn report(
             }
         }
     }
-}
-
-fn rms(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
-    (a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).norm_squared())
-        .sum::<f64>()
-        / a.len().max(1) as f64)
-        .sqrt()
 }
 
 /// Step from frame `i` to `i + 1`, per second.
