@@ -54,16 +54,32 @@ def test_addon_and_cli_agree(addon, tmp_path):
     assert len(ours["matches"]) == len(cli_report["matches"])
     assert np.max(np.abs(np.subtract(ours["matches"], cli_report["matches"]))) <= 1
 
+    # Same continuation: the output covers the salsa (19.9 s) by looping the 8.3 s walk.
+    # The CLI reads the walk at its 120 fps, the add-on samples its action at the scene's
+    # 60 fps, so a loop point may move by one 60 fps frame, and each loop may be a frame
+    # longer or shorter: join k within k + 1 frames.
+    frame = 1.0 / ours["output_fps"]
+    mine, theirs = ours["continuation"], cli_report["continuation"]
+    assert mine["kind"] == theirs["kind"] == "loop"
+    assert ours["output_seconds"] == pytest.approx(cli_report["output_seconds"], abs=frame)
+    for key in ("loop_start", "loop_end"):
+        assert abs(mine[key] - theirs[key]) <= frame + 1e-9, key
+    assert len(mine["joins"]) == len(theirs["joins"]) > 0
+    for k, (a, b) in enumerate(zip(mine["joins"], theirs["joins"], strict=True)):
+        assert abs(a - b) <= (k + 1) * frame + 1e-9, (k, a, b)
+
     # Same motion: the CLI's BVH, imported by the same importer, against our action,
-    # compared in world space at the CLI's output times.
+    # compared in world space at the CLI's output times, up to the first loop join (after
+    # it the two may be a loop-point frame apart, checked above).
     start, end = ours["output_range"]
+    end = min(end, start + int(min(mine["joins"][0], theirs["joins"][0]) / frame))
     a_pos, _ = world_positions(tgt, tgt.animation_data.action, range(start, end + 1))
     bpy.ops.import_anim.bvh(filepath=str(out_bvh), use_fps_scale=True)
     other = bpy.context.object
     o_start, o_end = (int(round(f)) for f in other.animation_data.action.frame_range)
     b_pos, _ = world_positions(other, other.animation_data.action, range(o_start, o_end + 1))
-    n = min(len(a_pos), len(b_pos))
-    assert n > 0.9 * max(len(a_pos), len(b_pos))
+    n = len(a_pos)
+    assert len(b_pos) >= n > 0.4 * len(b_pos)
     height = np.ptp(a_pos[..., 2])
     err = np.linalg.norm(a_pos[:n] - b_pos[:n], axis=-1)
     print(

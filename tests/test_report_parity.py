@@ -62,13 +62,16 @@ def assert_same_value(key, a, b):
 # gpdm: GPDM training amplifies rounding-level input differences into another local
 # optimum, so this case needs the binding's target motion to be the loader's bit for bit
 # (it was not: the quaternions were normalised again, moving their last bits).
-@pytest.mark.parametrize("method", ["warp", "gpdm"])
-def test_binding_result_is_the_cli_report(tmp_path, method):
+# length "target": the paper's span, where a short source's beats are extended by its period
+# (--extend-beats), so `beats` differs from `source_beats`. length "source" (the default):
+# the walker is cut or continued to the dancer's length, its own report fields compared.
+@pytest.mark.parametrize(
+    ("method", "length"), [("warp", "target"), ("gpdm", "target"), ("warp", "source")]
+)
+def test_binding_result_is_the_cli_report(tmp_path, method, length):
     nat = native_or_skip()
     dancer, walker = tmp_path / "dancer.bvh", tmp_path / "walker.bvh"
-    # A short source: fewer beats than the walker has feature points, so the beats are
-    # extended by the source's period (--extend-beats) and `beats` differs from
-    # `source_beats`.
+    # A short source: fewer beats than the walker has feature points.
     run("sample", "dancer", "-o", dancer, "--bpm", "100", "--seconds", "5", "--seed", "2")
     run("sample", "walker", "-o", walker, "--seconds", "10", "--seed", "2")
     report = tmp_path / "report.json"
@@ -81,14 +84,20 @@ def test_binding_result_is_the_cli_report(tmp_path, method):
         "--extend-beats",
         "--method",
         method,
+        "--length",
+        length,
         "--report",
         report,
     )
     theirs = json.loads(report.read_text())
-    ours = binding_transfer(nat, dancer, walker, extend_beats=True, method=method)
+    ours = binding_transfer(nat, dancer, walker, extend_beats=True, method=method, length=length)
 
     assert set(ours) - CHANNELS == set(theirs)
-    assert len(theirs["beats"]) > len(theirs["source_beats"]), "the beats were not extended"
+    assert theirs["length"] == length
+    if length == "target":
+        assert len(theirs["beats"]) > len(theirs["source_beats"]), "the beats were not extended"
+    else:
+        assert theirs["output_seconds"] == pytest.approx(theirs["source_seconds"], abs=0.05)
     for key in set(theirs) - NAMES_AND_TIMES:
         assert_same_value(key, ours[key], theirs[key])
     # The binding times the stages it runs; the CLI adds its loading and writing.
