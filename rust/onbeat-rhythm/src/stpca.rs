@@ -2,10 +2,14 @@
 //!
 //! The motion is cut into windows of `W` frames with 50 % overlap. In each window the 3J-dim
 //! pose vectors are centred on the window mean and projected on their first principal
-//! direction. The first principal direction is taken from the `W x W` Gram matrix
-//! `X X^T` (W = 60 is smaller than 3J for any real skeleton, so this is the cheaper
-//! eigenproblem): its top eigenvector `u` with eigenvalue `s^2` gives the coefficient
-//! curve `C = s u` and the direction `B = X^T u / s`.
+//! direction, taken from the smaller of two eigenproblems with the same top eigenvalue
+//! `s^2`: the `W x W` Gram matrix `X X^T` (top eigenvector `u`: the coefficient curve
+//! `C = s u`, the direction `B = X^T u / s`) when the window is shorter than the pose vector
+//! (2 s at 30 fps is 60 frames, fewer than 3J for a real skeleton), else the `3J x 3J`
+//! covariance `X^T X` (top eigenvector `B`, `C = X B`). An eigenproblem costs the cube of
+//! its size: at 120 fps the window is 240 frames, and its 240 x 240 Gram matrix made the
+//! analysis of a 3-minute clip of two joints take 20 s (a fuzz finding), where their
+//! 6 x 6 covariance takes milliseconds.
 //!
 //! Consecutive directions are kept consistent (`B_k . B_{k-1} >= 0`, else both `B_k` and
 //! `C_k` are negated), and the curves are joined by overlap-add with a Hann cross-fade
@@ -82,6 +86,16 @@ fn hann_weight(n: usize, window: usize, first: bool, last: bool) -> f64 {
 /// First principal component of one window: the coefficient curve (length `window`) and
 /// the unit direction (length `dim`). A window without motion gives zeros.
 fn first_component(block: &[f64], dim: usize, window: usize) -> (Vec<f64>, DVector<f64>) {
+    first_component_by(block, dim, window, dim < window)
+}
+
+/// [`first_component`] from the covariance (`by_covariance`) or from the Gram matrix.
+fn first_component_by(
+    block: &[f64],
+    dim: usize,
+    window: usize,
+    by_covariance: bool,
+) -> (Vec<f64>, DVector<f64>) {
     let mut mean = vec![0.0; dim];
     for row in block.chunks(dim) {
         for (m, v) in mean.iter_mut().zip(row) {
@@ -90,24 +104,40 @@ fn first_component(block: &[f64], dim: usize, window: usize) -> (Vec<f64>, DVect
     }
     mean.iter_mut().for_each(|m| *m /= window as f64);
     let x = DMatrix::from_fn(window, dim, |i, j| block[i * dim + j] - mean[j]);
-    let gram = &x * x.transpose();
-    let eig = SymmetricEigen::new(gram);
+    let (lambda, top) = if by_covariance {
+        top_eigenpair(x.transpose() * &x)
+    } else {
+        top_eigenpair(&x * x.transpose())
+    };
+    // Relative threshold: rounding noise of a still pose is not a movement.
+    let energy: f64 = block.iter().map(|v| v * v).sum();
+    if lambda <= 1e-20 * energy.max(1e-300) {
+        return (vec![0.0; window], DVector::zeros(dim));
+    }
+    if by_covariance {
+        let coeffs = (&x * &top).iter().copied().collect();
+        (coeffs, top)
+    } else {
+        let s = lambda.sqrt();
+        let dir = x.transpose() * &top / s;
+        let coeffs = (top * s).iter().copied().collect();
+        (coeffs, dir)
+    }
+}
+
+/// The largest eigenvalue of a symmetric matrix and its unit eigenvector.
+fn top_eigenpair(m: DMatrix<f64>) -> (f64, DVector<f64>) {
+    if m.is_empty() {
+        return (0.0, DVector::zeros(m.nrows()));
+    }
+    let eig = SymmetricEigen::new(m);
     let (best, &lambda) = eig
         .eigenvalues
         .iter()
         .enumerate()
         .max_by(|a, b| a.1.total_cmp(b.1))
         .unwrap_or((0, &0.0));
-    // Relative threshold: rounding noise of a still pose is not a movement.
-    let energy: f64 = block.iter().map(|v| v * v).sum();
-    if lambda <= 1e-20 * energy.max(1e-300) {
-        return (vec![0.0; window], DVector::zeros(dim));
-    }
-    let s = lambda.sqrt();
-    let u = eig.eigenvectors.column(best).into_owned();
-    let dir = x.transpose() * &u / s;
-    let coeffs = (u * s).iter().copied().collect();
-    (coeffs, dir)
+    (lambda, eig.eigenvectors.column(best).into_owned())
 }
 
 #[cfg(test)]
@@ -194,5 +224,23 @@ mod tests {
                 w[1].frame
             );
         }
+    }
+
+    #[test]
+    fn covariance_and_gram_give_the_same_component() {
+        // A window of 12 frames of 2 joints: both eigenproblems are possible; the curve
+        // and direction agree up to their joint sign.
+        let (dim, window) = (6, 12);
+        let block: Vec<f64> = (0..window * dim)
+            .map(|k| ((k / dim) as f64 * 0.4 + (k % dim) as f64).sin() * (1.0 + (k % dim) as f64))
+            .collect();
+        let (c1, d1) = first_component_by(&block, dim, window, true);
+        let (c2, d2) = first_component_by(&block, dim, window, false);
+        let sign = d1.dot(&d2).signum();
+        assert!((d1.dot(&d2).abs() - 1.0).abs() < 1e-9);
+        for (a, b) in c1.iter().zip(&c2) {
+            assert!((a - sign * b).abs() < 1e-9 * c1.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        }
+        assert!(c1.iter().any(|v| v.abs() > 1e-3));
     }
 }
