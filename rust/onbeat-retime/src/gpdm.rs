@@ -174,6 +174,18 @@ pub enum GpdmPoses {
     Mean,
 }
 
+/// The share of the re-timing's progress bar given to training; the rest is the segment
+/// sampling, reported segment by segment. Training is bounded by [`TRAINING_FRAMES`] while
+/// sampling grows with the output: 60_10 onto 131_01 at 60 fps (a 19.9 s output) trained
+/// in 0.29 s and sampled in 16 s, so with the old 85 % share the bar stood still for 98 %
+/// of the time.
+pub(crate) const TRAINING_SHARE: f64 = 0.1;
+
+/// The progress of the re-timing after segment `s` of `segments` is sampled.
+pub(crate) fn sampling_progress(s: usize, segments: usize) -> f64 {
+    TRAINING_SHARE + (1.0 - TRAINING_SHARE) * s as f64 / segments.max(1) as f64
+}
+
 /// Default [`GpdmRetimeParams::training_frames`]: measured on the development pairs
 /// (`examples/gpdm_quality.rs`), see the crate README.
 pub const TRAINING_FRAMES: usize = 200;
@@ -321,7 +333,7 @@ pub fn retime_gpdm(
     for (k, s) in scales.iter().enumerate() {
         y.column_mut(k).unscale_mut(*s);
     }
-    let gpdm = onbeat_progress::span("GPDM training", 0.0, 0.85, || model.fit(&y))?;
+    let gpdm = onbeat_progress::span("GPDM training", 0.0, TRAINING_SHARE, || model.fit(&y))?;
     let learned = Learned {
         at_r,
         encoding,

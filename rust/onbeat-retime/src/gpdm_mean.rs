@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use onbeat_gpdm::{GpdmError, SegmentSampler, ValidSegmentSampler};
 use onbeat_motion::Motion;
 
-use crate::gpdm::{segment_keys, Learned};
+use crate::gpdm::{sampling_progress, segment_keys, Learned};
 use crate::{Column, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed, TimeMap};
 
 /// [`crate::retime_gpdm`] with [`crate::GpdmPoses::Mean`].
@@ -51,10 +51,7 @@ pub(crate) fn retime(
         if onbeat_progress::cancelled() {
             return Err(GpdmError::Cancelled.into());
         }
-        onbeat_progress::report(
-            "GPDM sampling",
-            0.85 + 0.15 * s as f64 / (keys.len() - 1) as f64,
-        );
+        onbeat_progress::report("GPDM sampling", sampling_progress(s, keys.len() - 1));
         let ((t0, f0), (t1, f1)) = (w[0], w[1]);
         let n = f1 - f0 + 1;
         if t1 > t0 {

@@ -24,7 +24,7 @@ use nalgebra::DMatrix;
 use onbeat_gpdm::{Gpdm, GpdmError, SegmentSampler, ValidSegmentSampler};
 use onbeat_motion::{Motion, Pose};
 
-use crate::gpdm::{segment_keys, Learned};
+use crate::gpdm::{sampling_progress, segment_keys, Learned};
 use crate::{
     warp_motion, Column, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed, Heading, TimeMap,
     WarpParams,
@@ -124,10 +124,7 @@ fn latent_offsets(
         if onbeat_progress::cancelled() {
             return Err(GpdmError::Cancelled);
         }
-        onbeat_progress::report(
-            "GPDM sampling",
-            0.85 + 0.15 * s as f64 / (keys.len() - 1) as f64,
-        );
+        onbeat_progress::report("GPDM sampling", sampling_progress(s, keys.len() - 1));
         let (f0, f1) = (w[0].1, w[1].1);
         let n = f1 - f0 + 1;
         let times = &shown[f0..=f1];
