@@ -281,11 +281,4 @@ class ANIM_OT_onbeat_show(bpy.types.Operator):
 classes = (ANIM_OT_onbeat_transfer, ANIM_OT_onbeat_clear_markers, ANIM_OT_onbeat_show)
 
 
-def register():
-    for c in classes:
-        bpy.utils.register_class(c)
-
-
-def unregister():
-    for c in reversed(classes):
-        bpy.utils.unregister_class(c)
+register, unregister = bpy.utils.register_classes_factory(classes)

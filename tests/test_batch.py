@@ -11,29 +11,32 @@ from conftest import CMU, ROOT, bpy, native_or_skip
 BATCH = ROOT / "scripts" / "onbeat_batch.py"
 
 
-def test_batch_from_bvh(tmp_path):
-    native_or_skip()
-    out, bvh, rep = tmp_path / "r.blend", tmp_path / "r.bvh", tmp_path / "r.json"
-    res = subprocess.run(
-        [
-            sys.executable,
-            str(BATCH),
-            "--source-bvh",
-            str(CMU / "60_10_scaled.bvh"),
-            "--source-fps",
-            "60",
-            "--target-bvh",
-            str(CMU / "002_01.bvh"),
-            "--out",
-            str(out),
-            "--export-bvh",
-            str(bvh),
-            "--report",
-            str(rep),
-        ],
+def batch(*args):
+    """scripts/onbeat_batch.py run by this Python (the bpy module) with ``args``."""
+    return subprocess.run(
+        [sys.executable, str(BATCH), *map(str, args)],
         capture_output=True,
         text=True,
         timeout=600,
+    )
+
+
+def test_batch_from_bvh(tmp_path):
+    native_or_skip()
+    out, bvh, rep = tmp_path / "r.blend", tmp_path / "r.bvh", tmp_path / "r.json"
+    res = batch(
+        "--source-bvh",
+        CMU / "60_10_scaled.bvh",
+        "--source-fps",
+        "60",
+        "--target-bvh",
+        CMU / "002_01.bvh",
+        "--out",
+        out,
+        "--export-bvh",
+        bvh,
+        "--report",
+        rep,
     )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     assert out.stat().st_size > 0 and bvh.stat().st_size > 0
@@ -45,20 +48,13 @@ def test_batch_from_bvh(tmp_path):
 
 
 def test_batch_fails_clearly(tmp_path):
-    res = subprocess.run(
-        [
-            sys.executable,
-            str(BATCH),
-            "--source-bvh",
-            str(tmp_path / "missing.bvh"),
-            "--target-bvh",
-            str(CMU / "002_01.bvh"),
-            "--out",
-            str(tmp_path / "r.blend"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
+    res = batch(
+        "--source-bvh",
+        tmp_path / "missing.bvh",
+        "--target-bvh",
+        CMU / "002_01.bvh",
+        "--out",
+        tmp_path / "r.blend",
     )
     assert res.returncode == 1
     assert "missing.bvh: no such file" in res.stderr
@@ -72,13 +68,21 @@ def test_batch_length_and_pace(tmp_path):
     walker = tmp_path / "walker.bvh"
     nat.sample("walker", str(walker), seconds=6.0)
     out, rep = tmp_path / "r.blend", tmp_path / "r.json"
-    base = [sys.executable, str(BATCH), "--bpm", "100", "--target-bvh", str(walker)]
-    res = subprocess.run(
-        [*base, "--length", "450", "--match-cost", "pace", "--min-speed", "0.8"]
-        + ["--max-speed", "1.25", "--out", str(out), "--report", str(rep)],
-        capture_output=True,
-        text=True,
-        timeout=600,
+    base = ["--bpm", "100", "--target-bvh", walker]
+    res = batch(
+        *base,
+        "--length",
+        "450",
+        "--match-cost",
+        "pace",
+        "--min-speed",
+        "0.8",
+        "--max-speed",
+        "1.25",
+        "--out",
+        out,
+        "--report",
+        rep,
     )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     report = json.loads(rep.read_text())
@@ -86,12 +90,7 @@ def test_batch_length_and_pace(tmp_path):
     assert report["output_frames"] == 450
     assert report["speed"]["min_speed"] == 0.8 and report["speed"]["max_speed"] == 1.25
     assert report["match_cost"] == "pace"
-    bad = subprocess.run(
-        [*base, "--length", "forever", "--out", str(tmp_path / "bad.blend")],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
+    bad = batch(*base, "--length", "forever", "--out", tmp_path / "bad.blend")
     assert bad.returncode == 1 and "--length 'forever'" in bad.stderr
     assert not (tmp_path / "bad.blend").exists()
 
@@ -118,45 +117,24 @@ def test_batch_on_objects_of_a_blend(tmp_path):
         == 0
     )
     out, rep = tmp_path / "r.blend", tmp_path / "r.json"
-    res = subprocess.run(
-        [
-            sys.executable,
-            str(BATCH),
-            "--blend",
-            str(scene),
-            "--source",
-            "60_10_scaled",
-            "--target",
-            "002_01:002_01",
-            "--out",
-            str(out),
-            "--report",
-            str(rep),
-            "--no-markers",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
+    res = batch(
+        "--blend",
+        scene,
+        "--source",
+        "60_10_scaled",
+        "--target",
+        "002_01:002_01",
+        "--out",
+        out,
+        "--report",
+        rep,
+        "--no-markers",
     )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
     report = json.loads(rep.read_text())
     assert report["action"] == "002_01.onbeat" and report["target"]["action"] == "002_01"
-    res = subprocess.run(
-        [
-            sys.executable,
-            str(BATCH),
-            "--blend",
-            str(scene),
-            "--source",
-            "nobody",
-            "--target",
-            "002_01",
-            "--out",
-            str(tmp_path / "x.blend"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
+    res = batch(
+        "--blend", scene, "--source", "nobody", "--target", "002_01", "--out", tmp_path / "x.blend"
     )
     assert res.returncode == 1 and "no object 'nobody'" in res.stderr
 

@@ -59,8 +59,9 @@ def test_music_beats_errors_name_the_file(files):
         nat.music_beats(str(files["song"]), tempo_range=(200.0, 100.0))
 
 
-def test_transfer_takes_each_kind_of_source(files):
-    nat = native_or_skip()
+def _walker_target(nat, files):
+    """The sample walker as transfer's target: its (positions, rotations, translations)
+    and the keywords that describe it."""
     m = nat.load_motion(str(files["walker"]))
     common = dict(
         target_fps=m["fps"],
@@ -72,7 +73,12 @@ def test_transfer_takes_each_kind_of_source(files):
         up=m["up"],
         motion_up=m["up"],
     )
-    args = (m["positions"], m["rotations"], m["translations"])
+    return (m["positions"], m["rotations"], m["translations"]), common
+
+
+def test_transfer_takes_each_kind_of_source(files):
+    nat = native_or_skip()
+    args, common = _walker_target(nat, files)
     music = nat.transfer(None, *args, source_music=str(files["song"]), **common)
     assert music["kind"] == "music"
     assert _fmeasure(np.asarray(music["beat_times"]), files["truth"]) >= 0.95
@@ -93,20 +99,13 @@ def test_transfer_takes_each_kind_of_source(files):
 
 def test_transfer_source_errors_are_typed(files):
     nat = native_or_skip()
-    m = nat.load_motion(str(files["walker"]))
-    common = dict(
-        target_fps=m["fps"],
-        joint_names=m["joint_names"],
-        parents=m["parents"],
-        offsets=m["offsets"],
-    )
-    args = (m["positions"], m["rotations"], m["translations"])
+    args, common = _walker_target(nat, files)
     with pytest.raises(nat.OnbeatError, match="exactly one source"):
         nat.transfer(None, *args, **common)
     with pytest.raises(nat.OnbeatError, match="exactly one source"):
         nat.transfer(None, *args, source_bpm=120.0, source_beats=[0.5, 1.0], **common)
     with pytest.raises(nat.OnbeatError, match="source_fps"):
-        nat.transfer(m["positions"], *args, **common)
+        nat.transfer(args[0], *args, **common)
     with pytest.raises(nat.OnbeatError, match="beat 1"):
         nat.transfer(None, *args, source_beats=[1.0, 0.5, 2.0], **common)
     with pytest.raises(nat.OnbeatError, match="finite"):

@@ -191,33 +191,14 @@ def test_retime_keys_moves_keys_and_names_bad_ones(nat):
     halved, values kept; an unsorted key is named with its curve and index."""
     co = np.array([[1.0, 0.0], [13.0, 1.0], [25.0, -1.0]])
     left, right = co - [4.0, 0.0], co + [4.0, 0.0]
-    out = nat.retime_keys(
-        co,
-        left,
-        right,
-        [2, 2, 2],
-        time_map=np.arange(61) / 12.0,
-        fps=24.0,
-        target_start=1.0,
-        output_start=10.0,
-        curve="loc[0]",
-    )
+    timing = dict(time_map=np.arange(61) / 12.0, fps=24.0, target_start=1.0, output_start=10.0)
+    out = nat.retime_keys(co, left, right, [2, 2, 2], **timing, curve="loc[0]")
     assert out["added_count"] == 0 and out["origin"] == [0, 1, 2]
     assert np.allclose(out["co"], [[10.0, 0.0], [16.0, 1.0], [22.0, -1.0]])
     assert np.allclose(out["co"][:, 0] - out["left"][:, 0], 2.0)
     co[2, 0] = 5.0
     with pytest.raises(nat.OnbeatError, match=r"loc\[0\]: key 2"):
-        nat.retime_keys(
-            co,
-            left,
-            right,
-            [2, 2, 2],
-            time_map=np.arange(61) / 12.0,
-            fps=24.0,
-            target_start=1.0,
-            output_start=10.0,
-            curve="loc[0]",
-        )
+        nat.retime_keys(co, left, right, [2, 2, 2], **timing, curve="loc[0]")
 
 
 def test_progress_is_a_thread_safe_cancel_switch(nat):
