@@ -232,24 +232,31 @@ impl Gpdm {
         let dk = &self.model.kernel_dynamics;
         let mut mu = vec![0.0; q];
         let mut jac = DMatrix::zeros(q, q);
+        // The sampler calls this at every leapfrog step of every frame (67 % of a GPDM
+        // transfer's time): the kernel's gradient is computed once per training point and
+        // coordinate, not once per output coordinate as well (same values, same order of
+        // accumulation, so the same bits).
+        let mut xi = vec![0.0; q];
+        let mut dk_dx = vec![0.0; q];
         for i in 0..m {
             let mut sq = 0.0;
             let mut dot = 0.0;
             for (c, xc) in x.iter().enumerate().take(q) {
-                let xi = self.latent[(i, c)];
-                sq += (xc - xi).powi(2);
-                dot += xc * xi;
+                xi[c] = self.latent[(i, c)];
+                sq += (xc - xi[c]).powi(2);
+                dot += xc * xi[c];
             }
             let e = dk.amplitude * crate::kernels::flushed_exp(-0.5 * dk.inverse_width * sq);
             let k = dk.linear * dot + e;
+            for c in 0..q {
+                // d k_i / d x_c = linear x_i,c - gamma e_i (x_c - x_i,c).
+                dk_dx[c] = dk.linear * xi[c] - dk.inverse_width * e * (x[c] - xi[c]);
+            }
             for a in 0..q {
                 let b = self.dyn_b[(i, a)];
                 mu[a] += b * k;
                 for c in 0..q {
-                    // d k_i / d x_c = linear x_i,c - gamma e_i (x_c - x_i,c).
-                    let dk_dc = dk.linear * self.latent[(i, c)]
-                        - dk.inverse_width * e * (x[c] - self.latent[(i, c)]);
-                    jac[(a, c)] += b * dk_dc;
+                    jac[(a, c)] += b * dk_dx[c];
                 }
             }
         }
