@@ -112,9 +112,11 @@ pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
 /// at 0.9 of the new Nyquist frequency (Blackman window, 8 zero crossings each side).
 ///
 /// Computed in polyphase form: the input is split into its `d` phases (every d-th
-/// sample) and each output block accumulates `taps` scaled, contiguous runs of a phase
-/// (`out[j] += tap * phase[j + q]`), a loop that the compiler vectorises, where one dot
-/// product per output sample spends most of its time on the horizontal sum.
+/// sample), so that tap `i = q d + p` multiplies a contiguous run of phase `p`
+/// (`out[j] += tap * phase_p[j + q]`), and 16 outputs at a time are summed in
+/// registers over all taps: a loop the compiler vectorises, where one dot product per
+/// output sample spends most of its time on the horizontal sum (and a pass per tap over
+/// a block of outputs, the previous form, on loads and stores).
 pub(crate) fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
     let d = (rate / 16000.0).floor().max(1.0) as usize;
     let d = if rate > 32000.0 { d.max(2) } else { 1 };
@@ -144,28 +146,41 @@ pub(crate) fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
     let per_phase = out_len + taps.len().div_ceil(d) + 1;
     let phases: Vec<Vec<f32>> = (0..d)
         .map(|p| {
-            (0..per_phase)
-                .map(|m| {
-                    let s = (m * d + p) as isize - half as isize;
-                    if s >= 0 && (s as usize) < n {
-                        x[s as usize]
-                    } else {
-                        0.0
-                    }
-                })
-                .collect()
+            // phase_p[m] = x[m d + p - half] where that index is inside x, else 0.
+            let mut v = vec![0.0f32; per_phase];
+            let first = (half.saturating_sub(p)).div_ceil(d);
+            let s0 = first * d + p - half;
+            for (o, s) in v[first..].iter_mut().zip(x[s0.min(n)..].iter().step_by(d)) {
+                *o = *s;
+            }
+            v
         })
         .collect();
-    const BLOCK: usize = 2048;
+    // Outputs in groups of LANES, each group's sums kept in registers over all taps,
+    // accumulated in tap order from 0 (the order of a plain loop over the taps, so the
+    // result is the same to the bit; one load per multiply-add).
+    const LANES: usize = 16;
     let mut out = vec![0.0f32; out_len];
-    for (b, block) in out.chunks_mut(BLOCK).enumerate() {
-        let j0 = b * BLOCK;
+    let mut groups = out.chunks_exact_mut(LANES);
+    for (g, group) in groups.by_ref().enumerate() {
+        let j0 = g * LANES;
+        let mut acc = [0.0f32; LANES];
         for (i, &tap) in taps.iter().enumerate() {
             let (q, p) = (i / d, i % d);
-            let src = &phases[p][j0 + q..j0 + q + block.len()];
-            for (o, s) in block.iter_mut().zip(src) {
-                *o += tap * s;
+            let src: &[f32; LANES] = phases[p][j0 + q..j0 + q + LANES]
+                .try_into()
+                .expect("a slice of LANES");
+            for k in 0..LANES {
+                acc[k] += tap * src[k];
             }
+        }
+        group.copy_from_slice(&acc);
+    }
+    let j0 = out_len - out_len % LANES;
+    for (jj, o) in groups.into_remainder().iter_mut().enumerate() {
+        let j = j0 + jj;
+        for (i, &tap) in taps.iter().enumerate() {
+            *o += tap * phases[i % d][j + i / d];
         }
     }
     (out, rate / d as f64)
