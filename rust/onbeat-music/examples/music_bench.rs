@@ -1,5 +1,19 @@
 //! Speed of each analysis stage and of decoding, on a synthesized 3.5-minute song:
-//! `cargo run --release -p onbeat-music [--features mp3] --example music_bench [RATE]`.
+//! `cargo run --release -p onbeat-music [--features mp3] --example music_bench [RATE]
+//! [--mp3 PATH] [--librosa-ms MS]`.
+//!
+//! `--mp3 PATH` keeps the song's MP3 (lame, 192 kbit/s) at PATH, for timing librosa on
+//! the same file (scripts/music-measure does); `--librosa-ms MS` is librosa's `load` +
+//! `beat_track` time on it, and the bench prints its ratio to onbeat's decode + analysis
+//! (the issue asks for at most 1/3).
+//!
+//! Measured (session 6, load average 4.5-5.2 on the 2 shared cores, so wall time is about
+//! twice the CPU time; `scripts/music-measure /work/venvs-librosa /tmp/onbeat-music-eval`,
+//! librosa 0.11.0): whole analysis 253 ms CPU (831x real time), 510 ms wall; the stages
+//! decimation 105 ms, STFT + mel + log 78 ms, local tempo 16 ms, global tempo 6 ms, DP
+//! and local score 8 ms. MP3 decode 512 ms CPU; decode + analysis 849 ms CPU / 1695 ms
+//! wall against librosa's 1432 ms CPU / 2383 ms wall: a ratio of 0.59 (CPU) / 0.71 (wall),
+//! short of the 1/3 asked, and the 1000x short too (see issue 10).
 //!
 //! Each stage is timed alone, `REPS` times; the figures are the fastest run's CPU time
 //! of this thread (from /proc/thread-self/schedstat, in nanoseconds: on a shared machine
@@ -57,10 +71,23 @@ fn add(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
 }
 
 fn main() {
-    let rate: u32 = std::env::args()
-        .nth(1)
-        .map(|a| a.parse().expect("RATE: a sample rate in Hz"))
-        .unwrap_or(44100);
+    let mut rate: u32 = 44100;
+    let mut keep_mp3: Option<std::path::PathBuf> = None;
+    let mut librosa_ms: Option<f64> = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--mp3" => keep_mp3 = Some(args.next().expect("--mp3 PATH").into()),
+            "--librosa-ms" => {
+                librosa_ms = Some(
+                    args.next()
+                        .and_then(|v| v.parse().ok())
+                        .expect("--librosa-ms MS: milliseconds"),
+                )
+            }
+            _ => rate = a.parse().expect("RATE: a sample rate in Hz"),
+        }
+    }
     let beats = common::synth::beats_from_tempo(0.5, SECONDS - 0.5, |_| 118.0);
     let st = common::synth::Style {
         meter: 4,
@@ -118,6 +145,16 @@ fn main() {
             decode_row("decode MP3 (192 kbit/s)", &mp3);
             let (t, _) = best(|| p.analyze_file(&mp3).unwrap());
             row("MP3 decode + analysis", t, SECONDS);
+            if let Some(ms) = librosa_ms {
+                println!(
+                    "librosa load + beat_track (wall, warm) {ms:.1} ms: onbeat's wall time is {:.3} of it (the issue asks <= 0.333)",
+                    1000.0 * t.1 / ms
+                );
+            }
+            if let Some(keep) = &keep_mp3 {
+                std::fs::copy(&mp3, keep).expect("--mp3 PATH: writable");
+                println!("MP3 kept at {}", keep.display());
+            }
         } else {
             println!("decode MP3: skipped (build with --features mp3)");
         }
