@@ -15,6 +15,15 @@
 //! - `((u_0 - v_0) / L)^2` for the first pair, `L` the target's mean feature spacing (how
 //!   many steps the start is shifted: without it the cost would not care where the target
 //!   starts);
+//! - the lead-in as a segment of its own: when the first beat comes later than the first
+//!   point (`u_0 > v_0`) the time map plays the target's first `v_0` frames over `u_0`
+//!   output frames, at speed `s_0 = v_0 / u_0 < 1` (else at its own speed, `s_0 = 1`).
+//!   `s_0` pays the speed cost and is the previous speed of the first segment's change
+//!   term. Without it a target that starts standing (CMU 131_01: its first point 17
+//!   frames in) was matched with a lead-in at 0.21x followed by a step at 1.27x, and the
+//!   output's feature curve, nearly flat over the slow lead-in, showed the first point
+//!   2-3 frames before its beat. It is a cost, not a bound: a lead-in slower than
+//!   `min_speed` must stay possible when no beat comes early enough;
 //! - with an output end `E` (the output must cover the source), trailing feature points
 //!   may be left unmatched (they fall after the music), each one that would still show
 //!   before `E` at the target's own speed costing `drop_weight`.
@@ -141,6 +150,22 @@ fn lead_cost(u0: usize, v0: usize, spacing: f64) -> f64 {
     d * d
 }
 
+/// Playback speed of the lead-in (output frames `0..u0` showing target frames `0..v0`):
+/// the time map's, its own speed when the first beat is not later than the first point.
+/// A point on frame 0 counts as one frame, so the cost of a lead-in that holds stays finite.
+fn lead_in_speed(u0: usize, v0: usize) -> f64 {
+    if u0 > v0 {
+        v0.max(1) as f64 / u0 as f64
+    } else {
+        1.0
+    }
+}
+
+/// The first pair's cost: the shift of the start plus the lead-in's speed.
+fn first_cost(p: &PaceParams, u0: usize, v0: usize, spacing: f64) -> f64 {
+    lead_cost(u0, v0, spacing) + speed_cost(p, lead_in_speed(u0, v0))
+}
+
 /// Cost of leaving points `j..` unmatched when point `j - 1` sits on beat `u`: those that
 /// would show before the output end at the target's own speed.
 fn drop_cost(p: &PaceParams, points: &[usize], j: usize, u: usize) -> f64 {
@@ -165,8 +190,8 @@ pub fn paced_cost(pairs: &[(usize, usize)], points: &[usize], p: &PaceParams) ->
         return f64::INFINITY;
     }
     let spacing = spacing(points);
-    let mut cost = lead_cost(pairs[0].1, pairs[0].0, spacing);
-    let mut prev: Option<f64> = None;
+    let mut cost = first_cost(p, pairs[0].1, pairs[0].0, spacing);
+    let mut prev = Some(lead_in_speed(pairs[0].1, pairs[0].0));
     for w in pairs.windows(2) {
         let s = (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64;
         if !(p.min_speed - 1e-12..=p.max_speed + 1e-12).contains(&s) {
@@ -196,7 +221,7 @@ fn spacing(points: &[usize]) -> f64 {
 struct Cell {
     /// Beat index of the previous point (`usize::MAX` for the first point).
     a: usize,
-    /// Speed of the segment ending here (NaN for the first point).
+    /// Speed of the segment ending here (the lead-in's for the first point).
     speed: f64,
     cost: f64,
     /// Index of the predecessor in the previous point's cell list of beat `a`.
@@ -260,8 +285,8 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
             .map(|b| {
                 vec![Cell {
                     a: usize::MAX,
-                    speed: f64::NAN,
-                    cost: lead_cost(beats[b], points[0], spacing),
+                    speed: lead_in_speed(beats[b], points[0]),
+                    cost: first_cost(p, beats[b], points[0], spacing),
                     back: 0,
                 }]
             })
@@ -288,14 +313,7 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
                 let best = prev
                     .iter()
                     .enumerate()
-                    .map(|(k, c)| {
-                        let change = if c.speed.is_nan() {
-                            0.0
-                        } else {
-                            change_cost(p, c.speed, s)
-                        };
-                        (k, c.cost + own + change)
-                    })
+                    .map(|(k, c)| (k, c.cost + own + change_cost(p, c.speed, s)))
                     .min_by(|x, y| x.1.total_cmp(&y.1));
                 if let Some((k, cost)) = best {
                     slot.push(Cell {
@@ -391,6 +409,22 @@ mod tests {
             match_points_paced(&beats, &points, &PaceParams::default().check().unwrap()).is_err(),
             "all points must be matched without an output end"
         );
+    }
+
+    #[test]
+    fn a_slow_lead_in_costs_its_speed_and_its_change() {
+        // One step at the target's own speed after a lead-in that plays the first 2
+        // frames over 40 output frames (0.05x): dearer than the shift of the start alone
+        // by the lead-in's speed cost and the change from 0.05x to 1x.
+        let points = [2, 32];
+        let p = PaceParams::default();
+        let got = paced_cost(&[(2, 40), (32, 70)], &points, &p);
+        let shift = lead_cost(40, 2, 30.0);
+        let l = (0.05f64).ln();
+        assert!((got - (shift + 2.0 * l * l)).abs() < 1e-9, "{got}");
+        // A first beat no later than the first point: a lead-in at the target's own speed.
+        let early = paced_cost(&[(32, 30), (62, 60)], &[32, 62], &p);
+        assert!((early - lead_cost(30, 32, 30.0)).abs() < 1e-12, "{early}");
     }
 
     #[test]

@@ -27,7 +27,7 @@ use onbeat::{
 use onbeat_retime::Heading;
 
 const SOURCES: [&str; 2] = ["60_10_scaled.bvh", "61_10_scaled.bvh"];
-const TARGETS: [&str; 3] = ["02_01.amc", "131_01.bvh", "35_18.amc"];
+const TARGETS: [&str; 4] = ["02_01.amc", "131_01.bvh", "35_18.amc", "002_01.bvh"];
 const FPS: f64 = 30.0;
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -119,6 +119,24 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
     let op = analysis_positions(&t.motion, FPS).map_err(e)?;
     let hits = beat_hits(&op, &t.matches, options).map_err(e)?;
     let within = hits.offsets.iter().filter(|d| d.abs() <= 1).count();
+    if std::env::var_os("PACE_SWEEP_VERBOSE").is_some() {
+        let of = t.output_fps() / FPS;
+        for (&(v, u), d) in t.matches.iter().zip(&hits.offsets) {
+            let k = ((u as f64 * of).round() as usize).min(t.playback_speed.len() - 1);
+            let around = |dk: isize| {
+                let i = (k as isize + dk).clamp(0, t.playback_speed.len() as isize - 1);
+                t.playback_speed[i as usize]
+            };
+            println!(
+                "  point {v} beat {u} offset {d} target {:.2} s speed {:.2} | {:.2} | {:.2}",
+                t.target_times[k],
+                around(-(of * 3.0) as isize),
+                around(0),
+                around((of * 3.0) as isize)
+            );
+        }
+        println!("  found {:?}", hits.points);
+    }
     let playing = t.playback_speed.len() - t.speed.held_frames;
     let speeds = t.playback_speed[..playing].to_vec();
     let tpose = pose_positions(&target.resample(FPS).map_err(|e| e.to_string())?);

@@ -94,7 +94,8 @@ pub struct Transfer {
     /// period when `extend_beats` was needed.
     pub beats: Vec<usize>,
     /// Pairs `(target feature frame, source beat frame)`, analysis frames (target frames
-    /// of the continued target).
+    /// of the continued target). With the paced warp a target frame may be a frame or two
+    /// off its feature point: where the output shows that key moment (`refine_matches`).
     pub matches: Vec<(usize, usize)>,
     /// Output seconds -> seconds of the continued target.
     pub time_map: TimeMap,
@@ -296,9 +297,25 @@ fn run(
     })?;
     stage("retime", retime_from)?;
     let motion = if looped { &continued.motion } else { target };
-    let retimed = onbeat_progress::span("retime", retime_from, 1.0, || {
+    let (matches, retimed) = onbeat_progress::span("retime", retime_from, 1.0, || {
         timings.time("retime", || {
-            retime_to(motion, &matched.matches, options, out_seconds, tname)
+            let retimed = retime_to(motion, &matched.matches, options, out_seconds, tname)?;
+            // The paper's matching (the distance cost) and the GPDM (whose output a second
+            // run would double the time of) keep their pairs.
+            if options.method() != Method::Warp || options.match_cost() != MatchCost::Pace {
+                return Ok((matched.matches.clone(), retimed));
+            }
+            Ok::<_, Error>(
+                refine_matches(
+                    motion,
+                    &matched.matches,
+                    &retimed,
+                    options,
+                    out_seconds,
+                    tname,
+                )?
+                .unwrap_or((matched.matches.clone(), retimed)),
+            )
         })
     })?;
     if onbeat_progress::cancelled() {
@@ -348,7 +365,7 @@ fn run(
             .into_iter()
             .filter(|&b| b <= last_frame)
             .collect(),
-        matches: matched.matches,
+        matches,
         time_map: retimed.time_map,
         target_times,
         continued_times,
@@ -696,6 +713,80 @@ pub fn retime_to(
             })
         }
     }
+}
+
+/// The matches moved to where the output shows their key moments, and the output
+/// re-timed through them, when that puts more matched points within 1 analysis frame of
+/// their beats (`None` otherwise, or when every point is already there).
+///
+/// Why: the feature points are found on the target at its own speed, but the output's
+/// feature curve is the target's with weight effort and motion density scaled by the
+/// local playback speed (motion span is not), normalised over the whole output. In a
+/// stretch played slower than the output's fastest, span weighs relatively more and a
+/// shallow or lopsided valley's lowest frame moves: on CMU 002_01 looped onto the salsa
+/// 60_10 at 0.8x one point of every loop copy showed 2 frames before its beat (7 of 30).
+/// One correction step: a pair whose output point is found `d` frames off (2 or more,
+/// and less than half the gap to the neighbouring beats, so that it is the same valley)
+/// takes as its target frame the one the output shows there, which puts that frame on
+/// the beat; the local speed changes little with such a shift, so the valley then sits
+/// on the beat. Kept only when it does better, so it never makes the hits worse.
+fn refine_matches(
+    motion: &Motion,
+    matches: &[(usize, usize)],
+    retimed: &Retimed,
+    options: &TransferOptions,
+    duration: Option<f64>,
+    target_name: &str,
+) -> Result<Option<(Vec<(usize, usize)>, Retimed)>> {
+    let r = options.fps();
+    let within = |h: &BeatHits| h.offsets.iter().filter(|d| d.abs() <= 1).count();
+    let hits_of = |m: &Motion, pairs: &[(usize, usize)]| -> Result<BeatHits> {
+        beat_hits(&analysis_positions(m, r)?, pairs, options)
+    };
+    let before = hits_of(&retimed.motion, matches)?;
+    if within(&before) == matches.len() {
+        return Ok(None);
+    }
+    let times = &retimed.target_times;
+    let out_fps = retimed.motion.fps;
+    // Continued-target seconds shown at analysis frame `f` of the output.
+    let shown = |f: i64| -> f64 {
+        let k = ((f.max(0) as f64 / r * out_fps).round() as usize).min(times.len() - 1);
+        times[k]
+    };
+    let mut moved = matches.to_vec();
+    for (i, (&(v, u), &d)) in matches.iter().zip(&before.offsets).enumerate() {
+        let prev_u = i.checked_sub(1).map(|p| matches[p].1);
+        let next_u = matches.get(i + 1).map(|n| n.1);
+        let gap = prev_u
+            .map(|p| u - p)
+            .into_iter()
+            .chain(next_u.map(|n| n - u))
+            .min()
+            .unwrap_or(usize::MAX);
+        if d.abs() <= 1 || 2 * d.unsigned_abs() as usize >= gap {
+            continue;
+        }
+        let dv = (shown(u as i64 + d) - shown(u as i64)) * r;
+        let w = v as f64 + dv;
+        let lo = if i == 0 {
+            0.0
+        } else {
+            moved[i - 1].0 as f64 + 1.0
+        };
+        let hi = matches
+            .get(i + 1)
+            .map_or(f64::INFINITY, |n| n.0 as f64 - 1.0);
+        if w.is_finite() && (lo..=hi).contains(&w.round()) {
+            moved[i].0 = w.round() as usize;
+        }
+    }
+    if moved == matches {
+        return Ok(None);
+    }
+    let again = retime_to(motion, &moved, options, duration, target_name)?;
+    let after = hits_of(&again.motion, &moved)?;
+    Ok((within(&after) > within(&before)).then_some((moved, again)))
 }
 
 /// How close the re-timed feature points land on their beats.
