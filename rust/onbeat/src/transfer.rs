@@ -715,6 +715,9 @@ pub fn retime_to(
     }
 }
 
+/// Moved matches and the output re-timed through them.
+type Refined = (Vec<(usize, usize)>, Retimed);
+
 /// The matches moved to where the output shows their key moments, and the output
 /// re-timed through them, when that puts more matched points within 1 analysis frame of
 /// their beats (`None` otherwise, or when every point is already there).
@@ -737,7 +740,7 @@ fn refine_matches(
     options: &TransferOptions,
     duration: Option<f64>,
     target_name: &str,
-) -> Result<Option<(Vec<(usize, usize)>, Retimed)>> {
+) -> Result<Option<Refined>> {
     let r = options.fps();
     let within = |h: &BeatHits| h.offsets.iter().filter(|d| d.abs() <= 1).count();
     let hits_of = |m: &Motion, pairs: &[(usize, usize)]| -> Result<BeatHits> {
