@@ -208,10 +208,26 @@ impl ParamGuard for GpdmParams {
     }
 }
 
+/// The defaults of [`GpdmParams::new`], which pass its check.
+impl Default for ValidGpdmParams {
+    fn default() -> Self {
+        GpdmParams::default().0
+    }
+}
+
 impl ValidGpdmParams {
     /// Longest training set trained densely ([`GpdmParams::max_training_frames`]).
     pub fn max_training_frames(&self) -> usize {
         self.max_training_frames
+    }
+
+    /// The same parameters trained on at most `frames` frames (never below the 3 the
+    /// check asks for, so the result stays valid): a caller's own bound on the cost.
+    pub fn capped(&self, frames: usize) -> ValidGpdmParams {
+        ValidGpdmParams {
+            max_training_frames: self.max_training_frames.min(frames.max(3)),
+            ..self.clone()
+        }
     }
 
     /// The training data's own checks: finite values, enough frames for the latent

@@ -168,27 +168,6 @@ impl SegmentSampler {
     pub fn path_point(gpdm: &Gpdm, t: f64) -> Vec<f64> {
         ValidSegmentSampler::path_point(gpdm, t)
     }
-
-    /// Checks the settings once, then [`ValidSegmentSampler::sample`].
-    pub fn sample(
-        &self,
-        gpdm: &Gpdm,
-        from: f64,
-        to: f64,
-        frames: usize,
-        stream: u64,
-    ) -> Result<SegmentSample, GpdmError> {
-        self.check_ref()?.sample(gpdm, from, to, frames, stream)
-    }
-
-    /// Checks the settings once, then [`ValidSegmentSampler::sample_path`].
-    pub fn sample_path(
-        &self,
-        gpdm: &Gpdm,
-        keys: &[(f64, usize)],
-    ) -> Result<DMatrix<f64>, GpdmError> {
-        self.check_ref()?.sample_path(gpdm, keys)
-    }
 }
 
 impl ParamGuard for SegmentSampler {
@@ -233,6 +212,11 @@ impl ParamGuard for SegmentSampler {
 }
 
 impl ValidSegmentSampler {
+    /// The defaults of [`SegmentSampler::new`] (which pass its check) with `seed`.
+    pub fn seeded(seed: u64) -> ValidSegmentSampler {
+        SegmentSampler::new().seed(seed).0
+    }
+
     /// Latent point of (fractional) clip frame `t` on the learned path (clip frames are
     /// training frames times the model's frame stride).
     pub fn path_point(gpdm: &Gpdm, t: f64) -> Vec<f64> {
@@ -277,7 +261,7 @@ impl ValidSegmentSampler {
         self.sample_times(gpdm, &times, stream)
     }
 
-    /// Like [`SegmentSampler::sample`] with the anchors at the given clip frames (one per
+    /// Like [`ValidSegmentSampler::sample`] with the anchors at the given clip frames (one per
     /// output frame, non-decreasing; the first and last are the fixed endpoints). This lets
     /// a caller space the anchors by a smooth time map instead of equally, so that the
     /// speed along the path is continuous across segment joins.

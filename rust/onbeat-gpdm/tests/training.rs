@@ -2,7 +2,7 @@
 //! motion, seeded determinism, JSON round trip.
 
 use nalgebra::DMatrix;
-use onbeat_gpdm::{read_matrix_csv, Gpdm, GpdmParams, SegmentSampler};
+use onbeat_gpdm::{read_matrix_csv, Gpdm, GpdmModel, GpdmParams, SegmentSampler};
 
 /// A periodic "motion": 12 channels, two harmonics of one phase, period 30 frames,
 /// starting at `phase` (radians).
@@ -119,14 +119,20 @@ fn same_seed_same_synthesis_and_json_round_trip() {
     let keys = [(0.0, 0), (20.0, 30), (49.0, 45)];
     let a = SegmentSampler::new()
         .seed(7)
+        .check()
+        .unwrap()
         .sample_path(&model, &keys)
         .unwrap();
     let b = SegmentSampler::new()
         .seed(7)
+        .check()
+        .unwrap()
         .sample_path(&model, &keys)
         .unwrap();
     let c = SegmentSampler::new()
         .seed(8)
+        .check()
+        .unwrap()
         .sample_path(&model, &keys)
         .unwrap();
     assert_eq!(a, b);
@@ -146,20 +152,7 @@ fn same_seed_same_synthesis_and_json_round_trip() {
     assert!((p1 - p2).amax() < 1e-9);
     assert!(v1.iter().zip(&v2).all(|(x, y)| (x - y).abs() < 1e-9));
     let value: serde_json::Value = serde_json::from_str(&json).unwrap();
-    for key in [
-        "data",
-        "mean",
-        "latent",
-        "kernel_pose",
-        "kernel_dynamics",
-        "scales",
-        "balance",
-        "objective",
-        "objective_initial",
-        "iterations",
-        "seconds",
-        "trace",
-    ] {
+    for key in GpdmModel::REQUIRED_KEYS {
         assert!(value.get(key).is_some(), "missing {key}");
     }
 }
@@ -181,13 +174,9 @@ fn rejects_bad_input() {
         .unwrap();
     assert!(model.predict(&[0.0, f64::INFINITY, 0.0]).is_err());
     assert!(model.predict(&[0.0, 0.0]).is_err());
-    assert!(SegmentSampler::new()
-        .sample(&model, 0.0, 40.0, 10, 0)
-        .is_err());
-    assert!(SegmentSampler::new()
-        .step_size(0.0)
-        .sample(&model, 0.0, 5.0, 10, 0)
-        .is_err());
+    let sampler = SegmentSampler::new().check().unwrap();
+    assert!(sampler.sample(&model, 0.0, 40.0, 10, 0).is_err());
+    assert!(SegmentSampler::new().step_size(0.0).check().is_err());
 }
 
 #[test]
@@ -201,14 +190,13 @@ fn long_clips_are_subsampled_and_sampled_in_clip_frames() {
     assert_eq!(model.frame_stride(), 3);
     assert_eq!(model.latent().nrows(), 30);
     assert_eq!(model.last_clip_frame(), 87.0);
-    let path = SegmentSampler::new()
+    let sampler = SegmentSampler::new().check().unwrap();
+    let path = sampler
         .sample_path(&model, &[(0.0, 0), (45.0, 20), (87.0, 40)])
         .unwrap();
     let p = SegmentSampler::path_point(&model, 45.0);
     assert!((path[(20, 0)] - p[0]).abs() < 1e-12);
     // Clip frame 45 is training frame 15.
     assert!((p[1] - model.latent()[(15, 1)]).abs() < 1e-12);
-    assert!(SegmentSampler::new()
-        .sample(&model, 0.0, 88.0, 5, 0)
-        .is_err());
+    assert!(sampler.sample(&model, 0.0, 88.0, 5, 0).is_err());
 }

@@ -7,7 +7,7 @@
 //!    in radians; the other columns are rescaled so that their spread matches the mean
 //!    spread of the rotation columns (a root speed in units/s would otherwise dominate the
 //!    kernel), and scaled back after prediction.
-//! 2. A GPDM is learned on that matrix ([`GpdmParams`], default stopping rule), on at most
+//! 2. A GPDM is learned on that matrix ([`onbeat_gpdm::GpdmParams`], default stopping rule), on at most
 //!    [`GpdmRetimeParams::training_frames`] frames: a longer (e.g. continued, looped)
 //!    target is subsampled to every k-th frame, so that training (`O(N^3)` per
 //!    evaluation) and sampling (`O(N^2)` per latent point) stay bounded whatever its
@@ -38,8 +38,9 @@
 //! warp's (integrated over the exact fractional target interval of each output frame).
 
 use nalgebra::DMatrix;
-use onbeat_gpdm::{Gpdm, GpdmError, GpdmParams, SegmentSampler};
+use onbeat_gpdm::{Gpdm, GpdmError, ValidGpdmParams, ValidSegmentSampler};
 use onbeat_motion::{Motion, MotionError};
+use onbeat_params::ParamGuard;
 use thiserror::Error;
 
 use crate::{ChannelEncoding, Column, Interpolation, RetimeError, RootStart, TimeMap};
@@ -135,32 +136,39 @@ pub fn training_matrix(
     }
 }
 
-/// How the GPDM method re-times: the rates and time map of the pipeline, the model's
-/// learning parameters and the seeded segment sampler.
+/// Checked parameters of the GPDM method ([`GpdmRetimeParams::check`]): the type that
+/// re-times, holding the checked model and sampler, so that no segment re-checks them.
 #[derive(Debug, Clone)]
-pub struct GpdmRetimeParams {
+pub struct ValidGpdmRetimeParams {
     /// The analysis rate R (the matches are in its frames).
-    pub fps: f64,
+    pub(crate) fps: f64,
     /// The output rate.
-    pub output_fps: f64,
+    pub(crate) output_fps: f64,
     /// The time map between matched pairs.
-    pub interpolation: Interpolation,
+    pub(crate) interpolation: Interpolation,
     /// How the GPDM is learned.
-    pub model: GpdmParams,
+    pub(crate) model: ValidGpdmParams,
     /// How each segment is drawn (seeded).
-    pub sampler: SegmentSampler,
+    pub(crate) sampler: ValidSegmentSampler,
     /// [`GpdmPoses::Mean`] only: anchors at the time map's target frames (else equally
     /// spaced between the keys). The residual form always follows the map (its base pose
     /// is the warp's).
-    pub follow_map: bool,
+    pub(crate) follow_map: bool,
     /// How latent points become poses.
-    pub poses: GpdmPoses,
+    pub(crate) poses: GpdmPoses,
     /// Most frames the GPDM is trained on (a longer target is subsampled; >= 3).
-    pub training_frames: usize,
+    pub(crate) training_frames: usize,
     /// Output duration in seconds; `None` plays until the time map reaches the target's
     /// end (as [`crate::WarpParams::duration`]).
-    pub duration: Option<f64>,
+    pub(crate) duration: Option<f64>,
 }
+
+/// How the GPDM method re-times: the rates and time map of the pipeline, the model's
+/// learning parameters and the seeded segment sampler (unchecked; setters that cannot
+/// fail, the convention of [`onbeat_params::ParamGuard`]). The model and the sampler
+/// come checked, by their own crate's check.
+#[derive(Debug, Clone)]
+pub struct GpdmRetimeParams(ValidGpdmRetimeParams);
 
 /// How the GPDM method turns sampled latent points into poses (see the module doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -194,17 +202,115 @@ impl GpdmRetimeParams {
     /// Default model and sampler seeded by `seed`, residual poses, at most
     /// [`TRAINING_FRAMES`] training frames, the whole map's duration.
     pub fn new(fps: f64, output_fps: f64, interpolation: Interpolation, seed: u64) -> Self {
-        GpdmRetimeParams {
+        GpdmRetimeParams(ValidGpdmRetimeParams {
             fps,
             output_fps,
             interpolation,
-            model: GpdmParams::new(),
-            sampler: SegmentSampler::new().seed(seed),
+            model: ValidGpdmParams::default(),
+            sampler: ValidSegmentSampler::seeded(seed),
             follow_map: false,
             poses: GpdmPoses::default(),
             training_frames: TRAINING_FRAMES,
             duration: None,
+        })
+    }
+
+    /// How the GPDM is learned (default: [`onbeat_gpdm::GpdmParams::new`]).
+    pub fn model(mut self, model: ValidGpdmParams) -> Self {
+        self.0.model = model;
+        self
+    }
+
+    /// How each segment is drawn (default: the default sampler with the seed of `new`).
+    pub fn sampler(mut self, sampler: ValidSegmentSampler) -> Self {
+        self.0.sampler = sampler;
+        self
+    }
+
+    /// [`GpdmPoses::Mean`] only: anchors at the time map's target frames (else, the
+    /// default, equally spaced between the keys). The residual form always follows the
+    /// map (its base pose is the warp's).
+    pub fn follow_map(mut self, on: bool) -> Self {
+        self.0.follow_map = on;
+        self
+    }
+
+    /// How latent points become poses (default [`GpdmPoses::Residual`]).
+    pub fn poses(mut self, poses: GpdmPoses) -> Self {
+        self.0.poses = poses;
+        self
+    }
+
+    /// Most frames the GPDM is trained on (default [`TRAINING_FRAMES`]; >= 3): a longer
+    /// target is subsampled.
+    pub fn training_frames(mut self, frames: usize) -> Self {
+        self.0.training_frames = frames;
+        self
+    }
+
+    /// Output duration in seconds; `None` (the default) plays until the time map
+    /// reaches the target's end (as [`crate::WarpParams::duration`]).
+    pub fn duration(mut self, seconds: Option<f64>) -> Self {
+        self.0.duration = seconds;
+        self
+    }
+
+    /// Checks the parameters (see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidGpdmRetimeParams, GpdmRetimeError> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks the parameters and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidGpdmRetimeParams, GpdmRetimeError> {
+        ParamGuard::check_ref(self)
+    }
+}
+
+impl ParamGuard for GpdmRetimeParams {
+    type Checked = ValidGpdmRetimeParams;
+    type Error = GpdmRetimeError;
+
+    fn check_ref(&self) -> Result<&ValidGpdmRetimeParams, GpdmRetimeError> {
+        let p = &self.0;
+        for (name, rate) in [("fps", p.fps), ("output_fps", p.output_fps)] {
+            if !(rate.is_finite() && rate > 0.0) {
+                return Err(GpdmError::InvalidParameter {
+                    name,
+                    problem: format!("{rate} frames per second: must be finite and > 0"),
+                }
+                .into());
+            }
         }
+        if p.training_frames < 3 {
+            return Err(GpdmError::InvalidParameter {
+                name: "training_frames",
+                problem: format!("{} is below 3", p.training_frames),
+            }
+            .into());
+        }
+        if let Some(d) = p.duration {
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(RetimeError::BadOutputDuration(d).into());
+            }
+        }
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidGpdmRetimeParams, GpdmRetimeError> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidGpdmRetimeParams {
+    /// How poses are made from latent points.
+    pub fn poses(&self) -> GpdmPoses {
+        self.poses
+    }
+
+    /// The output duration (`None`: until the time map reaches the target's end).
+    pub fn duration(&self) -> Option<f64> {
+        self.duration
     }
 }
 
@@ -293,38 +399,77 @@ pub(crate) struct Learned {
     pub gpdm: Gpdm,
 }
 
+/// The time map through the matches and, on the R grid, what every output frame shows
+/// and the keys its segments are drawn between: the first step of both pose forms
+/// after learning.
+pub(crate) struct Segments {
+    /// Output seconds -> target seconds.
+    pub map: TimeMap,
+    /// The analysis rate R.
+    pub r: f64,
+    /// The model's last clip frame.
+    pub last: f64,
+    /// The clip frame (at R) every output frame at R shows.
+    pub shown: Vec<f64>,
+    /// [`segment_keys`] of the matches.
+    pub keys: Vec<(f64, usize)>,
+}
+
+impl Segments {
+    /// The map through `matches` (analysis frames) ending with a target of
+    /// `target_seconds`, sampled at R for the output's duration.
+    pub fn new(
+        matches: &[(usize, usize)],
+        params: &ValidGpdmRetimeParams,
+        target_seconds: f64,
+        gpdm: &Gpdm,
+    ) -> Result<Segments, RetimeError> {
+        let r = params.fps;
+        let pairs: Vec<(f64, f64)> = matches
+            .iter()
+            .map(|&(v, u)| (v as f64 / r, u as f64 / r))
+            .collect();
+        let map = TimeMap::new(&pairs, params.interpolation, target_seconds)?;
+        let duration = params.duration.unwrap_or_else(|| map.output_end());
+        let frames = (duration * r + 1e-9).floor() as usize + 1;
+        let last = gpdm.last_clip_frame();
+        let mut segments = Segments {
+            shown: Vec::new(),
+            keys: Vec::new(),
+            map,
+            r,
+            last,
+        };
+        segments.shown = segments
+            .map
+            .sample(r, frames)
+            .into_iter()
+            .map(|t| segments.clip(t))
+            .collect();
+        segments.keys = segment_keys(matches, &segments.shown, last);
+        Ok(segments)
+    }
+
+    /// The clip frame (at R) of target time `seconds`, inside the model's clip.
+    pub fn clip(&self, seconds: f64) -> f64 {
+        (seconds * self.r).clamp(0.0, self.last)
+    }
+}
+
 /// Re-times `target` through `matches` (analysis frames `(feature point, beat)`) in the
 /// latent space of a GPDM learned with `params.model`, sampling with `params.sampler`,
 /// poses as `params.poses` says (see the module doc).
 pub fn retime_gpdm(
     target: &Motion,
     matches: &[(usize, usize)],
-    params: &GpdmRetimeParams,
+    params: &ValidGpdmRetimeParams,
 ) -> Result<GpdmRetimed, GpdmRetimeError> {
     if matches.is_empty() {
         return Err(GpdmRetimeError::NoMatches);
     }
-    // Every parameter checked once, before any work: every segment below samples with
-    // the checked sampler and never re-checks it.
-    if params.training_frames < 3 {
-        return Err(GpdmError::InvalidParameter {
-            name: "training_frames",
-            problem: format!("{} is below 3", params.training_frames),
-        }
-        .into());
-    }
-    if let Some(d) = params.duration {
-        if !(d.is_finite() && d >= 0.0) {
-            return Err(RetimeError::BadOutputDuration(d).into());
-        }
-    }
-    let cap = params
-        .model
-        .check_ref()?
-        .max_training_frames()
-        .min(params.training_frames);
-    let model = params.model.clone().max_training_frames(cap).check()?;
-    let sampler = params.sampler.check_ref()?;
+    // The parameters come checked: the model trains on at most `training_frames`, and
+    // every segment below samples with the checked sampler, never re-checking it.
+    let model = params.model.capped(params.training_frames);
     let at_r = target.resample(params.fps)?;
     let encoding = ChannelEncoding::fit(&at_r, target.up.unit())?;
     let start = encoding.start_of(&at_r)?;
@@ -342,10 +487,8 @@ pub fn retime_gpdm(
         gpdm,
     };
     match params.poses {
-        GpdmPoses::Residual => {
-            crate::gpdm_residual::retime(target, matches, params, sampler, learned)
-        }
-        GpdmPoses::Mean => crate::gpdm_mean::retime(target, matches, params, sampler, learned),
+        GpdmPoses::Residual => crate::gpdm_residual::retime(target, matches, params, learned),
+        GpdmPoses::Mean => crate::gpdm_mean::retime(target, matches, params, learned),
     }
 }
 

@@ -9,18 +9,17 @@
 //! before decoding: a slower step covers the same ground and turns by the same angle.
 
 use nalgebra::DMatrix;
-use onbeat_gpdm::{GpdmError, SegmentSampler, ValidSegmentSampler};
+use onbeat_gpdm::{GpdmError, SegmentSampler};
 use onbeat_motion::Motion;
 
-use crate::gpdm::{sampling_progress, segment_keys, Learned};
-use crate::{Column, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed, TimeMap};
+use crate::gpdm::{sampling_progress, Learned, Segments, ValidGpdmRetimeParams};
+use crate::{Column, GpdmRetimeError, GpdmRetimed};
 
 /// [`crate::retime_gpdm`] with [`crate::GpdmPoses::Mean`].
 pub(crate) fn retime(
     target: &Motion,
     matches: &[(usize, usize)],
-    params: &GpdmRetimeParams,
-    sampler: &ValidSegmentSampler,
+    params: &ValidGpdmRetimeParams,
     learned: Learned,
 ) -> Result<GpdmRetimed, GpdmRetimeError> {
     let Learned {
@@ -30,21 +29,12 @@ pub(crate) fn retime(
         scales,
         gpdm,
     } = learned;
+    let sampler = &params.sampler;
     let r = params.fps;
-    let pairs: Vec<(f64, f64)> = matches
-        .iter()
-        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
-        .collect();
-    let map = TimeMap::new(&pairs, params.interpolation, at_r.duration())?;
-    let duration = params.duration.unwrap_or_else(|| map.output_end());
-    let frames = (duration * r + 1e-9).floor() as usize + 1;
-    let last = gpdm.last_clip_frame();
-    let shown: Vec<f64> = map
-        .sample(r, frames)
-        .iter()
-        .map(|t| (t * r).clamp(0.0, last))
-        .collect();
-    let keys = segment_keys(matches, &shown, last);
+    let Segments {
+        map, shown, keys, ..
+    } = Segments::new(matches, params, at_r.duration(), &gpdm)?;
+    let frames = shown.len();
     let q = gpdm.latent_dim();
     let mut latent = DMatrix::zeros(frames, q);
     for (s, w) in keys.windows(2).enumerate() {

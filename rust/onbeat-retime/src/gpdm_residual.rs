@@ -24,18 +24,14 @@ use nalgebra::DMatrix;
 use onbeat_gpdm::{Gpdm, GpdmError, SegmentSampler, ValidSegmentSampler};
 use onbeat_motion::{Motion, Pose};
 
-use crate::gpdm::{sampling_progress, segment_keys, Learned};
-use crate::{
-    warp_motion, Column, GpdmRetimeError, GpdmRetimeParams, GpdmRetimed, Heading, TimeMap,
-    WarpParams,
-};
+use crate::gpdm::{sampling_progress, Learned, Segments, ValidGpdmRetimeParams};
+use crate::{warp_motion, Column, GpdmRetimeError, GpdmRetimed, Heading, ValidWarpParams};
 
 /// [`crate::retime_gpdm`] with [`crate::GpdmPoses::Residual`].
 pub(crate) fn retime(
     target: &Motion,
     matches: &[(usize, usize)],
-    params: &GpdmRetimeParams,
-    sampler: &ValidSegmentSampler,
+    params: &ValidGpdmRetimeParams,
     learned: Learned,
 ) -> Result<GpdmRetimed, GpdmRetimeError> {
     let Learned {
@@ -47,36 +43,24 @@ pub(crate) fn retime(
     } = learned;
     let (r, output_fps) = (params.fps, params.output_fps);
     let up = target.up.unit();
-    let pairs: Vec<(f64, f64)> = matches
-        .iter()
-        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
-        .collect();
     // The warp's own map and output (`onbeat::retime` builds the same).
-    let map = TimeMap::new(&pairs, params.interpolation, target.duration())?;
-    let warp = warp_motion(
-        target,
-        &map,
-        &WarpParams {
-            fps: output_fps,
-            up,
-            duration: params.duration,
-        },
-    )?;
-    let duration = params.duration.unwrap_or_else(|| map.output_end());
-    let frames = (duration * r + 1e-9).floor() as usize + 1;
-    let last = gpdm.last_clip_frame();
-    let clip = |seconds: f64| (seconds * r).clamp(0.0, last);
-    let shown: Vec<f64> = map.sample(r, frames).into_iter().map(clip).collect();
-    let keys = segment_keys(matches, &shown, last);
-    let offsets = latent_offsets(&gpdm, sampler, &shown, &keys)?;
+    let segments = Segments::new(matches, params, target.duration(), &gpdm)?;
+    // The rate and duration are checked with `params`; `up` is a motion's unit axis.
+    let warp_params = ValidWarpParams {
+        fps: output_fps,
+        up,
+        duration: params.duration,
+    };
+    let warp = warp_motion(target, &segments.map, &warp_params)?;
+    let offsets = latent_offsets(&gpdm, &params.sampler, &segments.shown, &segments.keys)?;
 
     let count = warp.frames();
-    let target_times = map.sample(output_fps, count);
+    let target_times = segments.map.sample(output_fps, count);
     let q = gpdm.latent_dim();
     let mut anchors = DMatrix::zeros(count, q);
     let mut points = DMatrix::zeros(count, q);
     for (k, &t) in target_times.iter().enumerate() {
-        let a = SegmentSampler::path_point(&gpdm, clip(t));
+        let a = SegmentSampler::path_point(&gpdm, segments.clip(t));
         let o = catmull_rom_row(&offsets, k as f64 * r / output_fps);
         for c in 0..q {
             anchors[(k, c)] = a[c];
@@ -101,7 +85,7 @@ pub(crate) fn retime(
     let motion = add_change(&warp, &with, &at, &Heading::new(up)?);
     Ok(GpdmRetimed {
         motion,
-        time_map: map,
+        time_map: segments.map,
         target_times,
         variance,
         gpdm,

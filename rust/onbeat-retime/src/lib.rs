@@ -33,14 +33,14 @@ pub use cycle::{continue_motion, find_cycle, Continuation, Continued, Cycle, Cyc
 pub use error::RetimeError;
 pub use gpdm::{
     retime_gpdm, training_matrix, Channels, GpdmPoses, GpdmRetimeError, GpdmRetimeParams,
-    GpdmRetimed, GpdmSummary,
+    GpdmRetimed, GpdmSummary, ValidGpdmRetimeParams,
 };
 pub use heading::Heading;
 pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};
 pub use onbeat_gpdm;
 pub use onbeat_motion::resample::slerp;
 pub use time_map::{Interpolation, TimeMap};
-pub use warp::{warp_at, warp_motion, warp_root_translation, WarpParams};
+pub use warp::{warp_at, warp_motion, warp_root_translation, ValidWarpParams, WarpParams};
 
 /// Result type of this crate.
 pub type Result<T> = std::result::Result<T, RetimeError>;

@@ -11,49 +11,109 @@
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 
 use onbeat_motion::{Motion, Pose};
+use onbeat_params::ParamGuard;
 
 use crate::heading::Heading;
 use crate::time_map::TimeMap;
 use crate::{Result, RetimeError};
 
-/// Parameters of [`warp_motion`].
+/// Checked parameters of [`warp_motion`] ([`WarpParams::check`]): the type that warps,
+/// so that a caller checks its rate, up vector and duration once.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WarpParams {
-    /// Output frames per second.
-    pub fps: f64,
-    /// World up vector of the target (a [`Motion`] gives `motion.up.unit()`).
-    pub up: Vector3<f64>,
-    /// Output duration in seconds; `None` plays until the map reaches the target's end
-    /// ([`TimeMap::output_end`]).
-    pub duration: Option<f64>,
+pub struct ValidWarpParams {
+    pub(crate) fps: f64,
+    pub(crate) up: Vector3<f64>,
+    pub(crate) duration: Option<f64>,
 }
 
+/// Parameters of [`warp_motion`] (unchecked; setters that cannot fail, the convention
+/// of [`onbeat_params::ParamGuard`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarpParams(ValidWarpParams);
+
 impl WarpParams {
-    /// Output at `fps`, up vector from the motion, full duration.
+    /// Output at `fps` frames per second, `up` the world up vector of the target (a
+    /// [`Motion`] gives `motion.up.unit()`), full duration.
     pub fn new(fps: f64, up: Vector3<f64>) -> Self {
-        Self {
+        Self(ValidWarpParams {
             fps,
             up,
             duration: None,
+        })
+    }
+
+    /// Output duration in seconds; `None` (the default) plays until the map reaches the
+    /// target's end ([`TimeMap::output_end`]).
+    pub fn duration(mut self, seconds: Option<f64>) -> Self {
+        self.0.duration = seconds;
+        self
+    }
+
+    /// Checks the parameters (see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidWarpParams> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks the parameters and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidWarpParams> {
+        ParamGuard::check_ref(self)
+    }
+}
+
+impl ParamGuard for WarpParams {
+    type Checked = ValidWarpParams;
+    type Error = RetimeError;
+
+    fn check_ref(&self) -> Result<&ValidWarpParams> {
+        let p = &self.0;
+        if !(p.fps.is_finite() && p.fps > 0.0) {
+            return Err(RetimeError::BadOutputFps(p.fps));
         }
+        Heading::new(p.up)?;
+        if let Some(d) = p.duration {
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(RetimeError::BadOutputDuration(d));
+            }
+        }
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidWarpParams> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidWarpParams {
+    /// Output frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// World up vector of the target.
+    pub fn up(&self) -> Vector3<f64> {
+        self.up
+    }
+
+    /// Output duration in seconds (`None`: until the map reaches the target's end).
+    pub fn duration(&self) -> Option<f64> {
+        self.duration
+    }
+
+    /// Output frames for `map`: `floor(duration * fps) + 1`.
+    pub fn frames(&self, map: &TimeMap) -> usize {
+        let duration = self.duration.unwrap_or_else(|| map.output_end());
+        // A tolerance so that a duration of exactly k frames is not lost to rounding.
+        (duration * self.fps + 1e-9).floor() as usize + 1
     }
 }
 
 /// Re-times `target` through `map` (output seconds -> target seconds): the output has
-/// `floor(duration * fps) + 1` frames at `params.fps`, frame `k` showing the target at
+/// `floor(duration * fps) + 1` frames at `params.fps()`, frame `k` showing the target at
 /// `map.target_time(k / fps)`.
-pub fn warp_motion(target: &Motion, map: &TimeMap, params: &WarpParams) -> Result<Motion> {
-    if !params.fps.is_finite() || params.fps <= 0.0 {
-        return Err(RetimeError::BadOutputFps(params.fps));
-    }
-    let duration = params.duration.unwrap_or_else(|| map.output_end());
-    if !duration.is_finite() || duration < 0.0 {
-        return Err(RetimeError::BadOutputDuration(duration));
-    }
-    // A tolerance so that a duration of exactly k frames is not lost to rounding.
-    let frames = (duration * params.fps + 1e-9).floor() as usize + 1;
+pub fn warp_motion(target: &Motion, map: &TimeMap, params: &ValidWarpParams) -> Result<Motion> {
     check_motion(target)?;
-    let times = map.sample(params.fps, frames);
+    let times = map.sample(params.fps, params.frames(map));
     warp_checked(target, &times, params.fps, params.up)
 }
 
@@ -61,10 +121,8 @@ pub fn warp_motion(target: &Motion, map: &TimeMap, params: &WarpParams) -> Resul
 /// non-decreasing) into a motion at `fps` on the target's own skeleton.
 pub fn warp_at(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
     check_motion(target)?;
-    if !fps.is_finite() || fps <= 0.0 {
-        return Err(RetimeError::BadOutputFps(fps));
-    }
-    warp_checked(target, times, fps, up)
+    let params = WarpParams::new(fps, up).check()?;
+    warp_checked(target, times, params.fps, params.up)
 }
 
 /// [`warp_at`] after its motion and rate checks (done once by the caller).

@@ -11,11 +11,13 @@
 //!   same output and another seed another one; the variance is reported per frame.
 
 use onbeat_features::{FeatureParams, Preset};
-use onbeat_motion::{JointPositions, Motion};
+use onbeat_motion::Motion;
 use onbeat_retime::{
-    retime_gpdm, warp_motion, GpdmPoses, GpdmRetimeParams, Interpolation, TimeMap, WarpParams,
+    retime_gpdm, warp_motion, GpdmPoses, GpdmRetimeParams, Interpolation, TimeMap,
+    ValidGpdmRetimeParams, WarpParams,
 };
 use onbeat_samples::{walker, walker_step_frames, WalkerParams};
+use onbeat_testdata::{acceleration, segment_speed};
 
 const FPS: f64 = 30.0;
 
@@ -44,15 +46,6 @@ fn matches(steps: &[usize]) -> Vec<(usize, usize)> {
         out.push((w[1], u.round() as usize));
     }
     out
-}
-
-fn acceleration(rel: &JointPositions, i: usize) -> f64 {
-    let (a, b, c) = (rel.frame(i - 1), rel.frame(i), rel.frame(i + 1));
-    a.iter()
-        .zip(b)
-        .zip(c)
-        .map(|((x, y), z)| (x - 2.0 * y + z).norm())
-        .sum()
 }
 
 fn points(m: &Motion) -> Vec<usize> {
@@ -89,6 +82,10 @@ fn params(seed: u64) -> GpdmRetimeParams {
     GpdmRetimeParams::new(FPS, FPS, Interpolation::default(), seed)
 }
 
+fn checked(seed: u64) -> ValidGpdmRetimeParams {
+    params(seed).check().unwrap()
+}
+
 #[test]
 fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
     let (walk, steps) = target();
@@ -98,8 +95,13 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
         .map(|&(v, u)| (v as f64 / FPS, u as f64 / FPS))
         .collect();
     let map = TimeMap::new(&pairs, Interpolation::default(), walk.duration()).unwrap();
-    let warp = warp_motion(&walk, &map, &WarpParams::new(FPS, walk.up.unit())).unwrap();
-    let out = retime_gpdm(&walk, &m, &params(7)).unwrap();
+    let warp = warp_motion(
+        &walk,
+        &map,
+        &WarpParams::new(FPS, walk.up.unit()).check().unwrap(),
+    )
+    .unwrap();
+    let out = retime_gpdm(&walk, &m, &checked(7)).unwrap();
     let motion = &out.motion;
     assert_eq!(motion.frames(), warp.frames());
     assert_eq!(out.variance.len(), motion.frames());
@@ -143,13 +145,7 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
     let own_max = (1..own.frames() - 1)
         .map(|i| acceleration(&own, i))
         .fold(0.0, f64::max);
-    let speed = |k: usize| -> f64 {
-        if k == 0 || k >= m.len() {
-            1.0
-        } else {
-            (m[k].0 - m[k - 1].0) as f64 / (m[k].1 - m[k - 1].1) as f64
-        }
-    };
+    let speed = |k: usize| segment_speed(&m, k);
     for (k, &(_, u)) in m.iter().enumerate() {
         if u >= 1 && u + 1 < rel.frames() {
             let s = speed(k).max(speed(k + 1));
@@ -177,10 +173,10 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
         changed > 1e-6,
         "the GPDM output is the warp's ({changed} rad)"
     );
-    let again = retime_gpdm(&walk, &m, &params(7)).unwrap();
+    let again = retime_gpdm(&walk, &m, &checked(7)).unwrap();
     assert_eq!(again.motion, *motion);
     assert_eq!(again.variance, out.variance);
-    let other = retime_gpdm(&walk, &m, &params(8)).unwrap();
+    let other = retime_gpdm(&walk, &m, &checked(8)).unwrap();
     assert_ne!(other.motion, *motion);
 }
 
@@ -188,9 +184,8 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
 fn residual_poses_stay_nearer_the_target_than_the_plain_mean_prediction() {
     let (walk, steps) = target();
     let m = matches(&steps);
-    let residual = retime_gpdm(&walk, &m, &params(3)).unwrap();
-    let mut plain_params = params(3);
-    plain_params.poses = GpdmPoses::Mean;
+    let residual = retime_gpdm(&walk, &m, &checked(3)).unwrap();
+    let plain_params = params(3).poses(GpdmPoses::Mean).check().unwrap();
     let plain = retime_gpdm(&walk, &m, &plain_params).unwrap();
     let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len() as f64;
     let (r, p) = (
@@ -208,14 +203,12 @@ fn a_long_target_is_learned_on_a_bounded_subsample() {
         .take_while(|&f| f < 1190)
         .collect();
     let m: Vec<(usize, usize)> = steps.iter().map(|&v| (v, v + 3)).collect();
-    let mut p = params(1);
-    p.training_frames = 150;
-    let out = retime_gpdm(&walk, &m, &p).unwrap();
+    let p = params(1).training_frames(150);
+    let out = retime_gpdm(&walk, &m, &p.clone().check().unwrap()).unwrap();
     let rows = out.gpdm.latent().nrows();
     assert!(rows <= 150, "{rows} training frames");
     assert!(out.gpdm.frame_stride() > 1);
     assert_eq!(out.variance.len(), out.motion.frames());
-    p.training_frames = 2;
-    let err = retime_gpdm(&walk, &m, &p).unwrap_err().to_string();
+    let err = p.training_frames(2).check().unwrap_err().to_string();
     assert!(err.contains("training_frames"), "{err}");
 }

@@ -126,7 +126,12 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
     assert!(own < 1e-3, "walker itself slides by {own}");
 
     let map = uneven_map(target.duration());
-    let out = warp_motion(&target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap();
+    let out = warp_motion(
+        &target,
+        &map,
+        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
+    )
+    .unwrap();
     let slip = stance_slip(&out, &|k| map.target_time(k as f64 / 30.0));
     // Moving foot covers ~0.05 per output frame; a planted one must stay within
     // interpolation error.
@@ -137,7 +142,12 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
 fn warped_walker_covers_the_same_ground() {
     let target = walker(4.0);
     let map = uneven_map(target.duration());
-    let out = warp_motion(&target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap();
+    let out = warp_motion(
+        &target,
+        &map,
+        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
+    )
+    .unwrap();
     let last = |m: &Motion| m.poses.last().unwrap().translations[0];
     let first = |m: &Motion| m.poses[0].translations[0];
     let covered_target = (last(&target) - first(&target)).x;
@@ -166,7 +176,12 @@ fn warping_with_the_identity_map_reproduces_the_target() {
     let target = walker(2.0);
     let pairs = [(0.0, 0.0), (target.duration(), target.duration())];
     let map = TimeMap::new(&pairs, Interpolation::Linear, target.duration()).unwrap();
-    let out = warp_motion(&target, &map, &WarpParams::new(FPS, target.up.unit())).unwrap();
+    let out = warp_motion(
+        &target,
+        &map,
+        &WarpParams::new(FPS, target.up.unit()).check().unwrap(),
+    )
+    .unwrap();
     assert_eq!(out.frames(), target.frames());
     for (a, b) in target.poses.iter().zip(&out.poses) {
         for (p, q) in a.rotations.iter().zip(&b.rotations) {
@@ -184,12 +199,22 @@ fn bad_motion_is_an_error_not_a_panic() {
     target.poses[3].rotations[1] =
         UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(f64::NAN, 0.0, 0.0, 0.0));
     let map = uneven_map(target.duration());
-    let err = warp_motion(&target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap_err();
+    let err = warp_motion(
+        &target,
+        &map,
+        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
+    )
+    .unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("frame 3") && msg.contains("left"), "{msg}");
     let mut empty = walker(1.0);
     empty.poses.clear();
-    assert!(warp_motion(&empty, &map, &WarpParams::new(30.0, empty.up.unit())).is_err());
+    assert!(warp_motion(
+        &empty,
+        &map,
+        &WarpParams::new(30.0, empty.up.unit()).check().unwrap()
+    )
+    .is_err());
 }
 
 /// The warp samples poses with onbeat-motion's sampler (the one of resampling): every
@@ -205,4 +230,26 @@ fn warp_poses_are_the_motion_sampler() {
         assert_eq!(got.rotations[1..], want.rotations[1..], "frame {k}");
         assert_eq!(got.translations[1..], want.translations[1..], "frame {k}");
     }
+}
+
+/// The warp's parameters are checked once, before any motion is touched, each error
+/// naming the value.
+#[test]
+fn bad_warp_parameters_are_refused_by_their_check() {
+    let up = nalgebra::Vector3::y();
+    let rate = WarpParams::new(0.0, up).check().unwrap_err().to_string();
+    assert!(rate.contains("frame rate") && rate.contains('0'), "{rate}");
+    let length = WarpParams::new(30.0, up)
+        .duration(Some(f64::NAN))
+        .check()
+        .unwrap_err()
+        .to_string();
+    assert!(length.contains("duration"), "{length}");
+    let zero = WarpParams::new(30.0, nalgebra::Vector3::zeros()).check();
+    assert!(zero.unwrap_err().to_string().contains("up vector"));
+    let fine = WarpParams::new(30.0, up)
+        .duration(Some(2.0))
+        .check()
+        .unwrap();
+    assert_eq!((fine.fps(), fine.duration()), (30.0, Some(2.0)));
 }

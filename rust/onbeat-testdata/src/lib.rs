@@ -7,10 +7,15 @@
 //! - [`cmu`]: the CMU clips with their true frame rates and ASF skeletons
 //!   (`cmu/SOURCES.md`: several BVH headers state a rate CMU's index contradicts).
 //! - [`dances`]: the ballroom dances with their music's beats (`dances/README.md`);
-//! - [`gpdm_walk_csv`]: the GPDM oracle's walk matrix.
+//! - [`gpdm_walk_csv`]: the GPDM oracle's walk matrix;
+//! - [`measures`]: a closed-form two-joint fixture and the join measures (acceleration,
+//!   segment playback speed) of the re-timing tests and examples.
 
 pub mod cmu;
 pub mod dances;
+pub mod measures;
+
+pub use measures::{acceleration, segment_speed, two_joint_line};
 
 use std::path::PathBuf;
 

@@ -2,47 +2,35 @@
 //! (`cargo run --release -p onbeat --example gpdm_joins`).
 use std::path::Path;
 
-use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
+use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams, ValidGpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
 use onbeat::{load, JointPositions, LoadOptions};
 use onbeat::{Preset, TransferOptions};
 use onbeat_gpdm::{GpdmParams, SegmentSampler};
+use onbeat_testdata::acceleration;
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
-fn acceleration(p: &JointPositions, i: usize) -> f64 {
-    let rel = p.relative_to_root();
-    let (a, b, c) = (rel.frame(i - 1), rel.frame(i), rel.frame(i + 1));
-    a.iter()
-        .zip(b)
-        .zip(c)
-        .map(|((x, y), z)| (x - 2.0 * y + z).norm())
-        .sum()
-}
-
-/// The GPDM method's parameters for the pipeline's `options`.
+/// The GPDM method's parameters for the pipeline's `options`, checked.
 fn gpdm_params(
     options: &TransferOptions,
     model: &GpdmParams,
     sampler: &SegmentSampler,
     follow_map: bool,
-) -> GpdmRetimeParams {
-    GpdmRetimeParams {
-        fps: options.fps(),
-        output_fps: options.output_fps(),
-        interpolation: options.interpolation(),
-        model: model.clone(),
-        sampler: sampler.clone(),
-        follow_map,
-        // The paper's plain mean prediction: the variants this example compares.
-        poses: onbeat::gpdm::GpdmPoses::Mean,
-        ..GpdmRetimeParams::new(
-            options.fps(),
-            options.output_fps(),
-            options.interpolation(),
-            options.seed(),
-        )
-    }
+) -> ValidGpdmRetimeParams {
+    GpdmRetimeParams::new(
+        options.fps(),
+        options.output_fps(),
+        options.interpolation(),
+        options.seed(),
+    )
+    .model(model.clone().check().expect("model parameters"))
+    .sampler(sampler.clone().check().expect("sampler settings"))
+    .follow_map(follow_map)
+    // The paper's plain mean prediction: the variants this example compares.
+    .poses(onbeat::gpdm::GpdmPoses::Mean)
+    .check()
+    .expect("GPDM parameters")
 }
 
 fn main() {
@@ -63,8 +51,9 @@ fn main() {
     let rhythm = analyse_rhythm(&sp, &options, "60_10").expect("rhythm");
     let features = analyse_features(&tp, &options, "02_01").expect("features");
     let matched = match_to_beats(&rhythm, &features, &options, "60_10", "02_01").expect("match");
-    let own = (1..tp.frames() - 1)
-        .map(|i| acceleration(&tp, i))
+    let trel = tp.relative_to_root();
+    let own = (1..trel.frames() - 1)
+        .map(|i| acceleration(&trel, i))
         .fold(0.0, f64::max);
     println!(
         "matches {:?}; target's own max acceleration {own:.3}",
@@ -72,17 +61,18 @@ fn main() {
     );
     let warp = onbeat::retime(&target, &matched.matches, &options, "02_01").expect("warp");
     let wp = analysis_positions(&warp.motion, fps).expect("wp");
+    let wrel = wp.relative_to_root();
     let wj: Vec<String> = matched
         .matches
         .iter()
         .filter(|m| m.1 >= 1 && m.1 + 1 < wp.frames())
-        .map(|m| format!("{:.2}", acceleration(&wp, m.1)))
+        .map(|m| format!("{:.2}", acceleration(&wrel, m.1)))
         .collect();
     let wall = (1..wp.frames() - 1)
-        .map(|i| acceleration(&wp, i))
+        .map(|i| acceleration(&wrel, i))
         .fold(0.0, f64::max);
-    let argmax =
-        (1..wp.frames() - 1).max_by(|&a, &b| acceleration(&wp, a).total_cmp(&acceleration(&wp, b)));
+    let argmax = (1..wp.frames() - 1)
+        .max_by(|&a, &b| acceleration(&wrel, a).total_cmp(&acceleration(&wrel, b)));
     println!(
         "warp: joins [{}] max anywhere {wall:.2} at {argmax:?}",
         wj.join(", ")
@@ -169,15 +159,16 @@ fn main() {
         )
         .expect("gpdm");
         let op = analysis_positions(&out.motion, fps).expect("op");
+        let orel = op.relative_to_root();
         let hits = beat_hits(&op, &matched.matches, &options).expect("hits");
         let joins: Vec<String> = matched
             .matches
             .iter()
             .filter(|m| m.1 >= 1 && m.1 + 1 < op.frames())
-            .map(|m| format!("{:.2}", acceleration(&op, m.1)))
+            .map(|m| format!("{:.2}", acceleration(&orel, m.1)))
             .collect();
         let all = (1..op.frames() - 1)
-            .map(|i| acceleration(&op, i))
+            .map(|i| acceleration(&orel, i))
             .fold(0.0, f64::max);
         println!(
             "follow_map {follow:5} rho {rho:3} balanced {balanced:5} dynamics {dynamics:4}: offsets {:?} joins [{}] max anywhere {all:.2} nearest-pose error {:.4}",

@@ -19,16 +19,7 @@ use onbeat::sample::{make_sample, Sample};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
 use onbeat::{JointPositions, Motion, TimeMap, TransferOptions};
 use onbeat_retime::{warp_motion, WarpParams};
-
-/// Sum over joints of |second difference| of root-relative positions at frame i.
-fn acceleration(rel: &JointPositions, i: usize) -> f64 {
-    let (a, b, c) = (rel.frame(i - 1), rel.frame(i), rel.frame(i + 1));
-    a.iter()
-        .zip(b)
-        .zip(c)
-        .map(|((x, y), z)| (x - 2.0 * y + z).norm())
-        .sum()
-}
+use onbeat_testdata::{acceleration, segment_speed};
 
 /// Median over frames of the joints' extent along up.
 fn body_height(p: &JointPositions) -> f64 {
@@ -111,13 +102,7 @@ fn measure(
         .map(|i| acceleration(&trel, i))
         .fold(0.0, f64::max);
     // Playback speed (target frames per output frame) of the segments around pair k.
-    let speed = |k: usize| -> f64 {
-        if k == 0 || k >= matches.len() {
-            1.0
-        } else {
-            (matches[k].0 - matches[k - 1].0) as f64 / (matches[k].1 - matches[k - 1].1) as f64
-        }
-    };
+    let speed = |k: usize| segment_speed(matches, k);
     let (mut join_acc, mut join_vel): (f64, f64) = (0.0, 0.0);
     for (k, &(_, u)) in matches.iter().enumerate() {
         if u >= 1 && u + 1 < rel.frames() {
@@ -203,7 +188,9 @@ fn main() {
         let warp = warp_motion(
             &pair.target,
             &map,
-            &WarpParams::new(options.output_fps(), pair.target.up.unit()),
+            &WarpParams::new(options.output_fps(), pair.target.up.unit())
+                .check()
+                .expect("warp parameters"),
         )
         .expect("warp");
         let rows = [
@@ -240,13 +227,15 @@ fn run(
     options: &TransferOptions,
     poses: GpdmPoses,
 ) -> (&'static str, Motion, f64) {
-    let mut params = GpdmRetimeParams::new(
+    let params = GpdmRetimeParams::new(
         options.fps(),
         options.output_fps(),
         options.interpolation(),
         options.seed(),
-    );
-    params.poses = poses;
+    )
+    .poses(poses)
+    .check()
+    .expect("GPDM parameters");
     let clock = Instant::now();
     let out = retime_gpdm(&pair.target, matches, &params).expect("gpdm");
     println!(

@@ -66,14 +66,7 @@ fn body_height(p: &JointPositions) -> f64 {
 
 fn accelerations(rel: &JointPositions) -> Vec<f64> {
     (1..rel.frames().saturating_sub(1))
-        .map(|i| {
-            let (a, b, c) = (rel.frame(i - 1), rel.frame(i), rel.frame(i + 1));
-            a.iter()
-                .zip(b)
-                .zip(c)
-                .map(|((x, y), z)| (x - 2.0 * y + z).norm())
-                .sum()
-        })
+        .map(|i| onbeat_testdata::acceleration(rel, i))
         .collect()
 }
 

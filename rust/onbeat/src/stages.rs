@@ -90,22 +90,9 @@ pub(crate) fn name_or<'a>(name: &'a str, default: &'a str) -> &'a str {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Vector3;
-    use onbeat_motion::Axis;
 
     fn line(fps: f64, frames: usize) -> JointPositions {
-        JointPositions {
-            fps,
-            up: Axis::Y,
-            root: 0,
-            names: vec!["a".into(), "b".into()],
-            data: (0..frames)
-                .flat_map(|i| {
-                    let t = i as f64 / fps;
-                    [Vector3::new(t, 0.0, 0.0), Vector3::new(t, 1.0, 2.0 * t)]
-                })
-                .collect(),
-        }
+        onbeat_testdata::two_joint_line(fps, frames, ["a", "b"])
     }
 
     #[test]

@@ -630,12 +630,12 @@ pub fn retime_to(
     }
     match options.method() {
         Method::Warp => {
-            let params = WarpParams {
-                duration,
-                ..WarpParams::new(options.output_fps(), target.up.unit())
-            };
+            let params = WarpParams::new(options.output_fps(), target.up.unit())
+                .duration(duration)
+                .check()
+                .map_err(wrap)?;
             let motion = warp_motion(target, &map, &params).map_err(wrap)?;
-            let target_times = map.sample(params.fps, motion.frames());
+            let target_times = map.sample(params.fps(), motion.frames());
             Ok(Retimed {
                 motion,
                 time_map: map,
@@ -645,12 +645,18 @@ pub fn retime_to(
             })
         }
         Method::Gpdm => {
+            let gpdm_error = |source| Error::Gpdm {
+                input: target_name.to_string(),
+                source,
+            };
             let params = GpdmRetimeParams::new(
                 r,
                 options.output_fps(),
                 options.interpolation(),
                 options.seed(),
-            );
+            )
+            .check()
+            .map_err(gpdm_error)?;
             // The model learns what the output shows (and half a second more): a looped
             // target's copies beyond it would only slow its training down.
             let learned = match duration {
@@ -665,10 +671,7 @@ pub fn retime_to(
                 }
                 None => target.clone(),
             };
-            let out = retime_gpdm(&learned, matches, &params).map_err(|source| Error::Gpdm {
-                input: target_name.to_string(),
-                source,
-            })?;
+            let out = retime_gpdm(&learned, matches, &params).map_err(gpdm_error)?;
             let gpdm = Some(out.summary());
             let (mut motion, mut variance) = (out.motion, out.variance);
             let mut target_times = out.target_times;

@@ -14,6 +14,7 @@ use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
 use onbeat::{load, JointPositions, LoadOptions};
 use onbeat::{Preset, TransferOptions};
+use onbeat_testdata::{acceleration, segment_speed};
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
@@ -49,17 +50,6 @@ fn root_travel(p: &JointPositions, from: usize, to: usize) -> f64 {
     (from..to).map(|i| (h(i + 1) - h(i)).norm()).sum()
 }
 
-/// Sum over joints of |second difference| of root-relative positions at frame i.
-fn acceleration(p: &JointPositions, i: usize) -> f64 {
-    let rel = p.relative_to_root();
-    let (a, b, c) = (rel.frame(i - 1), rel.frame(i), rel.frame(i + 1));
-    a.iter()
-        .zip(b)
-        .zip(c)
-        .map(|((x, y), z)| (x - 2.0 * y + z).norm())
-        .sum()
-}
-
 #[test]
 fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     // The salsa's beats at salsa's tempo, as this test was measured with (160-220 BPM,
@@ -85,7 +75,9 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
         options.output_fps(),
         options.interpolation(),
         options.seed(),
-    );
+    )
+    .check()
+    .unwrap();
     let sp = analysis_positions(&source, fps).unwrap();
     let tp = analysis_positions(&target, fps).unwrap();
     let rhythm = analyse_rhythm(&sp, &options, "60_10").unwrap();
@@ -102,23 +94,18 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
 
     let op = analysis_positions(motion, fps).unwrap();
     let hits = beat_hits(&op, &matched.matches, &options).unwrap();
-    let own_max = (1..tp.frames() - 1)
-        .map(|i| acceleration(&tp, i))
+    let (trel, orel) = (tp.relative_to_root(), op.relative_to_root());
+    let own_max = (1..trel.frames() - 1)
+        .map(|i| acceleration(&trel, i))
         .fold(0.0, f64::max);
     // Playback speed (target frames per output frame) of each segment; slope 1 outside.
     let m = &matched.matches;
-    let speed = |k: usize| -> f64 {
-        if k == 0 || k >= m.len() {
-            1.0
-        } else {
-            (m[k].0 - m[k - 1].0) as f64 / (m[k].1 - m[k - 1].1) as f64
-        }
-    };
+    let speed = |k: usize| segment_speed(m, k);
     let mut join_max: f64 = 0.0;
     let mut worst_ratio: f64 = 0.0;
     for (k, &(_, u)) in m.iter().enumerate() {
         if u >= 1 && u + 1 < op.frames() {
-            let a = acceleration(&op, u);
+            let a = acceleration(&orel, u);
             let s = speed(k).max(speed(k + 1));
             join_max = join_max.max(a);
             worst_ratio = worst_ratio.max(a / (own_max * s * s));

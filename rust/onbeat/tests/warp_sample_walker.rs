@@ -25,7 +25,12 @@ fn warp(target: &Motion) -> (Motion, TimeMap) {
     // Slow to a third, then three times as fast, then back to normal speed.
     let pairs = [(0.5, 0.5), (1.0, 2.0), (2.5, 2.5), (d - 1.0, d - 1.0)];
     let map = TimeMap::new(&pairs, Interpolation::MonotoneCubic, d).unwrap();
-    let out = warp_motion(target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap();
+    let out = warp_motion(
+        target,
+        &map,
+        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
+    )
+    .unwrap();
     (out, map)
 }
 
