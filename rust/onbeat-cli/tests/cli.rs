@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{fails, json, p, succeeds};
+use common::{fails, json, p, read_json, succeeds};
 
 fn scratch(test: &str) -> PathBuf {
     common::scratch("onbeat-cli", test)
@@ -31,6 +31,29 @@ fn walker(dir: &Path, seconds: &str) -> PathBuf {
     let path = dir.join(format!("walker{seconds}.bvh"));
     succeeds(&["sample", "walker", "--seconds", seconds, "-o", p(&path)]);
     path
+}
+
+/// `onbeat transfer SOURCE TARGET -o OUT --report REPORT EXTRA...`, which must succeed;
+/// the report it wrote.
+fn transfer_report(
+    source: &Path,
+    target: &Path,
+    out: &Path,
+    report: &Path,
+    extra: &[&str],
+) -> serde_json::Value {
+    let mut args = vec![
+        "transfer",
+        p(source),
+        p(target),
+        "-o",
+        p(out),
+        "--report",
+        p(report),
+    ];
+    args.extend_from_slice(extra);
+    succeeds(&args);
+    read_json(report)
 }
 
 #[test]
@@ -68,8 +91,7 @@ fn good_inputs_give_the_contract_fields() {
         "--seed",
         "1",
     ]);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r: serde_json::Value = read_json(&report);
     for key in [
         "beats",
         "feature_points",
@@ -252,23 +274,12 @@ fn too_few_beats_fails_unless_extended() {
     let report = dir.join("r.json");
     args.extend(["--extend-beats", "--report", p(&report)]);
     succeeds(&args);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r: serde_json::Value = read_json(&report);
     let beats = r["beats"].as_array().unwrap().len();
     let points = r["feature_points"].as_array().unwrap().len();
     assert!(beats >= points && r["matches"].as_array().unwrap().len() == points);
     // The default: as long as the source, the points after its end left unmatched.
-    succeeds(&[
-        "transfer",
-        p(&d),
-        p(&w),
-        "-o",
-        p(&out),
-        "--report",
-        p(&report),
-    ]);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r = transfer_report(&d, &w, &out, &report, &[]);
     assert_eq!(r["continuation"]["kind"], "none");
     // As many frames as the source (a 3 s sample: 90 frames at 30 fps).
     assert_eq!(r["output_frames"].as_u64(), Some(90), "3 s at 30 fps");
@@ -291,17 +302,7 @@ fn a_short_cyclic_target_is_continued_to_the_end_of_the_source() {
     let d = dancer(&dir, "12");
     let w = walker(&dir, "4");
     let (out, report) = (dir.join("o.bvh"), dir.join("r.json"));
-    succeeds(&[
-        "transfer",
-        p(&d),
-        p(&w),
-        "-o",
-        p(&out),
-        "--report",
-        p(&report),
-    ]);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r = transfer_report(&d, &w, &out, &report, &[]);
     // As many frames as the source (the 12 s dancer: 360 frames at 30 fps).
     assert_eq!(r["output_frames"].as_u64(), Some(360));
     assert_eq!(r["continuation"]["kind"], "loop");
@@ -311,19 +312,7 @@ fn a_short_cyclic_target_is_continued_to_the_end_of_the_source() {
         "{}",
         r["speed"]
     );
-    succeeds(&[
-        "transfer",
-        p(&d),
-        p(&w),
-        "-o",
-        p(&out),
-        "--report",
-        p(&report),
-        "--length",
-        "7.5",
-    ]);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r = transfer_report(&d, &w, &out, &report, &["--length", "7.5"]);
     assert_eq!(r["output_frames"].as_u64(), Some(226));
 }
 
@@ -354,8 +343,7 @@ fn salsa_onto_walk_from_the_command_line() {
         "--report",
         p(&report),
     ]);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r: serde_json::Value = read_json(&report);
     assert_eq!(r["output_fps"], 30.0);
     let again = json(&succeeds(&[
         "features",
@@ -402,8 +390,7 @@ fn gpdm_method_reports_its_model_and_variance() {
         "--report",
         p(&report),
     ]);
-    let r: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    let r: serde_json::Value = read_json(&report);
     assert_eq!(r["method"], "gpdm");
     let variance = r["variance"].as_array().expect("per-frame variance");
     assert_eq!(variance.len() as u64, r["output_frames"].as_u64().unwrap());

@@ -5,6 +5,8 @@
 use std::path::PathBuf;
 use std::process::Command;
 
+use onbeat::onbeat_gpdm::GpdmModel;
+
 const BIN: &str = env!("CARGO_BIN_EXE_onbeat");
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 const WALK_CSV: &str = concat!(
@@ -49,20 +51,7 @@ fn amc_positions_reproduce_the_paper_training_set() {
     ]);
     assert!(ok, "{err}");
     let m = model(&out);
-    for key in [
-        "data",
-        "mean",
-        "latent",
-        "kernel_pose",
-        "kernel_dynamics",
-        "scales",
-        "balance",
-        "objective",
-        "objective_initial",
-        "iterations",
-        "seconds",
-        "trace",
-    ] {
+    for key in GpdmModel::REQUIRED_KEYS {
         assert!(m.get(key).is_some(), "missing {key}");
     }
     let data = m["data"].as_array().unwrap();

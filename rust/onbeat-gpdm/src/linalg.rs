@@ -69,9 +69,33 @@ unsafe fn dgemm_raw(
 
 /// `C = alpha * A * B + beta * C` for whole column-major matrices.
 pub fn gemm(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
-    assert_eq!(a.ncols(), b.nrows());
-    assert_eq!((c.nrows(), c.ncols()), (a.nrows(), b.ncols()));
-    let (m, k, n) = (a.nrows(), a.ncols(), b.ncols());
+    gemm_whole(alpha, a, b, false, beta, c)
+}
+
+/// `C = alpha * A * B^T + beta * C` for whole column-major matrices.
+pub fn gemm_nt(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
+    gemm_whole(alpha, a, b, true, beta, c)
+}
+
+/// [`gemm`] (`transposed` false) and [`gemm_nt`] (true): B or B^T read through its
+/// strides, without a copy.
+fn gemm_whole(
+    alpha: f64,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    transposed: bool,
+    beta: f64,
+    c: &mut DMatrix<f64>,
+) {
+    let (m, k) = (a.nrows(), a.ncols());
+    // op(B) is k x n with row stride rsb and column stride csb.
+    let (bk, n, rsb, csb) = if transposed {
+        (b.ncols(), b.nrows(), b.nrows() as isize, 1)
+    } else {
+        (b.nrows(), b.ncols(), 1, b.nrows() as isize)
+    };
+    assert_eq!(k, bk);
+    assert_eq!((c.nrows(), c.ncols()), (m, n));
     // SAFETY: shapes checked above; c is a distinct &mut so it cannot alias a or b.
     unsafe {
         dgemm_raw(
@@ -83,34 +107,8 @@ pub fn gemm(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut D
             1,
             m as isize,
             b.as_ptr(),
-            1,
-            k as isize,
-            beta,
-            c.as_mut_ptr(),
-            1,
-            m as isize,
-        )
-    }
-}
-
-/// `C = alpha * A * B^T + beta * C` for whole column-major matrices.
-pub fn gemm_nt(alpha: f64, a: &DMatrix<f64>, b: &DMatrix<f64>, beta: f64, c: &mut DMatrix<f64>) {
-    assert_eq!(a.ncols(), b.ncols());
-    assert_eq!((c.nrows(), c.ncols()), (a.nrows(), b.nrows()));
-    let (m, k, n) = (a.nrows(), a.ncols(), b.nrows());
-    // SAFETY: shapes checked above; c is a distinct &mut.
-    unsafe {
-        dgemm_raw(
-            m,
-            n,
-            k,
-            alpha,
-            a.as_ptr(),
-            1,
-            m as isize,
-            b.as_ptr(),
-            n as isize,
-            1,
+            rsb,
+            csb,
             beta,
             c.as_mut_ptr(),
             1,

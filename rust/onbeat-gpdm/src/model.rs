@@ -48,6 +48,26 @@ fn one() -> usize {
     1
 }
 
+impl GpdmModel {
+    /// The fields every JSON model has (the issue's; `stop_reason`, `frame_stride` and
+    /// `evaluations` came later and may be missing from an older file): the one list
+    /// the format's tests, the library's and the CLI's, check a written model against.
+    pub const REQUIRED_KEYS: [&'static str; 12] = [
+        "data",
+        "mean",
+        "latent",
+        "kernel_pose",
+        "kernel_dynamics",
+        "scales",
+        "balance",
+        "objective",
+        "objective_initial",
+        "iterations",
+        "seconds",
+        "trace",
+    ];
+}
+
 /// A learned GPDM ready for prediction.
 #[derive(Clone, Debug)]
 pub struct Gpdm {
