@@ -6,14 +6,37 @@ use crate::mutate::random_number;
 use crate::rng::Rng;
 use std::fmt::Write;
 
-const BVH_CHANNELS: &[&str] = &[
+/// The BVH keywords: what the mutator inserts (the bvh target's dictionary), the six
+/// channel names among them what generated files use.
+pub const BVH_KEYWORDS: &[&str] = &[
+    "HIERARCHY",
+    "ROOT",
+    "JOINT",
+    "End",
+    "Site",
+    "End Site",
+    "OFFSET",
+    "CHANNELS",
+    "{",
+    "}",
+    "MOTION",
+    "Frames:",
+    "Frame Time:",
     "Xposition",
     "Yposition",
     "Zposition",
     "Xrotation",
     "Yrotation",
     "Zrotation",
+    "CHANNELS 6",
+    "CHANNELS 64",
+    "CHANNELS 65",
+    "OFFSET 0 0",
+    "Frames: 1000000000000",
 ];
+
+/// The six channel names (`Xposition` .. `Zrotation`) of [`BVH_KEYWORDS`].
+const BVH_CHANNELS: &[&str] = BVH_KEYWORDS.split_at(13).1.split_at(6).0;
 
 /// A value for a data slot: usually an ordinary number, sometimes an interesting one.
 fn value(rng: &mut Rng) -> String {

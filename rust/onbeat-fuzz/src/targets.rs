@@ -32,32 +32,7 @@ pub const TARGETS: &[Target] = &[
         name: "bvh",
         seeds: bvh_seeds,
         generate: gen::bvh,
-        dictionary: &[
-            "HIERARCHY",
-            "ROOT",
-            "JOINT",
-            "End",
-            "Site",
-            "End Site",
-            "OFFSET",
-            "CHANNELS",
-            "{",
-            "}",
-            "MOTION",
-            "Frames:",
-            "Frame Time:",
-            "Xposition",
-            "Yposition",
-            "Zposition",
-            "Xrotation",
-            "Yrotation",
-            "Zrotation",
-            "CHANNELS 6",
-            "CHANNELS 64",
-            "CHANNELS 65",
-            "OFFSET 0 0",
-            "Frames: 1000000000000",
-        ],
+        dictionary: gen::BVH_KEYWORDS,
         mutate: mutate::mutate,
         call: call_bvh,
     },
@@ -342,10 +317,12 @@ fn use_motion(motion: &Motion) {
     }
 }
 
-fn call_bvh(data: &[u8]) -> bool {
-    match parse_bvh(data, "fuzz.bvh", &LoadOptions::default()) {
-        Ok(m) => {
-            use_motion(&m);
+/// Whether a parser accepted its input: what it made is used (so that nothing is
+/// optimised away), an error is formatted (its message must not panic either).
+fn accepted<T, R, E: std::fmt::Display>(result: Result<T, E>, use_it: impl FnOnce(T) -> R) -> bool {
+    match result {
+        Ok(made) => {
+            std::hint::black_box(use_it(made));
             true
         }
         Err(e) => {
@@ -355,17 +332,16 @@ fn call_bvh(data: &[u8]) -> bool {
     }
 }
 
+fn call_bvh(data: &[u8]) -> bool {
+    accepted(parse_bvh(data, "fuzz.bvh", &LoadOptions::default()), |m| {
+        use_motion(&m)
+    })
+}
+
 fn call_asf(data: &[u8]) -> bool {
-    match parse_asf(data, "fuzz.asf") {
-        Ok(asf) => {
-            std::hint::black_box(asf.bones.len());
-            true
-        }
-        Err(e) => {
-            std::hint::black_box(e.to_string());
-            false
-        }
-    }
+    accepted(parse_asf(data, "fuzz.asf"), |asf| {
+        std::hint::black_box(asf.bones.len())
+    })
 }
 
 fn call_amc(data: &[u8]) -> bool {
@@ -374,16 +350,10 @@ fn call_amc(data: &[u8]) -> bool {
         return false;
     };
     let asf = &skeletons[k as usize % skeletons.len()];
-    match parse_amc(text, "fuzz.amc", asf, &LoadOptions::default()) {
-        Ok(m) => {
-            use_motion(&m);
-            true
-        }
-        Err(e) => {
-            std::hint::black_box(e.to_string());
-            false
-        }
-    }
+    accepted(
+        parse_amc(text, "fuzz.amc", asf, &LoadOptions::default()),
+        |m| use_motion(&m),
+    )
 }
 
 fn call_csv(data: &[u8]) -> bool {
@@ -391,14 +361,7 @@ fn call_csv(data: &[u8]) -> bool {
     let Ok(text) = std::str::from_utf8(data) else {
         return false;
     };
-    match onbeat_gpdm::parse_matrix_csv(text, "fuzz.csv") {
-        Ok(m) => {
-            std::hint::black_box(m.nrows());
-            true
-        }
-        Err(e) => {
-            std::hint::black_box(e.to_string());
-            false
-        }
-    }
+    accepted(onbeat_gpdm::parse_matrix_csv(text, "fuzz.csv"), |m| {
+        std::hint::black_box(m.nrows())
+    })
 }
