@@ -10,6 +10,7 @@ use crate::arrays::{self, MotionArrays};
 use onbeat::{
     parse_named, Axis, Features, Interpolation, Length, MatchCost, Method, Preset, Rhythm,
 };
+use onbeat_motion::ValidPositions;
 
 use crate::engine::{self, Options, SourceArg};
 use crate::error::{guarded, onbeat_err, BindError};
@@ -108,8 +109,18 @@ fn parse_up(name: &str, what: &'static str) -> PyResult<Axis> {
     Ok(parse_named::<Axis>(what, name).map_err(BindError::from)?)
 }
 
-fn default_names(n: usize) -> Vec<String> {
-    (0..n).map(|j| format!("joint{j}")).collect()
+/// Checked joint positions from an entry point's array (frames, joints, 3): `names`
+/// default to `joint0`, `joint1`, ...; `what` names the input in errors.
+fn positions_arg(
+    view: numpy::ndarray::ArrayView3<'_, f64>,
+    names: Option<Vec<String>>,
+    fps: f64,
+    up: Axis,
+    root: usize,
+    what: &str,
+) -> PyResult<ValidPositions> {
+    let names = names.unwrap_or_else(|| (0..view.dim().1).map(|j| format!("joint{j}")).collect());
+    arrays::positions_from_array(view, names, fps, up, root, what).map_err(onbeat_err)
 }
 
 fn rhythm_dict<'py>(py: Python<'py>, r: Rhythm) -> PyResult<Bound<'py, PyDict>> {
@@ -156,11 +167,8 @@ fn rhythm<'py>(
     root: usize,
     names: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let view = positions.as_array();
-    let names = names.unwrap_or_else(|| default_names(view.dim().1));
     let up = parse_up(up, "up")?;
-    let pos = arrays::positions_from_array(view, names, input_fps, up, root, "rhythm")
-        .map_err(onbeat_err)?;
+    let pos = positions_arg(positions.as_array(), names, input_fps, up, root, "rhythm")?;
     let opts = Options {
         window,
         fps,
@@ -189,11 +197,8 @@ fn features<'py>(
     root: usize,
     names: Option<Vec<String>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let view = positions.as_array();
-    let names = names.unwrap_or_else(|| default_names(view.dim().1));
     let up = parse_up(up, "up")?;
-    let pos = arrays::positions_from_array(view, names, input_fps, up, root, "features")
-        .map_err(onbeat_err)?;
+    let pos = positions_arg(positions.as_array(), names, input_fps, up, root, "features")?;
     let opts = Options {
         preset,
         weights,
@@ -308,8 +313,6 @@ fn transfer<'py>(
     let length = length_arg(length.as_ref())?;
     let up = parse_up(up, "up")?;
     let motion_up = parse_up(motion_up, "motion_up")?;
-    let tview = target_positions.as_array();
-    let target_names = target_names.unwrap_or_else(|| default_names(tview.dim().1));
     let source = source_arg(
         source_positions,
         source_fps,
@@ -323,9 +326,14 @@ fn transfer<'py>(
         source_bpm,
         source_offset,
     )?;
-    let target_pos =
-        arrays::positions_from_array(tview, target_names, target_fps, up, target_root, "target")
-            .map_err(onbeat_err)?;
+    let target_pos = positions_arg(
+        target_positions.as_array(),
+        target_names,
+        target_fps,
+        up,
+        target_root,
+        "target",
+    )?;
     let motion = arrays::motion_from_arrays(
         MotionArrays {
             names: joint_names,
@@ -453,10 +461,7 @@ fn source_arg(
         let fps = source_fps.ok_or_else(|| {
             onbeat_err("transfer: source_positions need source_fps (their frame rate)")
         })?;
-        let view = positions.as_array();
-        let names = names.unwrap_or_else(|| default_names(view.dim().1));
-        let pos = arrays::positions_from_array(view, names, fps, up, root, "source")
-            .map_err(onbeat_err)?;
+        let pos = positions_arg(positions.as_array(), names, fps, up, root, "source")?;
         return Ok(SourceArg::Positions(pos));
     }
     if let Some(path) = music {
