@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 use onbeat_motion::{Motion, Pose, Skeleton};
 
 use crate::heading::{wrap_angle, Heading};
-use crate::warp::check_motion;
+use crate::valid_motion::ValidMotion;
 use crate::{Result, RetimeError};
 
 /// What one column of the channel matrix holds.
@@ -75,8 +75,7 @@ pub struct ChannelEncoding {
 
 impl ChannelEncoding {
     /// Fits the layout and the reference rotations on `motion`, with world up `up`.
-    pub fn fit(motion: &Motion, up: Vector3<f64>) -> Result<Self> {
-        check_motion(motion)?;
+    pub fn fit(motion: ValidMotion<'_>, up: Vector3<f64>) -> Result<Self> {
         let heading = Heading::new(up)?;
         let joints = motion.skeleton.joints.len();
         let references: Vec<UnitQuaternion<f64>> = (0..joints)
@@ -147,8 +146,7 @@ impl ChannelEncoding {
     }
 
     /// Where and facing which way `motion` starts (for decoding it back in place).
-    pub fn start_of(&self, motion: &Motion) -> Result<RootStart> {
-        check_motion(motion)?;
+    pub fn start_of(&self, motion: ValidMotion<'_>) -> Result<RootStart> {
         let p = &motion.poses[0];
         Ok(RootStart {
             position: p.translations[0],
@@ -157,8 +155,7 @@ impl ChannelEncoding {
     }
 
     /// Encodes `motion` (same skeleton as the fitted one) as an N x D matrix.
-    pub fn encode(&self, motion: &Motion) -> Result<DMatrix<f64>> {
-        check_motion(motion)?;
+    pub fn encode(&self, motion: ValidMotion<'_>) -> Result<DMatrix<f64>> {
         let joints = self.skeleton.joints.len();
         if motion.skeleton.joints.len() != joints {
             return Err(RetimeError::PoseSize {
@@ -394,11 +391,17 @@ mod tests {
     #[test]
     fn encode_then_decode_gives_the_motion_back() {
         let m = turning_motion(300);
-        let enc = ChannelEncoding::fit(&m, m.up.unit()).unwrap();
+        let enc = ChannelEncoding::fit(ValidMotion::check(&m).unwrap(), m.up.unit()).unwrap();
         assert_eq!(enc.dim(), 3 * 3 + 4 + 3);
-        let y = enc.encode(&m).unwrap();
+        let y = enc.encode(ValidMotion::check(&m).unwrap()).unwrap();
         assert_eq!(y.nrows(), 300);
-        let back = enc.decode(&y, m.fps, &enc.start_of(&m).unwrap()).unwrap();
+        let back = enc
+            .decode(
+                &y,
+                m.fps,
+                &enc.start_of(ValidMotion::check(&m).unwrap()).unwrap(),
+            )
+            .unwrap();
         for (a, b) in m.poses.iter().zip(&back.poses) {
             for (p, q) in a.rotations.iter().zip(&b.rotations) {
                 assert!(p.angle_to(q) < 1e-9);
@@ -412,8 +415,8 @@ mod tests {
     #[test]
     fn channels_are_continuous_while_the_heading_wraps() {
         let m = turning_motion(300);
-        let enc = ChannelEncoding::fit(&m, m.up.unit()).unwrap();
-        let y = enc.encode(&m).unwrap();
+        let enc = ChannelEncoding::fit(ValidMotion::check(&m).unwrap(), m.up.unit()).unwrap();
+        let y = enc.encode(ValidMotion::check(&m).unwrap()).unwrap();
         for i in 1..y.nrows() {
             let jump = (y.row(i) - y.row(i - 1)).amax();
             assert!(jump < 0.5, "jump {jump} at row {i}");
@@ -423,10 +426,10 @@ mod tests {
     #[test]
     fn decoding_at_another_rate_keeps_the_speed() {
         let m = turning_motion(61);
-        let enc = ChannelEncoding::fit(&m, m.up.unit()).unwrap();
-        let y = enc.encode(&m).unwrap();
+        let enc = ChannelEncoding::fit(ValidMotion::check(&m).unwrap(), m.up.unit()).unwrap();
+        let y = enc.encode(ValidMotion::check(&m).unwrap()).unwrap();
         // Same rows at twice the rate: half the duration, so half the distance.
-        let start = enc.start_of(&m).unwrap();
+        let start = enc.start_of(ValidMotion::check(&m).unwrap()).unwrap();
         let slow = enc.decode(&y, 30.0, &start).unwrap();
         let fast = enc.decode(&y, 60.0, &start).unwrap();
         let d = |m: &Motion| (m.poses[60].translations[0] - m.poses[0].translations[0]).norm();
@@ -436,13 +439,13 @@ mod tests {
     #[test]
     fn bad_matrices_are_rejected() {
         let m = turning_motion(10);
-        let enc = ChannelEncoding::fit(&m, m.up.unit()).unwrap();
-        let start = enc.start_of(&m).unwrap();
+        let enc = ChannelEncoding::fit(ValidMotion::check(&m).unwrap(), m.up.unit()).unwrap();
+        let start = enc.start_of(ValidMotion::check(&m).unwrap()).unwrap();
         assert!(matches!(
             enc.decode(&DMatrix::zeros(5, 3), 30.0, &start),
             Err(RetimeError::ColumnCount { .. })
         ));
-        let mut y = enc.encode(&m).unwrap();
+        let mut y = enc.encode(ValidMotion::check(&m).unwrap()).unwrap();
         y[(4, 2)] = f64::NAN;
         assert!(matches!(
             enc.decode(&y, 30.0, &start),

@@ -24,7 +24,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use onbeat_motion::{JointPositions, Motion};
 
 use crate::heading::Heading;
-use crate::warp::check_motion;
+use crate::valid_motion::ValidMotion;
 use crate::Result;
 use onbeat_motion::resample::slerp;
 
@@ -119,10 +119,10 @@ pub fn rms(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
 /// (`Ok(Err(best mismatch))` when the motion is not cyclic; `None` inside when it is too
 /// short to hold a loop at all).
 pub fn find_cycle(
-    motion: &Motion,
+    checked: ValidMotion<'_>,
     params: &CycleParams,
 ) -> Result<std::result::Result<Cycle, Option<f64>>> {
-    check_motion(motion)?;
+    let motion = checked.motion();
     let heading = Heading::new(motion.up.unit())?;
     let p = pose_positions(motion, &heading);
     let n = p.frames();
@@ -193,8 +193,12 @@ pub fn find_cycle(
 
 /// `motion` continued to at least `frames` frames: looped when cyclic, its last pose held
 /// otherwise; unchanged when it is long enough already.
-pub fn continue_motion(motion: &Motion, frames: usize, params: &CycleParams) -> Result<Continued> {
-    check_motion(motion)?;
+pub fn continue_motion(
+    checked: ValidMotion<'_>,
+    frames: usize,
+    params: &CycleParams,
+) -> Result<Continued> {
+    let motion = checked.motion();
     let n = motion.frames();
     if frames <= n {
         return Ok(Continued {
@@ -204,7 +208,7 @@ pub fn continue_motion(motion: &Motion, frames: usize, params: &CycleParams) -> 
             original_frames: n,
         });
     }
-    let cycle = match find_cycle(motion, params)? {
+    let cycle = match find_cycle(checked, params)? {
         Ok(c) => c,
         Err(best_mismatch) => {
             let mut out = motion.clone();
@@ -344,9 +348,16 @@ mod tests {
     #[test]
     fn a_periodic_motion_loops_on_its_period_and_joins_without_a_jump() {
         let m = figure(100, 30.0, Some(1.0));
-        let c = find_cycle(&m, &CycleParams::default()).unwrap().unwrap();
+        let c = find_cycle(ValidMotion::check(&m).unwrap(), &CycleParams::default())
+            .unwrap()
+            .unwrap();
         assert_eq!((c.end - c.start) % 30, 0, "{c:?}");
-        let cont = continue_motion(&m, 400, &CycleParams::default()).unwrap();
+        let cont = continue_motion(
+            ValidMotion::check(&m).unwrap(),
+            400,
+            &CycleParams::default(),
+        )
+        .unwrap();
         assert_eq!(cont.motion.frames(), 400);
         assert!(!cont.joins.is_empty());
         let p = cont.motion.positions();
@@ -370,11 +381,13 @@ mod tests {
     #[test]
     fn a_non_cyclic_motion_holds_its_last_pose() {
         let m = figure(60, 30.0, None);
-        let cont = continue_motion(&m, 90, &CycleParams::default()).unwrap();
+        let cont =
+            continue_motion(ValidMotion::check(&m).unwrap(), 90, &CycleParams::default()).unwrap();
         assert!(matches!(cont.continuation, Continuation::Hold { .. }));
         assert_eq!(cont.motion.frames(), 90);
         assert_eq!(cont.motion.poses[89], m.poses[59]);
-        let same = continue_motion(&m, 30, &CycleParams::default()).unwrap();
+        let same =
+            continue_motion(ValidMotion::check(&m).unwrap(), 30, &CycleParams::default()).unwrap();
         assert_eq!(same.continuation, Continuation::None);
         assert_eq!(same.motion, m);
     }

@@ -43,7 +43,7 @@ use onbeat_motion::{Motion, MotionError};
 use onbeat_params::ParamGuard;
 use thiserror::Error;
 
-use crate::{ChannelEncoding, Column, Interpolation, RetimeError, RootStart, TimeMap};
+use crate::{ChannelEncoding, Column, Interpolation, RetimeError, RootStart, TimeMap, ValidMotion};
 
 /// What can go wrong in the GPDM re-timing (the caller names the input).
 #[derive(Debug, Error)]
@@ -99,6 +99,7 @@ pub fn training_matrix(
 ) -> Result<DMatrix<f64>, GpdmRetimeError> {
     match channels {
         Channels::Angles => {
+            let motion = ValidMotion::check(motion)?;
             let encoding = ChannelEncoding::fit(motion, motion.up.unit())?;
             let mut y = encoding.encode(motion)?;
             let scales = column_scales(encoding.columns(), &y);
@@ -460,7 +461,7 @@ impl Segments {
 /// latent space of a GPDM learned with `params.model`, sampling with `params.sampler`,
 /// poses as `params.poses` says (see the module doc).
 pub fn retime_gpdm(
-    target: &Motion,
+    target: ValidMotion<'_>,
     matches: &[(usize, usize)],
     params: &ValidGpdmRetimeParams,
 ) -> Result<GpdmRetimed, GpdmRetimeError> {
@@ -471,9 +472,10 @@ pub fn retime_gpdm(
     // every segment below samples with the checked sampler, never re-checking it.
     let model = params.model.capped(params.training_frames);
     let at_r = target.resample(params.fps)?;
-    let encoding = ChannelEncoding::fit(&at_r, target.up.unit())?;
-    let start = encoding.start_of(&at_r)?;
-    let mut y = encoding.encode(&at_r)?;
+    let checked = ValidMotion::made_from_checked(&at_r);
+    let encoding = ChannelEncoding::fit(checked, target.up.unit())?;
+    let start = encoding.start_of(checked)?;
+    let mut y = encoding.encode(checked)?;
     let scales = column_scales(encoding.columns(), &y);
     for (k, s) in scales.iter().enumerate() {
         y.column_mut(k).unscale_mut(*s);

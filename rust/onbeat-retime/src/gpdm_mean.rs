@@ -10,14 +10,14 @@
 
 use nalgebra::DMatrix;
 use onbeat_gpdm::{GpdmError, SegmentSampler};
-use onbeat_motion::Motion;
 
 use crate::gpdm::{sampling_progress, Learned, Segments, ValidGpdmRetimeParams};
+use crate::ValidMotion;
 use crate::{Column, GpdmRetimeError, GpdmRetimed};
 
 /// [`crate::retime_gpdm`] with [`crate::GpdmPoses::Mean`].
 pub(crate) fn retime(
-    target: &Motion,
+    target: ValidMotion<'_>,
     matches: &[(usize, usize)],
     params: &ValidGpdmRetimeParams,
     learned: Learned,

@@ -25,11 +25,12 @@ use onbeat_gpdm::{Gpdm, GpdmError, SegmentSampler, ValidSegmentSampler};
 use onbeat_motion::{Motion, Pose};
 
 use crate::gpdm::{sampling_progress, Learned, Segments, ValidGpdmRetimeParams};
+use crate::ValidMotion;
 use crate::{warp_motion, Column, GpdmRetimeError, GpdmRetimed, Heading, ValidWarpParams};
 
 /// [`crate::retime_gpdm`] with [`crate::GpdmPoses::Residual`].
 pub(crate) fn retime(
-    target: &Motion,
+    target: ValidMotion<'_>,
     matches: &[(usize, usize)],
     params: &ValidGpdmRetimeParams,
     learned: Learned,

@@ -13,6 +13,7 @@
 //!   local speed, keys added only where the map bends too much between two keys).
 //! - [`cycle`]: continue a short target past its end (loop a cyclic one at a pose- and
 //!   velocity-matched loop point, root motion carried on; hold a non-cyclic one).
+//! - [`valid_motion`]: a target checked once ([`ValidMotion`]) for all of the above.
 //! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
 
 pub mod channels;
@@ -26,6 +27,7 @@ pub mod keys;
 pub(crate) mod slopes;
 pub(crate) mod steady;
 pub mod time_map;
+pub mod valid_motion;
 pub mod warp;
 
 pub use channels::{ChannelEncoding, Column, RootStart};
@@ -40,6 +42,7 @@ pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};
 pub use onbeat_gpdm;
 pub use onbeat_motion::resample::slerp;
 pub use time_map::{Interpolation, TimeMap};
+pub use valid_motion::ValidMotion;
 pub use warp::{warp_at, warp_motion, warp_root_translation, ValidWarpParams, WarpParams};
 
 /// Result type of this crate.

@@ -15,6 +15,7 @@ use onbeat_params::ParamGuard;
 
 use crate::heading::Heading;
 use crate::time_map::TimeMap;
+use crate::valid_motion::ValidMotion;
 use crate::{Result, RetimeError};
 
 /// Checked parameters of [`warp_motion`] ([`WarpParams::check`]): the type that warps,
@@ -111,21 +112,28 @@ impl ValidWarpParams {
 /// Re-times `target` through `map` (output seconds -> target seconds): the output has
 /// `floor(duration * fps) + 1` frames at `params.fps()`, frame `k` showing the target at
 /// `map.target_time(k / fps)`.
-pub fn warp_motion(target: &Motion, map: &TimeMap, params: &ValidWarpParams) -> Result<Motion> {
-    check_motion(target)?;
+pub fn warp_motion(
+    target: ValidMotion<'_>,
+    map: &TimeMap,
+    params: &ValidWarpParams,
+) -> Result<Motion> {
     let times = map.sample(params.fps, params.frames(map));
-    warp_checked(target, &times, params.fps, params.up)
+    warp_checked(&target, &times, params.fps, params.up)
 }
 
 /// Resamples `target` at the given target times (seconds, one per output frame; usually
 /// non-decreasing) into a motion at `fps` on the target's own skeleton.
-pub fn warp_at(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
-    check_motion(target)?;
+pub fn warp_at(
+    target: ValidMotion<'_>,
+    times: &[f64],
+    fps: f64,
+    up: Vector3<f64>,
+) -> Result<Motion> {
     let params = WarpParams::new(fps, up).check()?;
-    warp_checked(target, times, params.fps, params.up)
+    warp_checked(&target, times, params.fps, params.up)
 }
 
-/// [`warp_at`] after its motion and rate checks (done once by the caller).
+/// [`warp_at`] after its rate check (done once by the caller).
 fn warp_checked(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
     for (frame, &time) in times.iter().enumerate() {
         if !time.is_finite() {
@@ -236,49 +244,4 @@ fn lerp_at(v: &[Vector2<f64>], f: f64) -> Vector2<f64> {
     let (i, u) = split_frame(f, v.len());
     let j = (i + 1).min(v.len() - 1);
     v[i] * (1.0 - u) + v[j] * u
-}
-
-/// Checks that a motion can be resampled: frames, joints, rate, pose sizes, finite values.
-pub fn check_motion(m: &Motion) -> Result<()> {
-    if m.poses.is_empty() {
-        return Err(RetimeError::EmptyMotion {
-            name: m.name.clone(),
-        });
-    }
-    if m.skeleton.joints.is_empty() {
-        return Err(RetimeError::NoJoints {
-            name: m.name.clone(),
-        });
-    }
-    if !m.fps.is_finite() || m.fps <= 0.0 {
-        return Err(RetimeError::BadFps {
-            name: m.name.clone(),
-            fps: m.fps,
-        });
-    }
-    let expected = m.skeleton.joints.len();
-    for (frame, p) in m.poses.iter().enumerate() {
-        for got in [p.translations.len(), p.rotations.len()] {
-            if got != expected {
-                return Err(RetimeError::PoseSize {
-                    name: m.name.clone(),
-                    frame,
-                    got,
-                    expected,
-                });
-            }
-        }
-        for j in 0..expected {
-            let ok = p.translations[j].iter().all(|x| x.is_finite())
-                && p.rotations[j].coords.iter().all(|x| x.is_finite());
-            if !ok {
-                return Err(RetimeError::NonFiniteMotion {
-                    name: m.name.clone(),
-                    frame,
-                    joint: m.skeleton.joints[j].name.clone(),
-                });
-            }
-        }
-    }
-    Ok(())
 }

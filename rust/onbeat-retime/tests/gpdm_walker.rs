@@ -14,7 +14,7 @@ use onbeat_features::{FeatureParams, Preset};
 use onbeat_motion::Motion;
 use onbeat_retime::{
     retime_gpdm, warp_motion, GpdmPoses, GpdmRetimeParams, Interpolation, TimeMap,
-    ValidGpdmRetimeParams, WarpParams,
+    ValidGpdmRetimeParams, ValidMotion, WarpParams,
 };
 use onbeat_samples::{walker, walker_step_frames, WalkerParams};
 use onbeat_testdata::{acceleration, segment_speed};
@@ -82,6 +82,10 @@ fn params(seed: u64) -> GpdmRetimeParams {
     GpdmRetimeParams::new(FPS, FPS, Interpolation::default(), seed)
 }
 
+fn valid(m: &Motion) -> ValidMotion<'_> {
+    ValidMotion::check(m).unwrap()
+}
+
 fn checked(seed: u64) -> ValidGpdmRetimeParams {
     params(seed).check().unwrap()
 }
@@ -96,12 +100,12 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
         .collect();
     let map = TimeMap::new(&pairs, Interpolation::default(), walk.duration()).unwrap();
     let warp = warp_motion(
-        &walk,
+        ValidMotion::check(&walk).unwrap(),
         &map,
         &WarpParams::new(FPS, walk.up.unit()).check().unwrap(),
     )
     .unwrap();
-    let out = retime_gpdm(&walk, &m, &checked(7)).unwrap();
+    let out = retime_gpdm(valid(&walk), &m, &checked(7)).unwrap();
     let motion = &out.motion;
     assert_eq!(motion.frames(), warp.frames());
     assert_eq!(out.variance.len(), motion.frames());
@@ -173,10 +177,10 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
         changed > 1e-6,
         "the GPDM output is the warp's ({changed} rad)"
     );
-    let again = retime_gpdm(&walk, &m, &checked(7)).unwrap();
+    let again = retime_gpdm(valid(&walk), &m, &checked(7)).unwrap();
     assert_eq!(again.motion, *motion);
     assert_eq!(again.variance, out.variance);
-    let other = retime_gpdm(&walk, &m, &checked(8)).unwrap();
+    let other = retime_gpdm(valid(&walk), &m, &checked(8)).unwrap();
     assert_ne!(other.motion, *motion);
 }
 
@@ -184,9 +188,9 @@ fn residual_gpdm_keeps_the_warps_hits_poses_and_smooth_joins() {
 fn residual_poses_stay_nearer_the_target_than_the_plain_mean_prediction() {
     let (walk, steps) = target();
     let m = matches(&steps);
-    let residual = retime_gpdm(&walk, &m, &checked(3)).unwrap();
+    let residual = retime_gpdm(valid(&walk), &m, &checked(3)).unwrap();
     let plain_params = params(3).poses(GpdmPoses::Mean).check().unwrap();
-    let plain = retime_gpdm(&walk, &m, &plain_params).unwrap();
+    let plain = retime_gpdm(valid(&walk), &m, &plain_params).unwrap();
     let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len() as f64;
     let (r, p) = (
         mean(nearest_errors(&residual.motion, &walk)),
@@ -204,7 +208,7 @@ fn a_long_target_is_learned_on_a_bounded_subsample() {
         .collect();
     let m: Vec<(usize, usize)> = steps.iter().map(|&v| (v, v + 3)).collect();
     let p = params(1).training_frames(150);
-    let out = retime_gpdm(&walk, &m, &p.clone().check().unwrap()).unwrap();
+    let out = retime_gpdm(valid(&walk), &m, &p.clone().check().unwrap()).unwrap();
     let rows = out.gpdm.latent().nrows();
     assert!(rows <= 150, "{rows} training frames");
     assert!(out.gpdm.frame_stride() > 1);

@@ -3,7 +3,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 use onbeat_motion::{Axis, ChannelKind, Joint, Motion, Pose, Skeleton};
-use onbeat_retime::{warp_motion, Interpolation, TimeMap, WarpParams};
+use onbeat_retime::{warp_motion, Interpolation, TimeMap, ValidMotion, WarpParams};
 
 const LEG: f64 = 0.9;
 const FPS: f64 = 60.0;
@@ -127,7 +127,7 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
 
     let map = uneven_map(target.duration());
     let out = warp_motion(
-        &target,
+        ValidMotion::check(&target).unwrap(),
         &map,
         &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
     )
@@ -143,7 +143,7 @@ fn warped_walker_covers_the_same_ground() {
     let target = walker(4.0);
     let map = uneven_map(target.duration());
     let out = warp_motion(
-        &target,
+        ValidMotion::check(&target).unwrap(),
         &map,
         &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
     )
@@ -177,7 +177,7 @@ fn warping_with_the_identity_map_reproduces_the_target() {
     let pairs = [(0.0, 0.0), (target.duration(), target.duration())];
     let map = TimeMap::new(&pairs, Interpolation::Linear, target.duration()).unwrap();
     let out = warp_motion(
-        &target,
+        ValidMotion::check(&target).unwrap(),
         &map,
         &WarpParams::new(FPS, target.up.unit()).check().unwrap(),
     )
@@ -198,23 +198,12 @@ fn bad_motion_is_an_error_not_a_panic() {
     let mut target = walker(1.0);
     target.poses[3].rotations[1] =
         UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(f64::NAN, 0.0, 0.0, 0.0));
-    let map = uneven_map(target.duration());
-    let err = warp_motion(
-        &target,
-        &map,
-        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
-    )
-    .unwrap_err();
+    let err = ValidMotion::check(&target).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("frame 3") && msg.contains("left"), "{msg}");
     let mut empty = walker(1.0);
     empty.poses.clear();
-    assert!(warp_motion(
-        &empty,
-        &map,
-        &WarpParams::new(30.0, empty.up.unit()).check().unwrap()
-    )
-    .is_err());
+    assert!(ValidMotion::check(&empty).is_err());
 }
 
 /// The warp samples poses with onbeat-motion's sampler (the one of resampling): every
@@ -223,7 +212,8 @@ fn bad_motion_is_an_error_not_a_panic() {
 fn warp_poses_are_the_motion_sampler() {
     let m = walker(2.0);
     let times: Vec<f64> = (0..90).map(|i| 0.013 + i as f64 * 0.0211).collect();
-    let out = onbeat_retime::warp_at(&m, &times, 45.0, Vector3::y()).unwrap();
+    let out = onbeat_retime::warp_at(ValidMotion::check(&m).unwrap(), &times, 45.0, Vector3::y())
+        .unwrap();
     for (k, &t) in times.iter().enumerate() {
         let want = m.sample_at(t * m.fps);
         let got = &out.poses[k];

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams, ValidGpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
-use onbeat::{load, JointPositions, LoadOptions};
+use onbeat::{load, JointPositions, LoadOptions, ValidMotion};
 use onbeat::{Preset, TransferOptions};
 use onbeat_gpdm::{GpdmParams, SegmentSampler};
 use onbeat_testdata::acceleration;
@@ -46,6 +46,7 @@ fn main() {
     };
     let source = load(&Path::new(CMU).join("60_10_scaled.bvh"), &at_60).expect("source");
     let target = load(&Path::new(CMU).join("02_01.amc"), &LoadOptions::default()).expect("target");
+    let valid_target = ValidMotion::check(&target).expect("target");
     let sp = analysis_positions(&source, fps).expect("sp");
     let tp = analysis_positions(&target, fps).expect("tp");
     let rhythm = analyse_rhythm(&sp, &options, "60_10").expect("rhythm");
@@ -104,7 +105,7 @@ fn main() {
     // Reference for the GPDM chain itself: identity timing (keys every 10 frames).
     let identity: Vec<(usize, usize)> = (0..tp.frames()).step_by(10).map(|f| (f, f)).collect();
     let same = retime_gpdm(
-        &target,
+        valid_target,
         &identity,
         &gpdm_params(
             &options,
@@ -122,7 +123,7 @@ fn main() {
     for iterations in [0, 10, 25, 50, 100, 1000] {
         let params = GpdmParams::new().max_iterations(iterations).tolerance(0.0);
         let out = retime_gpdm(
-            &target,
+            valid_target,
             &matched.matches,
             &gpdm_params(&options, &params, &SegmentSampler::new().seed(3), false),
         )
@@ -153,7 +154,7 @@ fn main() {
             .dynamics_weight(dynamics);
         let params = GpdmParams::new().balanced(balanced);
         let out = retime_gpdm(
-            &target,
+            valid_target,
             &matched.matches,
             &gpdm_params(&options, &params, &sampler, follow),
         )

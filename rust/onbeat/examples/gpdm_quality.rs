@@ -17,7 +17,7 @@ use std::time::Instant;
 use onbeat::gpdm::{retime_gpdm, GpdmPoses, GpdmRetimeParams};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
-use onbeat::{JointPositions, Motion, TimeMap, TransferOptions};
+use onbeat::{JointPositions, Motion, TimeMap, TransferOptions, ValidMotion};
 use onbeat_retime::{warp_motion, WarpParams};
 use onbeat_testdata::{acceleration, segment_speed};
 
@@ -186,7 +186,7 @@ fn main() {
         let map =
             TimeMap::new(&pairs_s, options.interpolation(), pair.target.duration()).expect("map");
         let warp = warp_motion(
-            &pair.target,
+            ValidMotion::check(&pair.target).expect("target"),
             &map,
             &WarpParams::new(options.output_fps(), pair.target.up.unit())
                 .check()
@@ -237,7 +237,12 @@ fn run(
     .check()
     .expect("GPDM parameters");
     let clock = Instant::now();
-    let out = retime_gpdm(&pair.target, matches, &params).expect("gpdm");
+    let out = retime_gpdm(
+        ValidMotion::check(&pair.target).expect("target"),
+        matches,
+        &params,
+    )
+    .expect("gpdm");
     println!(
         "  ({poses:?}: {} training frames (stride {}), trained in {:.2} s, {} iterations)",
         out.gpdm.latent().nrows(),

@@ -6,7 +6,7 @@
 
 use onbeat_motion::{JointPositions, Motion};
 use onbeat_retime::cycle::rms;
-use onbeat_retime::{continue_motion, Continuation, Continued, CycleParams};
+use onbeat_retime::{continue_motion, Continuation, Continued, CycleParams, ValidMotion};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
@@ -32,7 +32,7 @@ pub fn output_seconds(length: Length, source_seconds: f64) -> Option<f64> {
 /// target seconds per output second) never runs out of it; unchanged for `None` or a
 /// target long enough already.
 pub fn continue_target(
-    target: &Motion,
+    target: ValidMotion<'_>,
     seconds: Option<f64>,
     options: &TransferOptions,
     name: &str,

@@ -46,5 +46,5 @@ pub use onbeat_motion::{
     load, save_bvh, Axis, JointPositions, LoadOptions, Motion, MotionError, ValidPositions,
 };
 pub use onbeat_music::{BpmGrid, MusicBeats, MusicError, MusicParams};
-pub use onbeat_retime::{gpdm, onbeat_gpdm, GpdmSummary, Interpolation, TimeMap};
+pub use onbeat_retime::{gpdm, onbeat_gpdm, GpdmSummary, Interpolation, TimeMap, ValidMotion};
 pub use onbeat_rhythm::Rhythm;

@@ -8,7 +8,7 @@ use onbeat_matching::{extend_beats, match_points, match_points_paced, PaceParams
 use onbeat_motion::{Motion, ValidPositions};
 use onbeat_retime::{
     retime_gpdm, warp_motion, Continuation, Continued, GpdmRetimeParams, GpdmSummary, TimeMap,
-    WarpParams,
+    ValidMotion, WarpParams,
 };
 use onbeat_rhythm::Rhythm;
 use serde::ser::{Serialize, SerializeMap, Serializer};
@@ -229,6 +229,11 @@ fn run(
 ) -> Result<Transfer> {
     let tname = name_or(&target.name, "target");
     check_same_span(target_positions, target, tname)?;
+    // The target motion checked once, for every re-timing stage that follows.
+    let checked = ValidMotion::check(target).map_err(|source| Error::Retime {
+        input: tname.to_string(),
+        source,
+    })?;
     // Shares of the run for the progress bar: the GPDM's training dominates its runs.
     let retime_from = if options.method() == Method::Gpdm {
         0.2
@@ -263,7 +268,7 @@ fn run(
     let out_seconds = output_seconds(options.length(), source_seconds);
     stage("continue", retime_from * 0.5)?;
     let continued = timings.time("continue", || {
-        continue_target(target, out_seconds, options, tname)
+        continue_target(checked, out_seconds, options, tname)
     })?;
     // A loop's copies have feature points of their own, found on its forward kinematics
     // (the given positions cover the target alone); a held end has none (a still pose is
@@ -298,7 +303,16 @@ fn run(
     let motion = if looped { &continued.motion } else { target };
     let retimed = onbeat_progress::span("retime", retime_from, 1.0, || {
         timings.time("retime", || {
-            retime_to(motion, &matched.matches, options, out_seconds, tname)
+            // A loop is a new, longer motion: checked as a whole once, here.
+            let motion = if looped {
+                ValidMotion::check(motion).map_err(|source| Error::Retime {
+                    input: tname.to_string(),
+                    source,
+                })?
+            } else {
+                checked
+            };
+            retime_checked(motion, &matched.matches, options, out_seconds, tname)
         })
     })?;
     if onbeat_progress::cancelled() {
@@ -605,6 +619,21 @@ pub fn retime_to(
     duration: Option<f64>,
     target_name: &str,
 ) -> Result<Retimed> {
+    let target = ValidMotion::check(target).map_err(|source| Error::Retime {
+        input: target_name.to_string(),
+        source,
+    })?;
+    retime_checked(target, matches, options, duration, target_name)
+}
+
+/// [`retime_to`] of a target checked by the caller.
+fn retime_checked(
+    target: ValidMotion<'_>,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    duration: Option<f64>,
+    target_name: &str,
+) -> Result<Retimed> {
     let r = options.fps();
     let wrap = |source| Error::Retime {
         input: target_name.to_string(),
@@ -659,19 +688,17 @@ pub fn retime_to(
             .map_err(gpdm_error)?;
             // The model learns what the output shows (and half a second more): a looped
             // target's copies beyond it would only slow its training down.
-            let learned = match duration {
-                Some(d) => {
-                    let shown = map.target_time(d) + 0.5;
-                    let keep = (shown * target.fps).ceil() as usize + 1;
-                    let mut m = target.clone();
-                    if keep < m.frames() && keep >= 2 {
-                        m.poses.truncate(keep);
-                    }
-                    m
+            let keep = duration.map(|d| {
+                let shown = map.target_time(d) + 0.5;
+                (shown * target.fps).ceil() as usize + 1
+            });
+            let out = match keep {
+                Some(keep) if keep < target.frames() && keep >= 2 => {
+                    target.with_first_frames(keep, |m| retime_gpdm(m, matches, &params))
                 }
-                None => target.clone(),
-            };
-            let out = retime_gpdm(&learned, matches, &params).map_err(gpdm_error)?;
+                _ => retime_gpdm(target, matches, &params),
+            }
+            .map_err(gpdm_error)?;
             let gpdm = Some(out.summary());
             let (mut motion, mut variance) = (out.motion, out.variance);
             let mut target_times = out.target_times;

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
-use onbeat::{load, JointPositions, LoadOptions};
+use onbeat::{load, JointPositions, LoadOptions, ValidMotion};
 use onbeat::{Preset, TransferOptions};
 use onbeat_testdata::{acceleration, segment_speed};
 
@@ -85,7 +85,12 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     let matched = match_to_beats(&rhythm, &features, &options, "60_10", "02_01").unwrap();
     assert!(matched.matches.len() >= 3, "{:?}", matched.matches);
 
-    let out = retime_gpdm(&target, &matched.matches, &params).unwrap();
+    let out = retime_gpdm(
+        ValidMotion::check(&target).unwrap(),
+        &matched.matches,
+        &params,
+    )
+    .unwrap();
     let motion = &out.motion;
     let variance = &out.variance;
     assert_eq!(variance.len(), motion.frames());
@@ -153,6 +158,11 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     );
 
     // Same seed, same synthesis.
-    let again = retime_gpdm(&target, &matched.matches, &params).unwrap();
+    let again = retime_gpdm(
+        ValidMotion::check(&target).unwrap(),
+        &matched.matches,
+        &params,
+    )
+    .unwrap();
     assert_eq!(again.motion, *motion);
 }

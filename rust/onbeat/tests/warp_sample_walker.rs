@@ -3,7 +3,7 @@
 //! the mapped time, so a planted foot stays planted however the step is slowed.
 
 use onbeat_motion::Motion;
-use onbeat_retime::{warp_motion, Interpolation, TimeMap, WarpParams};
+use onbeat_retime::{warp_motion, Interpolation, TimeMap, ValidMotion, WarpParams};
 use onbeat_samples::{joint, walker, WalkerParams};
 
 /// Foot position of frame `f` (fractional) of `m`, by interpolating the FK positions.
@@ -26,7 +26,7 @@ fn warp(target: &Motion) -> (Motion, TimeMap) {
     let pairs = [(0.5, 0.5), (1.0, 2.0), (2.5, 2.5), (d - 1.0, d - 1.0)];
     let map = TimeMap::new(&pairs, Interpolation::MonotoneCubic, d).unwrap();
     let out = warp_motion(
-        target,
+        ValidMotion::check(target).unwrap(),
         &map,
         &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
     )
