@@ -78,20 +78,7 @@ fn good_inputs_give_the_contract_fields() {
     }
     let out = dir.join("out.bvh");
     let report = dir.join("report.json");
-    succeeds(&[
-        "transfer",
-        p(&d),
-        p(&w),
-        "-o",
-        p(&out),
-        "--method",
-        "warp",
-        "--report",
-        p(&report),
-        "--seed",
-        "1",
-    ]);
-    let r: serde_json::Value = read_json(&report);
+    let r = transfer_report(&d, &w, &out, &report, &["--method", "warp", "--seed", "1"]);
     for key in [
         "beats",
         "feature_points",
@@ -377,20 +364,7 @@ fn gpdm_method_reports_its_model_and_variance() {
     let w = walker(&dir, "4");
     let out = dir.join("g.bvh");
     let report = dir.join("g.json");
-    succeeds(&[
-        "transfer",
-        p(&d),
-        p(&w),
-        "-o",
-        p(&out),
-        "--method",
-        "gpdm",
-        "--seed",
-        "7",
-        "--report",
-        p(&report),
-    ]);
-    let r: serde_json::Value = read_json(&report);
+    let r = transfer_report(&d, &w, &out, &report, &["--method", "gpdm", "--seed", "7"]);
     assert_eq!(r["method"], "gpdm");
     let variance = r["variance"].as_array().expect("per-frame variance");
     assert_eq!(variance.len() as u64, r["output_frames"].as_u64().unwrap());

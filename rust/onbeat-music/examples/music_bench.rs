@@ -15,7 +15,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
 
-use onbeat_music::{read_audio, stages, Audio, MusicParams};
+use onbeat_music::{read_audio, stages, MusicParams};
 
 const REPS: usize = 7;
 const SECONDS: f64 = 210.0;
@@ -61,16 +61,7 @@ fn main() {
         .nth(1)
         .map(|a| a.parse().expect("RATE: a sample rate in Hz"))
         .unwrap_or(44100);
-    let beats = common::synth::beats_from_tempo(0.5, SECONDS - 0.5, |_| 118.0);
-    let st = common::synth::Style {
-        meter: 4,
-        drums: true,
-        swing: 0.5,
-        noise: 0.02,
-        intro: 0.0,
-    };
-    let samples = common::synth::render(&beats, &st, rate, SECONDS, 9);
-    let audio = Audio::from_mono(samples, rate).unwrap();
+    let audio = common::song(rate, SECONDS, 0.02);
     let p = MusicParams::new().check().unwrap();
     println!("{SECONDS} s of synthesized music at {rate} Hz, fastest of {REPS} runs");
 

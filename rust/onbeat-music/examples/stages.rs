@@ -6,7 +6,7 @@ mod common;
 
 use std::time::Instant;
 
-use onbeat_music::{tempo, Audio, MusicParams, OnsetEnvelope};
+use onbeat_music::{tempo, MusicParams, OnsetEnvelope};
 
 fn main() {
     let rate: u32 = std::env::args()
@@ -14,40 +14,20 @@ fn main() {
         .map(|a| a.parse().unwrap())
         .unwrap_or(44100);
     let len = 210.0;
-    let beats = common::synth::beats_from_tempo(0.5, len - 0.5, |_| 118.0);
-    let st = common::synth::Style {
-        meter: 4,
-        drums: true,
-        swing: 0.5,
-        noise: 0.0,
-        intro: 0.0,
-    };
-    let audio = Audio::from_mono(common::synth::render(&beats, &st, rate, len, 9), rate).unwrap();
+    let audio = common::song(rate, len, 0.0);
     let p = MusicParams::new().check().unwrap();
     let reps = 5;
-    let c0 = common::cpu_seconds();
     let w0 = Instant::now();
-    for _ in 0..reps {
-        p.analyze(&audio).unwrap();
-    }
-    let cpu = (common::cpu_seconds() - c0) / reps as f64;
+    let cpu = common::cpu_per_run(reps, || p.analyze(&audio).unwrap());
     let wall = w0.elapsed().as_secs_f64() / reps as f64;
     println!(
         "whole analysis of {len} s at {rate} Hz: {cpu:.3} s CPU ({:.0}x real time), {wall:.3} s wall ({:.0}x)",
         len / cpu,
         len / wall
     );
-    let c0 = common::cpu_seconds();
-    for _ in 0..reps {
-        OnsetEnvelope::of(&audio);
-    }
-    let onset_cpu = (common::cpu_seconds() - c0) / reps as f64;
+    let onset_cpu = common::cpu_per_run(reps, || OnsetEnvelope::of(&audio));
     let env = OnsetEnvelope::of(&audio);
-    let c0 = common::cpu_seconds();
-    for _ in 0..reps {
-        tempo::estimate(&env.values, env.fps, &p);
-    }
-    let tempo_cpu = (common::cpu_seconds() - c0) / reps as f64;
+    let tempo_cpu = common::cpu_per_run(reps, || tempo::estimate(&env.values, env.fps, &p));
     println!(
         "CPU per stage: onset envelope {onset_cpu:.3} s, tempo {tempo_cpu:.3} s, the rest {:.3} s",
         cpu - onset_cpu - tempo_cpu

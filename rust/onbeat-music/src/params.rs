@@ -5,7 +5,7 @@
 //! so a bad value is reported once, with its name, before any work is done.
 
 use onbeat_params::ParamGuard;
-use onbeat_rhythm::TempoRange;
+use onbeat_rhythm::{TempoRange, TempoSettings};
 
 use crate::error::MusicError;
 
@@ -26,10 +26,7 @@ pub const DEFAULT_MIN_SECONDS: f64 = 3.0;
 /// Checked parameters: the only way to run an analysis (see [`crate::analyze`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValidMusicParams {
-    tempo_range: Option<TempoRange>,
-    prior_center_bpm: f64,
-    prior_sigma_oct: f64,
-    tightness: f64,
+    tempo: TempoSettings,
     follow_tempo: bool,
     trim: bool,
     min_seconds: f64,
@@ -42,10 +39,12 @@ pub struct MusicParams(ValidMusicParams);
 impl Default for MusicParams {
     fn default() -> Self {
         Self(ValidMusicParams {
-            tempo_range: None,
-            prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
-            prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
-            tightness: DEFAULT_TIGHTNESS,
+            tempo: TempoSettings {
+                range: None,
+                prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
+                prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
+                tightness: DEFAULT_TIGHTNESS,
+            },
             follow_tempo: true,
             trim: true,
             min_seconds: DEFAULT_MIN_SECONDS,
@@ -62,20 +61,20 @@ impl MusicParams {
     /// Search the tempo only in `min..max` BPM; the prior is centred at their geometric
     /// mean. The same [`TempoRange`] and the same rule as onbeat-rhythm's for motion.
     pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
-        self.0.tempo_range = Some(TempoRange::new(min_bpm, max_bpm));
+        self.0.tempo.range = Some(TempoRange::new(min_bpm, max_bpm));
         self
     }
 
     /// The log-normal tempo prior: centre (BPM) and spread (octaves).
     pub fn tempo_prior(mut self, center_bpm: f64, sigma_oct: f64) -> Self {
-        self.0.prior_center_bpm = center_bpm;
-        self.0.prior_sigma_oct = sigma_oct;
+        self.0.tempo.prior_center_bpm = center_bpm;
+        self.0.tempo.prior_sigma_oct = sigma_oct;
         self
     }
 
     /// Interval penalty of the DP: larger keeps beats closer to the local tempo.
     pub fn tightness(mut self, tightness: f64) -> Self {
-        self.0.tightness = tightness;
+        self.0.tempo.tightness = tightness;
         self
     }
 
@@ -115,34 +114,8 @@ impl ParamGuard for MusicParams {
     fn check_ref(&self) -> Result<&ValidMusicParams, MusicError> {
         let p = &self.0;
         let bad = |name: &'static str, reason: String| Err(MusicError::BadParam { name, reason });
-        if let Some(range) = p.tempo_range {
-            if let Err(e) = range.check() {
-                return bad("tempo_range", e.to_string());
-            }
-        }
-        if !(p.prior_center_bpm.is_finite() && p.prior_center_bpm > 0.0) {
-            return bad(
-                "tempo_prior",
-                format!(
-                    "centre {} BPM; it must be positive and finite",
-                    p.prior_center_bpm
-                ),
-            );
-        }
-        if !(p.prior_sigma_oct.is_finite() && p.prior_sigma_oct > 0.0) {
-            return bad(
-                "tempo_prior",
-                format!(
-                    "spread {} octaves; it must be positive and finite",
-                    p.prior_sigma_oct
-                ),
-            );
-        }
-        if !(p.tightness.is_finite() && p.tightness >= 0.0) {
-            return bad(
-                "tightness",
-                format!("{}; it must be finite and >= 0", p.tightness),
-            );
+        if let Err((name, reason)) = p.tempo.check() {
+            return bad(name, reason);
         }
         if !(p.min_seconds.is_finite() && p.min_seconds >= 1.0) {
             return bad(
@@ -162,22 +135,18 @@ impl ParamGuard for MusicParams {
 impl ValidMusicParams {
     /// Tempo search range, BPM.
     pub fn tempo_range(&self) -> (f64, f64) {
-        self.tempo_range
-            .map_or(DEFAULT_TEMPO_RANGE, |r| (r.min_bpm, r.max_bpm))
+        self.tempo.search_range(DEFAULT_TEMPO_RANGE)
     }
 
     /// Prior centre (BPM) and spread (octaves); the centre is the range's geometric
     /// middle when the user gave a range.
     pub fn prior(&self) -> (f64, f64) {
-        match self.tempo_range {
-            Some(r) => (r.center_bpm(), self.prior_sigma_oct),
-            None => (self.prior_center_bpm, self.prior_sigma_oct),
-        }
+        (self.tempo.prior_center(), self.tempo.prior_sigma_oct)
     }
 
     /// DP interval penalty.
     pub fn tightness(&self) -> f64 {
-        self.tightness
+        self.tempo.tightness
     }
 
     /// Whether the local tempo is followed.

@@ -35,6 +35,32 @@ fn encode(tool: &str, args: &[&str], out: &Path) -> Option<PathBuf> {
     }
 }
 
+/// The test signal at `rate` as 16-bit stereo `a.wav` in a fresh scratch directory for
+/// `test`, then `tool` run with `args` (`WAV` and `OUT` standing for the two paths) to
+/// make `a.EXT`: `(wav, encoded)`, or `None` when the tool is not installed.
+fn encoded(
+    test: &str,
+    rate: u32,
+    tool: &str,
+    ext: &str,
+    args: &[&str],
+) -> Option<(PathBuf, PathBuf)> {
+    let dir = common::scratch(test);
+    let wav = dir.join("a.wav");
+    common::wav::write_pcm16(&wav, &stereo(rate), rate, 2);
+    let out = dir.join(format!("a.{ext}"));
+    let args: Vec<&str> = args
+        .iter()
+        .map(|&a| match a {
+            "WAV" => wav.to_str().unwrap(),
+            "OUT" => out.to_str().unwrap(),
+            a => a,
+        })
+        .collect();
+    let f = encode(tool, &args, &out)?;
+    Some((wav, f))
+}
+
 #[test]
 fn wav_pcm16_stereo_is_mixed_down_with_exact_frames() {
     let dir = common::scratch("wav16");
@@ -67,20 +93,12 @@ fn wav_float_mono_at_an_odd_rate() {
 
 #[test]
 fn flac_has_the_frames_of_its_source() {
-    let dir = common::scratch("flac");
-    let wav = dir.join("a.wav");
-    common::wav::write_pcm16(&wav, &stereo(48000), 48000, 2);
-    let out = dir.join("a.flac");
-    let Some(f) = encode(
+    let Some((wav, f)) = encoded(
         "flac",
-        &[
-            "-s",
-            "-f",
-            "-o",
-            out.to_str().unwrap(),
-            wav.to_str().unwrap(),
-        ],
-        &out,
+        48000,
+        "flac",
+        "flac",
+        &["-s", "-f", "-o", "OUT", "WAV"],
     ) else {
         return;
     };
@@ -94,22 +112,8 @@ fn flac_has_the_frames_of_its_source() {
 
 #[test]
 fn ogg_vorbis_has_the_frames_of_its_source() {
-    let dir = common::scratch("ogg");
-    let wav = dir.join("a.wav");
-    common::wav::write_pcm16(&wav, &stereo(44100), 44100, 2);
-    let out = dir.join("a.ogg");
-    let Some(f) = encode(
-        "oggenc",
-        &[
-            "-Q",
-            "-q",
-            "4",
-            "-o",
-            out.to_str().unwrap(),
-            wav.to_str().unwrap(),
-        ],
-        &out,
-    ) else {
+    let args = ["-Q", "-q", "4", "-o", "OUT", "WAV"];
+    let Some((_, f)) = encoded("ogg", 44100, "oggenc", "ogg", &args) else {
         return;
     };
     let a = read_audio(&f).unwrap();
@@ -119,21 +123,8 @@ fn ogg_vorbis_has_the_frames_of_its_source() {
 
 #[test]
 fn mp3_decodes_with_the_feature_and_is_refused_clearly_without() {
-    let dir = common::scratch("mp3");
-    let wav = dir.join("a.wav");
-    common::wav::write_pcm16(&wav, &stereo(44100), 44100, 2);
-    let out = dir.join("a.mp3");
-    let Some(f) = encode(
-        "lame",
-        &[
-            "--quiet",
-            "-b",
-            "128",
-            wav.to_str().unwrap(),
-            out.to_str().unwrap(),
-        ],
-        &out,
-    ) else {
+    let args = ["--quiet", "-b", "128", "WAV", "OUT"];
+    let Some((_, f)) = encoded("mp3", 44100, "lame", "mp3", &args) else {
         return;
     };
     let r = read_audio(&f);

@@ -101,6 +101,12 @@ fn uneven_map(duration: f64) -> TimeMap {
     TimeMap::new(&pairs, Interpolation::MonotoneCubic, duration).unwrap()
 }
 
+/// `target` warped through `map` at `fps`, full duration (checked inputs).
+fn warp(target: &Motion, map: &TimeMap, fps: f64) -> Motion {
+    let params = WarpParams::new(fps, target.up.unit()).check().unwrap();
+    warp_motion(ValidMotion::check(target).unwrap(), map, &params).unwrap()
+}
+
 #[test]
 fn stance_foot_stays_planted_in_the_warped_walker() {
     let target = walker(4.0);
@@ -126,12 +132,7 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
     assert!(own < 1e-3, "walker itself slides by {own}");
 
     let map = uneven_map(target.duration());
-    let out = warp_motion(
-        ValidMotion::check(&target).unwrap(),
-        &map,
-        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
-    )
-    .unwrap();
+    let out = warp(&target, &map, 30.0);
     let slip = stance_slip(&out, &|k| map.target_time(k as f64 / 30.0));
     // Moving foot covers ~0.05 per output frame; a planted one must stay within
     // interpolation error.
@@ -142,12 +143,7 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
 fn warped_walker_covers_the_same_ground() {
     let target = walker(4.0);
     let map = uneven_map(target.duration());
-    let out = warp_motion(
-        ValidMotion::check(&target).unwrap(),
-        &map,
-        &WarpParams::new(30.0, target.up.unit()).check().unwrap(),
-    )
-    .unwrap();
+    let out = warp(&target, &map, 30.0);
     let last = |m: &Motion| m.poses.last().unwrap().translations[0];
     let first = |m: &Motion| m.poses[0].translations[0];
     let covered_target = (last(&target) - first(&target)).x;
@@ -176,12 +172,7 @@ fn warping_with_the_identity_map_reproduces_the_target() {
     let target = walker(2.0);
     let pairs = [(0.0, 0.0), (target.duration(), target.duration())];
     let map = TimeMap::new(&pairs, Interpolation::Linear, target.duration()).unwrap();
-    let out = warp_motion(
-        ValidMotion::check(&target).unwrap(),
-        &map,
-        &WarpParams::new(FPS, target.up.unit()).check().unwrap(),
-    )
-    .unwrap();
+    let out = warp(&target, &map, FPS);
     assert_eq!(out.frames(), target.frames());
     for (a, b) in target.poses.iter().zip(&out.poses) {
         for (p, q) in a.rotations.iter().zip(&b.rotations) {

@@ -86,9 +86,9 @@ impl ValidRhythmParams {
             min_bpm,
             max_bpm,
             prior_center_bpm: center,
-            prior_sigma_oct: self.prior_sigma_oct,
+            prior_sigma_oct: self.tempo.prior_sigma_oct,
             step_period: steps.period,
-            user_range: self.tempo_range.is_some(),
+            user_range: self.tempo.range.is_some(),
         };
         let estimate = tempo::estimate(&signals, &search, frames);
         let period = estimate.period;
@@ -101,7 +101,7 @@ impl ValidRhythmParams {
             .map(|s| s.values.as_slice())
             .collect();
         let envelope = beats::strength_envelope(frames, &extrema, &dip_signals);
-        let beats = beats::track(&envelope, period, self.tightness);
+        let beats = beats::track(&envelope, period, self.tempo.tightness);
         if beats.len() < 2 {
             return Err(RhythmError::TooFewBeats {
                 beats: beats.len(),

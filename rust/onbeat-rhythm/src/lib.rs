@@ -27,4 +27,4 @@ pub use error::RhythmError;
 pub use extract::Rhythm;
 pub use params::{RhythmParams, ValidRhythmParams};
 pub use tempo::{LevelEvidence, TempoCandidate, TempoEstimate};
-pub use tempo_range::{TempoRange, TempoRangeError, SUPPORTED_BPM};
+pub use tempo_range::{TempoRange, TempoRangeError, TempoSettings, SUPPORTED_BPM};

@@ -7,7 +7,7 @@ use onbeat_params::ParamGuard;
 
 use crate::error::RhythmError;
 use crate::tempo::{DEFAULT_PRIOR_CENTER_BPM, DEFAULT_PRIOR_SIGMA_OCT};
-use crate::tempo_range::TempoRange;
+use crate::tempo_range::{TempoRange, TempoSettings};
 
 /// Window length in seconds when none is given: W = 60 frames at the paper's 30 fps.
 pub const DEFAULT_WINDOW_SECONDS: f64 = 2.0;
@@ -24,10 +24,7 @@ pub const DEFAULT_TIGHTNESS: f64 = 100.0;
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValidRhythmParams {
     pub(crate) window: Option<usize>,
-    pub(crate) tempo_range: Option<TempoRange>,
-    pub(crate) tightness: f64,
-    pub(crate) prior_center_bpm: f64,
-    pub(crate) prior_sigma_oct: f64,
+    pub(crate) tempo: TempoSettings,
 }
 
 /// Parameters of rhythm extraction (unchecked; see [`RhythmParams::check`]).
@@ -38,10 +35,12 @@ impl Default for RhythmParams {
     fn default() -> Self {
         Self(ValidRhythmParams {
             window: None,
-            tempo_range: None,
-            tightness: DEFAULT_TIGHTNESS,
-            prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
-            prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
+            tempo: TempoSettings {
+                range: None,
+                prior_center_bpm: DEFAULT_PRIOR_CENTER_BPM,
+                prior_sigma_oct: DEFAULT_PRIOR_SIGMA_OCT,
+                tightness: DEFAULT_TIGHTNESS,
+            },
         })
     }
 }
@@ -62,21 +61,21 @@ impl RhythmParams {
     /// The user's tempo range in BPM: the beat period is searched only in it, and the
     /// tempo prior is centred at its geometric middle ([`TempoRange`]).
     pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
-        self.0.tempo_range = Some(TempoRange::new(min_bpm, max_bpm));
+        self.0.tempo.range = Some(TempoRange::new(min_bpm, max_bpm));
         self
     }
 
     /// Interval penalty weight of the beat DP (default [`DEFAULT_TIGHTNESS`]); larger
     /// keeps beats closer to the reference period, smaller follows the candidates.
     pub fn tightness(mut self, tightness: f64) -> Self {
-        self.0.tightness = tightness;
+        self.0.tempo.tightness = tightness;
         self
     }
 
     /// The log-normal tempo prior: centre in BPM and spread in octaves.
     pub fn tempo_prior(mut self, center_bpm: f64, sigma_octaves: f64) -> Self {
-        self.0.prior_center_bpm = center_bpm;
-        self.0.prior_sigma_oct = sigma_octaves;
+        self.0.tempo.prior_center_bpm = center_bpm;
+        self.0.tempo.prior_sigma_oct = sigma_octaves;
         self
     }
 
@@ -103,36 +102,9 @@ impl ParamGuard for RhythmParams {
                 return bad("window", format!("{w} frames; at least 4 are needed"));
             }
         }
-        if let Some(range) = p.tempo_range {
-            range.check().map_err(|e| RhythmError::BadParam {
-                name: "tempo_range",
-                reason: e.to_string(),
-            })?;
-        }
-        if !(p.tightness.is_finite() && p.tightness >= 0.0) {
-            return bad(
-                "tightness",
-                format!("{}; it must be finite and >= 0", p.tightness),
-            );
-        }
-        if !(p.prior_center_bpm.is_finite() && p.prior_center_bpm > 0.0) {
-            return bad(
-                "tempo_prior",
-                format!(
-                    "centre {} BPM; it must be positive and finite",
-                    p.prior_center_bpm
-                ),
-            );
-        }
-        if !(p.prior_sigma_oct.is_finite() && p.prior_sigma_oct > 0.0) {
-            return bad(
-                "tempo_prior",
-                format!(
-                    "spread {} octaves; it must be positive and finite",
-                    p.prior_sigma_oct
-                ),
-            );
-        }
+        p.tempo
+            .check()
+            .map_err(|(name, reason)| RhythmError::BadParam { name, reason })?;
         Ok(p)
     }
 
@@ -154,15 +126,13 @@ impl ValidRhythmParams {
 
     /// The tempo search range and prior centre in BPM.
     pub(crate) fn search_range(&self) -> (f64, f64, f64) {
-        match self.tempo_range {
-            Some(r) => (r.min_bpm, r.max_bpm, r.center_bpm()),
-            None => (DEFAULT_MIN_BPM, DEFAULT_MAX_BPM, self.prior_center_bpm),
-        }
+        let (min, max) = self.tempo.search_range((DEFAULT_MIN_BPM, DEFAULT_MAX_BPM));
+        (min, max, self.tempo.prior_center())
     }
 
     /// The user's tempo range, if one was given.
     pub fn tempo_range(&self) -> Option<TempoRange> {
-        self.tempo_range
+        self.tempo.range
     }
 
     /// The explicit window length, if one was given.

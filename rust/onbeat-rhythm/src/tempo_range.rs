@@ -34,6 +34,68 @@ impl fmt::Display for TempoRangeError {
 
 impl std::error::Error for TempoRangeError {}
 
+/// What the tempo searches of motion (this crate) and music (onbeat-music) are both
+/// given: the user's range, the log-normal tempo prior and the beat DP's tightness. One
+/// check and one rule for where the prior is centred, so that both crates accept the same
+/// settings and use them the same way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TempoSettings {
+    /// The user's tempo range, if any.
+    pub range: Option<TempoRange>,
+    /// Centre of the tempo prior, BPM (used when there is no range).
+    pub prior_center_bpm: f64,
+    /// Spread of the tempo prior, octaves.
+    pub prior_sigma_oct: f64,
+    /// Interval penalty of the beat DP.
+    pub tightness: f64,
+}
+
+impl TempoSettings {
+    /// The range by [`TempoRange::check`], the prior's centre and spread positive and
+    /// finite, the tightness finite and >= 0. The error is the parameter's name
+    /// (`tempo_range`, `tempo_prior` or `tightness`) and why it was refused.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        if let Some(range) = self.range {
+            range.check().map_err(|e| ("tempo_range", e.to_string()))?;
+        }
+        if !(self.prior_center_bpm.is_finite() && self.prior_center_bpm > 0.0) {
+            return Err((
+                "tempo_prior",
+                format!(
+                    "centre {} BPM; it must be positive and finite",
+                    self.prior_center_bpm
+                ),
+            ));
+        }
+        if !(self.prior_sigma_oct.is_finite() && self.prior_sigma_oct > 0.0) {
+            return Err((
+                "tempo_prior",
+                format!(
+                    "spread {} octaves; it must be positive and finite",
+                    self.prior_sigma_oct
+                ),
+            ));
+        }
+        if !(self.tightness.is_finite() && self.tightness >= 0.0) {
+            return Err((
+                "tightness",
+                format!("{}; it must be finite and >= 0", self.tightness),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The range searched, `(min, max)` BPM: the user's, else `default`.
+    pub fn search_range(&self, default: (f64, f64)) -> (f64, f64) {
+        self.range.map_or(default, |r| (r.min_bpm, r.max_bpm))
+    }
+
+    /// The prior's centre, BPM: the user's range's geometric middle, else the prior's own.
+    pub fn prior_center(&self) -> f64 {
+        self.range.map_or(self.prior_center_bpm, |r| r.center_bpm())
+    }
+}
+
 impl TempoRange {
     /// `min_bpm..max_bpm`.
     pub fn new(min_bpm: f64, max_bpm: f64) -> Self {

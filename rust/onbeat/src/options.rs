@@ -301,11 +301,31 @@ pub struct TransferParams {
     max_speed: f64,
 }
 
+/// Setters that store their value as it is (the check is [`TransferParams::check`]'s):
+/// `name: Type` gives `pub fn name(mut self, value: Type) -> Self`.
+macro_rules! plain_setters {
+    ($($(#[$doc:meta])* $name:ident: $ty:ty),+ $(,)?) => {
+        $(
+            $(#[$doc])*
+            pub fn $name(mut self, value: $ty) -> Self {
+                self.$name = value;
+                self
+            }
+        )+
+    };
+}
+
 impl TransferParams {
-    pub fn method(mut self, method: Method) -> Self {
-        self.method = method;
-        self
-    }
+    plain_setters!(
+        method: Method,
+        /// The analysis rate R (frames per second).
+        fps: f64,
+        extend_beats: bool,
+        seed: u64,
+        interpolation: Interpolation,
+        length: Length,
+        match_cost: MatchCost,
+    );
     pub fn preset(mut self, preset: Preset) -> Self {
         self.features = FeatureParams::preset(preset);
         self
@@ -319,11 +339,6 @@ impl TransferParams {
         self.rhythm = self.rhythm.window(frames);
         self
     }
-    /// The analysis rate R (frames per second).
-    pub fn fps(mut self, fps: f64) -> Self {
-        self.fps = fps;
-        self
-    }
     pub fn output_fps(mut self, fps: f64) -> Self {
         self.output_fps = Some(fps);
         self
@@ -331,26 +346,6 @@ impl TransferParams {
     /// Allowed tempo range (checked by onbeat-rhythm's [`onbeat_rhythm::TempoRange`]).
     pub fn tempo_range(mut self, min_bpm: f64, max_bpm: f64) -> Self {
         self.rhythm = self.rhythm.tempo_range(min_bpm, max_bpm);
-        self
-    }
-    pub fn extend_beats(mut self, on: bool) -> Self {
-        self.extend_beats = on;
-        self
-    }
-    pub fn seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
-        self
-    }
-    pub fn interpolation(mut self, interpolation: Interpolation) -> Self {
-        self.interpolation = interpolation;
-        self
-    }
-    pub fn length(mut self, length: Length) -> Self {
-        self.length = length;
-        self
-    }
-    pub fn match_cost(mut self, cost: MatchCost) -> Self {
-        self.match_cost = cost;
         self
     }
     /// Playback speed range of the paced matching, `0 < min <= 1 <= max`.

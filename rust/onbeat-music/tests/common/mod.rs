@@ -34,3 +34,29 @@ pub fn cpu_seconds() -> f64 {
         + f.get(12).and_then(|v| v.parse().ok()).unwrap_or(0.0);
     ticks / 100.0
 }
+
+/// The examples' song: `seconds` of 118 BPM (beats from 0.5 s to half a second before
+/// the end) in 4/4 with drums and swing 0.5, `noise` as given, rendered at `rate` with
+/// seed 9.
+pub fn song(rate: u32, seconds: f64, noise: f32) -> onbeat_music::Audio {
+    let beats = synth::beats_from_tempo(0.5, seconds - 0.5, |_| 118.0);
+    let st = synth::Style {
+        meter: 4,
+        drums: true,
+        swing: 0.5,
+        noise,
+        intro: 0.0,
+    };
+    onbeat_music::Audio::from_mono(synth::render(&beats, &st, rate, seconds, 9), rate)
+        .expect("a rendered song is valid audio")
+}
+
+/// Mean CPU seconds of the process per run of `f`, over `reps` runs: the examples'
+/// timing loop.
+pub fn cpu_per_run<T>(reps: usize, mut f: impl FnMut() -> T) -> f64 {
+    let c0 = cpu_seconds();
+    for _ in 0..reps {
+        std::hint::black_box(f());
+    }
+    (cpu_seconds() - c0) / reps as f64
+}
