@@ -11,63 +11,129 @@
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
 
 use onbeat_motion::{Motion, Pose};
+use onbeat_params::ParamGuard;
 
 use crate::heading::Heading;
 use crate::time_map::TimeMap;
+use crate::valid_motion::ValidMotion;
 use crate::{Result, RetimeError};
 
-/// Parameters of [`warp_motion`].
+/// Checked parameters of [`warp_motion`] ([`WarpParams::check`]): the type that warps,
+/// so that a caller checks its rate, up vector and duration once.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WarpParams {
-    /// Output frames per second.
-    pub fps: f64,
-    /// World up vector of the target (a [`Motion`] gives `motion.up.unit()`).
-    pub up: Vector3<f64>,
-    /// Output duration in seconds; `None` plays until the map reaches the target's end
-    /// ([`TimeMap::output_end`]).
-    pub duration: Option<f64>,
+pub struct ValidWarpParams {
+    pub(crate) fps: f64,
+    pub(crate) up: Vector3<f64>,
+    pub(crate) duration: Option<f64>,
 }
 
+/// Parameters of [`warp_motion`] (unchecked; setters that cannot fail, the convention
+/// of [`onbeat_params::ParamGuard`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarpParams(ValidWarpParams);
+
 impl WarpParams {
-    /// Output at `fps`, up vector from the motion, full duration.
+    /// Output at `fps` frames per second, `up` the world up vector of the target (a
+    /// [`Motion`] gives `motion.up.unit()`), full duration.
     pub fn new(fps: f64, up: Vector3<f64>) -> Self {
-        Self {
+        Self(ValidWarpParams {
             fps,
             up,
             duration: None,
+        })
+    }
+
+    /// Output duration in seconds; `None` (the default) plays until the map reaches the
+    /// target's end ([`TimeMap::output_end`]).
+    pub fn duration(mut self, seconds: Option<f64>) -> Self {
+        self.0.duration = seconds;
+        self
+    }
+
+    /// Checks the parameters (see [`ParamGuard`]).
+    pub fn check(self) -> Result<ValidWarpParams> {
+        ParamGuard::check(self)
+    }
+
+    /// Checks the parameters and returns a reference to the checked values.
+    pub fn check_ref(&self) -> Result<&ValidWarpParams> {
+        ParamGuard::check_ref(self)
+    }
+}
+
+impl ParamGuard for WarpParams {
+    type Checked = ValidWarpParams;
+    type Error = RetimeError;
+
+    fn check_ref(&self) -> Result<&ValidWarpParams> {
+        let p = &self.0;
+        if !(p.fps.is_finite() && p.fps > 0.0) {
+            return Err(RetimeError::BadOutputFps(p.fps));
         }
+        Heading::new(p.up)?;
+        if let Some(d) = p.duration {
+            if !(d.is_finite() && d >= 0.0) {
+                return Err(RetimeError::BadOutputDuration(d));
+            }
+        }
+        Ok(p)
+    }
+
+    fn check(self) -> Result<ValidWarpParams> {
+        self.check_ref()?;
+        Ok(self.0)
+    }
+}
+
+impl ValidWarpParams {
+    /// Output frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// World up vector of the target.
+    pub fn up(&self) -> Vector3<f64> {
+        self.up
+    }
+
+    /// Output duration in seconds (`None`: until the map reaches the target's end).
+    pub fn duration(&self) -> Option<f64> {
+        self.duration
+    }
+
+    /// Output frames for `map`: `floor(duration * fps) + 1`.
+    pub fn frames(&self, map: &TimeMap) -> usize {
+        let duration = self.duration.unwrap_or_else(|| map.output_end());
+        // A tolerance so that a duration of exactly k frames is not lost to rounding.
+        (duration * self.fps + 1e-9).floor() as usize + 1
     }
 }
 
 /// Re-times `target` through `map` (output seconds -> target seconds): the output has
-/// `floor(duration * fps) + 1` frames at `params.fps`, frame `k` showing the target at
+/// `floor(duration * fps) + 1` frames at `params.fps()`, frame `k` showing the target at
 /// `map.target_time(k / fps)`.
-pub fn warp_motion(target: &Motion, map: &TimeMap, params: &WarpParams) -> Result<Motion> {
-    if !params.fps.is_finite() || params.fps <= 0.0 {
-        return Err(RetimeError::BadOutputFps(params.fps));
-    }
-    let duration = params.duration.unwrap_or_else(|| map.output_end());
-    if !duration.is_finite() || duration < 0.0 {
-        return Err(RetimeError::BadOutputDuration(duration));
-    }
-    // A tolerance so that a duration of exactly k frames is not lost to rounding.
-    let frames = (duration * params.fps + 1e-9).floor() as usize + 1;
-    check_motion(target)?;
-    let times = map.sample(params.fps, frames);
-    warp_checked(target, &times, params.fps, params.up)
+pub fn warp_motion(
+    target: ValidMotion<'_>,
+    map: &TimeMap,
+    params: &ValidWarpParams,
+) -> Result<Motion> {
+    let times = map.sample(params.fps, params.frames(map));
+    warp_checked(&target, &times, params.fps, params.up)
 }
 
 /// Resamples `target` at the given target times (seconds, one per output frame; usually
 /// non-decreasing) into a motion at `fps` on the target's own skeleton.
-pub fn warp_at(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
-    check_motion(target)?;
-    if !fps.is_finite() || fps <= 0.0 {
-        return Err(RetimeError::BadOutputFps(fps));
-    }
-    warp_checked(target, times, fps, up)
+pub fn warp_at(
+    target: ValidMotion<'_>,
+    times: &[f64],
+    fps: f64,
+    up: Vector3<f64>,
+) -> Result<Motion> {
+    let params = WarpParams::new(fps, up).check()?;
+    warp_checked(&target, times, params.fps, params.up)
 }
 
-/// [`warp_at`] after its motion and rate checks (done once by the caller).
+/// [`warp_at`] after its rate check (done once by the caller).
 fn warp_checked(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> Result<Motion> {
     for (frame, &time) in times.iter().enumerate() {
         if !time.is_finite() {
@@ -178,49 +244,4 @@ fn lerp_at(v: &[Vector2<f64>], f: f64) -> Vector2<f64> {
     let (i, u) = split_frame(f, v.len());
     let j = (i + 1).min(v.len() - 1);
     v[i] * (1.0 - u) + v[j] * u
-}
-
-/// Checks that a motion can be resampled: frames, joints, rate, pose sizes, finite values.
-pub fn check_motion(m: &Motion) -> Result<()> {
-    if m.poses.is_empty() {
-        return Err(RetimeError::EmptyMotion {
-            name: m.name.clone(),
-        });
-    }
-    if m.skeleton.joints.is_empty() {
-        return Err(RetimeError::NoJoints {
-            name: m.name.clone(),
-        });
-    }
-    if !m.fps.is_finite() || m.fps <= 0.0 {
-        return Err(RetimeError::BadFps {
-            name: m.name.clone(),
-            fps: m.fps,
-        });
-    }
-    let expected = m.skeleton.joints.len();
-    for (frame, p) in m.poses.iter().enumerate() {
-        for got in [p.translations.len(), p.rotations.len()] {
-            if got != expected {
-                return Err(RetimeError::PoseSize {
-                    name: m.name.clone(),
-                    frame,
-                    got,
-                    expected,
-                });
-            }
-        }
-        for j in 0..expected {
-            let ok = p.translations[j].iter().all(|x| x.is_finite())
-                && p.rotations[j].coords.iter().all(|x| x.is_finite());
-            if !ok {
-                return Err(RetimeError::NonFiniteMotion {
-                    name: m.name.clone(),
-                    frame,
-                    joint: m.skeleton.joints[j].name.clone(),
-                });
-            }
-        }
-    }
-    Ok(())
 }

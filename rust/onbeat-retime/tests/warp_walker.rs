@@ -3,7 +3,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 use onbeat_motion::{Axis, ChannelKind, Joint, Motion, Pose, Skeleton};
-use onbeat_retime::{warp_motion, Interpolation, TimeMap, WarpParams};
+use onbeat_retime::{warp_motion, Interpolation, TimeMap, ValidMotion, WarpParams};
 
 const LEG: f64 = 0.9;
 const FPS: f64 = 60.0;
@@ -101,6 +101,12 @@ fn uneven_map(duration: f64) -> TimeMap {
     TimeMap::new(&pairs, Interpolation::MonotoneCubic, duration).unwrap()
 }
 
+/// `target` warped through `map` at `fps`, full duration (checked inputs).
+fn warp(target: &Motion, map: &TimeMap, fps: f64) -> Motion {
+    let params = WarpParams::new(fps, target.up.unit()).check().unwrap();
+    warp_motion(ValidMotion::check(target).unwrap(), map, &params).unwrap()
+}
+
 #[test]
 fn stance_foot_stays_planted_in_the_warped_walker() {
     let target = walker(4.0);
@@ -126,7 +132,7 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
     assert!(own < 1e-3, "walker itself slides by {own}");
 
     let map = uneven_map(target.duration());
-    let out = warp_motion(&target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap();
+    let out = warp(&target, &map, 30.0);
     let slip = stance_slip(&out, &|k| map.target_time(k as f64 / 30.0));
     // Moving foot covers ~0.05 per output frame; a planted one must stay within
     // interpolation error.
@@ -137,7 +143,7 @@ fn stance_foot_stays_planted_in_the_warped_walker() {
 fn warped_walker_covers_the_same_ground() {
     let target = walker(4.0);
     let map = uneven_map(target.duration());
-    let out = warp_motion(&target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap();
+    let out = warp(&target, &map, 30.0);
     let last = |m: &Motion| m.poses.last().unwrap().translations[0];
     let first = |m: &Motion| m.poses[0].translations[0];
     let covered_target = (last(&target) - first(&target)).x;
@@ -166,7 +172,7 @@ fn warping_with_the_identity_map_reproduces_the_target() {
     let target = walker(2.0);
     let pairs = [(0.0, 0.0), (target.duration(), target.duration())];
     let map = TimeMap::new(&pairs, Interpolation::Linear, target.duration()).unwrap();
-    let out = warp_motion(&target, &map, &WarpParams::new(FPS, target.up.unit())).unwrap();
+    let out = warp(&target, &map, FPS);
     assert_eq!(out.frames(), target.frames());
     for (a, b) in target.poses.iter().zip(&out.poses) {
         for (p, q) in a.rotations.iter().zip(&b.rotations) {
@@ -183,13 +189,12 @@ fn bad_motion_is_an_error_not_a_panic() {
     let mut target = walker(1.0);
     target.poses[3].rotations[1] =
         UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(f64::NAN, 0.0, 0.0, 0.0));
-    let map = uneven_map(target.duration());
-    let err = warp_motion(&target, &map, &WarpParams::new(30.0, target.up.unit())).unwrap_err();
+    let err = ValidMotion::check(&target).unwrap_err();
     let msg = err.to_string();
     assert!(msg.contains("frame 3") && msg.contains("left"), "{msg}");
     let mut empty = walker(1.0);
     empty.poses.clear();
-    assert!(warp_motion(&empty, &map, &WarpParams::new(30.0, empty.up.unit())).is_err());
+    assert!(ValidMotion::check(&empty).is_err());
 }
 
 /// The warp samples poses with onbeat-motion's sampler (the one of resampling): every
@@ -198,11 +203,34 @@ fn bad_motion_is_an_error_not_a_panic() {
 fn warp_poses_are_the_motion_sampler() {
     let m = walker(2.0);
     let times: Vec<f64> = (0..90).map(|i| 0.013 + i as f64 * 0.0211).collect();
-    let out = onbeat_retime::warp_at(&m, &times, 45.0, Vector3::y()).unwrap();
+    let out = onbeat_retime::warp_at(ValidMotion::check(&m).unwrap(), &times, 45.0, Vector3::y())
+        .unwrap();
     for (k, &t) in times.iter().enumerate() {
         let want = m.sample_at(t * m.fps);
         let got = &out.poses[k];
         assert_eq!(got.rotations[1..], want.rotations[1..], "frame {k}");
         assert_eq!(got.translations[1..], want.translations[1..], "frame {k}");
     }
+}
+
+/// The warp's parameters are checked once, before any motion is touched, each error
+/// naming the value.
+#[test]
+fn bad_warp_parameters_are_refused_by_their_check() {
+    let up = nalgebra::Vector3::y();
+    let rate = WarpParams::new(0.0, up).check().unwrap_err().to_string();
+    assert!(rate.contains("frame rate") && rate.contains('0'), "{rate}");
+    let length = WarpParams::new(30.0, up)
+        .duration(Some(f64::NAN))
+        .check()
+        .unwrap_err()
+        .to_string();
+    assert!(length.contains("duration"), "{length}");
+    let zero = WarpParams::new(30.0, nalgebra::Vector3::zeros()).check();
+    assert!(zero.unwrap_err().to_string().contains("up vector"));
+    let fine = WarpParams::new(30.0, up)
+        .duration(Some(2.0))
+        .check()
+        .unwrap();
+    assert_eq!((fine.fps(), fine.duration()), (30.0, Some(2.0)));
 }
