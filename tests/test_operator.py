@@ -28,7 +28,7 @@ def test_transfer_on_cmu(addon, target, length):
     t = report["timings"]
     print(
         f"\n{target}: {len(offsets)} matched beats, "
-        f"offsets mean {np.mean(offsets):.2f} max {np.max(offsets)}; "
+        f"offsets {[int(o) for o in offsets]}; "
         f"operator: read {t['read_s']:.3f} s, rust {t['rust_s']:.3f} s, write {t['write_s']:.3f} s "
         f"({report['output_frames']} output frames)"
     )
@@ -37,11 +37,12 @@ def test_transfer_on_cmu(addon, target, length):
         # of its beat.
         assert max(offsets) <= 1, f"feature points off their beats by {offsets}"
     else:
-        # Continued to the whole dance (looped, paced): measured 6 of 8 (131_01) and 22
-        # of 30 (002_01) within 1 frame, the others 2-3 frames off; issue 12's goal is
-        # 95 %, not reached yet. This keeps it from falling further.
-        within = np.mean(np.asarray(offsets) <= 1)
-        assert within >= 0.7 and max(offsets) <= 3, f"feature points off by {offsets}"
+        # Continued to the whole dance (looped, paced, the matches refined on the output):
+        # measured 30 of 30 (002_01) and 7 of 8 (131_01) within 1 frame, 37 of 38 in all.
+        # The one miss is 131_01's first key moment, 2 frames off: the clip starts standing
+        # and its lead-in plays at 0.2x, where the output's feature curve is nearly flat.
+        off = [o for o in offsets if o > 1]
+        assert len(off) <= 1 and max(offsets) <= 2, f"feature points off by {offsets}"
     # Markers for the beats, on the source's timeline.
     names = {m.name for m in bpy.context.scene.timeline_markers}
     assert names == set(report["markers"]) and len(names) == len(report["beats"])
