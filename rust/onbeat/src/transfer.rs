@@ -316,7 +316,15 @@ fn run(
             let retimed = retime_checked(valid, &matched.matches, options, out_seconds, tname)?;
             // The paper's matching (the distance cost) and the GPDM (whose output a second
             // run would double the time of) keep their pairs.
-            if options.method() != Method::Warp || options.match_cost() != MatchCost::Pace {
+            // Refinement re-finds the feature points on the output's own skeleton, so only
+            // where the features were found on that skeleton: a loop's (found on the loop's
+            // motion), or positions that are the motion's own (the CLI's; a plain armature's
+            // in Blender). A rig whose deform bones are not the keyed bones (Rigify's
+            // controls) keeps its pairs.
+            if options.method() != Method::Warp
+                || options.match_cost() != MatchCost::Pace
+                || !(looped || positions_are_the_motions(target_positions, target, options.fps()))
+            {
                 return Ok((matched.matches.clone(), retimed));
             }
             Ok::<_, Error>(
@@ -762,7 +770,9 @@ type Refined = (Vec<(usize, usize)>, Retimed);
 /// and less than half the gap to the neighbouring beats, so that it is the same valley)
 /// takes as its target frame the one the output shows there, which puts that frame on
 /// the beat; the local speed changes little with such a shift, so the valley then sits
-/// on the beat. Kept only when it does better, so it never makes the hits worse.
+/// on the beat. Kept only when it does better, so it never makes the hits worse; an
+/// output whose feature points cannot be found again (a still or monotonic stretch) keeps
+/// its first re-timing: the refinement never makes a transfer fail.
 fn refine_matches(
     motion: ValidMotion<'_>,
     matches: &[(usize, usize)],
@@ -776,7 +786,9 @@ fn refine_matches(
     let hits_of = |m: &Motion, pairs: &[(usize, usize)]| -> Result<BeatHits> {
         beat_hits(&analysis_positions(m, r)?, pairs, options)
     };
-    let before = hits_of(&retimed.motion, matches)?;
+    let Ok(before) = hits_of(&retimed.motion, matches) else {
+        return Ok(None);
+    };
     if within(&before) == matches.len() {
         return Ok(None);
     }
@@ -817,9 +829,30 @@ fn refine_matches(
     if moved == matches {
         return Ok(None);
     }
-    let again = retime_checked(motion, &moved, options, duration, target_name)?;
-    let after = hits_of(&again.motion, &moved)?;
+    let Ok(again) = retime_checked(motion, &moved, options, duration, target_name) else {
+        return Ok(None);
+    };
+    let Ok(after) = hits_of(&again.motion, &moved) else {
+        return Ok(None);
+    };
     Ok((within(&after) > within(&before)).then_some((moved, again)))
+}
+
+/// Whether `positions` (the analysis positions the caller gave) are `motion`'s own joint
+/// positions at the analysis rate: the same frames and joints, within 1e-6 of the body's
+/// extent.
+fn positions_are_the_motions(positions: &ValidPositions, motion: &Motion, fps: f64) -> bool {
+    let Ok(own) = analysis_positions(motion, fps) else {
+        return false;
+    };
+    if own.frames() != positions.frames() || own.joints() != positions.joints() {
+        return false;
+    }
+    let extent = own.data.iter().fold(0.0f64, |m, v| m.max(v.amax()));
+    own.data
+        .iter()
+        .zip(&positions.data)
+        .all(|(a, b)| (a - b).amax() <= 1e-6 * extent.max(1e-12))
 }
 
 /// How close the re-timed feature points land on their beats.
