@@ -37,6 +37,14 @@ use nalgebra::DMatrix;
 use onbeat_params::ParamGuard;
 use std::time::Instant;
 
+/// The largest iteration budget the check accepts. Training stops by its tolerance
+/// after 100-150 iterations on the paper's walk and degenerates past a few hundred on
+/// noise-free data (module doc), and the longest budget any measurement here uses is
+/// 3000 (`examples/stopping.rs`). A budget beyond this is a mistake, not a wish: with
+/// `tolerance` 0 (or 5e-324) it trained for minutes (Python fuzz, seed 1, call 225236:
+/// 2^31 iterations) instead of saying so.
+pub const MAX_ITERATIONS: usize = 10_000;
+
 /// Checked learning parameters ([`GpdmParams::check`]): the type that trains.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ValidGpdmParams {
@@ -92,7 +100,8 @@ impl GpdmParams {
         self
     }
 
-    /// Total L-BFGS iteration budget (0 = return the initial point).
+    /// Total L-BFGS iteration budget (0 = return the initial point; at most
+    /// [`MAX_ITERATIONS`]).
     pub fn max_iterations(mut self, n: usize) -> Self {
         self.0.max_iterations = n;
         self
@@ -173,6 +182,16 @@ impl ParamGuard for GpdmParams {
             return Err(GpdmError::InvalidParameter {
                 name: "latent_dim",
                 problem: "must be at least 1".into(),
+            });
+        }
+        if p.max_iterations > MAX_ITERATIONS {
+            return Err(GpdmError::InvalidParameter {
+                name: "max_iterations",
+                problem: format!(
+                    "{} is above {MAX_ITERATIONS} (training stops by its tolerance after \
+                     a few hundred)",
+                    p.max_iterations
+                ),
             });
         }
         if p.cycle_iterations == 0 || p.memory == 0 {

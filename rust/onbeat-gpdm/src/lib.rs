@@ -23,7 +23,7 @@ pub(crate) mod reliability;
 
 pub use csv::{parse_matrix_csv, read_matrix_csv};
 pub use error::GpdmError;
-pub use fit::{GpdmParams, ValidGpdmParams};
+pub use fit::{GpdmParams, ValidGpdmParams, MAX_ITERATIONS};
 pub use hmc::{SegmentSampler, ValidSegmentSampler};
 pub use kernels::{DynamicsKernel, PoseKernel};
 pub use model::{Gpdm, GpdmModel};

@@ -168,6 +168,21 @@ fn rejects_bad_input() {
         .fit(&periodic(20, 0.0))
         .is_err());
     assert!(GpdmParams::new().fit(&periodic(3, 0.0)).is_err());
+    // An iteration budget past the bound is refused by name, before any training
+    // (2^31 with a zero tolerance trained for minutes); the bound itself is accepted.
+    let err = GpdmParams::new()
+        .max_iterations(1 << 31)
+        .check()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("max_iterations") && err.contains("2147483648"),
+        "{err}"
+    );
+    assert!(GpdmParams::new()
+        .max_iterations(onbeat_gpdm::MAX_ITERATIONS)
+        .check()
+        .is_ok());
     let model = GpdmParams::new()
         .max_iterations(5)
         .fit(&periodic(20, 0.0))

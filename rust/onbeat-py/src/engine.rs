@@ -169,9 +169,12 @@ fn display(path: &Path) -> String {
 pub fn music_beats(
     path: &Path,
     tempo_range: Option<(f64, f64)>,
-    follow_tempo: bool,
+    follow_tempo: Option<bool>,
 ) -> Result<MusicBeats, BindError> {
-    let mut params = MusicParams::new().follow_tempo(follow_tempo);
+    let mut params = MusicParams::new();
+    if let Some(follow) = follow_tempo {
+        params = params.follow_tempo(follow);
+    }
     if let Some((lo, hi)) = tempo_range {
         params = params.tempo_range(lo, hi);
     }

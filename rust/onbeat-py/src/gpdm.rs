@@ -39,25 +39,34 @@ fn to_array(m: &DMatrix<f64>) -> Array2<f64> {
 /// dict: `latent` (N x d), `mean` (D), `objective`, `objective_initial`, `iterations`,
 /// `seconds`, `frame_stride` (clip frames per training frame) and `model` (JSON text
 /// for [`gpdm_predict`]).
+/// A `None` argument keeps [`GpdmParams`]' default (written there only).
 #[pyfunction]
-#[pyo3(signature = (y, *, latent_dim = 3, balanced = false, max_iterations = 1000, tolerance = 1e-2, max_training_frames = None))]
+#[pyo3(signature = (y, *, latent_dim = None, balanced = None, max_iterations = None, tolerance = None, max_training_frames = None))]
 fn gpdm_fit<'py>(
     py: Python<'py>,
     y: PyArrayLike2<'py, f64, AllowTypeChange>,
-    latent_dim: usize,
-    balanced: bool,
-    max_iterations: usize,
-    tolerance: f64,
+    latent_dim: Option<usize>,
+    balanced: Option<bool>,
+    max_iterations: Option<usize>,
+    tolerance: Option<f64>,
     max_training_frames: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let y = matrix(y.as_array(), "gpdm_fit").map_err(onbeat_err)?;
     let (gpdm, json) = py.detach(|| {
         guarded("gpdm_fit", || {
-            let mut p = GpdmParams::new()
-                .latent_dim(latent_dim)
-                .balanced(balanced)
-                .max_iterations(max_iterations)
-                .tolerance(tolerance);
+            let mut p = GpdmParams::new();
+            if let Some(d) = latent_dim {
+                p = p.latent_dim(d);
+            }
+            if let Some(on) = balanced {
+                p = p.balanced(on);
+            }
+            if let Some(n) = max_iterations {
+                p = p.max_iterations(n);
+            }
+            if let Some(t) = tolerance {
+                p = p.tolerance(t);
+            }
             if let Some(n) = max_training_frames {
                 p = p.max_training_frames(n);
             }

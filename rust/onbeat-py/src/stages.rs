@@ -398,12 +398,12 @@ fn transfer<'py>(
 /// An unreadable, unsupported, silent or too short file raises `OnbeatError` naming the
 /// file and the reason.
 #[pyfunction]
-#[pyo3(signature = (path, *, tempo_range = None, follow_tempo = true))]
+#[pyo3(signature = (path, *, tempo_range = None, follow_tempo = None))]
 fn music_beats<'py>(
     py: Python<'py>,
     path: std::path::PathBuf,
     tempo_range: Option<(f64, f64)>,
-    follow_tempo: bool,
+    follow_tempo: Option<bool>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = py.detach(|| {
         guarded("music_beats", || {
