@@ -27,3 +27,18 @@ def test_an_analysis_rate_that_would_exhaust_memory_is_an_error(function):
     pos[:, 1, 1] = 1.0
     with pytest.raises(ValueError, match=r"1000000000 fps.*more than the 2000000 allowed"):
         getattr(nat, function)(pos, input_fps=60.0, fps=1e9)
+
+
+def test_an_iteration_budget_past_the_bound_is_refused_before_training():
+    """The long fuzz run found `gpdm_fit(y, max_iterations=2**31, tolerance=5e-324)`
+    training for minutes (replay `gpdm_fit 225236`): the budget is now refused by name;
+    the bound itself trains (here stopped early by the default tolerance)."""
+    import numpy as np
+
+    nat = native_or_skip()
+    t = np.linspace(0.0, 4.0 * np.pi, 24)
+    y = np.stack([np.sin(t), np.cos(t), np.sin(2.0 * t)], axis=1)
+    with pytest.raises(ValueError, match=r"max_iterations: 2147483648 is above 10000"):
+        nat.gpdm_fit(y, max_iterations=2**31, tolerance=5e-324)
+    fit = nat.gpdm_fit(y, latent_dim=2, max_iterations=10_000)
+    assert 0 < fit["iterations"] < 10_000
