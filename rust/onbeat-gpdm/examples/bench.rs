@@ -38,24 +38,7 @@ fn flops(n: usize, d: usize) -> f64 {
     cubic(n) + 3.0 * n * n * d + cubic(m) + 3.0 * m * m * 3.0
 }
 
-/// Process CPU seconds (user + system) from /proc: the machine is shared, so wall time
-/// alone overstates our cost.
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let tick = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|v| v.parse::<f64>().ok())
-            .unwrap_or(0.0)
-    };
-    (tick(11) + tick(12)) / 100.0
-}
+use onbeat_testdata::cpu_seconds;
 
 fn main() {
     let sizes: Vec<usize> = std::env::args()

@@ -4,19 +4,8 @@ use nalgebra::DMatrix;
 use onbeat_gpdm::linalg::{
     cholesky_in_place, gemm, gemm_nt, spd_inverse_from_cholesky, CholeskyScratch,
 };
+use onbeat_testdata::cpu_seconds;
 use std::time::Instant;
-
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let ticks: f64 = fields.get(11).and_then(|v| v.parse().ok()).unwrap_or(0.0);
-    ticks / 100.0
-}
 
 fn main() {
     let n: usize = std::env::args()

@@ -38,13 +38,14 @@ use nalgebra::DMatrix;
 /// Column-block width of [`syrk_nt`].
 const BLOCK: usize = 64;
 
-/// `C = alpha * op(A) * op(B) + beta * C` on strided column-major storage.
+/// `C = alpha * op(A) * op(B) + beta * C` on strided column-major storage (public for
+/// `examples/vs_libraries`, whose blocked factorisation calls it too).
 ///
 /// # Safety
 /// The pointers must address matrices of the given shapes and strides, and C must not
 /// overlap A or B.
 #[allow(clippy::too_many_arguments)]
-unsafe fn dgemm_raw(
+pub unsafe fn dgemm_raw(
     m: usize,
     n: usize,
     k: usize,

@@ -55,11 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let opts = LoadOptions::default();
     if let Some(path) = largest(&dir, "bvh") {
         let data = std::fs::read(&path)?;
-        let name = path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
+        let name = file_name(&path);
         let mut motion = None;
         let t = best_time(|| motion = Some(parse_bvh(&data, &name, &opts)));
         let m = motion.ok_or("no run")??;
@@ -77,11 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let data = std::fs::read(&path)?;
         let asf_path = onbeat_motion::find_asf(&path, None)?;
         let asf = parse_asf(&std::fs::read(&asf_path)?, "asf")?;
-        let name = path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
+        let name = file_name(&path);
         let mut motion = None;
         let t = best_time(|| motion = Some(parse_amc(&data, &name, &asf, &opts)));
         let m = motion.ok_or("no run")??;
@@ -94,4 +86,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         report_fk(&m);
     }
     Ok(())
+}
+
+/// The file name of `path`, for the printed lines.
+fn file_name(path: &std::path::Path) -> String {
+    path.file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned()
 }

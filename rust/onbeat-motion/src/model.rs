@@ -114,6 +114,11 @@ impl Skeleton {
     pub fn find(&self, name: &str) -> Option<usize> {
         self.joints.iter().position(|j| j.name == name)
     }
+
+    /// The joints' names, in joint order.
+    pub fn names(&self) -> Vec<&str> {
+        self.joints.iter().map(|j| j.name.as_str()).collect()
+    }
 }
 
 /// The local transforms of every joint at one frame.
@@ -151,6 +156,18 @@ impl Motion {
             0.0
         } else {
             (self.poses.len() - 1) as f64 / self.fps
+        }
+    }
+
+    /// A motion of the same name, skeleton and up axis with other `poses` at `fps`: what
+    /// every resampling, slicing and re-timing returns.
+    pub fn with_poses(&self, fps: f64, poses: Vec<Pose>) -> Motion {
+        Motion {
+            name: self.name.clone(),
+            skeleton: self.skeleton.clone(),
+            fps,
+            up: self.up,
+            poses,
         }
     }
 }

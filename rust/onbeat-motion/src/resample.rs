@@ -95,13 +95,7 @@ impl Motion {
         let poses = (0..count)
             .map(|i| self.sample_at((i as f64 * ratio).min(last)))
             .collect();
-        Ok(Motion {
-            name: self.name.clone(),
-            skeleton: self.skeleton.clone(),
-            fps,
-            up: self.up,
-            poses,
-        })
+        Ok(self.with_poses(fps, poses))
     }
 
     /// The frames in `range` (frame indices), as a motion of its own.
@@ -117,12 +111,6 @@ impl Motion {
                 ),
             ));
         }
-        Ok(Motion {
-            name: self.name.clone(),
-            skeleton: self.skeleton.clone(),
-            fps: self.fps,
-            up: self.up,
-            poses: self.poses[range].to_vec(),
-        })
+        Ok(self.with_poses(self.fps, self.poses[range].to_vec()))
     }
 }

@@ -22,12 +22,7 @@ pub fn detect_up(motion: &Motion) -> Axis {
     if frames == 0 || motion.skeleton.is_empty() {
         return Axis::Y;
     }
-    let names: Vec<&str> = motion
-        .skeleton
-        .joints
-        .iter()
-        .map(|j| j.name.as_str())
-        .collect();
+    let names = motion.skeleton.names();
     let heads: Vec<usize> = (0..names.len())
         .filter(|&j| has_any(names[j], &["head"]) && !has_any(names[j], &["end", "nub"]))
         .collect();

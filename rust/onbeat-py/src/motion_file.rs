@@ -56,13 +56,7 @@ fn load_motion<'py>(
     d.set_item("name", &motion.name)?;
     d.set_item("fps", motion.fps)?;
     d.set_item("up", motion.up.name())?;
-    let names: Vec<&str> = motion
-        .skeleton
-        .joints
-        .iter()
-        .map(|j| j.name.as_str())
-        .collect();
-    d.set_item("joint_names", names)?;
+    d.set_item("joint_names", motion.skeleton.names())?;
     let parents: Vec<i64> = motion
         .skeleton
         .joints

@@ -152,13 +152,7 @@ fn warp_checked(target: &Motion, times: &[f64], fps: f64, up: Vector3<f64>) -> R
     for (pose, r) in poses.iter_mut().zip(root) {
         pose.translations[0] = r;
     }
-    Ok(Motion {
-        name: target.name.clone(),
-        skeleton: target.skeleton.clone(),
-        fps,
-        up: target.up,
-        poses,
-    })
+    Ok(target.with_poses(fps, poses))
 }
 
 /// The root translation at fractional target frames `frames` (in target frames, not

@@ -1,6 +1,9 @@
 //! Cross-check on the dancer of onbeat-samples (an independent generator on a full
 //! human rig with a known drifting tempo): the tempo and the beats are found.
 
+mod common;
+
+use common::fraction_near;
 use onbeat_rhythm::RhythmParams;
 use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
 
@@ -25,12 +28,7 @@ fn samples_dancer_tempo_and_beats() {
             r.afpr,
             r.tempo_candidates
         );
-        let near = r
-            .beats
-            .iter()
-            .filter(|&&b| truth.iter().any(|&t| (b as f64 - t).abs() <= 1.5))
-            .count();
-        let frac = near as f64 / r.beats.len() as f64;
+        let frac = fraction_near(&r.beats, &truth);
         assert!(
             frac >= 0.9,
             "{bpm} BPM: {:.0} % of beats within 1.5 frames of a true beat",

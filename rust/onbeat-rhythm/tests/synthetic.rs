@@ -2,7 +2,7 @@
 
 mod common;
 
-use common::dancer;
+use common::{dancer, fraction_near};
 use onbeat_rhythm::RhythmParams;
 
 fn true_interval(beats: &[f64]) -> f64 {
@@ -39,12 +39,7 @@ fn afpr_within_3_percent_of_the_truth_at_several_tempi() {
 fn beats_land_on_the_true_beats() {
     let (pos, truth) = dancer(150.0, 0.03, 30.0, 30.0, 0.004, 3);
     let r = RhythmParams::new().extract(&pos).expect("extract");
-    let near = r
-        .beats
-        .iter()
-        .filter(|&&b| truth.iter().any(|&t| (b as f64 - t).abs() <= 1.5))
-        .count();
-    let frac = near as f64 / r.beats.len() as f64;
+    let frac = fraction_near(&r.beats, &truth);
     assert!(
         frac > 0.9,
         "only {:.0} % of beats near a true beat",

@@ -124,50 +124,20 @@ impl DancerParams {
     pub fn check(self) -> Result<ValidDancerParams, SampleError> {
         ParamGuard::check(self)
     }
-    pub fn fps(mut self, fps: f64) -> Self {
-        self.0.fps = fps;
-        self
-    }
-    pub fn seconds(mut self, seconds: f64) -> Self {
-        self.0.seconds = seconds;
-        self
-    }
-    pub fn bpm(mut self, bpm: f64) -> Self {
-        self.0.bpm = bpm;
-        self
-    }
-    pub fn drift(mut self, fraction: f64) -> Self {
-        self.0.drift = fraction;
-        self
-    }
-    pub fn drift_period(mut self, seconds: f64) -> Self {
-        self.0.drift_period = seconds;
-        self
-    }
-    pub fn depth(mut self, metres: f64) -> Self {
-        self.0.depth = metres;
-        self
-    }
-    pub fn sway(mut self, radians: f64) -> Self {
-        self.0.sway = radians;
-        self
-    }
-    pub fn beats_per_bar(mut self, beats: u32) -> Self {
-        self.0.beats_per_bar = beats;
-        self
-    }
-    pub fn accent(mut self, fraction: f64) -> Self {
-        self.0.accent = fraction;
-        self
-    }
-    pub fn noise(mut self, radians: f64) -> Self {
-        self.0.noise = radians;
-        self
-    }
-    pub fn seed(mut self, seed: u64) -> Self {
-        self.0.seed = seed;
-        self
-    }
+    onbeat_params::plain_setters!(
+        wrapped;
+        seed: u64,
+        fps: f64,
+        seconds: f64,
+        bpm: f64,
+        drift: f64,
+        drift_period: f64,
+        depth: f64,
+        sway: f64,
+        beats_per_bar: u32,
+        accent: f64,
+        noise: f64,
+    );
 }
 
 impl ParamGuard for DancerParams {

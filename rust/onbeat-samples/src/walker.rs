@@ -86,30 +86,15 @@ impl WalkerParams {
     pub fn check(self) -> Result<ValidWalkerParams, SampleError> {
         ParamGuard::check(self)
     }
-    pub fn fps(mut self, fps: f64) -> Self {
-        self.0.fps = fps;
-        self
-    }
-    pub fn frames(mut self, frames: usize) -> Self {
-        self.0.frames = frames;
-        self
-    }
-    pub fn step_period(mut self, frames: f64) -> Self {
-        self.0.step_period = frames;
-        self
-    }
-    pub fn stride(mut self, metres: f64) -> Self {
-        self.0.stride = metres;
-        self
-    }
-    pub fn noise(mut self, radians: f64) -> Self {
-        self.0.noise = radians;
-        self
-    }
-    pub fn seed(mut self, seed: u64) -> Self {
-        self.0.seed = seed;
-        self
-    }
+    onbeat_params::plain_setters!(
+        wrapped;
+        seed: u64,
+        fps: f64,
+        frames: usize,
+        step_period: f64,
+        stride: f64,
+        noise: f64,
+    );
 }
 
 impl ParamGuard for WalkerParams {

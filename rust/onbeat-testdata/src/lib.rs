@@ -9,7 +9,8 @@
 //! - [`dances`]: the ballroom dances with their music's beats (`dances/README.md`);
 //! - [`gpdm_walk_csv`]: the GPDM oracle's walk matrix;
 //! - [`measures`]: a closed-form two-joint fixture and the join measures (acceleration,
-//!   segment playback speed) of the re-timing tests and examples.
+//!   segment playback speed) of the re-timing tests and examples;
+//! - [`cpu_seconds`]: the process's CPU time, which the benches print beside wall time.
 
 pub mod cmu;
 pub mod dances;
@@ -74,6 +75,23 @@ pub fn agreement(a: &[usize], b: &[usize], tol: usize) -> f64 {
         .filter(|&&x| b.iter().any(|&y| x.abs_diff(y) <= tol))
         .count();
     hits as f64 / a.len() as f64
+}
+
+/// CPU seconds (user + system) used by this process so far, all its threads (those that
+/// ended too), from `getrusage` (microseconds). The benches report it beside wall time
+/// because the machine is shared: wall time under load says little about the code, and a
+/// stage on several threads spends more CPU than wall time.
+pub fn cpu_seconds() -> f64 {
+    // SAFETY: `getrusage` fills the struct it is given and touches nothing else.
+    let usage = unsafe {
+        let mut usage: libc::rusage = std::mem::zeroed();
+        if libc::getrusage(libc::RUSAGE_SELF, &mut usage) != 0 {
+            return 0.0;
+        }
+        usage
+    };
+    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+    secs(usage.ru_utime) + secs(usage.ru_stime)
 }
 
 #[cfg(test)]

@@ -190,9 +190,17 @@ pub fn parse_tempo_range(s: &str) -> Result<(f64, f64)> {
 /// [`TransferParams`] and check it once, at the edge.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TransferOptions {
-    method: Method,
     rhythm: ValidRhythmParams,
     features: ValidFeatureParams,
+    settings: Settings,
+}
+
+/// The options that are neither stage's parameters, the same fields before and after
+/// [`TransferParams::check`] (which checks the rates, the length and the speed range in
+/// place): one list, so the unchecked and checked options cannot drift apart.
+#[derive(Debug, Clone, PartialEq)]
+struct Settings {
+    method: Method,
     fps: f64,
     output_fps: Option<f64>,
     extend_beats: bool,
@@ -217,23 +225,25 @@ impl TransferOptions {
     /// Unchecked options starting from the defaults.
     pub fn builder() -> TransferParams {
         TransferParams {
-            method: Method::Warp,
             rhythm: RhythmParams::new(),
             features: FeatureParams::preset(DEFAULT_PRESET),
-            fps: 30.0,
-            output_fps: None,
-            extend_beats: false,
-            seed: 0,
-            interpolation: Interpolation::default(),
-            length: Length::default(),
-            match_cost: MatchCost::default(),
-            min_speed: DEFAULT_MIN_SPEED,
-            max_speed: DEFAULT_MAX_SPEED,
+            settings: Settings {
+                method: Method::Warp,
+                fps: 30.0,
+                output_fps: None,
+                extend_beats: false,
+                seed: 0,
+                interpolation: Interpolation::default(),
+                length: Length::default(),
+                match_cost: MatchCost::default(),
+                min_speed: DEFAULT_MIN_SPEED,
+                max_speed: DEFAULT_MAX_SPEED,
+            },
         }
     }
     /// Re-timing method.
     pub fn method(&self) -> Method {
-        self.method
+        self.settings.method
     }
     /// The checked rhythm parameters (window, tempo range).
     pub fn rhythm(&self) -> &ValidRhythmParams {
@@ -245,39 +255,39 @@ impl TransferOptions {
     }
     /// The analysis rate R.
     pub fn fps(&self) -> f64 {
-        self.fps
+        self.settings.fps
     }
     /// The output rate (default R).
     pub fn output_fps(&self) -> f64 {
-        self.output_fps.unwrap_or(self.fps)
+        self.settings.output_fps.unwrap_or(self.settings.fps)
     }
     /// Extend the source's beats by its period when there are fewer than feature points.
     pub fn extend_beats(&self) -> bool {
-        self.extend_beats
+        self.settings.extend_beats
     }
     /// Seed of every random choice (the GPDM's sampler).
     pub fn seed(&self) -> u64 {
-        self.seed
+        self.settings.seed
     }
     /// Interpolation of the time map between matched pairs.
     pub fn interpolation(&self) -> Interpolation {
-        self.interpolation
+        self.settings.interpolation
     }
     /// How long the output is.
     pub fn length(&self) -> Length {
-        self.length
+        self.settings.length
     }
     /// The matching's cost.
     pub fn match_cost(&self) -> MatchCost {
-        self.match_cost
+        self.settings.match_cost
     }
     /// Slowest playback speed the paced matching allows (`0 < min <= 1`).
     pub fn min_speed(&self) -> f64 {
-        self.min_speed
+        self.settings.min_speed
     }
     /// Fastest playback speed the paced matching allows (`max >= 1`).
     pub fn max_speed(&self) -> f64 {
-        self.max_speed
+        self.settings.max_speed
     }
 }
 
@@ -287,36 +297,14 @@ impl TransferOptions {
 /// not a copy of these fields, so there is no `check_ref` view of it.
 #[derive(Debug, Clone)]
 pub struct TransferParams {
-    method: Method,
     rhythm: RhythmParams,
     features: FeatureParams,
-    fps: f64,
-    output_fps: Option<f64>,
-    extend_beats: bool,
-    seed: u64,
-    interpolation: Interpolation,
-    length: Length,
-    match_cost: MatchCost,
-    min_speed: f64,
-    max_speed: f64,
-}
-
-/// Setters that store their value as it is (the check is [`TransferParams::check`]'s):
-/// `name: Type` gives `pub fn name(mut self, value: Type) -> Self`.
-macro_rules! plain_setters {
-    ($($(#[$doc:meta])* $name:ident: $ty:ty),+ $(,)?) => {
-        $(
-            $(#[$doc])*
-            pub fn $name(mut self, value: $ty) -> Self {
-                self.$name = value;
-                self
-            }
-        )+
-    };
+    settings: Settings,
 }
 
 impl TransferParams {
-    plain_setters!(
+    onbeat_params::plain_setters!(
+        in settings;
         method: Method,
         /// The analysis rate R (frames per second).
         fps: f64,
@@ -340,7 +328,7 @@ impl TransferParams {
         self
     }
     pub fn output_fps(mut self, fps: f64) -> Self {
-        self.output_fps = Some(fps);
+        self.settings.output_fps = Some(fps);
         self
     }
     /// Allowed tempo range (checked by onbeat-rhythm's [`onbeat_rhythm::TempoRange`]).
@@ -350,13 +338,14 @@ impl TransferParams {
     }
     /// Playback speed range of the paced matching, `0 < min <= 1 <= max`.
     pub fn speed_range(mut self, min: f64, max: f64) -> Self {
-        self.min_speed = min;
-        self.max_speed = max;
+        self.settings.min_speed = min;
+        self.settings.max_speed = max;
         self
     }
     /// Checks every option once: the rates here, the stage parameters by their own
     /// `check` (errors named by the CLI's option names).
     pub fn check(self) -> Result<TransferOptions> {
+        let settings = self.settings;
         let rate = |name: &'static str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -367,8 +356,8 @@ impl TransferParams {
                 ))
             }
         };
-        rate("fps", self.fps)?;
-        if let Some(v) = self.output_fps {
+        rate("fps", settings.fps)?;
+        if let Some(v) = settings.output_fps {
             rate("output-fps", v)?;
         }
         let rhythm = self.rhythm.check().map_err(|e| match e {
@@ -386,7 +375,7 @@ impl TransferParams {
             .features
             .check()
             .map_err(|e| Error::option("weights", e.to_string()))?;
-        if let Length::Seconds(s) = self.length {
+        if let Length::Seconds(s) = settings.length {
             if !(s.is_finite() && s > 0.0) {
                 return Err(Error::option(
                     "length",
@@ -395,7 +384,9 @@ impl TransferParams {
             }
             // Bounded like every resampling (onbeat-motion's MAX_FRAMES), so that a
             // mistyped length is an error, not an allocation that aborts the process.
-            let rate = self.fps.max(self.output_fps.unwrap_or(self.fps));
+            let rate = settings
+                .fps
+                .max(settings.output_fps.unwrap_or(settings.fps));
             if s * rate > onbeat_motion::MAX_FRAMES as f64 {
                 return Err(Error::option(
                     "length",
@@ -406,31 +397,25 @@ impl TransferParams {
                 ));
             }
         }
-        if !(self.min_speed.is_finite() && self.min_speed > 0.0 && self.min_speed <= 1.0) {
+        if !(settings.min_speed.is_finite()
+            && settings.min_speed > 0.0
+            && settings.min_speed <= 1.0)
+        {
             return Err(Error::option(
                 "min-speed",
-                format!("{}: must be finite, > 0 and <= 1", self.min_speed),
+                format!("{}: must be finite, > 0 and <= 1", settings.min_speed),
             ));
         }
-        if !(self.max_speed.is_finite() && self.max_speed >= 1.0) {
+        if !(settings.max_speed.is_finite() && settings.max_speed >= 1.0) {
             return Err(Error::option(
                 "max-speed",
-                format!("{}: must be finite and >= 1", self.max_speed),
+                format!("{}: must be finite and >= 1", settings.max_speed),
             ));
         }
         Ok(TransferOptions {
-            method: self.method,
             rhythm,
             features,
-            fps: self.fps,
-            output_fps: self.output_fps,
-            extend_beats: self.extend_beats,
-            seed: self.seed,
-            interpolation: self.interpolation,
-            length: self.length,
-            match_cost: self.match_cost,
-            min_speed: self.min_speed,
-            max_speed: self.max_speed,
+            settings,
         })
     }
 }

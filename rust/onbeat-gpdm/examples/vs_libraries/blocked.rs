@@ -4,38 +4,10 @@
 //! diagonal blocks in `matrixmultiply`'s GEMM, caller-owned storage.
 
 use nalgebra::DMatrix;
+use onbeat_gpdm::linalg::dgemm_raw;
 
 /// Panel width of the blocked algorithms.
 const BLOCK: usize = 64;
-
-/// `C = alpha * op(A) * op(B) + beta * C` on strided column-major storage.
-///
-/// # Safety
-/// The pointers must address matrices of the given shapes and strides, and C must not
-/// overlap A or B.
-#[allow(clippy::too_many_arguments)]
-unsafe fn dgemm_raw(
-    m: usize,
-    n: usize,
-    k: usize,
-    alpha: f64,
-    a: *const f64,
-    rsa: isize,
-    csa: isize,
-    b: *const f64,
-    rsb: isize,
-    csb: isize,
-    beta: f64,
-    c: *mut f64,
-    rsc: isize,
-    csc: isize,
-) {
-    if m == 0 || n == 0 {
-        return;
-    }
-    // SAFETY: forwarded from the caller's contract.
-    unsafe { matrixmultiply::dgemm(m, k, n, alpha, a, rsa, csa, b, rsb, csb, beta, c, rsc, csc) }
-}
 
 /// Scratch of the blocked factorisation: the inverses of the diagonal blocks of L (kept
 /// for the inverse) and a panel copy. Allocate once per matrix size.

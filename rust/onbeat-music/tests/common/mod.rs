@@ -20,20 +20,7 @@ pub fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// CPU seconds (user + system) used by this process so far, from /proc/self/stat (Linux;
-/// 0 elsewhere). The benches report it beside wall time because the machine is shared:
-/// wall time under load says little about the code.
-pub fn cpu_seconds() -> f64 {
-    let Ok(stat) = std::fs::read_to_string("/proc/self/stat") else {
-        return 0.0;
-    };
-    // Fields after the command name (which is in parentheses and may contain spaces).
-    let rest = stat.rsplit(')').next().unwrap_or("");
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks: f64 = f.get(11).and_then(|v| v.parse().ok()).unwrap_or(0.0)
-        + f.get(12).and_then(|v| v.parse().ok()).unwrap_or(0.0);
-    ticks / 100.0
-}
+pub use onbeat_testdata::cpu_seconds;
 
 /// The examples' song: `seconds` of 118 BPM (beats from 0.5 s to half a second before
 /// the end) in 4/4 with drums and swing 0.5, `noise` as given, rendered at `rate` with

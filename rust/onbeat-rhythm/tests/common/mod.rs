@@ -110,3 +110,13 @@ pub fn cmu_positions(file: &str) -> JointPositions {
     onbeat_testdata::cmu::positions(file, onbeat_testdata::ANALYSIS_FPS)
         .unwrap_or_else(|e| panic!("cannot load {e}"))
 }
+
+/// The fraction of `beats` (analysis frames) within 1.5 frames of a true beat (`truth`,
+/// fractional frames): the tests' measure of beat placement.
+pub fn fraction_near(beats: &[usize], truth: &[f64]) -> f64 {
+    let near = beats
+        .iter()
+        .filter(|&&b| truth.iter().any(|&t| (b as f64 - t).abs() <= 1.5))
+        .count();
+    near as f64 / beats.len() as f64
+}
