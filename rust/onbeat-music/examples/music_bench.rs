@@ -16,9 +16,11 @@
 //! short of the 1/3 asked, and the 1000x short too (see issue 10).
 //!
 //! Each stage is timed alone, `REPS` times; the figures are the fastest run's CPU time
-//! of this thread (from /proc/thread-self/schedstat, in nanoseconds: on a shared machine
-//! wall time mostly measures the other processes) and, beside it, the fastest wall time,
-//! each also as a multiple of real time (audio seconds / analysis seconds).
+//! of the process, all threads (`getrusage`: on a shared machine wall time mostly
+//! measures the other processes) and, beside it, the fastest wall time, each also as a
+//! multiple of real time (audio seconds / analysis seconds). The decimation, the
+//! spectrogram and MP3/Vorbis decoding use every core (`ONBEAT_THREADS=1` runs them on
+//! one, for the comparison).
 //! Decoding: the same song as 16-bit stereo WAV, and as FLAC / MP3 when `flac` / `lame`
 //! are installed (scripts/install-music-tools) and the build can read them.
 
@@ -34,23 +36,15 @@ use onbeat_music::{read_audio, stages, MusicParams};
 const REPS: usize = 7;
 const SECONDS: f64 = 210.0;
 
-/// CPU time of this thread so far, seconds (Linux; NaN elsewhere).
-fn thread_cpu() -> f64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
-        .map_or(f64::NAN, |ns| ns * 1e-9)
-}
-
 /// Fastest of `REPS` runs of `f`: ((CPU s, wall s), its last result).
 fn best<T>(mut f: impl FnMut() -> T) -> ((f64, f64), T) {
     let (mut cpu, mut wall) = (f64::INFINITY, f64::INFINITY);
     let mut out = None;
     for _ in 0..REPS {
-        let (c0, t0) = (thread_cpu(), Instant::now());
+        let (c0, t0) = (common::cpu_seconds(), Instant::now());
         let r = std::hint::black_box(f());
         wall = wall.min(t0.elapsed().as_secs_f64());
-        cpu = cpu.min(thread_cpu() - c0);
+        cpu = cpu.min(common::cpu_seconds() - c0);
         out = Some(r);
     }
     ((cpu, wall), out.expect("REPS > 0"))

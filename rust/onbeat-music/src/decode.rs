@@ -8,12 +8,15 @@
 use std::fs::File;
 use std::path::Path;
 
-use symphonia::core::codecs::audio::AudioDecoderOptions;
+use symphonia::core::audio::{Audio as _, GenericAudioBufferRef};
+use symphonia::core::codecs::audio::well_known::{CODEC_ID_MP3, CODEC_ID_VORBIS};
+use symphonia::core::codecs::audio::{AudioCodecParameters, AudioDecoder, AudioDecoderOptions};
 use symphonia::core::errors::Error as SymError;
 use symphonia::core::formats::probe::Hint;
-use symphonia::core::formats::{FormatOptions, TrackType};
+use symphonia::core::formats::{FormatOptions, FormatReader, TrackType};
 use symphonia::core::io::{MediaSource, MediaSourceStream};
 use symphonia::core::meta::MetadataOptions;
+use symphonia::core::packet::Packet;
 
 use crate::audio::Audio;
 use crate::error::MusicError;
@@ -49,7 +52,7 @@ pub fn read_audio(path: &Path) -> Result<Audio, MusicError> {
         path: name.clone(),
         reason: e.to_string(),
     })?;
-    decode(Box::new(file), ext.as_deref(), name)
+    decode(Box::new(file), ext.as_deref(), name, 0)
 }
 
 /// Decode a sound file held in memory into mono audio; `ext` (lower case, e.g. `"wav"`)
@@ -61,13 +64,36 @@ pub fn decode_audio_bytes(
     ext: Option<&str>,
     name: &str,
 ) -> Result<Audio, MusicError> {
-    decode(Box::new(std::io::Cursor::new(bytes)), ext, name.to_string())
+    decode(
+        Box::new(std::io::Cursor::new(bytes)),
+        ext,
+        name.to_string(),
+        0,
+    )
+}
+
+/// [`decode_audio_bytes`] with MP3 and Vorbis decoded on `threads` threads (0: one per
+/// core, as everywhere), for the test that one thread and several give the same samples.
+#[doc(hidden)]
+pub fn decode_audio_bytes_on(
+    bytes: Vec<u8>,
+    ext: Option<&str>,
+    name: &str,
+    threads: usize,
+) -> Result<Audio, MusicError> {
+    decode(
+        Box::new(std::io::Cursor::new(bytes)),
+        ext,
+        name.to_string(),
+        threads,
+    )
 }
 
 fn decode(
     source: Box<dyn MediaSource>,
     ext: Option<&str>,
     name: String,
+    threads: usize,
 ) -> Result<Audio, MusicError> {
     let mss = MediaSourceStream::new(source, Default::default());
     let mut hint = Hint::new();
@@ -101,56 +127,21 @@ fn decode(
             reason: "its audio track has no codec parameters".into(),
         })?
         .clone();
-    let mut decoder = symphonia::default::get_codecs()
-        .make_audio_decoder(&params, &AudioDecoderOptions::default())
-        .map_err(|e| MusicError::Unsupported {
-            path: name.clone(),
-            reason: describe(&e),
-        })?;
-    let mut mono: Vec<f32> = Vec::new();
-    let mut interleaved: Vec<f32> = Vec::new();
-    let mut rate = params.sample_rate.unwrap_or(0);
-    let mut channels = 0usize;
-    loop {
-        let packet = match format.next_packet() {
-            Ok(Some(p)) => p,
-            Ok(None) => break,
-            // A truncated last packet ends the stream as a decoder would.
-            Err(SymError::IoError(e)) if e.kind() == std::io::ErrorKind::UnexpectedEof => break,
-            Err(e) => {
-                return Err(MusicError::Decode {
-                    path: name,
-                    reason: describe(&e),
-                })
+    let parallel = matches!(params.codec, CODEC_ID_MP3 | CODEC_ID_VORBIS);
+    let mixed = if parallel {
+        let packets = read_packets(&mut *format, track_id, &name)?;
+        decode_in_pieces(&params, &packets, &name, threads)?
+    } else {
+        let mut decoder = make_decoder(&params, &name)?;
+        let mut mixer = Mixer::default();
+        while let Some(packet) = next_packet(&mut *format, &name)? {
+            if packet.track_id == track_id {
+                decode_packet(&mut *decoder, &packet, &mut mixer, &name)?;
             }
-        };
-        if packet.track_id != track_id {
-            continue;
         }
-        let buf = match decoder.decode(&packet) {
-            Ok(b) => b,
-            // One corrupt packet is skipped, as players do; the rest still decodes.
-            Err(SymError::DecodeError(_)) => continue,
-            Err(e) => {
-                return Err(MusicError::Decode {
-                    path: name,
-                    reason: describe(&e),
-                })
-            }
-        };
-        let spec = buf.spec();
-        rate = spec.rate();
-        let ch = spec.channels().count().max(1);
-        channels = channels.max(ch);
-        interleaved.resize(buf.samples_interleaved(), 0.0);
-        buf.copy_to_slice_interleaved(&mut interleaved);
-        let scale = 1.0 / ch as f32;
-        mono.extend(
-            interleaved
-                .chunks_exact(ch)
-                .map(|f| f.iter().sum::<f32>() * scale),
-        );
-    }
+        mixer
+    };
+    let rate = mixed.rate.or(params.sample_rate).unwrap_or(0);
     if rate == 0 {
         return Err(MusicError::Decode {
             path: name,
@@ -158,13 +149,192 @@ fn decode(
         });
     }
     let audio = Audio {
-        samples: mono,
+        samples: mixed.mono,
         rate,
-        channels,
+        channels: mixed.channels,
         source_name: name,
     };
     audio.check()?;
     Ok(audio)
+}
+
+/// Packets decoded and thrown away before a piece's own ones ([`decode_in_pieces`]): the
+/// decoder's state must be the one the sequential decoding has there. An MP3 frame may
+/// take its main data from up to 511 bytes of the frames before it (the bit reservoir:
+/// 5 frames at the lowest bit rate, 32 kbit/s at 44.1 kHz) and overlaps the previous
+/// granule; a Vorbis packet overlaps the previous one. Ten packets cover both with room.
+const WARM_UP_PACKETS: usize = 10;
+
+/// Decodes the packets of a lossy stream (MP3, Vorbis) on the cores: the packet list is
+/// cut into one contiguous piece per thread, and each thread's own decoder first decodes
+/// the [`WARM_UP_PACKETS`] before its piece, discarding them. The samples equal the
+/// sequential decoding's to the bit (a test checks it on MP3 and Vorbis); the packets in
+/// memory are the compressed file's size, a tenth of the decoded audio's. MP3 decoding
+/// was two thirds of `analyze_file` on a song (issue 10).
+fn decode_in_pieces(
+    params: &AudioCodecParameters,
+    packets: &[Packet],
+    name: &str,
+    threads: usize,
+) -> Result<Mixer, MusicError> {
+    // A packet decodes to about a thousand samples: the split's threshold in samples.
+    let threads = match threads {
+        0 => crate::split::threads_for(packets.len() * 1000),
+        n => n,
+    }
+    .min(packets.len().max(1));
+    let per = packets.len().div_ceil(threads.max(1)).max(1);
+    let piece = |k: usize| -> Result<Mixer, MusicError> {
+        let (first, end) = (k * per, ((k + 1) * per).min(packets.len()));
+        let mut decoder = make_decoder(params, name)?;
+        let mut scratch = Mixer::default();
+        for packet in &packets[first.saturating_sub(WARM_UP_PACKETS)..first] {
+            decode_packet(&mut *decoder, packet, &mut scratch, name)?;
+        }
+        let mut mixer = Mixer::default();
+        for packet in &packets[first..end] {
+            decode_packet(&mut *decoder, packet, &mut mixer, name)?;
+        }
+        Ok(mixer)
+    };
+    let pieces: Vec<Result<Mixer, MusicError>> = if threads <= 1 {
+        vec![piece(0)]
+    } else {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads)
+                .map(|k| scope.spawn(move || piece(k)))
+                .collect();
+            let mut all = vec![piece(0)];
+            all.extend(handles.into_iter().map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(MusicError::Decode {
+                        path: name.to_string(),
+                        reason: "the decoder failed inside".into(),
+                    })
+                })
+            }));
+            all
+        })
+    };
+    let mut whole = Mixer::default();
+    for p in pieces {
+        whole.append(p?);
+    }
+    Ok(whole)
+}
+
+/// Every packet of track `track_id`, in order.
+fn read_packets(
+    format: &mut dyn FormatReader,
+    track_id: u32,
+    name: &str,
+) -> Result<Vec<Packet>, MusicError> {
+    let mut packets = Vec::new();
+    while let Some(packet) = next_packet(format, name)? {
+        if packet.track_id == track_id {
+            packets.push(packet);
+        }
+    }
+    Ok(packets)
+}
+
+/// The next packet; `None` at the end of the stream, or at a truncated last packet (the
+/// stream ends there, as a player's would).
+fn next_packet(format: &mut dyn FormatReader, name: &str) -> Result<Option<Packet>, MusicError> {
+    match format.next_packet() {
+        Ok(p) => Ok(p),
+        Err(SymError::IoError(e)) if e.kind() == std::io::ErrorKind::UnexpectedEof => Ok(None),
+        Err(e) => Err(MusicError::Decode {
+            path: name.to_string(),
+            reason: describe(&e),
+        }),
+    }
+}
+
+fn make_decoder(
+    params: &AudioCodecParameters,
+    name: &str,
+) -> Result<Box<dyn AudioDecoder>, MusicError> {
+    symphonia::default::get_codecs()
+        .make_audio_decoder(params, &AudioDecoderOptions::default())
+        .map_err(|e| MusicError::Unsupported {
+            path: name.to_string(),
+            reason: describe(&e),
+        })
+}
+
+/// Decodes one packet into `mixer`. One corrupt packet is skipped, as players do; the
+/// rest still decodes.
+fn decode_packet(
+    decoder: &mut dyn AudioDecoder,
+    packet: &Packet,
+    mixer: &mut Mixer,
+    name: &str,
+) -> Result<(), MusicError> {
+    match decoder.decode(packet) {
+        Ok(buf) => {
+            mixer.push(&buf);
+            Ok(())
+        }
+        Err(SymError::DecodeError(_)) => Ok(()),
+        Err(e) => Err(MusicError::Decode {
+            path: name.to_string(),
+            reason: describe(&e),
+        }),
+    }
+}
+
+/// Decoded audio mixed down to mono as it comes: the mean of the channels per frame.
+#[derive(Default)]
+struct Mixer {
+    mono: Vec<f32>,
+    interleaved: Vec<f32>,
+    /// The rate of the last buffer (a stream states it per buffer).
+    rate: Option<u32>,
+    /// The most channels any buffer had.
+    channels: usize,
+}
+
+impl Mixer {
+    fn push(&mut self, buf: &GenericAudioBufferRef<'_>) {
+        let spec = buf.spec();
+        self.rate = Some(spec.rate());
+        let ch = spec.channels().count().max(1);
+        self.channels = self.channels.max(ch);
+        let scale = 1.0 / ch as f32;
+        if let GenericAudioBufferRef::F32(b) = buf {
+            // The lossy decoders' planar f32, mixed from the planes: no interleaved copy
+            // (the same sums, channel by channel, as the interleaved path's).
+            let planes: Vec<&[f32]> = (0..b.num_planes()).filter_map(|c| b.plane(c)).collect();
+            if planes.len() == ch {
+                let start = self.mono.len();
+                self.mono.extend_from_slice(planes[0]);
+                for plane in &planes[1..] {
+                    for (m, v) in self.mono[start..].iter_mut().zip(*plane) {
+                        *m += v;
+                    }
+                }
+                for m in &mut self.mono[start..] {
+                    *m *= scale;
+                }
+                return;
+            }
+        }
+        self.interleaved.resize(buf.samples_interleaved(), 0.0);
+        buf.copy_to_slice_interleaved(&mut self.interleaved);
+        self.mono.extend(
+            self.interleaved
+                .chunks_exact(ch)
+                .map(|f| f.iter().sum::<f32>() * scale),
+        );
+    }
+
+    /// The samples of `next`, which follows this one.
+    fn append(&mut self, next: Mixer) {
+        self.mono.extend_from_slice(&next.mono);
+        self.rate = next.rate.or(self.rate);
+        self.channels = self.channels.max(next.channels);
+    }
 }
 
 fn describe(e: &SymError) -> String {

@@ -17,6 +17,7 @@
 
 pub mod audio;
 pub mod beats_file;
+mod decimate;
 pub mod decode;
 mod downbeat;
 pub mod error;
@@ -24,6 +25,7 @@ pub mod grid;
 mod mel;
 pub mod onset;
 pub mod params;
+mod split;
 #[doc(hidden)]
 pub mod stages;
 pub mod tempo;

@@ -60,7 +60,7 @@ impl OnsetEnvelope {
 
     /// Compute the envelope of `audio`.
     pub fn of(audio: &Audio) -> Self {
-        let (x, rate) = decimate(&audio.samples, audio.rate as f64);
+        let (x, rate) = crate::decimate::decimate(&audio.samples, audio.rate as f64);
         let (hop, window) = framing(rate);
         let bank = bank(rate, window);
         let logmel = log_mel(&x, hop, window, &bank);
@@ -108,84 +108,6 @@ pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
     values
 }
 
-/// Integer decimation of rates above 32 kHz to 16-32 kHz, after a windowed-sinc low-pass
-/// at 0.9 of the new Nyquist frequency (Blackman window, 8 zero crossings each side).
-///
-/// Computed in polyphase form: the input is split into its `d` phases (every d-th
-/// sample), so that tap `i = q d + p` multiplies a contiguous run of phase `p`
-/// (`out[j] += tap * phase_p[j + q]`), and 16 outputs at a time are summed in
-/// registers over all taps: a loop the compiler vectorises, where one dot product per
-/// output sample spends most of its time on the horizontal sum (and a pass per tap over
-/// a block of outputs, the previous form, on loads and stores).
-pub(crate) fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
-    let d = (rate / 16000.0).floor().max(1.0) as usize;
-    let d = if rate > 32000.0 { d.max(2) } else { 1 };
-    if d == 1 {
-        return (x.to_vec(), rate);
-    }
-    let cutoff = 0.45 / d as f64; // cycles per input sample
-    let half = 8 * d;
-    let taps: Vec<f32> = (0..=2 * half)
-        .map(|i| {
-            let k = i as f64 - half as f64;
-            let sinc = if k == 0.0 {
-                2.0 * cutoff
-            } else {
-                (2.0 * std::f64::consts::PI * cutoff * k).sin() / (std::f64::consts::PI * k)
-            };
-            let w = 0.42 - 0.5 * (std::f64::consts::PI * i as f64 / half as f64).cos()
-                + 0.08 * (2.0 * std::f64::consts::PI * i as f64 / half as f64).cos();
-            (sinc * w) as f32
-        })
-        .collect();
-    let n = x.len();
-    let out_len = n.div_ceil(d);
-    // Output j is sum_i taps[i] * padded[j d + i] with padded = `half` zeros, x, zeros.
-    // With i = q d + p: sum_p sum_q taps[q d + p] * phase_p[j + q], phase_p[m] =
-    // padded[m d + p].
-    let per_phase = out_len + taps.len().div_ceil(d) + 1;
-    let phases: Vec<Vec<f32>> = (0..d)
-        .map(|p| {
-            // phase_p[m] = x[m d + p - half] where that index is inside x, else 0.
-            let mut v = vec![0.0f32; per_phase];
-            let first = (half.saturating_sub(p)).div_ceil(d);
-            let s0 = first * d + p - half;
-            for (o, s) in v[first..].iter_mut().zip(x[s0.min(n)..].iter().step_by(d)) {
-                *o = *s;
-            }
-            v
-        })
-        .collect();
-    // Outputs in groups of LANES, each group's sums kept in registers over all taps,
-    // accumulated in tap order from 0 (the order of a plain loop over the taps, so the
-    // result is the same to the bit; one load per multiply-add).
-    const LANES: usize = 16;
-    let mut out = vec![0.0f32; out_len];
-    let mut groups = out.chunks_exact_mut(LANES);
-    for (g, group) in groups.by_ref().enumerate() {
-        let j0 = g * LANES;
-        let mut acc = [0.0f32; LANES];
-        for (i, &tap) in taps.iter().enumerate() {
-            let (q, p) = (i / d, i % d);
-            let src: &[f32; LANES] = phases[p][j0 + q..j0 + q + LANES]
-                .try_into()
-                .expect("a slice of LANES");
-            for k in 0..LANES {
-                acc[k] += tap * src[k];
-            }
-        }
-        group.copy_from_slice(&acc);
-    }
-    let j0 = out_len - out_len % LANES;
-    for (jj, o) in groups.into_remainder().iter_mut().enumerate() {
-        let j = j0 + jj;
-        for (i, &tap) in taps.iter().enumerate() {
-            *o += tap * phases[i % d][j + i / d];
-        }
-    }
-    (out, rate / d as f64)
-}
-
 /// Dot product in eight independent lanes (vectorisable; a plain iterator sum of f32 is
 /// one serial chain of adds).
 fn dot(a: &[f32], b: &[f32]) -> f32 {
@@ -224,51 +146,72 @@ fn power_db(e: f32) -> f32 {
 }
 
 /// Log-power mel spectrogram, frames x bands (row-major), clipped `TOP_DB` below its max.
+/// The frames are independent: contiguous runs of them go to the cores
+/// ([`crate::split`]), each with its own FFT buffers.
 pub(crate) fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) -> Vec<f32> {
+    log_mel_on(x, hop, window, bank, 0)
+}
+
+/// [`log_mel`] on `threads` threads (0: [`crate::split::threads_for`]'s choice).
+fn log_mel_on(
+    x: &[f32],
+    hop: usize,
+    window: usize,
+    bank: &[mel::Band],
+    threads: usize,
+) -> Vec<f32> {
     let frames = x.len() / hop + 1;
     let mut planner = RealFftPlanner::<f32>::new();
     let fft = planner.plan_fft_forward(window);
     let hann: Vec<f32> = (0..window)
         .map(|i| (0.5 - 0.5 * (2.0 * std::f64::consts::PI * i as f64 / window as f64).cos()) as f32)
         .collect();
-    let mut input = fft.make_input_vec();
-    let mut spectrum = fft.make_output_vec();
-    let mut scratch = fft.make_scratch_vec();
-    let mut power = vec![0.0f32; window / 2 + 1];
     let nb = bank.len();
     let mut out = vec![0.0f32; frames * nb];
-    let half = window / 2;
-    for t in 0..frames {
-        // Frame t is centred at sample t * hop; zeros outside the signal.
-        let start = (t * hop) as isize - half as isize;
-        if start >= 0 && start as usize + window <= x.len() {
-            let seg = &x[start as usize..start as usize + window];
-            for ((v, s), h) in input.iter_mut().zip(seg).zip(&hann) {
-                *v = s * h;
+    // A frame costs about as much as 100 decimated samples: the same split threshold in
+    // samples (`frames * hop`).
+    let threads = match threads {
+        0 => crate::split::threads_for(frames * hop / 2),
+        n => n,
+    };
+    crate::split::for_pieces(&mut out, nb.max(1), threads, |first, rows| {
+        let mut input = fft.make_input_vec();
+        let mut spectrum = fft.make_output_vec();
+        let mut scratch = fft.make_scratch_vec();
+        let mut power = vec![0.0f32; window / 2 + 1];
+        let half = window / 2;
+        for (k, row) in rows.chunks_exact_mut(nb.max(1)).enumerate() {
+            let t = first / nb.max(1) + k;
+            // Frame t is centred at sample t * hop; zeros outside the signal.
+            let start = (t * hop) as isize - half as isize;
+            if start >= 0 && start as usize + window <= x.len() {
+                let seg = &x[start as usize..start as usize + window];
+                for ((v, s), h) in input.iter_mut().zip(seg).zip(&hann) {
+                    *v = s * h;
+                }
+            } else {
+                for (i, v) in input.iter_mut().enumerate() {
+                    let s = start + i as isize;
+                    *v = if s >= 0 && (s as usize) < x.len() {
+                        x[s as usize] * hann[i]
+                    } else {
+                        0.0
+                    };
+                }
             }
-        } else {
-            for (i, v) in input.iter_mut().enumerate() {
-                let s = start + i as isize;
-                *v = if s >= 0 && (s as usize) < x.len() {
-                    x[s as usize] * hann[i]
-                } else {
-                    0.0
-                };
+            fft.process_with_scratch(&mut input, &mut spectrum, &mut scratch)
+                .expect("buffer sizes come from the plan");
+            for (p, c) in power.iter_mut().zip(&spectrum) {
+                *p = c.norm_sqr();
+            }
+            for (r, b) in row.iter_mut().zip(bank) {
+                *r = dot(&power[b.start..b.start + b.weights.len()], &b.weights).max(1e-10);
+            }
+            for r in row.iter_mut() {
+                *r = power_db(*r);
             }
         }
-        fft.process_with_scratch(&mut input, &mut spectrum, &mut scratch)
-            .expect("buffer sizes come from the plan");
-        for (p, c) in power.iter_mut().zip(&spectrum) {
-            *p = c.norm_sqr();
-        }
-        let row = &mut out[t * nb..(t + 1) * nb];
-        for (r, b) in row.iter_mut().zip(bank) {
-            *r = dot(&power[b.start..b.start + b.weights.len()], &b.weights).max(1e-10);
-        }
-        for r in row.iter_mut() {
-            *r = power_db(*r);
-        }
-    }
+    });
     let top = out.iter().fold(f32::NEG_INFINITY, |m, v| m.max(*v));
     let floor = top - TOP_DB;
     for v in &mut out {
@@ -280,6 +223,38 @@ pub(crate) fn log_mel(x: &[f32], hop: usize, window: usize, bank: &[mel::Band]) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_thread_and_several_give_the_same_bits() {
+        // 3 s of a chirp with clicks at 44.1 kHz: decimated, then the spectrogram.
+        let rate = 44100.0;
+        let x: Vec<f32> = (0..132_301)
+            .map(|i| {
+                let t = i as f64 / rate;
+                let click = if i % 11_025 < 40 { 0.8 } else { 0.0 };
+                ((2.0 * std::f64::consts::PI * (200.0 + 300.0 * t) * t).sin() * 0.3 + click) as f32
+            })
+            .collect();
+        let (one, r) = crate::decimate::decimate_on(&x, rate, 1);
+        let (hop, window) = framing(r);
+        let bank = bank(r, window);
+        let mel_one = log_mel_on(&one, hop, window, &bank, 1);
+        for threads in [2, 3, 5] {
+            let (many, r2) = crate::decimate::decimate_on(&x, rate, threads);
+            assert_eq!(r, r2);
+            assert!(one
+                .iter()
+                .zip(&many)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+            assert_eq!(one.len(), many.len());
+            let mel = log_mel_on(&one, hop, window, &bank, threads);
+            assert_eq!(mel_one.len(), mel.len());
+            assert!(mel_one
+                .iter()
+                .zip(&mel)
+                .all(|(a, b)| a.to_bits() == b.to_bits()));
+        }
+    }
 
     #[test]
     fn power_db_is_ten_log10() {
@@ -310,26 +285,6 @@ mod tests {
             tail < 0.1,
             "the envelope rises to {tail} dB in the second half"
         );
-    }
-
-    #[test]
-    fn decimation_keeps_a_low_tone_and_removes_a_high_one() {
-        let rate = 48000.0;
-        let tone = |f: f64| -> Vec<f32> {
-            (0..48000)
-                .map(|i| (2.0 * std::f64::consts::PI * f * i as f64 / rate).sin() as f32)
-                .collect()
-        };
-        let rms = |v: &[f32]| (v.iter().map(|s| s * s).sum::<f32>() / v.len() as f32).sqrt();
-        let (low, r) = decimate(&tone(440.0), rate);
-        // 48 kHz -> 16 kHz (factor floor(48000 / 16000) = 3): the filter passes below
-        // 0.45 x the new rate (7.2 kHz).
-        assert_eq!(r, 16000.0);
-        assert_eq!(low.len(), 16000);
-        assert!((rms(&low[1000..15000]) - std::f32::consts::FRAC_1_SQRT_2).abs() < 0.01);
-        // 12 kHz: above the new Nyquist (8 kHz) and the filter's transition band.
-        let (high, _) = decimate(&tone(12000.0), rate);
-        assert!(rms(&high[1000..15000]) < 0.01);
     }
 
     #[test]

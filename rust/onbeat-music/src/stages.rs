@@ -8,7 +8,7 @@ use crate::tempo;
 
 /// Decimation of rates above 32 kHz: (samples, new rate).
 pub fn decimate(x: &[f32], rate: f64) -> (Vec<f32>, f64) {
-    onset::decimate(x, rate)
+    crate::decimate::decimate(x, rate)
 }
 
 /// STFT, power, mel bands and log of decimated audio: (frames x bands, bands).

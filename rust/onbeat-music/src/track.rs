@@ -71,7 +71,7 @@ impl ValidMusicParams {
 
     /// Find the beats of decoded audio.
     pub fn analyze(&self, audio: &Audio) -> Result<MusicBeats, MusicError> {
-        audio.check()?;
+        let peak = audio.checked_peak()? as f64;
         let name = audio.source_name.clone();
         let seconds = audio.seconds();
         if seconds < self.min_seconds() {
@@ -81,7 +81,6 @@ impl ValidMusicParams {
                 min_seconds: self.min_seconds(),
             });
         }
-        let peak = audio.peak() as f64;
         let peak_db = 20.0 * peak.max(1e-300).log10();
         if peak_db < SILENCE_DB {
             return Err(MusicError::Silent {

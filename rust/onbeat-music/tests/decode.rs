@@ -138,3 +138,44 @@ fn mp3_decodes_with_the_feature_and_is_refused_clearly_without() {
         assert!(e.contains("a.mp3") && e.contains("mp3"), "{e}");
     }
 }
+
+/// MP3 and Vorbis are decoded in pieces on the cores, each piece's decoder warmed up on
+/// the packets before it: the samples must equal the one-thread decoding's to the bit,
+/// for any number of pieces.
+#[test]
+fn lossy_streams_decode_to_the_same_bits_on_one_thread_and_several() {
+    let mut cases = vec![("ogg", "oggenc", vec!["-Q", "-q", "4", "-o", "OUT", "WAV"])];
+    if cfg!(feature = "mp3") {
+        cases.push(("mp3", "lame", vec!["--quiet", "-b", "64", "WAV", "OUT"]));
+    }
+    for (ext, tool, args) in cases {
+        let Some((_, f)) = encoded(&format!("pieces-{ext}"), 44100, tool, ext, &args) else {
+            continue;
+        };
+        let bytes = std::fs::read(&f).unwrap();
+        let one =
+            onbeat_music::decode::decode_audio_bytes_on(bytes.clone(), Some(ext), ext, 1).unwrap();
+        // (LAME resamples 64 kbit/s stereo to 24 kHz: the duration, not the count.)
+        assert!(one.seconds() > 1.45, "{ext}: {} s", one.seconds());
+        for threads in [2, 3, 7] {
+            let many =
+                onbeat_music::decode::decode_audio_bytes_on(bytes.clone(), Some(ext), ext, threads)
+                    .unwrap();
+            assert_eq!(
+                one.samples.len(),
+                many.samples.len(),
+                "{ext}, {threads} threads"
+            );
+            let differ = one
+                .samples
+                .iter()
+                .zip(&many.samples)
+                .position(|(a, b)| a.to_bits() != b.to_bits());
+            assert_eq!(
+                differ, None,
+                "{ext}, {threads} threads: first differing sample"
+            );
+            assert_eq!((one.rate, one.channels), (many.rate, many.channels));
+        }
+    }
+}
