@@ -13,9 +13,9 @@ use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
-    save_bvh, transfer_from, Axis, BeatEdit, BpmGrid, Error, Interpolation, Length, LoadOptions,
-    MatchCost, Method, Motion, Preset, Source, SourceBeats, SourceRhythm, Timings, TransferOptions,
-    TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, Error, Interpolation, Length,
+    LoadOptions, MatchCost, Method, Motion, Preset, Source, SourceBeats, SourceRhythm, Timings,
+    TransferOptions, TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 
 mod gpdm_cmd;
@@ -531,16 +531,7 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
         &options,
     )?;
     let target = load_timed(&mut loads, "load_target", target_path, &target_loading)?;
-    let target_positions =
-        loads.time("positions", || analysis_positions(&target, options.fps()))?;
-    let mut t = transfer_from(
-        source.source(),
-        &source_name,
-        &edit,
-        &target_positions,
-        &target,
-        &options,
-    )?;
+    let mut t = transfer_from_motion(source.source(), &source_name, &edit, &target, &options)?;
     let mut timings = loads.then(t.timings);
     timings.time("write", || save_bvh(&t.motion, &a.output))?;
     t.timings = timings;

@@ -7,13 +7,15 @@
 //! `beat_track` time on it, and the bench prints its ratio to onbeat's decode + analysis
 //! (the issue asks for at most 1/3).
 //!
-//! Measured (session 6, load average 4.5-5.2 on the 2 shared cores, so wall time is about
-//! twice the CPU time; `scripts/music-measure /work/venvs-librosa /tmp/onbeat-music-eval`,
-//! librosa 0.11.0): whole analysis 253 ms CPU (831x real time), 510 ms wall; the stages
-//! decimation 105 ms, STFT + mel + log 78 ms, local tempo 16 ms, global tempo 6 ms, DP
-//! and local score 8 ms. MP3 decode 512 ms CPU; decode + analysis 849 ms CPU / 1695 ms
-//! wall against librosa's 1432 ms CPU / 2383 ms wall: a ratio of 0.59 (CPU) / 0.71 (wall),
-//! short of the 1/3 asked, and the 1000x short too (see issue 10).
+//! Measured (load average 2.5-3 on the 2 shared cores: a fuzz run at nice 19 beside;
+//! `scripts/music-measure /work/venvs-librosa /tmp/onbeat-music-eval`, librosa 0.11.0):
+//! whole analysis 114 ms wall = 1848x real time, 164 ms CPU (1282x); on one thread
+//! (`ONBEAT_THREADS=1`) 155 ms. The stages: decimation 28 ms wall (45 CPU), STFT + mel +
+//! log 41 (73), local tempo 14, global tempo 7, DP and local score 9. MP3 decode 285 ms
+//! wall (502 CPU); decode + analysis 406 ms wall against librosa's 1324 ms: 0.306 (the
+//! issue asks at most 1/3). Before (session 6, same song): analysis 263 ms on one thread
+//! (decimation 100 ms with two integer divisions per tap, the spectrogram 76 ms), MP3
+//! decode 487 ms, decode + analysis 765 ms wall.
 //!
 //! Each stage is timed alone, `REPS` times; the figures are the fastest run's CPU time
 //! of the process, all threads (`getrusage`: on a shared machine wall time mostly

@@ -164,6 +164,7 @@ pub fn transfer(
         target,
         options,
         Timings::default(),
+        PositionsOf::Caller,
     )
 }
 
@@ -187,6 +188,7 @@ pub fn transfer_from(
         target,
         options,
         Timings::default(),
+        PositionsOf::Caller,
     )
 }
 
@@ -214,11 +216,51 @@ pub fn transfer_motions(
         target,
         options,
         timings,
+        PositionsOf::TheMotion,
     )
 }
 
-/// The stages, in order, each timed: the one pipeline behind [`transfer`] and
-/// [`transfer_motions`].
+/// [`transfer_from`] with the target's joint positions at the analysis rate computed
+/// here from `target` (timed as `positions`): for a caller that loaded the target from a
+/// file (the CLI), whose positions are the motion's own, so the pipeline need not check
+/// that they are (a second forward kinematics of the whole target).
+pub fn transfer_from_motion(
+    source: Source<'_>,
+    source_name: &str,
+    edit: &ValidBeatEdit,
+    target: &Motion,
+    options: &TransferOptions,
+) -> Result<Transfer> {
+    let mut timings = Timings::default();
+    let target_positions =
+        timings.time("positions", || analysis_positions(target, options.fps()))?;
+    run(
+        source,
+        name_or(source_name, "source"),
+        edit,
+        &target_positions,
+        target,
+        options,
+        timings,
+        PositionsOf::TheMotion,
+    )
+}
+
+/// Where the target's analysis positions came from: it decides whether the matches may
+/// be refined on the output ([`refine_matches`] re-finds the feature points on the
+/// output motion's own joints).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum PositionsOf {
+    /// Computed here from the target motion: its own joints.
+    TheMotion,
+    /// Given by the caller: perhaps other joints than the motion's (Blender's deform
+    /// bones of a rig whose keyed bones are controls), checked before refining.
+    Caller,
+}
+
+/// The stages, in order, each timed: the one pipeline behind [`transfer`],
+/// [`transfer_from`], [`transfer_motions`] and [`transfer_from_motion`].
+#[allow(clippy::too_many_arguments)]
 fn run(
     source: Source<'_>,
     sname: &str,
@@ -227,6 +269,7 @@ fn run(
     target: &Motion,
     options: &TransferOptions,
     mut timings: Timings,
+    positions_of: PositionsOf,
 ) -> Result<Transfer> {
     let tname = name_or(&target.name, "target");
     check_same_span(target_positions, target, tname)?;
@@ -323,7 +366,9 @@ fn run(
             // controls) keeps its pairs.
             if options.method() != Method::Warp
                 || options.match_cost() != MatchCost::Pace
-                || !(looped || positions_are_the_motions(target_positions, target, options.fps()))
+                || !(looped
+                    || positions_of == PositionsOf::TheMotion
+                    || positions_are_the_motions(target_positions, target, options.fps()))
             {
                 return Ok((matched.matches.clone(), retimed));
             }
