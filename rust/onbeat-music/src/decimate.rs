@@ -192,61 +192,52 @@ mod kernel {
                 .expect("a run of LANES samples")
         }
 
-        /// # Safety
-        /// The CPU must have AVX. `groups.len()` is a multiple of LANES.
-        #[target_feature(enable = "avx")]
-        pub(super) unsafe fn groups_avx(
-            phases: &[Vec<f32>],
-            table: &[(usize, usize, f32)],
-            first: usize,
-            groups: &mut [f32],
-        ) {
-            for (g, group) in groups.chunks_exact_mut(LANES).enumerate() {
-                let j0 = first + g * LANES;
-                let mut acc = [_mm256_setzero_ps(); LANES / 8];
-                for &(p, q, tap) in table {
-                    let src = run(phases, p, q, j0);
-                    let t = _mm256_set1_ps(tap);
-                    for (k, a) in acc.iter_mut().enumerate() {
-                        // SAFETY: src holds LANES = 8 * acc.len() floats.
-                        let x = unsafe { _mm256_loadu_ps(src.as_ptr().add(8 * k)) };
-                        *a = _mm256_add_ps(*a, _mm256_mul_ps(t, x));
+        /// One kernel per instruction set, the same loop with its intrinsics: `width`
+        /// floats per register, LANES / width registers of sums per group.
+        macro_rules! groups_kernel {
+            ($(#[$doc:meta])* $name:ident, $feature:literal, $width:literal,
+             $zero:ident, $splat:ident, $load:ident, $mul:ident, $add:ident, $store:ident) => {
+                $(#[$doc])*
+                #[target_feature(enable = $feature)]
+                pub(super) unsafe fn $name(
+                    phases: &[Vec<f32>],
+                    table: &[(usize, usize, f32)],
+                    first: usize,
+                    groups: &mut [f32],
+                ) {
+                    for (g, group) in groups.chunks_exact_mut(LANES).enumerate() {
+                        let j0 = first + g * LANES;
+                        let mut acc = [$zero(); LANES / $width];
+                        for &(p, q, tap) in table {
+                            let src = run(phases, p, q, j0);
+                            let t = $splat(tap);
+                            for (k, a) in acc.iter_mut().enumerate() {
+                                // SAFETY: src holds LANES = width * acc.len() floats.
+                                let x = unsafe { $load(src.as_ptr().add($width * k)) };
+                                *a = $add(*a, $mul(t, x));
+                            }
+                        }
+                        for (k, a) in acc.iter().enumerate() {
+                            // SAFETY: group holds LANES = width * acc.len() floats.
+                            unsafe { $store(group.as_mut_ptr().add($width * k), *a) };
+                        }
                     }
                 }
-                for (k, a) in acc.iter().enumerate() {
-                    // SAFETY: group holds LANES = 8 * acc.len() floats.
-                    unsafe { _mm256_storeu_ps(group.as_mut_ptr().add(8 * k), *a) };
-                }
-            }
+            };
         }
 
-        /// # Safety
-        /// SSE2 (every x86-64 CPU). `groups.len()` is a multiple of LANES.
-        #[target_feature(enable = "sse2")]
-        pub(super) unsafe fn groups_sse2(
-            phases: &[Vec<f32>],
-            table: &[(usize, usize, f32)],
-            first: usize,
-            groups: &mut [f32],
-        ) {
-            for (g, group) in groups.chunks_exact_mut(LANES).enumerate() {
-                let j0 = first + g * LANES;
-                let mut acc = [_mm_setzero_ps(); LANES / 4];
-                for &(p, q, tap) in table {
-                    let src = run(phases, p, q, j0);
-                    let t = _mm_set1_ps(tap);
-                    for (k, a) in acc.iter_mut().enumerate() {
-                        // SAFETY: src holds LANES = 4 * acc.len() floats.
-                        let x = unsafe { _mm_loadu_ps(src.as_ptr().add(4 * k)) };
-                        *a = _mm_add_ps(*a, _mm_mul_ps(t, x));
-                    }
-                }
-                for (k, a) in acc.iter().enumerate() {
-                    // SAFETY: group holds LANES = 4 * acc.len() floats.
-                    unsafe { _mm_storeu_ps(group.as_mut_ptr().add(4 * k), *a) };
-                }
-            }
-        }
+        groups_kernel!(
+            /// # Safety
+            /// The CPU must have AVX. `groups.len()` is a multiple of LANES.
+            groups_avx, "avx", 8, _mm256_setzero_ps, _mm256_set1_ps, _mm256_loadu_ps,
+            _mm256_mul_ps, _mm256_add_ps, _mm256_storeu_ps
+        );
+        groups_kernel!(
+            /// # Safety
+            /// SSE2 (every x86-64 CPU). `groups.len()` is a multiple of LANES.
+            groups_sse2, "sse2", 4, _mm_setzero_ps, _mm_set1_ps, _mm_loadu_ps, _mm_mul_ps,
+            _mm_add_ps, _mm_storeu_ps
+        );
     }
 }
 
