@@ -487,10 +487,14 @@ def supervise(args, function):
                 child.kill()
                 child.wait()
                 findings.append((now, f"hang: no progress for {args.hang} s"))
+                print(f"  {function}: index {now}: {findings[-1][1]}", flush=True)
                 break
         done = struct.unpack("<q", progress.read_bytes()[:8])[0]
         if child.returncode not in (0, -9) and done < args.calls:
             findings.append((done, f"crash: worker exit status {child.returncode}"))
+            # Said at once, not only at the end: a long run's crashes can be replayed
+            # (--replay FUNCTION INDEX) while it goes on.
+            print(f"  {function}: index {done}: {findings[-1][1]}", flush=True)
         start = done + 1 if done < args.calls else done
     for line in worker_out.read_text().splitlines() if worker_out.exists() else []:
         item = json.loads(line)

@@ -25,7 +25,7 @@ use onbeat_motion::{JointPositions, Motion};
 
 use crate::heading::Heading;
 use crate::valid_motion::ValidMotion;
-use crate::Result;
+use crate::{Result, RetimeError};
 use onbeat_motion::resample::slerp;
 
 /// The rate whose frame step is the unit of the loop mismatch.
@@ -192,7 +192,10 @@ pub fn find_cycle(
 }
 
 /// `motion` continued to at least `frames` frames: looped when cyclic, its last pose held
-/// otherwise; unchanged when it is long enough already.
+/// otherwise; unchanged when it is long enough already. More than onbeat-motion's
+/// `MAX_FRAMES` is an error, as for every resampling: a clip stated at 10^9 fps continued
+/// over a song would be an allocation that aborts the process (Python fuzz, `transfer`
+/// seed 1 call 95385: 5 frames at 10^9 fps continued over 16 s, 1.2 TB).
 pub fn continue_motion(
     checked: ValidMotion<'_>,
     frames: usize,
@@ -200,6 +203,14 @@ pub fn continue_motion(
 ) -> Result<Continued> {
     let motion = checked.motion();
     let n = motion.frames();
+    if frames > n && frames > onbeat_motion::MAX_FRAMES {
+        return Err(RetimeError::TooManyFrames {
+            name: motion.name.clone(),
+            frames,
+            fps: motion.fps,
+            max: onbeat_motion::MAX_FRAMES,
+        });
+    }
     if frames <= n {
         return Ok(Continued {
             motion: motion.clone(),
@@ -376,6 +387,32 @@ mod tests {
         for &k in &cont.joins {
             assert!((speed(k - 1) - speed(k - 2)).abs() < 0.01 * speed(k - 2) + 1e-9);
         }
+    }
+
+    #[test]
+    fn a_continuation_past_the_frame_bound_is_refused_by_name() {
+        // The fuzz's case: a clip stated at 10^9 fps continued over seconds.
+        let m = figure(5, 1e9, None);
+        let frames = onbeat_motion::MAX_FRAMES + 1;
+        let err = continue_motion(
+            ValidMotion::check(&m).unwrap(),
+            frames,
+            &CycleParams::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("2000001 frames") && err.contains("1000000000 fps"),
+            "{err}"
+        );
+        // At the bound itself it is made (held: the clip is not cyclic).
+        let held = continue_motion(
+            ValidMotion::check(&figure(5, 30.0, None)).unwrap(),
+            1000,
+            &CycleParams::default(),
+        )
+        .unwrap();
+        assert_eq!(held.motion.frames(), 1000);
     }
 
     #[test]

@@ -74,4 +74,14 @@ pub enum RetimeError {
         index: usize,
         problem: String,
     },
+    #[error(
+        "motion '{name}': continuing it to {frames} frames at {fps} fps is more than the \
+         {max} frames allowed (is its frame rate right?)"
+    )]
+    TooManyFrames {
+        name: String,
+        frames: usize,
+        fps: f64,
+        max: usize,
+    },
 }

@@ -11,6 +11,9 @@
 //!   difference, at the analysis rate) of the output over the target's own p99;
 //! - `pose`: p95 over output frames of the RMS joint distance to the nearest target pose
 //!   (root at the origin, heading removed), in % of body height;
+//! - `slide`: foot sliding of the output over the target's: the mean horizontal speed of
+//!   the foot and toe joints while on the ground (within 3 % of body height of the
+//!   joint's lowest point), in body heights per second;
 //! - `seam`: at each loop join, the largest pose jump and velocity jump over the target's
 //!   largest (x local speed, x speed squared), as the report gives them;
 //! - the continuation (loop points, or hold) and whether the speed bounds were widened.
@@ -50,6 +53,37 @@ fn pose_positions(m: &Motion) -> JointPositions {
         p.translations[0] = m.up.unit() * h;
     }
     m.positions().relative_to_root()
+}
+
+/// Foot sliding of `m`: the mean horizontal speed (body heights per second, at the
+/// analysis rate) of its foot and toe joints over the frames where they and the frame
+/// before are on the ground, i.e. within 3 % of `height` of the joint's lowest point in
+/// the clip (flat ground). NaN when no joint is named foot or toe or none touches down.
+fn foot_slide(m: &Motion, height: f64) -> Result<f64, String> {
+    let p = m.resample(FPS).map_err(|e| e.to_string())?.positions();
+    let up = p.up.index();
+    let feet = p.names.iter().enumerate().filter(|(_, n)| {
+        let n = n.to_lowercase();
+        n.contains("foot") || n.contains("toe")
+    });
+    let (mut distance, mut steps) = (0.0, 0usize);
+    for (j, _) in feet {
+        let h: Vec<f64> = (0..p.frames()).map(|i| p.frame(i)[j][up]).collect();
+        let ground = h.iter().copied().fold(f64::INFINITY, f64::min) + 0.03 * height;
+        for i in 1..p.frames() {
+            if h[i] < ground && h[i - 1] < ground {
+                let mut d = p.frame(i)[j] - p.frame(i - 1)[j];
+                d[up] = 0.0;
+                distance += d.norm();
+                steps += 1;
+            }
+        }
+    }
+    Ok(if steps == 0 {
+        f64::NAN
+    } else {
+        distance / steps as f64 * FPS / height
+    })
 }
 
 fn body_height(p: &JointPositions) -> f64 {
@@ -99,6 +133,8 @@ struct Row {
     inside: f64,
     acc_ratio: f64,
     pose_p95: f64,
+    /// Foot sliding of the output over the target's ([`foot_slide`]).
+    slide: f64,
     seams: Vec<(f64, f64)>,
     seconds: f64,
     note: String,
@@ -141,6 +177,7 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
     // frames, and a 30 fps grid would count that as error.
     let native = pose_positions(target);
     let pose_p95 = 100.0 * quantile(&nearest_pose(&opose, &native), 0.95) / height;
+    let slide = foot_slide(&t.motion, height)? / foot_slide(target, height)?;
     let len = t.output_seconds() / t.source_seconds;
     let seams = t
         .continuation
@@ -172,6 +209,7 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
         inside: t.speed.inside,
         acc_ratio,
         pose_p95,
+        slide,
         seams,
         seconds,
         note,
@@ -188,6 +226,7 @@ struct Totals {
     speeds: Vec<f64>,
     accs: Vec<f64>,
     poses: Vec<f64>,
+    slides: Vec<f64>,
     seams: Vec<(f64, f64)>,
 }
 
@@ -202,6 +241,9 @@ impl Totals {
         self.speeds.extend(&r.speeds);
         self.accs.push(r.acc_ratio);
         self.poses.push(r.pose_p95);
+        if r.slide.is_finite() {
+            self.slides.push(r.slide);
+        }
         self.seams.extend(&r.seams);
     }
 
@@ -219,8 +261,8 @@ impl Totals {
         println!(
             "TOTAL {label}: {} pairs; len min {:.2}; hits {}/{} = {:.1} %; speed p5 {:.2} p50 \
              {:.2} p95 {:.2} max {:.2}, {:.1} % of frames inside the bounds; acc p99 ratio \
-             median {:.2} max {:.2}; pose p95 median {:.2} max {:.2} % of body height; seams: \
-             {seam}",
+             median {:.2} max {:.2}; pose p95 median {:.2} max {:.2} % of body height; foot \
+             sliding over the target's median {:.2} max {:.2}; seams: {seam}",
             self.pairs,
             self.lens.iter().copied().fold(f64::INFINITY, f64::min),
             self.hits.0,
@@ -235,6 +277,8 @@ impl Totals {
             self.accs.iter().copied().fold(0.0, f64::max),
             quantile(&self.poses, 0.5),
             self.poses.iter().copied().fold(0.0, f64::max),
+            quantile(&self.slides, 0.5),
+            self.slides.iter().copied().fold(0.0, f64::max),
         );
     }
 }
@@ -251,7 +295,7 @@ fn print_row(method: Method, pair: &str, r: &Row) {
     };
     println!(
         "{:4} {pair:34} len {:.2} hits {:>2}/{:<2} speed {:.2}/{:.2}/{:.2}/{:.2} in {:.0} % \
-         acc {:.2} pose {:.2} %{seam} {:.1} s {}",
+         acc {:.2} pose {:.2} % slide {:.2}{seam} {:.1} s {}",
         method.name(),
         r.len,
         r.hits.0,
@@ -263,6 +307,7 @@ fn print_row(method: Method, pair: &str, r: &Row) {
         100.0 * r.inside,
         r.acc_ratio,
         r.pose_p95,
+        r.slide,
         r.seconds,
         r.note
     );

@@ -38,7 +38,9 @@ pub fn continue_target(
     name: &str,
 ) -> Result<Continued> {
     let frames = match seconds {
-        Some(s) => ((s * options.max_speed() + MARGIN_SECONDS) * target.fps).ceil() as usize + 1,
+        // Saturating: an absurd rate is refused by name below, not wrapped around to 0.
+        Some(s) => (((s * options.max_speed() + MARGIN_SECONDS) * target.fps).ceil() as usize)
+            .saturating_add(1),
         None => 0,
     };
     continue_motion(target, frames, &CycleParams::default()).map_err(|source| Error::Retime {
