@@ -84,4 +84,9 @@ pub enum RetimeError {
         fps: f64,
         max: usize,
     },
+    #[error(
+        "the output would have {frames} frames at {fps} fps, more than the {max} allowed \
+         (is the output frame rate right?)"
+    )]
+    OutputTooLong { frames: usize, fps: f64, max: usize },
 }

@@ -101,11 +101,12 @@ impl ValidWarpParams {
         self.duration
     }
 
-    /// Output frames for `map`: `floor(duration * fps) + 1`.
+    /// Output frames for `map`: `floor(duration * fps) + 1` (saturating: a count past
+    /// onbeat-motion's `MAX_FRAMES` is refused by [`warp_motion`]).
     pub fn frames(&self, map: &TimeMap) -> usize {
         let duration = self.duration.unwrap_or_else(|| map.output_end());
         // A tolerance so that a duration of exactly k frames is not lost to rounding.
-        (duration * self.fps + 1e-9).floor() as usize + 1
+        ((duration * self.fps + 1e-9).floor() as usize).saturating_add(1)
     }
 }
 
@@ -117,7 +118,18 @@ pub fn warp_motion(
     map: &TimeMap,
     params: &ValidWarpParams,
 ) -> Result<Motion> {
-    let times = map.sample(params.fps, params.frames(map));
+    let frames = params.frames(map);
+    // Bounded like every resampling, so that an absurd output rate is an error, not an
+    // allocation that aborts the process (Python fuzz, `transfer` seed 1 call 9672: a
+    // 2.9 s output at 10^9 fps, 28 GB).
+    if frames > onbeat_motion::MAX_FRAMES {
+        return Err(RetimeError::OutputTooLong {
+            frames,
+            fps: params.fps,
+            max: onbeat_motion::MAX_FRAMES,
+        });
+    }
+    let times = map.sample(params.fps, frames);
     warp_checked(&target, &times, params.fps, params.up)
 }
 

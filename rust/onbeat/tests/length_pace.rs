@@ -172,3 +172,41 @@ fn length_target_keeps_the_papers_output() {
     assert_eq!(t.speed.bounds, None);
     assert!(t.beat_times.iter().all(|&b| b <= t.output_seconds() + 1e-9));
 }
+
+/// Lengths known only in the pipeline (the source's, the target's) at an absurd rate are
+/// refused by name, as a length in seconds is by the options' check: the Python fuzz
+/// found a 2.9 s output at 10^9 fps and a 5-frame target stated at 10^9 fps continued
+/// over the song each aborting the process on a many-gigabyte allocation.
+#[test]
+fn an_output_or_continuation_past_the_frame_bound_is_an_error() {
+    let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(8.0), None, 5).unwrap();
+    let walker = make_sample(Sample::Walker, Some(3.0), None, 5).unwrap();
+    let fast_output = TransferOptions::builder()
+        .length(Length::Target)
+        .output_fps(1e9)
+        .check()
+        .unwrap();
+    let err = transfer(
+        &dancer.positions().check().unwrap(),
+        &walker.positions().check().unwrap(),
+        &walker,
+        &fast_output,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("the output would have") && err.contains("1000000000 fps"),
+        "{err}"
+    );
+    let mut fast_target = walker.clone();
+    fast_target.fps = 1e9;
+    let err = transfer(
+        &dancer.positions().check().unwrap(),
+        &fast_target.positions().check().unwrap(),
+        &fast_target,
+        &TransferOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("frames allowed"), "{err}");
+}
