@@ -42,3 +42,16 @@ def test_an_iteration_budget_past_the_bound_is_refused_before_training():
         nat.gpdm_fit(y, max_iterations=2**31, tolerance=5e-324)
     fit = nat.gpdm_fit(y, latent_dim=2, max_iterations=10_000)
     assert 0 < fit["iterations"] < 10_000
+
+
+@pytest.mark.parametrize("index", [9672, 18159, 47633, 95385])
+def test_a_transfer_whose_output_would_exhaust_memory_is_an_error(index):
+    """The long fuzz run (seed 1) found these transfers aborting the process: an output
+    rate of 10^9 fps over a length known only in the pipeline (9672, 18159, 47633: 25-32
+    GB), and a 5-frame target stated at 10^9 fps continued over the song (95385: 1.2 TB).
+    Each is now an OnbeatError naming the frame bound."""
+    from fuzz_binding import context, inputs_rng
+
+    nat = native_or_skip()
+    with pytest.raises(ValueError, match=r"frames allowed|more than the 2000000 allowed"):
+        FUNCTIONS["transfer"](nat, inputs_rng(1, "transfer", index), context(nat))
