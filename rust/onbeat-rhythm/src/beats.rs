@@ -95,11 +95,13 @@ pub fn track_local(envelope: &[f64], periods: &[f64], tightness: f64) -> Vec<usi
         .collect();
     let mut score = vec![f64::NEG_INFINITY; n];
     let mut back: Vec<Option<usize>> = vec![None; n];
-    // ln of every possible interval, once (the inner loop then needs no logarithm).
+    // ln of every possible interval, once (the inner loop then needs no logarithm): at
+    // most twice the longest period, and never longer than the envelope (a period of
+    // 5 * 10^8 frames, from a clip stated at 10^9 fps, asked for an 8.7 GB table: Python
+    // fuzz, `rhythm` seed 1 call 869526).
     let longest = periods.iter().fold(0.0f64, |m, p| m.max(*p));
-    let ln_interval: Vec<f64> = (0..=(2.0 * longest).round() as usize + 1)
-        .map(|d| (d.max(1) as f64).ln())
-        .collect();
+    let reach = ((2.0 * longest).round() as usize).saturating_add(1).min(n);
+    let ln_interval: Vec<f64> = (0..=reach).map(|d| (d.max(1) as f64).ln()).collect();
     for t in 0..n {
         let period = periods[t];
         let ln_period = period.ln();
