@@ -55,3 +55,13 @@ def test_a_transfer_whose_output_would_exhaust_memory_is_an_error(index):
     nat = native_or_skip()
     with pytest.raises(ValueError, match=r"frames allowed|more than the 2000000 allowed"):
         FUNCTIONS["transfer"](nat, inputs_rng(1, "transfer", index), context(nat))
+
+
+def test_a_rhythm_at_an_absurd_rate_allocates_no_more_than_the_clip():
+    """The long fuzz run (seed 1, call 869526) found `rhythm` on 71 frames at 10^9 fps
+    aborting the process on an 8.7 GB table of the beat DP; now the clip's own error."""
+    from fuzz_binding import context, inputs_rng
+
+    nat = native_or_skip()
+    with pytest.raises(ValueError, match=r"beat\(s\) fit in 71 frames"):
+        FUNCTIONS["rhythm"](nat, inputs_rng(1, "rhythm", 869526), context(nat))
