@@ -43,7 +43,9 @@ pub use onbeat_gpdm;
 pub use onbeat_motion::resample::slerp;
 pub use time_map::{Interpolation, TimeMap};
 pub use valid_motion::ValidMotion;
-pub use warp::{warp_at, warp_motion, warp_root_translation, ValidWarpParams, WarpParams};
+pub use warp::{
+    output_frames, warp_at, warp_motion, warp_root_translation, ValidWarpParams, WarpParams,
+};
 
 /// Result type of this crate.
 pub type Result<T> = std::result::Result<T, RetimeError>;

@@ -101,13 +101,27 @@ impl ValidWarpParams {
         self.duration
     }
 
-    /// Output frames for `map`: `floor(duration * fps) + 1` (saturating: a count past
-    /// onbeat-motion's `MAX_FRAMES` is refused by [`warp_motion`]).
-    pub fn frames(&self, map: &TimeMap) -> usize {
-        let duration = self.duration.unwrap_or_else(|| map.output_end());
-        // A tolerance so that a duration of exactly k frames is not lost to rounding.
-        ((duration * self.fps + 1e-9).floor() as usize).saturating_add(1)
+    /// Output frames for `map`: [`output_frames`] of its duration.
+    pub fn frames(&self, map: &TimeMap) -> Result<usize> {
+        output_frames(self.duration.unwrap_or_else(|| map.output_end()), self.fps)
     }
+}
+
+/// Frames of an output of `duration` seconds at `fps`: `floor(duration * fps) + 1`,
+/// refused past onbeat-motion's `MAX_FRAMES` as every resampling is, so that an absurd
+/// output rate is an error, not an allocation that aborts the process (Python fuzz,
+/// `transfer` seed 1 call 9672: a 2.9 s output at 10^9 fps, 28 GB).
+pub fn output_frames(duration: f64, fps: f64) -> Result<usize> {
+    // A tolerance so that a duration of exactly k frames is not lost to rounding.
+    let frames = ((duration * fps + 1e-9).floor() as usize).saturating_add(1);
+    if frames > onbeat_motion::MAX_FRAMES {
+        return Err(RetimeError::OutputTooLong {
+            frames,
+            fps,
+            max: onbeat_motion::MAX_FRAMES,
+        });
+    }
+    Ok(frames)
 }
 
 /// Re-times `target` through `map` (output seconds -> target seconds): the output has
@@ -118,17 +132,7 @@ pub fn warp_motion(
     map: &TimeMap,
     params: &ValidWarpParams,
 ) -> Result<Motion> {
-    let frames = params.frames(map);
-    // Bounded like every resampling, so that an absurd output rate is an error, not an
-    // allocation that aborts the process (Python fuzz, `transfer` seed 1 call 9672: a
-    // 2.9 s output at 10^9 fps, 28 GB).
-    if frames > onbeat_motion::MAX_FRAMES {
-        return Err(RetimeError::OutputTooLong {
-            frames,
-            fps: params.fps,
-            max: onbeat_motion::MAX_FRAMES,
-        });
-    }
+    let frames = params.frames(map)?;
     let times = map.sample(params.fps, frames);
     warp_checked(&target, &times, params.fps, params.up)
 }

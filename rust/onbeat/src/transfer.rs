@@ -775,17 +775,12 @@ fn retime_checked(
             if let Some(d) = duration {
                 // As long as asked: cut, or the last pose held (the model's map clamps at
                 // its clip's end).
-                let frames = ((d * motion.fps + 1e-9).floor() as usize).saturating_add(1);
-                if frames > onbeat_motion::MAX_FRAMES {
-                    return Err(Error::Retime {
+                let frames = onbeat_retime::output_frames(d, motion.fps).map_err(|source| {
+                    Error::Retime {
                         input: target_name.to_string(),
-                        source: onbeat_retime::RetimeError::OutputTooLong {
-                            frames,
-                            fps: motion.fps,
-                            max: onbeat_motion::MAX_FRAMES,
-                        },
-                    });
-                }
+                        source,
+                    }
+                })?;
                 if frames <= motion.frames() {
                     motion.poses.truncate(frames);
                     variance.truncate(frames);
