@@ -13,9 +13,9 @@ use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
-    save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, Error, Interpolation, Length,
-    LoadOptions, MatchCost, Method, Motion, Preset, Source, SourceBeats, SourceRhythm, Timings,
-    TransferOptions, TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, DanceMusic, Error, Interpolation,
+    Length, LoadOptions, MatchCost, Method, Motion, Preset, Source, SourceBeats, SourceRhythm,
+    Timings, TransferOptions, TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 
 mod gpdm_cmd;
@@ -98,6 +98,15 @@ struct RhythmArgs {
     /// Shift every beat of the source by this many seconds (negative: earlier).
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     nudge: Option<f64>,
+    /// The music a dance SOURCE was danced to (.wav .flac .ogg .mp3, or a beats file):
+    /// its beats decide the beat level and phase, and the dance's own beats are reported
+    /// beside them with their offsets (a check of the dance against its music).
+    #[arg(long, value_name = "SONG")]
+    music: Option<PathBuf>,
+    /// Where the music's time 0 plays on the dance's clock, seconds (default 0: the
+    /// music starts with the dance's first frame; negative: before it).
+    #[arg(long, value_name = "S", requires = "music", allow_hyphen_values = true)]
+    music_offset: Option<f64>,
 }
 
 #[derive(Args)]
@@ -339,6 +348,7 @@ fn print_json(v: &serde_json::Value) -> Result<(), Error> {
 /// or a grid. Which one follows the file's extension (music, beats file, else motion).
 enum Loaded {
     Motion(onbeat::ValidPositions),
+    Dance(onbeat::ValidPositions, DanceMusic),
     Beats(SourceBeats),
     Grid(BpmGrid),
 }
@@ -347,6 +357,7 @@ impl Loaded {
     fn source(&self) -> Source<'_> {
         match self {
             Loaded::Motion(p) => Source::Motion(p),
+            Loaded::Dance(p, m) => Source::Dance(p, m),
             Loaded::Beats(b) => Source::Beats(b),
             Loaded::Grid(g) => Source::Grid(*g),
         }
@@ -364,20 +375,53 @@ fn load_source(
     options: &TransferOptions,
 ) -> Result<(Loaded, String), Error> {
     let Some(path) = path else {
+        if r.music.is_some() {
+            return Err(not_a_dance("the --bpm grid"));
+        }
         let bpm = r.bpm.unwrap_or(120.0);
         let grid = BpmGrid::new(bpm, r.offset.unwrap_or(0.0))?;
         return Ok((Loaded::Grid(grid), format!("{bpm} BPM")));
     };
     let name = display_name(path);
-    let loaded = if onbeat_music::is_music_path(path) {
-        Loaded::Beats(timings.time(stage, || SourceBeats::from_music_file(path, options))?)
-    } else if onbeat_music::is_beats_path(path) {
-        Loaded::Beats(timings.time(stage, || SourceBeats::from_beats_file(path))?)
+    let is_motion = !(onbeat_music::is_music_path(path) || onbeat_music::is_beats_path(path));
+    if r.music.is_some() && !is_motion {
+        return Err(not_a_dance(&name));
+    }
+    let loaded = if !is_motion {
+        Loaded::Beats(timings.time(stage, || beats_of(path, options))?)
     } else {
         let motion = load_timed(timings, stage, path, loading)?;
-        Loaded::Motion(timings.time("positions", || analysis_positions(&motion, options.fps()))?)
+        let positions = timings.time("positions", || analysis_positions(&motion, options.fps()))?;
+        match &r.music {
+            None => Loaded::Motion(positions),
+            Some(song) => {
+                let beats = timings.time("load_music", || beats_of(song, options))?;
+                let music =
+                    DanceMusic::new(&display_name(song), beats, r.music_offset.unwrap_or(0.0))?;
+                Loaded::Dance(positions, music)
+            }
+        }
     };
     Ok((loaded, name))
+}
+
+/// The beats of a music file (tracked) or of a beats file (as given).
+fn beats_of(path: &Path, options: &TransferOptions) -> Result<SourceBeats, Error> {
+    if onbeat_music::is_music_path(path) {
+        SourceBeats::from_music_file(path, options)
+    } else {
+        SourceBeats::from_beats_file(path)
+    }
+}
+
+fn not_a_dance(what: &str) -> Error {
+    Error::Option {
+        name: "music",
+        reason: format!(
+            "--music gives the music of a dance SOURCE, but the source is {what}, whose \
+             beats are used as they are: drop --music, or give the dance as SOURCE"
+        ),
+    }
 }
 
 fn beat_edit(r: &RhythmArgs) -> Result<onbeat::ValidBeatEdit, Error> {
@@ -412,6 +456,7 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
         kind,
         beat_times,
         downbeat_times,
+        music_check,
         ..
     } = timings.time("rhythm", || {
         analyse_source(loaded.source(), &edit, &options, &name, 0.0)
@@ -422,6 +467,7 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
         v["kind"] = kind.name().into();
         v["beat_times"] = beat_times.into();
         v["downbeat_times"] = downbeat_times.into();
+        v["music_check"] = serde_json::to_value(&music_check).unwrap_or_default();
         v["seconds"] = timings_json(&timings);
         print_json(&v)
     } else {
@@ -437,6 +483,19 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
             "period {:.2} frames ({:.1} BPM), AFPR {:.2} frames",
             rhythm.period, rhythm.tempo_bpm, rhythm.afpr
         );
+        if let Some(check) = &music_check {
+            println!("beats decided by {}", rhythm.level_evidence.decided_by);
+            println!("{}", check.summary());
+            let ms: Vec<String> = check
+                .offsets
+                .iter()
+                .map(|o| format!("{:+.0}", 1000.0 * o))
+                .collect();
+            println!(
+                "the motion's beats from the nearest music beat, ms: [{}]",
+                ms.join(", ")
+            );
+        }
         Ok(())
     }
 }

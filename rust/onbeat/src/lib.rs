@@ -15,6 +15,7 @@
 pub mod continuation;
 pub mod defaults;
 pub mod error;
+pub mod music_check;
 pub mod options;
 pub mod report;
 pub mod sample;
@@ -26,6 +27,7 @@ pub mod transfer;
 pub use continuation::{ContinuationReport, Seam};
 pub use defaults::{defaults, Defaults};
 pub use error::{Error, Result};
+pub use music_check::{DanceMusic, MusicCheck};
 pub use options::{
     parse_named, parse_tempo_range, parse_weights, Length, MatchCost, Method, TransferOptions,
     TransferParams, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,

@@ -10,6 +10,7 @@ use onbeat_retime::GpdmSummary;
 use onbeat_rhythm::Rhythm;
 
 use crate::continuation::ContinuationReport;
+use crate::music_check::MusicCheck;
 use crate::options::Method;
 use crate::source::SourceKind;
 use crate::speed::SpeedSummary;
@@ -66,6 +67,9 @@ pub struct TransferReport {
     pub beat_times: Vec<f64>,
     /// Bar starts, seconds, when the source knows them (else empty).
     pub downbeat_times: Vec<f64>,
+    /// A dance given with its music (`--music`): the motion's own beats against the
+    /// music's, whose beats were used (else null).
+    pub music_check: Option<MusicCheck>,
     /// The analysis rate R.
     pub fps: f64,
     /// The beats matched against: the source's, extended by its period with
@@ -128,6 +132,7 @@ impl TransferReport {
             kind: t.kind,
             beat_times: t.beat_times.clone(),
             downbeat_times: t.downbeat_times.clone(),
+            music_check: t.music_check.clone(),
             fps: t.fps,
             beats: t.beats.clone(),
             source_beats: t.rhythm.beats.clone(),

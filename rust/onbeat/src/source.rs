@@ -16,6 +16,7 @@ use onbeat_rhythm::{LevelEvidence, Rhythm, TempoCandidate};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::music_check::{DanceMusic, MusicCheck};
 use crate::options::TransferOptions;
 use crate::stages::analyse_rhythm;
 
@@ -170,6 +171,10 @@ impl SourceBeats {
 pub enum Source<'a> {
     /// Global joint positions of a rhythmic motion (any rate).
     Motion(&'a ValidPositions),
+    /// A dance with the music it was danced to: the music's beats (inside the dance)
+    /// decide level and phase; the motion's own beats are checked against them
+    /// ([`SourceRhythm::music_check`]).
+    Dance(&'a ValidPositions, &'a DanceMusic),
     /// Beats known as times.
     Beats(&'a SourceBeats),
     /// An exact grid: it has no end of its own, so it spans the target's length plus
@@ -265,6 +270,8 @@ pub struct SourceRhythm {
     /// The source's length, seconds: a motion's first to last frame, a song's or a beat
     /// list's duration, a grid's span.
     pub duration: f64,
+    /// A dance with its music: the motion's own beats against the music's.
+    pub music_check: Option<MusicCheck>,
 }
 
 /// The rhythm stage for every source: ST-PCA for a motion, the given times for beats,
@@ -293,6 +300,7 @@ pub fn analyse_source(
                     beat_times: times,
                     downbeat_times: Vec::new(),
                     duration,
+                    music_check: None,
                 });
             }
             let edited = edit.apply(&times, duration);
@@ -306,8 +314,10 @@ pub fn analyse_source(
                 beat_times: edited,
                 downbeat_times: Vec::new(),
                 duration,
+                music_check: None,
             })
         }
+        Source::Dance(positions, music) => dance_with_music(positions, music, edit, options, name),
         Source::Beats(beats) => from_beats(beats, edit, options, name),
         Source::Grid(grid) => {
             let span = target_seconds.max(0.0) + 4.0 * edit.every() as f64 * grid.period();
@@ -405,6 +415,64 @@ fn from_beats(
         beat_times: times,
         downbeat_times,
         duration: beats.duration,
+        music_check: None,
+    })
+}
+
+/// A dance's rhythm with its music: the motion analysed as any dance (its beats kept for
+/// the check), then the music's beats inside the dance, edited, as the beats; the
+/// rhythm curve and candidates stay the motion's (what the report plots).
+fn dance_with_music(
+    positions: &ValidPositions,
+    music: &DanceMusic,
+    edit: &ValidBeatEdit,
+    options: &TransferOptions,
+    name: &str,
+) -> Result<SourceRhythm> {
+    let motion = analyse_source(
+        Source::Motion(positions),
+        &ValidBeatEdit::default(),
+        options,
+        name,
+        0.0,
+    )?;
+    let duration = motion.duration;
+    let mut inside = music.beats.clone();
+    inside.beat_times.retain(|&t| t <= duration);
+    inside.downbeat_times.retain(|&t| t <= duration);
+    inside.duration = duration;
+    if inside.beat_times.len() < 2 {
+        return Err(Error::Beats {
+            input: music.name.clone(),
+            reason: format!(
+                "{} beat(s) of the music fall inside the dance {name} (0 to {duration:.2} s, \
+                 the music's time 0 at {} s of the dance); at least 2 are needed",
+                inside.beat_times.len(),
+                music.offset
+            ),
+        });
+    }
+    let check = MusicCheck::of(
+        music,
+        &inside.beat_times,
+        &motion.beat_times,
+        motion.rhythm.tempo_bpm,
+    );
+    let by_music = from_beats(&inside, edit, options, &music.name)?;
+    let mut rhythm = motion.rhythm;
+    rhythm.beats = to_frames(&by_music.beat_times, rhythm.fps, rhythm.frames);
+    rhythm.period = by_music.rhythm.period;
+    rhythm.afpr = by_music.rhythm.afpr;
+    rhythm.tempo_bpm = by_music.rhythm.tempo_bpm;
+    rhythm.tempo_candidates = by_music.rhythm.tempo_candidates;
+    rhythm.level_evidence.decided_by = format!("music ({})", music.name);
+    Ok(SourceRhythm {
+        rhythm,
+        kind: SourceKind::Motion,
+        beat_times: by_music.beat_times,
+        downbeat_times: by_music.downbeat_times,
+        duration,
+        music_check: Some(check),
     })
 }
 

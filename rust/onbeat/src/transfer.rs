@@ -15,6 +15,7 @@ use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::continuation::{continue_target, output_seconds, ContinuationReport};
 use crate::error::{Error, Result};
+use crate::music_check::MusicCheck;
 use crate::options::{Length, MatchCost, Method, TransferOptions};
 use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
 use crate::speed::{held_frames, playback_speed, summarise, SpeedSummary};
@@ -87,6 +88,9 @@ pub struct Transfer {
     /// Bar starts, seconds, when the source knows them (music with a meter, numbered
     /// beats files), inside the output.
     pub downbeat_times: Vec<f64>,
+    /// A dance given with its music: the motion's own beats against the music's, whose
+    /// beats were used.
+    pub music_check: Option<MusicCheck>,
     /// The target's features (points in analysis frames) on the target as continued
     /// (its first frames are the target's; a looped target's copies follow).
     pub features: Features,
@@ -426,6 +430,7 @@ fn run(
         kind: source_rhythm.kind,
         beat_times: inside(source_rhythm.beat_times),
         downbeat_times: inside(source_rhythm.downbeat_times),
+        music_check: source_rhythm.music_check,
         features,
         beats: matched
             .beats
