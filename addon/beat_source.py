@@ -64,7 +64,7 @@ def _file(path, what):
 def missing(scene, s):
     """Why the chosen beats cannot be used, or None (poll() and before every run)."""
     try:
-        if s.beats_from == "music":
+        if s.beats_from == "music" or (s.beats_from == "dance" and s.dance_music):
             if s.music_from == "strip":
                 strip = sound_strip(scene, s.sound_strip)
                 why = compat.strip_retimed(strip)
@@ -117,11 +117,10 @@ def _sound_file(sound):
     return path, None
 
 
-def resolve(scene, s, fps):
-    """The native arguments for the chosen beats (``s.beats_from`` other than "dance")."""
-    start = scene.frame_start
-    edit = {"beat_every": s.beat_every, "nudge": s.nudge}
-    if s.beats_from == "music" and s.music_from == "strip":
+def _music(scene, s):
+    """The chosen music: (path the core decodes, scene frame of its time 0, report info,
+    temporary directory or None)."""
+    if s.music_from == "strip":
         strip = sound_strip(scene, s.sound_strip)
         why = compat.strip_retimed(strip)
         if why:
@@ -131,11 +130,29 @@ def resolve(scene, s, fps):
         path, temp = _sound_file(strip.sound)
         # Audio time t plays at frame_start + t * fps - (frames trimmed off its start).
         origin = strip.frame_start - compat.strip_content_start(strip)
-        info = {"kind": "music", "strip": strip.name, "path": path}
-        return Resolved({"source_music": path, **edit}, origin, info, temp)
+        return path, origin, {"kind": "music", "strip": strip.name, "path": path}, temp
+    path = _file(s.music_file, "sound file")
+    return path, scene.frame_start, {"kind": "music", "path": path}, None
+
+
+def dance_music(scene, s, fps, dance_origin):
+    """The music a dance source was danced to (``s.dance_music``): the native
+    ``dance_music`` arguments, its time 0 put on the dance's clock (the dance's time 0
+    plays at scene frame ``dance_origin``, the music's where its strip or the scene
+    starts). ``origin`` stays the dance's."""
+    path, origin, info, temp = _music(scene, s)
+    offset = (origin - dance_origin) / fps
+    kwargs = {"dance_music": path, "dance_music_offset": offset}
+    return Resolved(kwargs, dance_origin, {**info, "origin_frame": origin}, temp)
+
+
+def resolve(scene, s, fps):
+    """The native arguments for the chosen beats (``s.beats_from`` other than "dance")."""
+    start = scene.frame_start
+    edit = {"beat_every": s.beat_every, "nudge": s.nudge}
     if s.beats_from == "music":
-        path = _file(s.music_file, "sound file")
-        return Resolved({"source_music": path, **edit}, start, {"kind": "music", "path": path})
+        path, origin, info, temp = _music(scene, s)
+        return Resolved({"source_music": path, **edit}, origin, info, temp)
     if s.beats_from == "beats_file":
         path = _file(s.beats_file, "beats file")
         return Resolved({"source_beats_file": path, **edit}, start, {"kind": "beats", "path": path})

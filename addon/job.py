@@ -48,6 +48,8 @@ class Settings:
     def __init__(self, **kw):
         #: "dance" (the source armature), "music", "beats_file", "bpm" or "markers".
         self.beats_from = kw.pop("beats_from", "dance")
+        #: A dance source danced to music (the music below): its beats are used.
+        self.dance_music = kw.pop("dance_music", False)
         #: "strip" (a sound strip of the sequencer) or "file".
         self.music_from = kw.pop("music_from", "strip")
         self.sound_strip = kw.pop("sound_strip", "")
@@ -102,6 +104,7 @@ class Settings:
 
         return cls(
             beats_from=p.beats_from.lower(),
+            dance_music=p.dance_music,
             music_from=p.music_from.lower(),
             sound_strip=p.sound_strip,
             music_file=p.music_file,
@@ -180,8 +183,10 @@ def missing(settings, scene=None):
             return f"the {role} action '{action.name}' has no animation for '{obj.name}'"
         if not action_fits(action, obj):
             return f"the action '{action.name}' animates bones that '{obj.name}' does not have"
-    if not dance:
-        return beat_source.missing(scene, s) if scene is not None else None
+    if not dance or s.dance_music:
+        why = beat_source.missing(scene, s) if scene is not None else None
+        if why or not dance:
+            return why
     if s.source_object == s.target_object and action_of(
         s.source_object, s.source_action
     ) == action_of(s.target_object, s.target_action):
@@ -281,6 +286,12 @@ class TransferJob:
             #: Scene frame of source time 0 (the output's first frame).
             self.origin = self.source_frames[0]
             self.beats = None
+            if settings.dance_music:
+                try:
+                    self.beats = beat_source.dance_music(scene, settings, self.fps, self.origin)
+                except beat_source.BeatSourceError as exc:
+                    msg = str(exc)
+                    raise OnbeatUserError(msg[0].upper() + msg[1:]) from None
         else:
             self.source_action = None
             self.source_frames = None
@@ -367,6 +378,7 @@ class TransferJob:
                 source_fps=self.fps / step,
                 source_root=src_root,
                 source_names=[src_obj.pose.bones[i].name for i in src_bones],
+                **(self.beats.kwargs if self.beats is not None else {}),
             )
         else:
             self._samplers = [blender_io.FrameSampler(self.scene, [tgt])]
@@ -514,11 +526,14 @@ class TransferJob:
                 "object": self.s.source_object.name,
                 "action": self.source_action.name,
                 "frames": [self.source_frames[0], self.source_frames[-1]],
+                "music": self.beats.info if self.beats is not None else None,
             }
             if self.dance
             else {**self.beats.info, "origin_frame": self.origin},
             "kind": out.get("kind"),
             "beat_times": list(out.get("beat_times", [])),
+            # A dance with its music: the dance's own beats against the music's.
+            "music_check": out.get("music_check"),
             "target": {
                 "object": self.s.target_object.name,
                 "action": self.target_action.name,

@@ -136,6 +136,13 @@ def run_options():
             default="DANCE",
             description="Where the beats come from",
         ),
+        "dance_music": BoolProperty(
+            name="With Its Music",
+            default=False,
+            description="The dance was danced to music (a sound strip or a sound file): the "
+            "music's beats decide the beat level and phase, and the dance's own beats are "
+            "checked against them (shown in Last Run)",
+        ),
         "music_from": EnumProperty(
             name="Music", items=MUSIC_FROM, default="STRIP", description="Which music"
         ),
@@ -390,6 +397,7 @@ class OnbeatSettings(bpy.types.PropertyGroup):
         "result_keys": StringProperty(name="Keys"),
         "result_length": StringProperty(name="Length"),
         "result_speed": StringProperty(name="Speed"),
+        "result_music": StringProperty(name="Dance Against Its Music"),
         #: JSON list of [name, frame] of the markers the add-on made (and only those).
         "marker_record": StringProperty(name="Markers Made", default="[]"),
     }

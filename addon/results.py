@@ -169,6 +169,7 @@ def record(scene, report, action, original, obj):
     )
     p.result_length = length_summary(report)
     p.result_speed = speed_summary(report)
+    p.result_music = music_summary(report)
 
 
 def length_summary(report):
@@ -185,6 +186,20 @@ def length_summary(report):
     elif kind == "hold":
         held = cont.get("held_from")
         text += ", last pose held" + (f" from {held:.1f} s" if held is not None else "")
+    return text
+
+
+def music_summary(report):
+    """'1.02x the music's tempo (beat), F 0.31, +14 ms': a dance run with its music, the
+    dance's own beats against the music's (empty otherwise)."""
+    check = report.get("music_check")
+    if not check:
+        return ""
+    ratio, level, f = check["tempo_ratio"], check["level"], check["f_measure"]
+    text = f"{ratio:.2f}x the music's tempo ({level}), F {f:.2f}"
+    median = check.get("median_offset")
+    if median is not None:
+        text += f", {1000 * median:+.0f} ms"
     return text
 
 

@@ -25,7 +25,9 @@ def draw_beats(layout, p, scene):
     can point at), and the edits that apply to every source."""
     layout.prop(p, "beats_from")
     kind = p.beats_from
-    if kind == "MUSIC":
+    if kind == "DANCE":
+        layout.prop(p, "dance_music")
+    if kind == "MUSIC" or (kind == "DANCE" and p.dance_music):
         layout.prop(p, "music_from", expand=True)
         if p.music_from == "STRIP":
             ed = scene.sequence_editor if scene is not None else None
@@ -181,6 +183,8 @@ class _LastRun(_Sidebar):
             col.label(text=f"Length: {p.result_length}")
         if p.result_speed:
             col.label(text=f"Speed: {p.result_speed}")
+        if p.result_music:
+            col.label(text=f"Dance: {p.result_music}")
         col.label(text=f"Keys: {p.result_keys}")
         row = self.layout.row(align=True)
         row.operator("anim.onbeat_show", text="Result", icon="ACTION").original = False

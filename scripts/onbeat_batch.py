@@ -9,7 +9,8 @@ Ways to run it, with the same options as the add-on's panel:
       [--source-fps F] --out result.blend [--export-bvh OUT.bvh] [--report REPORT.json]
   python scripts/onbeat_batch.py --blend scene.blend --source OBJ --target OBJ --out result.blend
   python scripts/onbeat_batch.py --music SONG.wav --target-bvh WALK.bvh --out result.blend
-      (or --bpm N [--offset S], --beats-file BEATS.txt; --beat-every N, --nudge S)
+      (or --bpm N [--offset S], --beats-file BEATS.txt; --beat-every N, --nudge S;
+      a dance with its music: --source-bvh DANCE.bvh --dance-music SONG.wav)
 
 (the last ones with the ``bpy`` module from PyPI; BVH files go through Blender's own
 importer and exporter). With --music, a real Blender (``blender -b``) puts the song in
@@ -59,6 +60,13 @@ def parse_args(argv):
     )
     p.add_argument("--source-range", metavar="START:END", help="scene frames of the source to use")
     p.add_argument("--target-range", metavar="START:END", help="scene frames of the target to use")
+    p.add_argument(
+        "--dance-music",
+        metavar="SONG",
+        help="the music the source dance was danced to (starting with the scene): its beats "
+        "decide level and phase, and the report's music_check has the dance's own beats "
+        "against them",
+    )
     p.add_argument(
         "--offset", type=float, default=0.0, help="time of the --bpm grid's first beat, seconds"
     )
@@ -308,6 +316,17 @@ def beats_settings(args):
         return {"beats_from": "beats_file", "beats_file": str(path.resolve()), **edit}
     if args.bpm is not None:
         return {"beats_from": "bpm", "bpm": args.bpm, "bpm_offset": args.offset, **edit}
+    if args.dance_music:
+        path = Path(args.dance_music)
+        if not path.is_file():
+            raise BatchError(f"{path}: no such file")
+        return {
+            "beats_from": "dance",
+            "dance_music": True,
+            "music_from": "file",
+            "music_file": str(path.resolve()),
+            **edit,
+        }
     return {"beats_from": "dance", **edit}
 
 
@@ -370,8 +389,14 @@ def run(argv):
         else:
             target, target_action = find_object(args.target, "target")
 
+    if args.dance_music and not (args.source or args.source_bvh):
+        raise BatchError("--dance-music is the music of a dance: give --source or --source-bvh")
     beats = beats_settings(args)
-    music = put_music(scene, addon, args.music) if args.music else None
+    song = args.music or args.dance_music
+    music = put_music(scene, addon, song) if song else None
+    if args.dance_music:
+        # The saved scene's panel shows the dance with its music.
+        scene.onbeat.beats_from, scene.onbeat.dance_music = "DANCE", True
     if source is not None and source.type != "ARMATURE":
         raise BatchError(f"'{source.name}' is a {source.type.lower()}, not an armature")
     if target.type != "ARMATURE":

@@ -388,30 +388,22 @@ fn load_source(
         return Err(not_a_dance(&name));
     }
     let loaded = if !is_motion {
-        Loaded::Beats(timings.time(stage, || beats_of(path, options))?)
+        Loaded::Beats(timings.time(stage, || SourceBeats::from_file(path, options))?)
     } else {
         let motion = load_timed(timings, stage, path, loading)?;
         let positions = timings.time("positions", || analysis_positions(&motion, options.fps()))?;
         match &r.music {
             None => Loaded::Motion(positions),
             Some(song) => {
-                let beats = timings.time("load_music", || beats_of(song, options))?;
-                let music =
-                    DanceMusic::new(&display_name(song), beats, r.music_offset.unwrap_or(0.0))?;
+                let offset = r.music_offset.unwrap_or(0.0);
+                let music = timings.time("load_music", || {
+                    DanceMusic::from_file(song, offset, options)
+                })?;
                 Loaded::Dance(positions, music)
             }
         }
     };
     Ok((loaded, name))
-}
-
-/// The beats of a music file (tracked) or of a beats file (as given).
-fn beats_of(path: &Path, options: &TransferOptions) -> Result<SourceBeats, Error> {
-    if onbeat_music::is_music_path(path) {
-        SourceBeats::from_music_file(path, options)
-    } else {
-        SourceBeats::from_beats_file(path)
-    }
 }
 
 fn not_a_dance(what: &str) -> Error {

@@ -5,9 +5,9 @@ use std::path::Path;
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    parse_named, BeatEdit, BpmGrid, Features, Interpolation, Length, MatchCost, Method, Motion,
-    MusicBeats, MusicParams, Preset, Rhythm, Source, SourceBeats, TransferOptions, TransferReport,
-    DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    parse_named, BeatEdit, BpmGrid, DanceMusic, Features, Interpolation, Length, MatchCost, Method,
+    Motion, MusicBeats, MusicParams, Preset, Rhythm, Source, SourceBeats, SourceRhythm,
+    TransferOptions, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 use onbeat_motion::ValidPositions;
 
@@ -94,6 +94,25 @@ pub fn rhythm(positions: &ValidPositions, opts: &Options) -> Result<Rhythm, Bind
     Ok(onbeat::analyse_rhythm(positions, &o, "positions")?)
 }
 
+/// The rhythm of a dance with its music (`path`, a sound or beats file, its time 0 at
+/// `offset` seconds of the dance): the music's beats inside the dance, and the check.
+pub fn dance_rhythm(
+    positions: &ValidPositions,
+    path: &Path,
+    offset: f64,
+    opts: &Options,
+) -> Result<SourceRhythm, BindError> {
+    let o = to_options(opts)?;
+    let music = DanceMusic::from_file(path, offset, &o)?;
+    Ok(onbeat::analyse_source(
+        Source::Dance(positions, &music),
+        &Default::default(),
+        &o,
+        "positions",
+        0.0,
+    )?)
+}
+
 pub fn features(positions: &ValidPositions, opts: &Options) -> Result<Features, BindError> {
     let o = to_options(opts)?;
     Ok(onbeat::analyse_features(positions, &o, "positions")?)
@@ -105,6 +124,13 @@ pub fn features(positions: &ValidPositions, opts: &Options) -> Result<Features, 
 pub enum SourceArg {
     /// Global joint positions of a rhythmic motion.
     Positions(ValidPositions),
+    /// A dance and the music it was danced to (a sound or beats file, its time 0 at
+    /// `offset` seconds of the dance): the music's beats are used, the dance's checked.
+    Dance {
+        positions: ValidPositions,
+        music: std::path::PathBuf,
+        offset: f64,
+    },
     /// A sound file, decoded and tracked by the core.
     Music(std::path::PathBuf),
     /// A beats file (.txt, .beats, .csv).
@@ -135,8 +161,17 @@ pub fn transfer_from(
         .nudge(nudge.unwrap_or(0.0))
         .check()?;
     let beats;
+    let music;
     let (src, name) = match source {
         SourceArg::Positions(p) => (Source::Motion(p), "source".to_string()),
+        SourceArg::Dance {
+            positions,
+            music: path,
+            offset,
+        } => {
+            music = DanceMusic::from_file(path, *offset, &o)?;
+            (Source::Dance(positions, &music), "source".to_string())
+        }
         SourceArg::Music(path) => {
             beats = SourceBeats::from_music_file(path, &o)?;
             (Source::Beats(&beats), display(path))

@@ -133,6 +133,7 @@ fn rhythm_dict<'py>(py: Python<'py>, r: Rhythm) -> PyResult<Bound<'py, PyDict>> 
     d.set_item("period", r.period)?;
     d.set_item("afpr", r.afpr)?;
     d.set_item("tempo_bpm", r.tempo_bpm)?;
+    d.set_item("decided_by", r.level_evidence.decided_by)?;
     Ok(d)
 }
 
@@ -152,9 +153,13 @@ fn features_dict<'py>(py: Python<'py>, f: Features) -> PyResult<Bound<'py, PyDic
 /// Beats of a rhythmic motion (ST-PCA + reference period), from global joint positions
 /// `positions` (frames, joints, 3) sampled at `input_fps`. Returns a dict with `fps`,
 /// `frames`, `curve`, `candidates`, `beats` (analysis frames), `period`, `afpr`,
-/// `tempo_bpm`.
+/// `tempo_bpm`, `decided_by` (the evidence that chose the beat level) and `music_check`.
+/// With `music` (the path of the sound or beats file the dance was danced to, its time
+/// 0 at `music_offset` seconds of the dance), the beats are the music's inside the dance
+/// and `music_check` (else None) reports the motion's own beats against them: `offsets`,
+/// `tempo_ratio`, `level`, `f_measure`, `median_offset`, ... (the CLI's `--music`).
 #[pyfunction]
-#[pyo3(signature = (positions, *, input_fps, fps = None, window = None, tempo_range = None, up = "z", root = 0, names = None))]
+#[pyo3(signature = (positions, *, input_fps, fps = None, window = None, tempo_range = None, up = "z", root = 0, names = None, music = None, music_offset = 0.0))]
 #[allow(clippy::too_many_arguments)]
 fn rhythm<'py>(
     py: Python<'py>,
@@ -166,6 +171,8 @@ fn rhythm<'py>(
     up: &str,
     root: usize,
     names: Option<Vec<String>>,
+    music: Option<std::path::PathBuf>,
+    music_offset: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let up = parse_up(up, "up")?;
     let pos = positions_arg(positions.as_array(), names, input_fps, up, root, "rhythm")?;
@@ -175,8 +182,21 @@ fn rhythm<'py>(
         tempo_range,
         ..Options::default()
     };
-    let out = py.detach(|| guarded("rhythm", || engine::rhythm(&pos, &opts)))?;
-    rhythm_dict(py, out)
+    let Some(music) = music else {
+        let out = py.detach(|| guarded("rhythm", || engine::rhythm(&pos, &opts)))?;
+        let d = rhythm_dict(py, out)?;
+        d.set_item("music_check", py.None())?;
+        return Ok(d);
+    };
+    let out = py.detach(|| {
+        guarded("rhythm", || {
+            engine::dance_rhythm(&pos, &music, music_offset, &opts)
+        })
+    })?;
+    let check = serde_json::to_value(&out.music_check).unwrap_or_default();
+    let d = rhythm_dict(py, out.rhythm)?;
+    d.set_item("music_check", to_python(py, &check)?)?;
+    Ok(d)
 }
 
 /// Feature points of a motion (weighted weight effort, motion span, motion density), from
@@ -235,7 +255,10 @@ fn match_points(
 /// file's path), `source_beats_file` (a beats file's path), `source_beats` (beat times in
 /// seconds, e.g. markers; `source_duration` is its length, default the last beat plus
 /// one interval) or `source_bpm` (an exact grid, first beat at `source_offset` s). Its
-/// beats are thinned by `beat_every` (every Nth) and shifted by `nudge` (seconds).
+/// beats are thinned by `beat_every` (every Nth) and shifted by `nudge` (seconds). A
+/// dance source may come with `dance_music` (the path of the sound or beats file it was
+/// danced to, its time 0 at `dance_music_offset` seconds of the dance): the music's beats
+/// are then used and the report's `music_check` has the dance's own beats against them.
 ///
 /// The target is given as global joint positions (frames, joints, 3) for the
 /// analysis, and the target as local channels for the synthesis: `target_rotations`
@@ -259,6 +282,7 @@ fn match_points(
     source_positions, target_positions, target_rotations, target_translations, *,
     target_fps, joint_names, parents, offsets, source_fps = None,
     source_music = None, source_beats_file = None, source_beats = None,
+    dance_music = None, dance_music_offset = 0.0,
     source_duration = None, source_bpm = None, source_offset = 0.0,
     beat_every = None, nudge = None,
     source_root = 0, target_root = 0, source_names = None, target_names = None,
@@ -283,6 +307,8 @@ fn transfer<'py>(
     source_music: Option<std::path::PathBuf>,
     source_beats_file: Option<std::path::PathBuf>,
     source_beats: Option<PyArrayLike1<'py, f64, AllowTypeChange>>,
+    dance_music: Option<std::path::PathBuf>,
+    dance_music_offset: f64,
     source_duration: Option<f64>,
     source_bpm: Option<f64>,
     source_offset: f64,
@@ -325,6 +351,7 @@ fn transfer<'py>(
         source_duration,
         source_bpm,
         source_offset,
+        dance_music.map(|path| (path, dance_music_offset)),
     )?;
     let target_pos = positions_arg(
         target_positions.as_array(),
@@ -443,6 +470,7 @@ fn source_arg(
     duration: Option<f64>,
     bpm: Option<f64>,
     offset: f64,
+    dance_music: Option<(std::path::PathBuf, f64)>,
 ) -> PyResult<SourceArg> {
     let given = [
         positions.is_some(),
@@ -462,7 +490,20 @@ fn source_arg(
             onbeat_err("transfer: source_positions need source_fps (their frame rate)")
         })?;
         let pos = positions_arg(positions.as_array(), names, fps, up, root, "source")?;
-        return Ok(SourceArg::Positions(pos));
+        return Ok(match dance_music {
+            None => SourceArg::Positions(pos),
+            Some((music, offset)) => SourceArg::Dance {
+                positions: pos,
+                music,
+                offset,
+            },
+        });
+    }
+    if dance_music.is_some() {
+        return Err(onbeat_err(
+            "transfer: dance_music is the music of a dance source (source_positions); the \
+             other sources' beats are used as they are: drop dance_music",
+        ));
     }
     if let Some(path) = music {
         return Ok(SourceArg::Music(path));

@@ -11,7 +11,10 @@
 use onbeat_rhythm::evaluate;
 use serde::Serialize;
 
+use std::path::Path;
+
 use crate::error::{Error, Result};
+use crate::options::TransferOptions;
 use crate::source::SourceBeats;
 
 /// The tolerance of a hit, seconds: mir_eval's beat F-measure window.
@@ -76,6 +79,16 @@ impl DanceMusic {
             offset,
             beats,
         })
+    }
+
+    /// The music of a sound file (its beats tracked; `options`' tempo range bounds them)
+    /// or of a beats file, named by its file name, on the dance's clock.
+    pub fn from_file(path: &Path, offset: f64, options: &TransferOptions) -> Result<Self> {
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        Self::new(&name, SourceBeats::from_file(path, options)?, offset)
     }
 }
 

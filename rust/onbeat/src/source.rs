@@ -101,6 +101,16 @@ impl SourceBeats {
         Ok(Self::from_music(params.check()?.analyze_file(path)?))
     }
 
+    /// The beats of a sound file (tracked, as [`Self::from_music_file`]) or of a beats
+    /// file (as given), by the file's extension.
+    pub fn from_file(path: &Path, options: &TransferOptions) -> Result<Self> {
+        if onbeat_music::is_music_path(path) {
+            Self::from_music_file(path, options)
+        } else {
+            Self::from_beats_file(path)
+        }
+    }
+
     /// Reads a beats file (one time in seconds per line; see onbeat-music's beats_file).
     pub fn from_beats_file(path: &Path) -> Result<Self> {
         let file = onbeat_music::read_beats_file(path)?;
