@@ -110,8 +110,9 @@ pub struct MusicCheck {
     /// Per motion beat, its signed distance to the nearest music beat, seconds
     /// (positive: the motion's beat comes after the music's).
     pub offsets: Vec<f64>,
-    /// The motion's tempo (its reference period's) and the music's (median interval of
-    /// its beats inside the dance), BPM, and the ratio motion / music.
+    /// The motion's tempo and the music's, BPM: the mean rate of their beats (first to
+    /// last beat; the median of intervals would be quantised by the tracker's and the
+    /// motion's frames), and the ratio motion / music.
     pub motion_tempo_bpm: f64,
     pub music_tempo_bpm: f64,
     pub tempo_ratio: f64,
@@ -130,15 +131,11 @@ pub struct MusicCheck {
 }
 
 impl MusicCheck {
-    /// The check of `motion_beats` (seconds) at `motion_tempo_bpm` against
-    /// `music_beats` (seconds, increasing, at least two).
-    pub fn of(
-        music: &DanceMusic,
-        music_beats: &[f64],
-        motion_beats: &[f64],
-        motion_tempo_bpm: f64,
-    ) -> Self {
-        let music_tempo_bpm = 60.0 / median_interval(music_beats);
+    /// The check of `motion_beats` against `music_beats` (seconds, increasing, at
+    /// least two each).
+    pub fn of(music: &DanceMusic, music_beats: &[f64], motion_beats: &[f64]) -> Self {
+        let music_tempo_bpm = mean_rate_bpm(music_beats);
+        let motion_tempo_bpm = mean_rate_bpm(motion_beats);
         let tempo_ratio = motion_tempo_bpm / music_tempo_bpm;
         let level = metrical_level(tempo_ratio);
         let offsets = motion_beats
@@ -239,10 +236,14 @@ fn median(sorted: &[f64]) -> Option<f64> {
     }
 }
 
-fn median_interval(times: &[f64]) -> f64 {
-    let mut d: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
-    d.sort_by(f64::total_cmp);
-    median(&d).unwrap_or(f64::NAN)
+/// Beats per minute from the first to the last of `times` (NaN for fewer than two).
+fn mean_rate_bpm(times: &[f64]) -> f64 {
+    match (times.first(), times.last()) {
+        (Some(a), Some(b)) if times.len() >= 2 && b > a => {
+            60.0 * (times.len() - 1) as f64 / (b - a)
+        }
+        _ => f64::NAN,
+    }
 }
 
 #[cfg(test)]
@@ -273,20 +274,20 @@ mod tests {
     fn a_dance_on_its_music_scores_one_and_a_late_dance_shows_its_lag() {
         let song = grid(0.5, 0.25, 40);
         let m = music(song.clone(), 0.0);
-        let on = MusicCheck::of(&m, &song, &song, 120.0);
+        let on = MusicCheck::of(&m, &song, &song);
         assert_eq!(on.level, "beat");
         assert_eq!(on.matched, 40);
         assert!((on.f_measure - 1.0).abs() < 1e-12);
         assert_eq!(on.median_offset, Some(0.0));
 
         let late: Vec<f64> = song.iter().map(|t| t + 0.04).collect();
-        let c = MusicCheck::of(&m, &song, &late, 120.0);
+        let c = MusicCheck::of(&m, &song, &late);
         assert!((c.median_offset.unwrap() - 0.04).abs() < 1e-9);
         assert!(c.offsets.iter().all(|o| (o - 0.04).abs() < 1e-9));
 
         // Off-beat by half a beat: offsets of 250 ms either way, no hit.
         let off: Vec<f64> = song.iter().map(|t| t + 0.25).collect();
-        let c = MusicCheck::of(&m, &song, &off, 120.0);
+        let c = MusicCheck::of(&m, &song, &off);
         assert_eq!(c.matched, 0);
         assert_eq!(c.f_measure, 0.0);
         assert_eq!(c.median_offset, None);
@@ -297,7 +298,7 @@ mod tests {
     fn a_dance_at_half_the_music_is_the_half_level_and_scores_at_any_level() {
         let song = grid(0.5, 0.0, 40);
         let half: Vec<f64> = song.iter().copied().step_by(2).collect();
-        let c = MusicCheck::of(&music(song.clone(), 0.0), &song, &half, 60.0);
+        let c = MusicCheck::of(&music(song.clone(), 0.0), &song, &half);
         assert_eq!(c.level, "half");
         assert!((c.tempo_ratio - 0.5).abs() < 1e-9);
         assert!(c.f_measure < 0.7);

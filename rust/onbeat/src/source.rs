@@ -462,12 +462,7 @@ fn dance_with_music(
             ),
         });
     }
-    let check = MusicCheck::of(
-        music,
-        &inside.beat_times,
-        &motion.beat_times,
-        motion.rhythm.tempo_bpm,
-    );
+    let check = MusicCheck::of(music, &inside.beat_times, &motion.beat_times);
     let by_music = from_beats(&inside, edit, options, &music.name)?;
     let mut rhythm = motion.rhythm;
     rhythm.beats = to_frames(&by_music.beat_times, rhythm.fps, rhythm.frames);
