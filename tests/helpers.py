@@ -118,3 +118,20 @@ def quat_rotate(q, v):
     v = np.broadcast_to(v, shape + (3,)).reshape(-1, 3)
     out = [tuple(Quaternion(x) @ Vector(y)) for x, y in zip(q, v, strict=True)]
     return np.array(out).reshape(shape + (3,))
+
+
+def motion_as_target(nat, path):
+    """A motion file as the binding's transfer target: its (positions, rotations,
+    translations) and the keywords that describe it."""
+    m = nat.load_motion(str(path))
+    common = dict(
+        target_fps=m["fps"],
+        joint_names=m["joint_names"],
+        parents=m["parents"],
+        offsets=m["offsets"],
+        target_names=m["joint_names"],
+        target_root=m["root"],
+        up=m["up"],
+        motion_up=m["up"],
+    )
+    return (m["positions"], m["rotations"], m["translations"]), common

@@ -7,7 +7,13 @@ import os
 import numpy as np
 import pytest
 from conftest import bpy, native_or_skip
-from helpers import bone_names, fcurve_snapshot, transfer_checked, world_positions
+from helpers import (
+    bone_names,
+    fcurve_snapshot,
+    motion_as_target,
+    transfer_checked,
+    world_positions,
+)
 
 SCENE_FPS = 30
 
@@ -60,20 +66,7 @@ def test_music_beats_errors_name_the_file(files):
 
 
 def _walker_target(nat, files):
-    """The sample walker as transfer's target: its (positions, rotations, translations)
-    and the keywords that describe it."""
-    m = nat.load_motion(str(files["walker"]))
-    common = dict(
-        target_fps=m["fps"],
-        joint_names=m["joint_names"],
-        parents=m["parents"],
-        offsets=m["offsets"],
-        target_names=m["joint_names"],
-        target_root=m["root"],
-        up=m["up"],
-        motion_up=m["up"],
-    )
-    return (m["positions"], m["rotations"], m["translations"]), common
+    return motion_as_target(nat, files["walker"])
 
 
 def test_transfer_takes_each_kind_of_source(files):

@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 from conftest import bpy, native_or_skip
-from helpers import transfer_checked
+from helpers import motion_as_target, transfer_checked
 
 SCENE_FPS = 30
 DANCE_BPM = 100.0
@@ -57,7 +57,7 @@ def test_rhythm_with_music_uses_the_musics_beats_and_checks_the_dance(files):
     music = check["music_beat_times"]
     inner = [
         o
-        for t, o in zip(check["motion_beat_times"], check["offsets"])
+        for t, o in zip(check["motion_beat_times"], check["offsets"], strict=True)
         if music[0] <= t <= music[-1]
     ]
     assert inner and max(abs(o) for o in inner) <= 0.25 + 1e-9
@@ -66,18 +66,7 @@ def test_rhythm_with_music_uses_the_musics_beats_and_checks_the_dance(files):
 def test_transfer_with_dance_music_and_its_errors(files):
     nat = native_or_skip()
     d = nat.load_motion(str(files["dancer"]))
-    w = nat.load_motion(str(files["walker"]))
-    common = dict(
-        target_fps=w["fps"],
-        joint_names=w["joint_names"],
-        parents=w["parents"],
-        offsets=w["offsets"],
-        target_names=w["joint_names"],
-        target_root=w["root"],
-        up=w["up"],
-        motion_up=w["up"],
-    )
-    args = (w["positions"], w["rotations"], w["translations"])
+    args, common = motion_as_target(nat, files["walker"])
     r = nat.transfer(
         d["positions"],
         *args,

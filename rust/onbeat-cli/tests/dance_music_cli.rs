@@ -7,18 +7,10 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{fails, json, p, succeeds};
+use common::{fails, floats, json, p, succeeds};
 
 fn scratch(test: &str) -> PathBuf {
     common::scratch("onbeat-dance-music-cli", test)
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 fn dancer(dir: &Path, bpm: &str, seconds: &str) -> PathBuf {

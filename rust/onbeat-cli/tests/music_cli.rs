@@ -6,18 +6,10 @@ use std::path::{Path, PathBuf};
 
 mod common;
 
-use common::{fails, json, p, succeeds};
+use common::{fails, floats, json, p, succeeds};
 
 fn scratch(test: &str) -> PathBuf {
     common::scratch("onbeat-music-cli", test)
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
 }
 
 fn ints(v: &serde_json::Value) -> Vec<i64> {
