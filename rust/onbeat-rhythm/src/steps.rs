@@ -3,17 +3,21 @@
 //! Periodicity alone cannot tell the metrical levels apart: a waltz repeats every bar of
 //! three beats, its feet alternate every two, and the autocorrelation of either says
 //! nothing about which multiple is the beat (see [`crate::tempo`]). What a dancer does on
-//! the beat is to step: in the ballroom development set the median interval between
-//! consecutive steps (both feet merged) is 0.7-1.5 music beats on every cha-cha, rumba,
-//! tango and waltz, while the bar and the figure are 3-8 beats. So the step interval
-//! places the beat level to within a factor of about 1.5, and the periodicities then pick
-//! the exact period among the metrically related ones.
+//! the beat is to step, on every beat (waltz) or on most beats with a hold of one beat
+//! (rumba's slow, salsa's pause): the typical step interval is one to two beats, which
+//! bounds the beat level, and the periodicities then pick the exact period inside the bound.
 //!
 //! A step is detected without names or a skeleton: the feet are the lowest joint and the
 //! lowest joint that moves against it (two points of one foot keep their distance; two
 //! feet do not), a step starts when a foot's speed rises above a fraction of its fast
 //! moves' speed, and only a move covering a tenth of the leg's length counts (the jitter
 //! of a planted foot, or a foot that only turns, is no step).
+//!
+//! The step interval is measured per foot: half the median interval between one foot's
+//! consecutive steps (the feet alternate). The interval between consecutive steps of
+//! both feet merged was used before; it is shortened by the moves where both feet shift
+//! at once (weight changes, closing steps), which put the waltzes' steps at 1.0-1.2 per
+//! beat and the rumba R_4's at 0.6 (README.md, "Rhythm of a dance").
 
 use onbeat_motion::JointPositions;
 
@@ -27,7 +31,8 @@ const MIN_STEP_FRACTION: f64 = 0.1;
 /// Two points belong to different feet when their distance varies by more than this
 /// fraction of its mean (a rigid foot's points: marker noise only, a few per cent).
 const SEPARATE_FEET_CV: f64 = 0.1;
-/// Fewer steps than this give no evidence.
+/// Fewer steps than this (both feet), or fewer than half as many intervals between one
+/// foot's own steps, give no evidence.
 const MIN_STEPS: usize = 8;
 
 /// The steps of a clip.
@@ -35,7 +40,8 @@ const MIN_STEPS: usize = 8;
 pub(crate) struct Steps {
     /// Frames where a foot starts a step, both feet merged, increasing.
     pub onsets: Vec<usize>,
-    /// Median interval between consecutive onsets, frames; `None` without enough steps.
+    /// The step interval, frames: half the median interval between one foot's
+    /// consecutive onsets (both feet's intervals pooled); `None` without enough steps.
     pub period: Option<f64>,
 }
 
@@ -59,24 +65,25 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
     if leg.is_nan() || leg <= 0.0 {
         return none;
     }
-    let mut onsets: Vec<usize> = [a, b]
+    let per_foot: Vec<Vec<usize>> = [a, b]
         .iter()
-        .flat_map(|&f| foot_onsets(pos, f, MIN_STEP_FRACTION * leg))
+        .map(|&f| foot_onsets(pos, f, MIN_STEP_FRACTION * leg))
         .collect();
+    let mut onsets: Vec<usize> = per_foot.iter().flatten().copied().collect();
     onsets.sort_unstable();
-    let mut gaps: Vec<f64> = onsets
-        .windows(2)
-        .map(|w| (w[1] - w[0]) as f64)
-        .filter(|&d| d >= 2.0)
+    // A foot's own cycle: two steps when the feet alternate.
+    let mut cycles: Vec<f64> = per_foot
+        .iter()
+        .flat_map(|o| o.windows(2).map(|w| (w[1] - w[0]) as f64))
         .collect();
-    if onsets.len() < MIN_STEPS || gaps.is_empty() {
+    if onsets.len() < MIN_STEPS || cycles.len() < MIN_STEPS / 2 {
         return Steps {
             onsets,
             period: None,
         };
     }
-    gaps.sort_by(|x, y| x.total_cmp(y));
-    let period = Some(gaps[gaps.len() / 2]);
+    cycles.sort_by(|x, y| x.total_cmp(y));
+    let period = Some(0.5 * cycles[cycles.len() / 2]);
     Steps { onsets, period }
 }
 

@@ -19,9 +19,10 @@
 //!    supports its beat (a waltz's 3-beat bar and 2-beat foot cycle both point at its
 //!    beat), and a level the motion repeats at itself wins over one it merely divides:
 //!    a dancer bouncing at 70 BPM is at 70, not 140.
-//! 3. **Steps** (`steps.rs`, `step_agreement`): the median interval between
-//!    foot onsets, 0.66-1.5 beats on every development dance, weighs the levels; absent
-//!    when the feet do not step.
+//! 3. **Steps** (`steps.rs`, `step_agreement`): the step interval (half a foot's
+//!    median cycle), 0.87-1.33 beats on every development dance that moves at its
+//!    music's tempo, bounds the levels: full weight when a step takes one to two beats, a
+//!    log-normal fall-off outside; absent when the feet do not step.
 //! 4. **A weak tempo prior**, log-normal at [`DEFAULT_PRIOR_CENTER_BPM`] with
 //!    [`DEFAULT_PRIOR_SIGMA_OCT`] octaves: it only breaks near ties.
 //!
@@ -32,8 +33,9 @@
 //! The prior used to be centred at 155 BPM with 0.7 octave, which decided the octave on
 //! its own: it put the salsa partners 60_10/61_10 at 180/176 BPM (83 % of beats within 2
 //! frames) but 70-100 BPM motion at double tempo and waltzes at 120 BPM. Now the salsa
-//! partners land at 92/89 BPM (their steps say 120-150 BPM, their figure 45) and agree
-//! on 58-60 % of their beats: a known shortfall of issue 11.
+//! partners land at 92/89 BPM (their steps say 133-150 BPM, their figure 45, and the
+//! support at 90 is four times that at 180) and agree on 58-60 % of their beats: a known
+//! shortfall of issue 11.
 
 use crate::signals::Signal;
 use crate::tempogram::{detrend, interp, windowed_acf};
@@ -45,10 +47,14 @@ pub const DEFAULT_PRIOR_CENTER_BPM: f64 = 110.0;
 /// Spread of the tempo prior, in octaves: wide, so that it only breaks ties (one octave
 /// off costs a factor 0.8, two octaves 0.41).
 pub const DEFAULT_PRIOR_SIGMA_OCT: f64 = 1.5;
-/// Spread of the step evidence, in octaves: the median step interval of the development
-/// dances lies within 0.66-1.5 beats (about +-0.6 octave), while the levels it has to
-/// tell apart are 1 (half/double) or 1.58 (a bar of three) octaves away.
+/// Fall-off of the step evidence outside its band, in octaves: the detected steps have
+/// extra or missed moves (on the development dances that move at their music's tempo a
+/// step takes 0.87-1.33 beats), while the levels it has to tell apart are 1 (half or
+/// double) or 1.58 (a bar of three) octaves away.
 pub const STEP_SIGMA_OCT: f64 = 0.5;
+/// Upper end of the step evidence's band, in octaves of beats per step: a step every
+/// second beat at most (1 octave), the longest hold of the common dance figures.
+pub const MAX_BEATS_PER_STEP_OCT: f64 = 1.0;
 
 /// One local maximum of the tempo score, for diagnostics and for the user's judgement.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -59,7 +65,7 @@ pub struct TempoCandidate {
     pub period: f64,
     /// Octave-folded salience summed over the signals.
     pub salience: f64,
-    /// Agreement with the median step interval, in (0, 1] (1 without step evidence).
+    /// Agreement with the step interval, in (0, 1] (1 without step evidence).
     pub steps: f64,
     /// Tempo prior at this tempo, in (0, 1].
     pub prior: f64,
@@ -75,7 +81,8 @@ pub struct LevelEvidence {
     /// the choice to another level), "prior" (a near tie broken by the tempo prior),
     /// prefixed by "tempo range, " when the user's range bounded the search.
     pub decided_by: String,
-    /// The tempo of the median step interval, BPM, if the feet stepped.
+    /// The tempo of the step interval (half a foot's median cycle), BPM, if the feet
+    /// stepped.
     pub step_bpm: Option<f64>,
     /// The best tempo by metrical support alone, BPM.
     pub periodicity_bpm: f64,
@@ -191,12 +198,22 @@ fn support(s: &Salience, p: f64) -> f64 {
     s.at(p) + 0.5 * (s.at(2.0 * p) + s.at(3.0 * p) + s.at(4.0 * p)) + 0.25 * s.at(0.5 * p)
 }
 
-/// Agreement of the beat period `p` with the median step interval (see
-/// `steps.rs`): a log-normal weight, [`STEP_SIGMA_OCT`] octaves wide.
+/// Agreement of the beat period `p` with the step interval `step` (see `steps.rs`): 1
+/// when a step takes one to two beats (dancers step on every beat, or on most beats with
+/// holds of a beat), and a log-normal fall-off of [`STEP_SIGMA_OCT`] octaves outside
+/// that band. The bound is one-sided on purpose: a rumba stepping slow-quick-quick has
+/// its beat above its step rate, a waltz stepping every beat at it, and a log-normal
+/// centred on the step rate pulled the rumba R_4 from its 90 BPM periodicity to 60.
 fn step_agreement(p: f64, step: Option<f64>) -> f64 {
     match step {
         Some(q) => {
-            let z = (p / q).log2() / STEP_SIGMA_OCT;
+            let beats_per_step = (q / p).log2();
+            let outside = if beats_per_step < 0.0 {
+                -beats_per_step
+            } else {
+                (beats_per_step - MAX_BEATS_PER_STEP_OCT).max(0.0)
+            };
+            let z = outside / STEP_SIGMA_OCT;
             (-0.5 * z * z).exp()
         }
         None => 1.0,
@@ -317,5 +334,25 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
         candidates: cands,
         votes,
         level,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A step every beat or every second beat is the beat's own evidence; a beat slower
+    /// than the steps, or one with three beats to a step, is not.
+    #[test]
+    fn step_band_is_one_to_two_beats_per_step() {
+        let q = 20.0;
+        for p in [20.0, 15.0, 10.0] {
+            assert_eq!(step_agreement(p, Some(q)), 1.0, "period {p}");
+        }
+        let slower = step_agreement(30.0, Some(q));
+        let faster = step_agreement(6.0, Some(q));
+        assert!(slower < 0.75 && faster < 0.75, "{slower} {faster}");
+        assert!(step_agreement(40.0, Some(q)) < slower);
+        assert_eq!(step_agreement(40.0, None), 1.0);
     }
 }

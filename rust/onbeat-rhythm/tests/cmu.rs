@@ -7,8 +7,8 @@ use onbeat_rhythm::RhythmParams;
 use onbeat_testdata::agreement;
 
 /// The partners share their tempo and their beats agree far above chance: both at
-/// 90 BPM (the step evidence, 120-150 BPM, and the periodicities of the 8-beat figure
-/// put them there; the old 155 BPM prior put them at 180), 58 % / 60 % of the beats
+/// 90 BPM (the periodicities of the 8-beat figure put them there, against the step
+/// evidence of 133-150 BPM; the old 155 BPM prior put them at 180), 58 % / 60 % of the beats
 /// within 2 frames, where beats of the same period at a random phase would agree on
 /// (2 * 2 + 1) / period = 25 %.
 #[test]

@@ -12,7 +12,8 @@ use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
 const TOL: f64 = 0.07;
 
 /// Mean F at ±70 ms over the twelve ballroom dances, and how many land within 4 % of
-/// their music's tempo. Measured 0.244 and 5/12 (waltzes W_10/14/20/30, rumba R_5; the
+/// their music's tempo. Measured 0.278 and 6/12 (waltzes W_10/14/20/30, rumbas R_4/R_5;
+/// with the step weight centred on the merged step interval: 0.244 and 5/12; the
 /// extractor before issue 11: 0.267 and 0/12). Both F figures are at chance level
 /// (random-phase beats at the music's tempo score 0.257 on average): the foot events,
 /// hip dips and speed dips of these clips keep no fixed phase to the music's beats
@@ -35,9 +36,9 @@ fn ballroom_dances_keep_their_level_and_f_measure() {
         }
     }
     let mean = sum_f / dances.len() as f64;
-    assert!(mean >= 0.22, "mean F {mean:.3} fell below 0.22");
+    assert!(mean >= 0.26, "mean F {mean:.3} fell below 0.26");
     assert!(
-        right.len() >= 5,
+        right.len() >= 6,
         "beat level right on {}/12 only: {right:?}",
         right.len()
     );
