@@ -22,9 +22,9 @@
 use onbeat_motion::JointPositions;
 
 /// A foot moves when its speed is above this fraction of its 95th-percentile speed: the
-/// middle of the 0.25-0.5 span tried on the development dances, over which their median
-/// step interval moves by 0-35 % (most on rumba), well below the factor of 2 or 3
-/// between metrical levels that the step evidence has to resolve.
+/// middle of the 0.25-0.5 span tried on the development dances, over which the ballroom
+/// level count stays at 6/12 (README.md, "Tried in session 8"); the factor of 2 or 3
+/// between metrical levels is far above what the fraction moves the step interval.
 const MOVING_FRACTION: f64 = 0.35;
 /// A move is a step when the foot travels at least this fraction of the leg length.
 const MIN_STEP_FRACTION: f64 = 0.1;
