@@ -98,8 +98,9 @@ pub struct Transfer {
     /// period when `extend_beats` was needed.
     pub beats: Vec<usize>,
     /// Pairs `(target feature frame, source beat frame)`, analysis frames (target frames
-    /// of the continued target). With the paced warp a target frame may be a frame or two
-    /// off its feature point: where the output shows that key moment (`refine_matches`).
+    /// of the continued target). With the paced matching (warp or GPDM) a target frame
+    /// may be a frame or two off its feature point: where the output shows that key
+    /// moment (`refine_matches`).
     pub matches: Vec<(usize, usize)>,
     /// Output seconds -> seconds of the continued target.
     pub time_map: TimeMap,
@@ -360,33 +361,50 @@ fn run(
             } else {
                 checked
             };
-            let retimed = retime_checked(valid, &matched.matches, options, out_seconds, tname)?;
-            // The paper's matching (the distance cost) and the GPDM (whose output a second
-            // run would double the time of) keep their pairs.
             // Refinement re-finds the feature points on the output's own skeleton, so only
-            // where the features were found on that skeleton: a loop's (found on the loop's
-            // motion), or positions that are the motion's own (the CLI's; a plain armature's
-            // in Blender). A rig whose deform bones are not the keyed bones (Rigify's
-            // controls) keeps its pairs.
-            if options.method() != Method::Warp
-                || options.match_cost() != MatchCost::Pace
-                || !(looped
+            // with the paced matching and where the features were found on that skeleton:
+            // a loop's (found on the loop's motion), or positions that are the motion's own
+            // (the CLI's; a plain armature's in Blender). The paper's matching (the distance
+            // cost) and a rig whose deform bones are not the keyed bones (Rigify's
+            // controls) keep their pairs.
+            let refinable = options.match_cost() == MatchCost::Pace
+                && (looped
                     || positions_of == PositionsOf::TheMotion
-                    || positions_are_the_motions(target_positions, target, options.fps()))
-            {
+                    || positions_are_the_motions(target_positions, target, options.fps()));
+            if !refinable {
+                let retimed = retime_checked(valid, &matched.matches, options, out_seconds, tname)?;
                 return Ok((matched.matches.clone(), retimed));
             }
-            Ok::<_, Error>(
-                refine_matches(
-                    valid,
-                    &matched.matches,
-                    &retimed,
-                    options,
-                    out_seconds,
-                    tname,
-                )?
-                .unwrap_or((matched.matches.clone(), retimed)),
-            )
+            // The refinement's trial re-timings are warps: the GPDM's output is the warp's
+            // pose plus a change that fades to zero, with zero velocity, at every key
+            // (onbeat-retime's `gpdm_residual`), so its key moments are where the warp
+            // shows them, and the model is learned once, on the refined pairs (a second
+            // GPDM run would double the time of the slowest stage).
+            let warped = retime_as(
+                valid,
+                &matched.matches,
+                options,
+                Method::Warp,
+                out_seconds,
+                tname,
+            )?;
+            let refined = refine_matches(
+                valid,
+                &matched.matches,
+                &warped,
+                options,
+                out_seconds,
+                tname,
+            )?;
+            match (options.method(), refined) {
+                (Method::Warp, Some(refined)) => Ok::<_, Error>(refined),
+                (Method::Warp, None) => Ok((matched.matches.clone(), warped)),
+                (Method::Gpdm, refined) => {
+                    let pairs = refined.map_or_else(|| matched.matches.clone(), |(m, _)| m);
+                    let retimed = retime_checked(valid, &pairs, options, out_seconds, tname)?;
+                    Ok((pairs, retimed))
+                }
+            }
         })
     })?;
     if onbeat_progress::cancelled() {
@@ -709,6 +727,26 @@ fn retime_checked(
     duration: Option<f64>,
     target_name: &str,
 ) -> Result<Retimed> {
+    retime_as(
+        target,
+        matches,
+        options,
+        options.method(),
+        duration,
+        target_name,
+    )
+}
+
+/// [`retime_checked`] by `method` instead of the options' (the refinement's trial
+/// re-timings are warps whatever the method).
+fn retime_as(
+    target: ValidMotion<'_>,
+    matches: &[(usize, usize)],
+    options: &TransferOptions,
+    method: Method,
+    duration: Option<f64>,
+    target_name: &str,
+) -> Result<Retimed> {
     let r = options.fps();
     let wrap = |source| Error::Retime {
         input: target_name.to_string(),
@@ -732,7 +770,7 @@ fn retime_checked(
             ));
         }
     }
-    match options.method() {
+    match method {
         Method::Warp => {
             let params = WarpParams::new(options.output_fps(), target.up.unit())
                 .duration(duration)
@@ -884,7 +922,7 @@ fn refine_matches(
     if moved == matches {
         return Ok(None);
     }
-    let Ok(again) = retime_checked(motion, &moved, options, duration, target_name) else {
+    let Ok(again) = retime_as(motion, &moved, options, Method::Warp, duration, target_name) else {
         return Ok(None);
     };
     let Ok(after) = hits_of(&again.motion, &moved) else {
