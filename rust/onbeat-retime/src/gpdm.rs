@@ -33,9 +33,11 @@
 //! anchor `a` (the learned path at that frame). Anchors follow the time map, the part of
 //! `x - a` along the learned path is removed (moving along the path is moving in time,
 //! which is the time map's job), and the change fades in and out of each segment with a
-//! Hann window: zero, with zero velocity, at every key, so a join is continuous in pose
-//! and velocity and the feature points stay where the warp puts them. Root motion is the
-//! warp's (integrated over the exact fractional target interval of each output frame).
+//! squared Hann window: zero, with zero velocity and curvature, at every key, so a join
+//! is continuous in pose and velocity and the feature points stay near where the warp
+//! puts them (the facade, `onbeat`'s `gpdm_hits`, keeps the warp's segments where they do
+//! not). Root motion is the warp's (integrated over the exact fractional target interval
+//! of each output frame).
 
 use nalgebra::DMatrix;
 use onbeat_gpdm::{Gpdm, GpdmError, ValidGpdmParams, ValidSegmentSampler};

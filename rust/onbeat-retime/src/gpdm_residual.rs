@@ -7,10 +7,13 @@
 //!    frames (so the segment's timing *is* the warp's) and its endpoints fixed at the
 //!    learned latent points of the key frames.
 //! 2. Offsets `x - a` from the anchors, with their component along the learned path
-//!    (the tangent `a_{k+1} - a_{k-1}`) removed, times a Hann window over the segment
-//!    (`sin^2(pi k / (n - 1))`): zero, with zero slope, at both keys. A join of two
-//!    segments is then the warp's join: pose and velocity continuous, no acceleration
-//!    added there.
+//!    (the tangent `a_{k+1} - a_{k-1}`) removed, times a squared Hann window over the
+//!    segment (`sin^4(pi k / (n - 1))`): zero, with zero slope and zero curvature, at
+//!    both keys. A join of two segments is then the warp's join: pose and velocity
+//!    continuous, no acceleration added there. (The plain Hann window `sin^2` has zero
+//!    slope but not zero curvature at a key: measured with `pace_sweep -- gpdm`, its
+//!    output's acceleration p99 was up to 1.89 x the target's, 1.56 with `sin^4`, the
+//!    warp's 1.35, with the same beat hits and pose error.)
 //! 3. At every output frame (any output rate): anchor `a` on the learned path at the
 //!    target time shown, offset interpolated from the R grid (Catmull-Rom), `x = a + o`;
 //!    poses `mu(x)` and `mu(a)` decoded, and their difference composed onto the warp:
@@ -134,7 +137,7 @@ fn latent_offsets(
                     o[c] -= along * d[c];
                 }
             }
-            let fade = (PI * k as f64 / (n - 1) as f64).sin().powi(2);
+            let fade = (PI * k as f64 / (n - 1) as f64).sin().powi(4);
             for c in 0..q {
                 out[(f0 + k, c)] = fade * o[c];
             }
