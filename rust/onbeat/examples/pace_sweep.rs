@@ -19,7 +19,8 @@
 //! - the continuation (loop points, or hold) and whether the speed bounds were widened.
 //!
 //! `cargo run --release -p onbeat --example pace_sweep [-- warp|gpdm|all [pace|distance]
-//! [source|target]]`
+//! [source|target]]`; `PACE_SWEEP_ONLY=TEXT` measures only the pairs whose name contains
+//! it, `PACE_SWEEP_VERBOSE=1` lists every match's offset.
 
 use nalgebra::Vector3;
 use onbeat::sample::{make_sample, Sample};
@@ -346,6 +347,8 @@ fn main() -> Result<(), String> {
             .check()
             .map_err(e)
     };
+    let only = std::env::var("PACE_SWEEP_ONLY").unwrap_or_default();
+    let wanted = |pair: &str| pair.contains(only.as_str());
     for method in methods {
         let mut totals = Totals::default();
         for source in SOURCES {
@@ -353,6 +356,9 @@ fn main() -> Result<(), String> {
             for target in TARGETS {
                 let t = onbeat_testdata::cmu::motion(target)?;
                 let pair = format!("{source} -> {target}");
+                if !wanted(&pair) {
+                    continue;
+                }
                 match measure(&s, &t, &options(method)?) {
                     Ok(r) => {
                         print_row(method, &pair, &r);
@@ -363,6 +369,10 @@ fn main() -> Result<(), String> {
             }
         }
         let pair = "dancer120 -> walker (procedural)";
+        if !wanted(pair) {
+            totals.print(method.name());
+            continue;
+        }
         match measure(&dancer, &walker, &options(method)?) {
             Ok(r) => {
                 print_row(method, pair, &r);

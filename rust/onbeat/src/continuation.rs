@@ -168,7 +168,7 @@ fn velocity_change(p: &JointPositions, i: usize) -> f64 {
 /// The seams at output frames `joins` (the first frame of each copy). The target is
 /// measured at the output's rate (a 120 fps clip's second differences are mostly noise at
 /// that rate), on global positions (a jump of the root counts too).
-fn seams(joins: &[usize], target: &Motion, output: &Motion, speed: &[f64]) -> Vec<Seam> {
+pub(crate) fn seams(joins: &[usize], target: &Motion, output: &Motion, speed: &[f64]) -> Vec<Seam> {
     let out = output.positions();
     let n = out.frames();
     let own = match target.resample(output.fps) {

@@ -15,6 +15,7 @@
 pub mod continuation;
 pub mod defaults;
 pub mod error;
+mod gpdm_hits;
 pub mod music_check;
 pub mod options;
 pub mod report;

@@ -15,6 +15,7 @@ use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::continuation::{continue_target, output_seconds, ContinuationReport};
 use crate::error::{Error, Result};
+use crate::gpdm_hits::{keep_warp_hits, keep_warp_seams};
 use crate::music_check::MusicCheck;
 use crate::options::{Length, MatchCost, Method, TransferOptions};
 use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
@@ -350,6 +351,12 @@ fn run(
     })?;
     stage("retime", retime_from)?;
     let motion = if looped { &continued.motion } else { target };
+    // Output frames where the loop's copies join, for the GPDM's seams.
+    let join_seconds: Vec<f64> = continued
+        .joins
+        .iter()
+        .map(|&k| k as f64 / continued.motion.fps)
+        .collect();
     let (matches, retimed) = onbeat_progress::span("retime", retime_from, 1.0, || {
         timings.time("retime", || {
             // A loop is a new, longer motion: checked as a whole once, here.
@@ -372,7 +379,14 @@ fn run(
                     || positions_of == PositionsOf::TheMotion
                     || positions_are_the_motions(target_positions, target, options.fps()));
             if !refinable {
-                let retimed = retime_checked(valid, &matched.matches, options, out_seconds, tname)?;
+                let retimed = retime_as(
+                    valid,
+                    &matched.matches,
+                    options,
+                    options.method(),
+                    out_seconds,
+                    tname,
+                )?;
                 return Ok((matched.matches.clone(), retimed));
             }
             // The refinement's trial re-timings are warps: the GPDM's output is the warp's
@@ -400,8 +414,13 @@ fn run(
                 (Method::Warp, Some(refined)) => Ok::<_, Error>(refined),
                 (Method::Warp, None) => Ok((matched.matches.clone(), warped)),
                 (Method::Gpdm, refined) => {
-                    let pairs = refined.map_or_else(|| matched.matches.clone(), |(m, _)| m);
-                    let retimed = retime_checked(valid, &pairs, options, out_seconds, tname)?;
+                    let (pairs, warp) =
+                        refined.unwrap_or_else(|| (matched.matches.clone(), warped));
+                    let retimed =
+                        retime_as(valid, &pairs, options, Method::Gpdm, out_seconds, tname)?;
+                    let (retimed, _) = keep_warp_hits(retimed, &warp, &pairs, options)?;
+                    let (retimed, _) =
+                        keep_warp_seams(retimed, &warp, &pairs, &join_seconds, target, options);
                     Ok((pairs, retimed))
                 }
             }

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
 use onbeat::{load, JointPositions, LoadOptions, ValidMotion};
-use onbeat::{Preset, TransferOptions};
+use onbeat::{transfer_motions, Method, Preset, TransferOptions};
 use onbeat_testdata::{acceleration, segment_speed};
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
@@ -165,4 +165,38 @@ fn gpdm_transfer_hits_the_beats_without_jumps_at_joins() {
     )
     .unwrap();
     assert_eq!(again.motion, *motion);
+}
+
+/// Matched points found again on `t`'s output within 1 analysis frame of their beats.
+fn within_one(t: &onbeat::Transfer, options: &TransferOptions) -> (usize, Vec<i64>) {
+    let out = analysis_positions(&t.motion, options.fps()).unwrap();
+    let hits = beat_hits(&out, &t.matches, options).unwrap();
+    let within = hits.offsets.iter().filter(|d| d.abs() <= 1).count();
+    (within, hits.offsets)
+}
+
+#[test]
+fn a_paced_gpdm_transfer_hits_every_beat_the_warp_hits() {
+    // The salsa onto the walk looped to the salsa's length (the paced matching, the
+    // default): the warp's pairs are refined on its output; before the GPDM had them too
+    // (and kept the warp's segments where its change moved a point), three points next to
+    // a loop join showed 3 frames early.
+    let source = onbeat_testdata::cmu::motion("60_10_scaled.bvh").unwrap();
+    let target = onbeat_testdata::cmu::motion("02_01.amc").unwrap();
+    let options = |method| {
+        TransferOptions::builder()
+            .method(method)
+            .seed(1)
+            .check()
+            .unwrap()
+    };
+    let (warp_options, gpdm_options) = (options(Method::Warp), options(Method::Gpdm));
+    let warp = transfer_motions(&source, &target, &warp_options).unwrap();
+    let gpdm = transfer_motions(&source, &target, &gpdm_options).unwrap();
+    assert_eq!(gpdm.continuation.kind, "loop");
+    let (w, w_offsets) = within_one(&warp, &warp_options);
+    let (g, g_offsets) = within_one(&gpdm, &gpdm_options);
+    eprintln!("warp {w}: {w_offsets:?}\ngpdm {g}: {g_offsets:?}");
+    assert!(g >= w, "gpdm {g} vs warp {w} within 1 frame");
+    assert!(10 * g >= 9 * g_offsets.len(), "{g_offsets:?}");
 }
