@@ -78,6 +78,10 @@ pub struct GpdmSummary {
     /// Training frames (after subsampling) and pose dimension.
     pub training_frames: usize,
     pub pose_dim: usize,
+    /// Output frames that show the warp's pose instead of the model's: the segments
+    /// where the model's change would move a key moment off its beat or make a loop join
+    /// jump (set by the transfer; 0 from the re-timing alone).
+    pub warp_frames: usize,
 }
 
 /// What the GPDM learns from a motion.
@@ -353,6 +357,7 @@ impl GpdmRetimed {
             training_seconds: m.seconds,
             training_frames: self.gpdm.latent().nrows(),
             pose_dim: self.gpdm.pose_dim(),
+            warp_frames: 0,
         }
     }
 }

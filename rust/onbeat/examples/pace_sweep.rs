@@ -137,6 +137,8 @@ struct Row {
     /// Foot sliding of the output over the target's ([`foot_slide`]).
     slide: f64,
     seams: Vec<(f64, f64)>,
+    /// Output frames showing the warp's pose in a GPDM output (0 for the warp).
+    warp_frames: usize,
     seconds: f64,
     note: String,
 }
@@ -212,6 +214,7 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
         pose_p95,
         slide,
         seams,
+        warp_frames: t.gpdm.as_ref().map_or(0, |g| g.warp_frames),
         seconds,
         note,
     })
@@ -229,6 +232,7 @@ struct Totals {
     poses: Vec<f64>,
     slides: Vec<f64>,
     seams: Vec<(f64, f64)>,
+    warp_frames: usize,
 }
 
 impl Totals {
@@ -246,6 +250,7 @@ impl Totals {
             self.slides.push(r.slide);
         }
         self.seams.extend(&r.seams);
+        self.warp_frames += r.warp_frames;
     }
 
     fn print(&self, label: &str) {
@@ -263,7 +268,8 @@ impl Totals {
             "TOTAL {label}: {} pairs; len min {:.2}; hits {}/{} = {:.1} %; speed p5 {:.2} p50 \
              {:.2} p95 {:.2} max {:.2}, {:.1} % of frames inside the bounds; acc p99 ratio \
              median {:.2} max {:.2}; pose p95 median {:.2} max {:.2} % of body height; foot \
-             sliding over the target's median {:.2} max {:.2}; seams: {seam}",
+             sliding over the target's median {:.2} max {:.2}; seams: {seam}; frames showing \
+             the warp's pose in a GPDM output {} = {:.1} %",
             self.pairs,
             self.lens.iter().copied().fold(f64::INFINITY, f64::min),
             self.hits.0,
@@ -280,6 +286,8 @@ impl Totals {
             self.poses.iter().copied().fold(0.0, f64::max),
             quantile(&self.slides, 0.5),
             self.slides.iter().copied().fold(0.0, f64::max),
+            self.warp_frames,
+            100.0 * self.warp_frames as f64 / self.frames.max(1) as f64,
         );
     }
 }
@@ -296,7 +304,7 @@ fn print_row(method: Method, pair: &str, r: &Row) {
     };
     println!(
         "{:4} {pair:34} len {:.2} hits {:>2}/{:<2} speed {:.2}/{:.2}/{:.2}/{:.2} in {:.0} % \
-         acc {:.2} pose {:.2} % slide {:.2}{seam} {:.1} s {}",
+         acc {:.2} pose {:.2} % slide {:.2}{seam} warp frames {} {:.1} s {}",
         method.name(),
         r.len,
         r.hits.0,
@@ -309,6 +317,7 @@ fn print_row(method: Method, pair: &str, r: &Row) {
         r.acc_ratio,
         r.pose_p95,
         r.slide,
+        r.warp_frames,
         r.seconds,
         r.note
     );

@@ -22,22 +22,21 @@ use crate::transfer::{beat_hits, Retimed};
 /// `gpdm` (re-timed through `pairs`) with the segments around each pair that it shows
 /// more than 1 analysis frame off its beat while `warp` (the same pairs, warped) shows it
 /// within 1, replaced by the warp's frames; kept only when that puts more pairs within 1
-/// frame. Returns the output and the number of pairs whose segments were replaced. The
-/// hits are a check, never a failure: an output whose points cannot be found again is
+/// frame. The hits are a check, never a failure: an output whose points cannot be found again is
 /// returned as it is.
 pub(crate) fn keep_warp_hits(
     mut gpdm: Retimed,
     warp: &Retimed,
     pairs: &[(usize, usize)],
     options: &TransferOptions,
-) -> Result<(Retimed, usize)> {
+) -> Result<Retimed> {
     let r = options.fps();
     let hits = |m: &Motion| -> Option<Vec<i64>> {
         let p = analysis_positions(m, r).ok()?;
         beat_hits(&p, pairs, options).ok().map(|h| h.offsets)
     };
     let (Some(of_gpdm), Some(of_warp)) = (hits(&gpdm.motion), hits(&warp.motion)) else {
-        return Ok((gpdm, 0));
+        return Ok(gpdm);
     };
     let within = |o: &[i64]| o.iter().filter(|d| d.abs() <= 1).count();
     let frames = gpdm.motion.frames().min(warp.motion.frames());
@@ -59,22 +58,20 @@ pub(crate) fn keep_warp_hits(
         replaced += 1;
     }
     if replaced == 0 {
-        return Ok((gpdm, 0));
+        return Ok(gpdm);
     }
-    match hits(&motion) {
-        Some(after) if within(&after) > within(&of_gpdm) => {
+    if let Some(after) = hits(&motion) {
+        if within(&after) > within(&of_gpdm) {
             gpdm.motion = motion;
-            Ok((gpdm, replaced))
         }
-        _ => Ok((gpdm, 0)),
     }
+    Ok(gpdm)
 }
 
 /// `gpdm` with the segment around each loop join (at continued-target seconds
 /// `join_seconds`) replaced by the warp's when the GPDM's seam there changes velocity by
 /// more than the target's largest change (x the local speed squared, the report's
-/// `velocity_jump` over 1) and more than the warp's seam does. Returns the output and the
-/// number of segments replaced.
+/// `velocity_jump` over 1) and more than the warp's seam does.
 ///
 /// Why: the model learns the continued target, whose learned latent path need not be
 /// smooth across a join (the same poses twice, at different latent points), so the
@@ -88,11 +85,11 @@ pub(crate) fn keep_warp_seams(
     join_seconds: &[f64],
     target: &Motion,
     options: &TransferOptions,
-) -> (Retimed, usize) {
+) -> Retimed {
     let r = options.fps();
     let frames = gpdm.motion.frames().min(warp.motion.frames());
     if join_seconds.is_empty() || frames < 4 || gpdm.target_times.len() < frames {
-        return (gpdm, 0);
+        return gpdm;
     }
     let out_fps = gpdm.motion.fps;
     let times = &gpdm.target_times;
@@ -111,7 +108,6 @@ pub(crate) fn keep_warp_seams(
         .iter()
         .map(|&(_, u)| (u as f64 / r * out_fps).round() as usize)
         .collect();
-    let mut replaced = 0;
     for ((&k, a), b) in joins.iter().zip(&ours).zip(&theirs) {
         if a.velocity_jump <= 1.0 || a.velocity_jump <= b.velocity_jump {
             continue;
@@ -129,7 +125,17 @@ pub(crate) fn keep_warp_seams(
             .find(|&&f| f > k)
             .map_or(frames, |&f| (f + 1).min(frames));
         gpdm.motion.poses[from..to].clone_from_slice(&warp.motion.poses[from..to]);
-        replaced += 1;
     }
-    (gpdm, replaced)
+    gpdm
+}
+
+/// The number of frames at which `now` shows another pose than `before` (the model's
+/// own output): how much of a GPDM output is the warp's.
+pub(crate) fn frames_changed(before: &Motion, now: &Motion) -> usize {
+    before
+        .poses
+        .iter()
+        .zip(&now.poses)
+        .filter(|(a, b)| a != b)
+        .count()
 }

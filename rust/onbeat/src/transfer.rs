@@ -15,7 +15,7 @@ use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use crate::continuation::{continue_target, output_seconds, ContinuationReport};
 use crate::error::{Error, Result};
-use crate::gpdm_hits::{keep_warp_hits, keep_warp_seams};
+use crate::gpdm_hits::{frames_changed, keep_warp_hits, keep_warp_seams};
 use crate::music_check::MusicCheck;
 use crate::options::{Length, MatchCost, Method, TransferOptions};
 use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
@@ -418,9 +418,15 @@ fn run(
                         refined.unwrap_or_else(|| (matched.matches.clone(), warped));
                     let retimed =
                         retime_as(valid, &pairs, options, Method::Gpdm, out_seconds, tname)?;
-                    let (retimed, _) = keep_warp_hits(retimed, &warp, &pairs, options)?;
-                    let (retimed, _) =
+                    let model_only = retimed.motion.clone();
+                    let retimed = keep_warp_hits(retimed, &warp, &pairs, options)?;
+                    let mut retimed =
                         keep_warp_seams(retimed, &warp, &pairs, &join_seconds, target, options);
+                    // The report says how much of the output is the warp's.
+                    let swapped = frames_changed(&model_only, &retimed.motion);
+                    if let Some(summary) = retimed.gpdm.as_mut() {
+                        summary.warp_frames = swapped;
+                    }
                     Ok((pairs, retimed))
                 }
             }
