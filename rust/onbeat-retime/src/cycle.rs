@@ -77,6 +77,8 @@ pub enum Continuation {
     Loop(Cycle),
     /// Not cyclic (best loop mismatch given): the last pose is held.
     Hold { best_mismatch: Option<f64> },
+    /// Continued by the target's GPDM's mean dynamics ([`crate::continue_dynamics`]).
+    Dynamics(crate::gpdm_continue::DynamicsSummary),
 }
 
 /// A continued target.
@@ -86,7 +88,8 @@ pub struct Continued {
     pub motion: Motion,
     pub continuation: Continuation,
     /// Frames (of `motion`) where a copy of the loop begins: `motion` steps from frame
-    /// `k - 1` (a stand-in for the loop's start) to `k`, the loop's second frame.
+    /// `k - 1` (a stand-in for the loop's start) to `k`, the loop's second frame. For
+    /// [`Continuation::Dynamics`] the one join: the first frame past the target.
     pub joins: Vec<usize>,
     /// Frames of the original target (the continuation starts after them).
     pub original_frames: usize,

@@ -363,7 +363,7 @@ impl GpdmRetimed {
 }
 
 /// Column scales: 1 for rotations, mean rotation spread / own spread for the others.
-fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
+pub(crate) fn column_scales(columns: &[Column], y: &DMatrix<f64>) -> Vec<f64> {
     let std = |k: usize| {
         let c = y.column(k);
         let m = c.mean();

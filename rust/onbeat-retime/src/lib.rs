@@ -13,6 +13,7 @@
 //!   local speed, keys added only where the map bends too much between two keys).
 //! - [`cycle`]: continue a short target past its end (loop a cyclic one at a pose- and
 //!   velocity-matched loop point, root motion carried on; hold a non-cyclic one).
+//! - [`gpdm_continue`]: continue a short target by its GPDM's mean dynamics instead.
 //! - [`valid_motion`]: a target checked once ([`ValidMotion`]) for all of the above.
 //! - [`heading`]: the root's heading (yaw about the up vector), shared by warp and channels.
 
@@ -20,6 +21,7 @@ pub mod channels;
 pub mod cycle;
 pub mod error;
 pub mod gpdm;
+pub mod gpdm_continue;
 pub(crate) mod gpdm_mean;
 pub(crate) mod gpdm_residual;
 pub mod heading;
@@ -37,6 +39,7 @@ pub use gpdm::{
     retime_gpdm, training_matrix, Channels, GpdmPoses, GpdmRetimeError, GpdmRetimeParams,
     GpdmRetimed, GpdmSummary, ValidGpdmRetimeParams,
 };
+pub use gpdm_continue::{continue_dynamics, DynamicsParams, DynamicsSummary};
 pub use heading::Heading;
 pub use keys::{retime_keys, FrameMap, Key, KeyInterpolation, RetimedKeys};
 pub use onbeat_gpdm;
