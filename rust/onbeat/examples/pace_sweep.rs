@@ -20,13 +20,16 @@
 //!
 //! `cargo run --release -p onbeat --example pace_sweep [-- warp|gpdm|all [pace|distance]
 //! [source|target]]`; `PACE_SWEEP_ONLY=TEXT` measures only the pairs whose name contains
-//! it, `PACE_SWEEP_VERBOSE=1` lists every match's offset.
+//! it, `PACE_SWEEP_VERBOSE=1` lists every match's offset, `PACE_SWEEP_CONTINUE=dynamics`
+//! continues a short target by its GPDM's dynamics instead of the loop (the note then
+//! gives the continuation's energy, its mean joint speed over the target's, and when it
+//! goes still).
 
 use nalgebra::Vector3;
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    analysis_positions, beat_hits, transfer_motions, JointPositions, Length, MatchCost, Method,
-    Motion, Transfer, TransferOptions,
+    analysis_positions, beat_hits, transfer_motions, ContinueWith, JointPositions, Length,
+    MatchCost, Method, Motion, Transfer, TransferOptions,
 };
 use onbeat_retime::Heading;
 
@@ -198,6 +201,12 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
             c.joins.len()
         ),
         "hold" => format!("HOLD from {:.2} s", c.held_from.unwrap_or(0.0)),
+        "dynamics" => format!(
+            "dynamics, energy {:.2} x the target's, still after {}",
+            c.energy.unwrap_or(f64::NAN),
+            c.still_after
+                .map_or("never".to_string(), |s| format!("{s:.2} s"))
+        ),
         _ => String::new(),
     };
     if t.speed.widened {
@@ -343,7 +352,11 @@ fn main() -> Result<(), String> {
     } else {
         Length::Source
     };
-    println!("match cost {cost}, length {length}");
+    let continue_with: ContinueWith = match std::env::var("PACE_SWEEP_CONTINUE") {
+        Ok(v) => v.parse().map_err(|e: onbeat::Error| e.to_string())?,
+        Err(_) => ContinueWith::default(),
+    };
+    println!("match cost {cost}, length {length}, continue with {continue_with}");
     let e = |e: onbeat::Error| e.to_string();
     let dancer = make_sample(Sample::Dancer { bpm: 120.0 }, None, None, 0).map_err(e)?;
     let walker = make_sample(Sample::Walker, None, None, 0).map_err(e)?;
@@ -352,6 +365,7 @@ fn main() -> Result<(), String> {
             .method(method)
             .match_cost(cost)
             .length(length)
+            .continue_with(continue_with)
             .seed(1)
             .check()
             .map_err(e)

@@ -1,16 +1,22 @@
 //! How long the output is (`--length`), and continuing a short target to that length
 //! (issue 12): onbeat-retime's [`continue_motion`] loops a cyclic target at a pose- and
 //! velocity-matched loop point (root motion carried on) and holds the last pose of a
-//! non-cyclic one. The report says which, where the loop joins are shown in the output
-//! and how large the seams are against the target's own largest frame-to-frame change.
+//! non-cyclic one; with [`ContinueWith::Dynamics`] its [`continue_dynamics`] runs the
+//! target's GPDM's mean dynamics on from its last frame instead. The report says which,
+//! where the joins are shown in the output and how large the seams are against the
+//! target's own largest frame-to-frame change (and, for the dynamics, how much the
+//! continuation still moves).
 
 use onbeat_motion::{JointPositions, Motion};
 use onbeat_retime::cycle::rms;
-use onbeat_retime::{continue_motion, Continuation, Continued, CycleParams, ValidMotion};
+use onbeat_retime::{
+    continue_dynamics, continue_motion, Continuation, Continued, CycleParams, DynamicsParams,
+    ValidMotion,
+};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::options::{Length, TransferOptions};
+use crate::options::{ContinueWith, Length, TransferOptions};
 
 /// Seconds of target the continuation adds beyond what the output needs at the fastest
 /// allowed speed: the first matched pair may sit a step or two later in the target than
@@ -29,8 +35,9 @@ pub fn output_seconds(length: Length, source_seconds: f64) -> Option<f64> {
 }
 
 /// `target` continued so that an output of `seconds` (at most `options.max_speed()`
-/// target seconds per output second) never runs out of it; unchanged for `None` or a
-/// target long enough already.
+/// target seconds per output second) never runs out of it, as
+/// [`TransferOptions::continue_with`] says; unchanged for `None` or a target long enough
+/// already.
 pub fn continue_target(
     target: ValidMotion<'_>,
     seconds: Option<f64>,
@@ -43,10 +50,24 @@ pub fn continue_target(
             .saturating_add(1),
         None => 0,
     };
-    continue_motion(target, frames, &CycleParams::default()).map_err(|source| Error::Retime {
-        input: name.to_string(),
-        source,
-    })
+    match options.continue_with() {
+        ContinueWith::Loop => {
+            continue_motion(target, frames, &CycleParams::default()).map_err(|source| {
+                Error::Retime {
+                    input: name.to_string(),
+                    source,
+                }
+            })
+        }
+        ContinueWith::Dynamics => {
+            continue_dynamics(target, frames, &DynamicsParams::new(options.fps())).map_err(
+                |source| Error::Gpdm {
+                    input: name.to_string(),
+                    source,
+                },
+            )
+        }
+    }
 }
 
 /// The seam at one loop join as the output shows it.
@@ -67,7 +88,8 @@ pub struct Seam {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ContinuationReport {
     /// "none" (the output never shows more than the target, or `--length target`),
-    /// "loop" (a cyclic target looped) or "hold" (not cyclic: its last pose is held).
+    /// "loop" (a cyclic target looped), "hold" (not cyclic: its last pose is held) or
+    /// "dynamics" (the GPDM's mean dynamics run on; one join, at the target's end).
     pub kind: &'static str,
     /// The loop, target seconds: `loop_end` plays again as `loop_start` (loop only).
     pub loop_start: Option<f64>,
@@ -81,6 +103,12 @@ pub struct ContinuationReport {
     pub seams: Vec<Seam>,
     /// Output seconds from which the last pose is held (hold only).
     pub held_from: Option<f64>,
+    /// Dynamics only: the continuation's mean joint speed over the target's (near 0:
+    /// the model's dynamics have settled into a still pose).
+    pub energy: Option<f64>,
+    /// Dynamics only: target seconds after its end from which the continuation stays
+    /// still (`None`: it keeps moving, or not a dynamics continuation).
+    pub still_after: Option<f64>,
 }
 
 impl ContinuationReport {
@@ -94,6 +122,8 @@ impl ContinuationReport {
             joins: Vec::new(),
             seams: Vec::new(),
             held_from: None,
+            energy: None,
+            still_after: None,
         }
     }
 }
@@ -142,7 +172,21 @@ pub fn report(
                 mismatch: Some(cycle.mismatch),
                 joins: frames.iter().map(|&k| k as f64 / out_fps).collect(),
                 seams,
-                held_from: None,
+                ..ContinuationReport::none()
+            }
+        }
+        (Continuation::Dynamics(d), Some(_)) => {
+            let frames: Vec<usize> = shown_at(c.original_frames as f64 / fps)
+                .filter(|&k| k > 0)
+                .into_iter()
+                .collect();
+            ContinuationReport {
+                kind: "dynamics",
+                joins: frames.iter().map(|&k| k as f64 / out_fps).collect(),
+                seams: seams(&frames, target, output, speed),
+                energy: Some(d.energy),
+                still_after: d.still_after,
+                ..ContinuationReport::none()
             }
         }
     }

@@ -30,8 +30,8 @@ pub use defaults::{defaults, Defaults};
 pub use error::{Error, Result};
 pub use music_check::{DanceMusic, MusicCheck};
 pub use options::{
-    parse_named, parse_tempo_range, parse_weights, Length, MatchCost, Method, TransferOptions,
-    TransferParams, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    parse_named, parse_tempo_range, parse_weights, ContinueWith, Length, MatchCost, Method,
+    TransferOptions, TransferParams, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 pub use report::TransferReport;
 pub use source::{

@@ -130,6 +130,23 @@ pub enum MatchCost {
 
 named_choices!(MatchCost, "match-cost", "matching cost", [Pace => "pace", Distance => "distance"]);
 
+/// How a target shorter than the output is continued past its end (issue 12).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ContinueWith {
+    /// A cyclic target looped at a pose- and velocity-matched loop point, a non-cyclic
+    /// one's last pose held (onbeat-retime's `continue_motion`; the default: on the
+    /// development pairs of `examples/pace_sweep.rs` the dynamics' nearest-pose error p95
+    /// is 4-5 x the loop's, see onbeat-retime's `gpdm_continue`).
+    #[default]
+    Loop,
+    /// The target's GPDM's mean dynamics run on from its last latent point and decoded
+    /// by mean prediction (onbeat-retime's `continue_dynamics`): no repeated clip; it
+    /// keeps moving, but drifts off the target's poses and slides its feet more.
+    Dynamics,
+}
+
+named_choices!(ContinueWith, "continue-with", "continuation", [Loop => "loop", Dynamics => "dynamics"]);
+
 /// The feature preset when neither a preset nor weights are given.
 pub const DEFAULT_PRESET: Preset = Preset::Walk;
 
@@ -208,6 +225,7 @@ struct Settings {
     interpolation: Interpolation,
     length: Length,
     match_cost: MatchCost,
+    continue_with: ContinueWith,
     min_speed: f64,
     max_speed: f64,
 }
@@ -236,6 +254,7 @@ impl TransferOptions {
                 interpolation: Interpolation::default(),
                 length: Length::default(),
                 match_cost: MatchCost::default(),
+                continue_with: ContinueWith::default(),
                 min_speed: DEFAULT_MIN_SPEED,
                 max_speed: DEFAULT_MAX_SPEED,
             },
@@ -281,6 +300,10 @@ impl TransferOptions {
     pub fn match_cost(&self) -> MatchCost {
         self.settings.match_cost
     }
+    /// How a target shorter than the output is continued.
+    pub fn continue_with(&self) -> ContinueWith {
+        self.settings.continue_with
+    }
     /// Slowest playback speed the paced matching allows (`0 < min <= 1`).
     pub fn min_speed(&self) -> f64 {
         self.settings.min_speed
@@ -313,6 +336,8 @@ impl TransferParams {
         interpolation: Interpolation,
         length: Length,
         match_cost: MatchCost,
+        /// How a target shorter than the output is continued (default loop).
+        continue_with: ContinueWith,
     );
     pub fn preset(mut self, preset: Preset) -> Self {
         self.features = FeatureParams::preset(preset);

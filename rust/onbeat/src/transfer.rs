@@ -323,7 +323,11 @@ fn run(
     // A loop's copies have feature points of their own, found on its forward kinematics
     // (the given positions cover the target alone); a held end has none (a still pose is
     // one flat run of the feature curve, whose middle would count as a point).
-    let looped = matches!(continued.continuation, Continuation::Loop(_));
+    // The dynamics' continuation is a new motion too, treated as a loop's copies are.
+    let looped = matches!(
+        continued.continuation,
+        Continuation::Loop(_) | Continuation::Dynamics(_)
+    );
     stage("features", retime_from * 0.6)?;
     let features = onbeat_progress::span("features", retime_from * 0.6, retime_from, || {
         timings.time("features", || {
@@ -500,13 +504,14 @@ fn run(
 
 /// The target's own time (seconds) that time `t` of the continued target shows: itself
 /// inside the target, the loop frame it copies after the loop's end, the last second once
-/// held.
+/// held or continued by the dynamics.
 pub fn original_time(c: &Continued, t: f64) -> f64 {
     let fps = c.motion.fps;
     let end = c.original_frames.saturating_sub(1) as f64 / fps;
     match &c.continuation {
         Continuation::None => t,
-        Continuation::Hold { .. } => t.min(end),
+        // The dynamics' frames past the end are no frame of the target: its end.
+        Continuation::Hold { .. } | Continuation::Dynamics(_) => t.min(end),
         Continuation::Loop(cycle) => {
             let (a, b) = (cycle.start as f64, cycle.end as f64);
             let f = t * fps;

@@ -5,8 +5,8 @@
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    analysis_positions, beat_hits, transfer, transfer_from, BpmGrid, Length, MatchCost, Motion,
-    Source, Transfer, TransferOptions, TransferReport,
+    analysis_positions, beat_hits, transfer, transfer_from, BpmGrid, ContinueWith, Length,
+    MatchCost, Method, Motion, Source, Transfer, TransferOptions, TransferReport,
 };
 
 const FPS: f64 = 30.0;
@@ -90,6 +90,41 @@ fn a_short_walker_covers_a_longer_dance_at_a_natural_pace() {
     assert_eq!(report["continuation"]["kind"], "loop");
     assert_eq!(report["length"], "source");
     assert_eq!(report["match_cost"], "pace");
+}
+
+/// `ContinueWith::Dynamics` (issue 12): the short walker continued by its GPDM's mean
+/// dynamics covers the whole dance, the same output for the same seed, with one join at
+/// the walker's end that jumps no more than the loop's joins may (the walker's own
+/// largest change).
+#[test]
+fn a_dynamics_continuation_is_seeded_covers_the_output_and_joins_smoothly() {
+    let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(10.0), None, 5).unwrap();
+    let walker = make_sample(Sample::Walker, Some(4.0), None, 5).unwrap();
+    let options = TransferOptions::builder()
+        .method(Method::Gpdm)
+        .continue_with(ContinueWith::Dynamics)
+        .seed(3)
+        .check()
+        .unwrap();
+    let t = run(&dancer, &walker, &options);
+    let again = run(&dancer, &walker, &options);
+    assert_eq!(t.motion.poses, again.motion.poses);
+    assert_eq!(t.output_frames(), dancer.frames());
+    let c = &t.continuation;
+    assert_eq!(c.kind, "dynamics");
+    assert_eq!(c.joins.len(), 1, "{c:?}");
+    assert_eq!(c.seams.len(), 1, "{c:?}");
+    let s = &c.seams[0];
+    assert!(s.pose_jump <= 1.0, "{s:?}");
+    assert!(s.velocity_jump <= 1.05, "{s:?}");
+    assert!(c.energy.is_some_and(|e| e.is_finite() && e >= 0.0), "{c:?}");
+    // The continuation is no frame of the walker: its target time is the walker's end.
+    assert!(t
+        .target_times
+        .iter()
+        .all(|&s| (0.0..=walker.duration() + 1e-9).contains(&s)));
+    let report = TransferReport::of(&t).to_json();
+    assert_eq!(report["continuation"]["kind"], "dynamics");
 }
 
 #[test]
