@@ -24,9 +24,9 @@
 //!
 //! Measured (`PACE_SWEEP_CONTINUE=dynamics cargo run --release -p onbeat --example
 //! pace_sweep -- gpdm`, 9 development pairs, against the loop): it does not die out
-//! (energy 0.78-1.22 x the target's, never still) and its join is as smooth as a loop's
-//! (pose jump max 1.03 vs 0.95, velocity 1.57 vs 1.06 x the target's largest change), but
-//! it drifts off the target's poses: nearest-pose error p95 median 3.05 % (max 5.89 %) of
+//! (energy 0.78-1.22 x the target's, never still) and its one join jumps about as much as
+//! a loop's (pose jump max 1.03 vs 0.95 x the target's largest change; velocity jump max
+//! 1.57 vs 1.06, 1.32 or less on 8 of the 9 pairs), but it drifts off the target's poses: nearest-pose error p95 median 3.05 % (max 5.89 %) of
 //! body height against the loop's 0.68 % (1.13 %), foot sliding 1.28 x the target's at
 //! the median (loop 0.95), acceleration p99 max 2.22 x (loop 1.56), and its feature
 //! points are fewer and less regular (186 matched key moments against 234). So it is not
