@@ -13,9 +13,10 @@ use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
-    save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, DanceMusic, Error, Interpolation,
-    Length, LoadOptions, MatchCost, Method, Motion, Preset, Source, SourceBeats, SourceRhythm,
-    Timings, TransferOptions, TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, ContinueWith, DanceMusic, Error,
+    Interpolation, Length, LoadOptions, MatchCost, Method, Motion, Preset, Source, SourceBeats,
+    SourceRhythm, Timings, TransferOptions, TransferParams, TransferReport, DEFAULT_MAX_SPEED,
+    DEFAULT_MIN_SPEED,
 };
 
 mod gpdm_cmd;
@@ -207,6 +208,13 @@ struct TransferArgs {
     /// rushing) or distance (the paper's (u - v)^2: each key moment on its nearest beat).
     #[arg(long, ignore_case = true, value_parser = names::<MatchCost>(&MatchCost::NAMES))]
     match_cost: Option<MatchCost>,
+    /// How a target shorter than the output goes on past its end: loop (the default: a
+    /// cyclic target looped at a matched loop point, a non-cyclic one's last pose held)
+    /// or dynamics (the target's GPDM's mean dynamics run on from its last frame: no
+    /// repeated clip, but it drifts off the target's poses; the report's continuation
+    /// gives its seam, energy and when it goes still).
+    #[arg(long, ignore_case = true, value_parser = names::<ContinueWith>(&ContinueWith::NAMES))]
+    continue_with: Option<ContinueWith>,
     /// Slowest playback speed the pace cost allows, target seconds per output second,
     /// 0 < S <= 1 (default: 0.67).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
@@ -546,6 +554,9 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
     }
     if let Some(c) = a.match_cost {
         b = b.match_cost(c);
+    }
+    if let Some(c) = a.continue_with {
+        b = b.continue_with(c);
     }
     b = b.speed_range(
         a.min_speed.unwrap_or(DEFAULT_MIN_SPEED),

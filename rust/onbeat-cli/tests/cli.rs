@@ -301,6 +301,27 @@ fn a_short_cyclic_target_is_continued_to_the_end_of_the_source() {
     );
     let r = transfer_report(&d, &w, &out, &report, &["--length", "7.5"]);
     assert_eq!(r["output_frames"].as_u64(), Some(226));
+    // Continued by the target's GPDM dynamics instead: the whole source, one join at the
+    // target's end, its seam, energy and stillness reported; a bad name is refused.
+    let r = transfer_report(&d, &w, &out, &report, &["--continue-with", "dynamics"]);
+    assert_eq!(r["output_frames"].as_u64(), Some(360));
+    let c = &r["continuation"];
+    assert_eq!(c["kind"], "dynamics", "{c}");
+    assert_eq!(c["joins"].as_array().map(Vec::len), Some(1), "{c}");
+    assert!(c["energy"].as_f64().is_some_and(|e| e > 0.0), "{c}");
+    let err = fails(&[
+        "transfer",
+        p(&d),
+        p(&w),
+        "-o",
+        p(&out),
+        "--continue-with",
+        "mirror",
+    ]);
+    assert!(
+        err.contains("continue-with") && err.contains("dynamics"),
+        "{err}"
+    );
 }
 
 const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
