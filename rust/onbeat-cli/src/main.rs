@@ -12,11 +12,11 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use onbeat::report::{features_json, rhythm_json, timings_json};
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    analyse_features, analyse_source, analysis_positions, load, parse_tempo_range, parse_weights,
-    save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, ContinueWith, DanceMusic, Error,
-    Interpolation, Length, LoadOptions, MatchCost, Method, Motion, Preset, Source, SourceBeats,
-    SourceRhythm, Timings, TransferOptions, TransferParams, TransferReport, DEFAULT_MAX_SPEED,
-    DEFAULT_MIN_SPEED,
+    analyse_features, analyse_source, analysis_positions, file_name, load, parse_tempo_range,
+    parse_weights, save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, ContinueWith,
+    DanceMusic, Error, Interpolation, Length, LoadOptions, MatchCost, Method, Motion, Preset,
+    Source, SourceBeats, SourceRhythm, Timings, TransferOptions, TransferParams, TransferReport,
+    DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 
 mod gpdm_cmd;
@@ -314,14 +314,6 @@ fn load_timed(
     Ok(timings.time(stage, || load(path, options))?)
 }
 
-/// The file name of a path, for messages.
-fn display_name(path: &Path) -> String {
-    path.file_name().map_or_else(
-        || path.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
-}
-
 fn rhythm_opts(mut b: TransferParams, a: &RhythmArgs) -> Result<TransferParams, Error> {
     if let Some(w) = a.window {
         b = b.window(w);
@@ -390,7 +382,7 @@ fn load_source(
         let grid = BpmGrid::new(bpm, r.offset.unwrap_or(0.0))?;
         return Ok((Loaded::Grid(grid), format!("{bpm} BPM")));
     };
-    let name = display_name(path);
+    let name = file_name(path);
     let is_motion = !(onbeat_music::is_music_path(path) || onbeat_music::is_beats_path(path));
     if r.music.is_some() && !is_motion {
         return Err(not_a_dance(&name));
@@ -513,13 +505,13 @@ fn features(a: FeaturesArgs) -> Result<(), Error> {
     })?;
     if a.json {
         let mut v = features_json(&features);
-        v["file"] = display_name(&a.target).into();
+        v["file"] = file_name(&a.target).into();
         v["seconds"] = timings_json(&timings);
         print_json(&v)
     } else {
         println!(
             "{}: {} frames at {} fps",
-            display_name(&a.target),
+            file_name(&a.target),
             features.frames,
             features.fps
         );

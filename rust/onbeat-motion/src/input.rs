@@ -38,7 +38,7 @@ pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>, MotionError> {
 }
 
 /// The file name of a path, for messages and motion names.
-pub(crate) fn file_name(path: &Path) -> String {
+pub fn file_name(path: &Path) -> String {
     path.file_name().map_or_else(
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),

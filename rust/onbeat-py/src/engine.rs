@@ -174,11 +174,11 @@ pub fn transfer_from(
         }
         SourceArg::Music(path) => {
             beats = SourceBeats::from_music_file(path, &o)?;
-            (Source::Beats(&beats), display(path))
+            (Source::Beats(&beats), onbeat::file_name(path))
         }
         SourceArg::BeatsFile(path) => {
             beats = SourceBeats::from_beats_file(path)?;
-            (Source::Beats(&beats), display(path))
+            (Source::Beats(&beats), onbeat::file_name(path))
         }
         SourceArg::Beats { times, duration } => {
             beats = SourceBeats::from_times(times.clone(), *duration, "source_beats")?;
@@ -191,13 +191,6 @@ pub fn transfer_from(
     };
     let t = onbeat::transfer_from(src, &name, &edit, target_positions, target, &o)?;
     Ok((TransferReport::of(&t), t.motion))
-}
-
-fn display(path: &Path) -> String {
-    path.file_name().map_or_else(
-        || path.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
 }
 
 /// Beats of a sound file (onbeat-music's tracker), the tempo searched in `tempo_range`.

@@ -46,6 +46,7 @@ pub use transfer::{
 };
 
 pub use onbeat_features::{Features, Preset};
+pub use onbeat_motion::input::file_name;
 pub use onbeat_motion::{
     load, save_bvh, Axis, JointPositions, LoadOptions, Motion, MotionError, ValidPositions,
 };

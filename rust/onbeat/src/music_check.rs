@@ -84,10 +84,7 @@ impl DanceMusic {
     /// The music of a sound file (its beats tracked; `options`' tempo range bounds them)
     /// or of a beats file, named by its file name, on the dance's clock.
     pub fn from_file(path: &Path, offset: f64, options: &TransferOptions) -> Result<Self> {
-        let name = path.file_name().map_or_else(
-            || path.display().to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        let name = onbeat_motion::input::file_name(path);
         Self::new(&name, SourceBeats::from_file(path, options)?, offset)
     }
 }

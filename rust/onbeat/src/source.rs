@@ -463,9 +463,11 @@ fn dance_with_music(
         });
     }
     let check = MusicCheck::of(music, &inside.beat_times, &motion.beat_times);
+    // The music's beats at the analysis rate, on as many frames as the dance (its
+    // duration is the dance's).
     let by_music = from_beats(&inside, edit, options, &music.name)?;
     let mut rhythm = motion.rhythm;
-    rhythm.beats = to_frames(&by_music.beat_times, rhythm.fps, rhythm.frames);
+    rhythm.beats = by_music.rhythm.beats;
     rhythm.period = by_music.rhythm.period;
     rhythm.afpr = by_music.rhythm.afpr;
     rhythm.tempo_bpm = by_music.rhythm.tempo_bpm;
