@@ -9,21 +9,26 @@
 //! the heading frame: each copy is turned by the heading change `yaw_b - yaw_a` of one
 //! cycle and starts where the previous one ended, so a walk keeps walking (and a circle
 //! keeps circling) instead of jumping back. What is left of the mismatch between `b` and
-//! `a` (joint rotations, the root's tilt and height) is blended out over the first
-//! [`CycleParams::blend_seconds`] of each copy: copy frame `a + k` gets the fraction
-//! `1 - k / W` of the offset, so the join is seamless and the copy is the clip itself
-//! after `W` frames.
+//! `a` (joint rotations, the root's tilt and height), and of the mismatch between their
+//! velocities (those and the heading and horizontal root motion), is blended out over the
+//! first [`CycleParams::blend_seconds`] `W` of each copy with cubic Hermite weights
+//! ([`join_blend`]): the copy leaves the join with the previous copy's pose and velocity,
+//! and is the clip itself after `W` frames. The cost is a pose up to about `0.15 W` frames
+//! of the velocity mismatch off the clip's inside the blend (`pace_sweep warp`, CMU
+//! 02_01 onto the salsa 60_10: nearest-pose p95 0.55 -> 1.09 % of body height, velocity
+//! jump at the join 1.06 -> 0.87x the clip's largest; over the 9 pairs the largest jump
+//! 1.06 -> 0.88x, the median pose p95 0.56 -> 0.75 %).
 //!
 //! Whether a motion is cyclic: the best loop's mismatch (pose distance plus velocity
 //! distance, RMS over joints) in units of the clip's median change over 1/30 s. The
 //! threshold was set on the development set (`examples/pace_sweep.rs` prints each
 //! target's figure).
 
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector2, Vector3};
 
 use onbeat_motion::{JointPositions, Motion};
 
-use crate::heading::Heading;
+use crate::heading::{wrap_angle, Heading};
 use crate::valid_motion::ValidMotion;
 use crate::{Result, RetimeError};
 use onbeat_motion::resample::slerp;
@@ -256,6 +261,45 @@ pub fn continue_motion(
         .collect();
     let window =
         ((params.blend_seconds * motion.fps).round() as usize).clamp(1, ((b - a) / 2).max(1));
+    // The velocities' mismatch, per frame: frame b's velocity into it against frame a's
+    // out of it. One frame at the clip's own rate, as the join steps (a 1/30 s step at
+    // 120 fps left a part of the mismatch: velocity jump 1.00 against 0.82 on CMU 35_18
+    // looped onto the salsa 61_10).
+    let pose_bd = &motion.poses[b - 1];
+    let pose_ad = &motion.poses[a + 1];
+    let rot_vel: Vec<Vector3<f64>> = (0..joints)
+        .map(|j| {
+            let into_b = (pose_b.rotations[j] * pose_bd.rotations[j].inverse()).scaled_axis();
+            let out_of_a = (pose_ad.rotations[j] * pose_a.rotations[j].inverse()).scaled_axis();
+            into_b - out_of_a
+        })
+        .collect();
+    let trans_vel: Vec<Vector3<f64>> = (0..joints)
+        .map(|j| {
+            let into_b = pose_b.translations[j] - pose_bd.translations[j];
+            let out_of_a = pose_ad.translations[j] - pose_a.translations[j];
+            into_b - out_of_a
+        })
+        .collect();
+    let (yaw_bd, tilt_bd) = heading.split(&pose_bd.rotations[0]);
+    let (yaw_ad, tilt_ad) = heading.split(&pose_ad.rotations[0]);
+    let tilt_vel =
+        (tilt_b * tilt_bd.inverse()).scaled_axis() - (tilt_ad * tilt_a.inverse()).scaled_axis();
+    let yaw_vel = wrap_angle(yaw_b - yaw_bd) - wrap_angle(yaw_ad - yaw_a);
+    let height_vel = (heading.height(&pose_b.translations[0])
+        - heading.height(&pose_bd.translations[0]))
+        - (heading.height(&pose_ad.translations[0]) - heading.height(&pose_a.translations[0]));
+    // Horizontal velocity in copy coordinates (before the copy's turn): frame b's, turned
+    // back by one cycle's heading change, against frame a's.
+    let rotate = |angle: f64, v: Vector2<f64>| {
+        let (s, c) = angle.sin_cos();
+        Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+    };
+    let horizontal_vel = rotate(
+        -turn,
+        heading.horizontal(&pose_b.translations[0]) - heading.horizontal(&pose_bd.translations[0]),
+    ) - (heading.horizontal(&pose_ad.translations[0])
+        - heading.horizontal(&pose_a.translations[0]));
 
     let mut out = motion.clone();
     out.poses.truncate(b + 1);
@@ -270,25 +314,23 @@ pub fn continue_motion(
         let turned = turn * copy as f64;
         for f in a + 1..=b {
             let src = &motion.poses[f];
-            let k = f - a;
-            let w = if k < window {
-                1.0 - k as f64 / window as f64
-            } else {
-                0.0
-            };
+            let (w, v) = join_blend(f - a, window);
             let mut pose = src.clone();
             for j in 1..joints {
-                pose.rotations[j] =
-                    slerp(&UnitQuaternion::identity(), &rot_offset[j], w) * src.rotations[j];
-                pose.translations[j] = src.translations[j] + trans_offset[j] * w;
+                let moved = UnitQuaternion::from_scaled_axis(rot_vel[j] * v);
+                pose.rotations[j] = moved
+                    * slerp(&UnitQuaternion::identity(), &rot_offset[j], w)
+                    * src.rotations[j];
+                pose.translations[j] = src.translations[j] + trans_offset[j] * w + trans_vel[j] * v;
             }
             let (yaw, tilt) = heading.split(&src.rotations[0]);
-            let tilt = slerp(&UnitQuaternion::identity(), &tilt_offset, w) * tilt;
-            pose.rotations[0] = heading.rotation(yaw + turned) * tilt;
-            let h = heading.horizontal(&src.translations[0]) - h_a;
-            let (s, c) = turned.sin_cos();
-            let h = base + nalgebra::Vector2::new(c * h.x - s * h.y, s * h.x + c * h.y);
-            let height = heading.height(&src.translations[0]) + height_offset * w;
+            let tilt = UnitQuaternion::from_scaled_axis(tilt_vel * v)
+                * slerp(&UnitQuaternion::identity(), &tilt_offset, w)
+                * tilt;
+            pose.rotations[0] = heading.rotation(yaw + turned + yaw_vel * v) * tilt;
+            let h = heading.horizontal(&src.translations[0]) - h_a + horizontal_vel * v;
+            let h = base + rotate(turned, h);
+            let height = heading.height(&src.translations[0]) + height_offset * w + height_vel * v;
             pose.translations[0] = heading.compose(&h, height);
             out.poses.push(pose);
             if out.poses.len() >= frames {
@@ -302,6 +344,30 @@ pub fn continue_motion(
         joins,
         original_frames: n,
     })
+}
+
+/// The two blend weights of copy frame `a + k` over a join blended across `window`
+/// frames: `w`, the share of the pose offset (1 at the join, 0 from `window` on), and
+/// `v`, the frames of velocity offset (0 at the join, 1 on the frame after it, so the
+/// first step after the join is the previous copy's; back to 0 from `window` on).
+/// Both are cubic Hermite bases in `t = k / window` with zero slope where they end:
+/// `w = 1 - 3 t^2 + 2 t^3` and `v = k (1 - t)^2` (scaled to be exactly 1 at `k = 1`, the
+/// continuous basis' unit slope), so the copy leaves the join with the previous copy's
+/// pose *and* velocity and meets the clip itself without a kink. A linear ramp left a
+/// velocity step of the pose offset over the window at the join (CMU 02_01 looped onto
+/// the salsas: velocity change 1.06x the clip's largest, 0.87x with these). Quintic and
+/// quartic bases (no curvature at the join either) were tried: their first step after
+/// the join is not exactly the previous copy's, and on a 30 fps loop of 8 blend frames
+/// they left a larger velocity change on the frame after the join than these.
+fn join_blend(k: usize, window: usize) -> (f64, f64) {
+    if k >= window {
+        return (0.0, 0.0);
+    }
+    let t = k as f64 / window as f64;
+    let w = 1.0 - t * t * (3.0 - 2.0 * t);
+    let first = 1.0 - 1.0 / window as f64;
+    let v = k as f64 * (1.0 - t) * (1.0 - t) / (first * first);
+    (w, v)
 }
 
 #[cfg(test)]
@@ -389,6 +455,56 @@ mod tests {
         let speed = |i: usize| (root(i + 1) - root(i)).norm();
         for &k in &cont.joins {
             assert!((speed(k - 1) - speed(k - 2)).abs() < 0.01 * speed(k - 2) + 1e-9);
+        }
+    }
+
+    #[test]
+    fn the_blend_starts_with_the_offsets_and_ends_without_them() {
+        for window in [2, 8, 30] {
+            assert_eq!(join_blend(0, window), (1.0, 0.0));
+            let (_, v1) = join_blend(1, window);
+            assert!((v1 - 1.0).abs() < 1e-12, "{window}: {v1}");
+            assert_eq!(join_blend(window, window), (0.0, 0.0));
+            // Zero slope where the blend ends: the last step changes it little.
+            let (w, v) = join_blend(window - 1, window);
+            assert!(w < 4.0 / (window * window) as f64 + 1e-12, "{window}: {w}");
+            assert!(v <= 2.0 / window as f64 + 1e-12, "{window}: {v}");
+        }
+        assert_eq!(join_blend(1, 1), (0.0, 0.0));
+    }
+
+    #[test]
+    fn a_loop_whose_ends_move_at_different_speeds_joins_without_a_velocity_step() {
+        // A swing that slows down: the loop's end moves more slowly than its start, so
+        // the join must take on the end's velocity and ease into the start's.
+        let fps = 30.0;
+        let mut m = figure(90, fps, Some(1.0));
+        for (i, p) in m.poses.iter_mut().enumerate() {
+            let t = i as f64 / fps;
+            let angle = 0.5 * (std::f64::consts::TAU * (t - 0.03 * t * t)).sin();
+            p.rotations[1] = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), angle);
+        }
+        let cont = continue_motion(
+            ValidMotion::check(&m).unwrap(),
+            300,
+            &CycleParams::default(),
+        )
+        .unwrap();
+        assert!(matches!(cont.continuation, Continuation::Loop(_)));
+        // The swing's angle (the only joint rotation, about z).
+        let angle = |m: &Motion, i: usize| m.poses[i].rotations[1].scaled_axis().z;
+        let change =
+            |m: &Motion, i: usize| (angle(m, i - 1) - 2.0 * angle(m, i) + angle(m, i + 1)).abs();
+        let Continuation::Loop(c) = cont.continuation else {
+            unreachable!()
+        };
+        // A plain cut from frame b to a + 1: the velocity step the blend must remove.
+        let cut = (angle(&m, c.start + 1) - 2.0 * angle(&m, c.end) + angle(&m, c.end - 1)).abs();
+        assert!(cut > 0.0);
+        for &k in &cont.joins {
+            let at = change(&cont.motion, k - 1).max(change(&cont.motion, k));
+            // A linear ramp of the pose offset alone keeps half of the cut here (0.51).
+            assert!(at <= cut / 3.0, "join {k}: {at} against a cut's {cut}");
         }
     }
 

@@ -306,7 +306,7 @@ fn print_row(method: Method, pair: &str, r: &Row) {
         String::new()
     } else {
         format!(
-            " seam pose {:.2} vel {:.2}",
+            " seam pose {:.3} vel {:.3}",
             r.seams.iter().map(|s| s.0).fold(0.0, f64::max),
             r.seams.iter().map(|s| s.1).fold(0.0, f64::max)
         )
