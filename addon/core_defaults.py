@@ -18,6 +18,7 @@ FALLBACK = {
     "window": 60,
     "length": "source",
     "match_cost": "pace",
+    "continue_with": "loop",
     "min_speed": 0.67,
     "max_speed": 1.5,
     "extend_beats": False,

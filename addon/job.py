@@ -82,6 +82,8 @@ class Settings:
         self.match_cost = kw.pop("match_cost", DEFAULTS["match_cost"])
         self.min_speed = kw.pop("min_speed", DEFAULTS["min_speed"])
         self.max_speed = kw.pop("max_speed", DEFAULTS["max_speed"])
+        #: "loop" (loop a cyclic target, hold a non-cyclic one) or "dynamics" (the GPDM's).
+        self.continue_with = kw.pop("continue_with", DEFAULTS.get("continue_with", "loop"))
         self.output_name = kw.pop("output_name", "")
         #: "beats" (beats and hits), "hits" or "none".
         self.markers = kw.pop("markers", "beats")
@@ -135,6 +137,7 @@ class Settings:
             match_cost=p.match_cost.lower(),
             min_speed=p.min_speed,
             max_speed=p.max_speed,
+            continue_with=p.continue_with.lower(),
             output_name=p.output_name,
             markers=p.markers.lower(),
             keys=p.keys.lower(),
@@ -432,6 +435,7 @@ class TransferJob:
                 match_cost=s.match_cost,
                 min_speed=s.min_speed,
                 max_speed=s.max_speed,
+                continue_with=s.continue_with,
             ),
         )
         while self._call.running:

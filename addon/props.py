@@ -120,6 +120,22 @@ PACES = _items(
     },
 )
 
+CONTINUATIONS = _items(
+    "continue_with",
+    {
+        "loop": (
+            "Loop",
+            "A cyclic target is looped at a matched loop point (root motion carried on), "
+            "a non-cyclic one holds its last pose",
+        ),
+        "dynamics": (
+            "Model Dynamics",
+            "The target's GPDM runs on from its last frame: no repeated clip, but the "
+            "poses drift from the target's (slower: one model is learned)",
+        ),
+    },
+)
+
 MARKERS = [
     ("BEATS", "Beats and Hits", "Mark every beat (b1, b2...) and the beats hit (h1, h2...)"),
     ("HITS", "Hits", "Mark only the beats a key moment lands on (h1, h2...)"),
@@ -241,6 +257,12 @@ def run_options():
         ),
         "length_frames": IntProperty(
             name="Frames", default=250, min=1, description="Length of the new action in frames"
+        ),
+        "continue_with": EnumProperty(
+            name="Continue With",
+            items=CONTINUATIONS,
+            default=DEFAULTS.get("continue_with", "loop").upper(),
+            description="How a target shorter than the new action goes on past its end",
         ),
         "match_cost": EnumProperty(
             name="Pace",

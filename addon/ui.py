@@ -59,6 +59,8 @@ def draw_settings(layout, p):
     layout.prop(p, "length")
     if p.length == "FRAMES":
         layout.prop(p, "length_frames")
+    if p.length != "TARGET":
+        layout.prop(p, "continue_with")
     layout.prop(p, "match_cost")
     if p.match_cost == "PACE":
         col = layout.column(align=True, heading="Speed")

@@ -98,6 +98,12 @@ def parse_args(argv):
     )
     p.add_argument("--min-speed", type=float, help="slowest playback speed (default 0.67)")
     p.add_argument("--max-speed", type=float, help="fastest playback speed (default 1.5)")
+    p.add_argument(
+        "--continue-with",
+        choices=["loop", "dynamics"],
+        help="how a short target goes on past its end: loop (default: a cyclic one looped, "
+        "a non-cyclic one's last pose held) or dynamics (its GPDM's mean dynamics)",
+    )
     p.add_argument("--tempo-range", metavar="MIN:MAX", help="tempo range of the source in BPM")
     p.add_argument(
         "--extend-beats", action="store_true", help="extend the beats by the period when short"
@@ -276,6 +282,7 @@ def core_options(args):
         "match_cost": args.match_cost,
         "min_speed": args.min_speed,
         "max_speed": args.max_speed,
+        "continue_with": args.continue_with,
     }
     return {k: v for k, v in given.items() if v is not None}
 

@@ -95,6 +95,22 @@ def test_batch_length_and_pace(tmp_path):
     assert not (tmp_path / "bad.blend").exists()
 
 
+def test_batch_continue_with_dynamics(tmp_path):
+    """--continue-with dynamics reaches the core: the 6 s walk goes on by its GPDM's
+    dynamics (one join, reported), not a loop."""
+    nat = native_or_skip()
+    walker = tmp_path / "walker.bvh"
+    nat.sample("walker", str(walker), seconds=6.0)
+    out, rep = tmp_path / "r.blend", tmp_path / "r.json"
+    args = ["--bpm", "100", "--target-bvh", walker, "--length", "300"]
+    res = batch(*args, "--continue-with", "dynamics", "--out", out, "--report", rep)
+    assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
+    report = json.loads(rep.read_text())
+    assert report["output_frames"] == 300
+    assert report["continuation"]["kind"] == "dynamics"
+    assert len(report["continuation"]["joins"]) == 1
+
+
 def test_batch_on_objects_of_a_blend(tmp_path):
     """The `blender -b scene.blend --python ... -- --source OBJ --target OBJ:ACTION` form,
     with the bpy module (`--blend` opens the scene first)."""

@@ -99,3 +99,40 @@ def test_pace_keeps_the_speed_in_range(addon, files):
     print(f"\npace 0.8-1.25: {100 * inside:.1f} % of frames inside")
     assert inside >= 0.95
     assert nat.defaults()["match_cost"] == "pace"
+
+
+def test_model_dynamics_continue_the_walk_to_the_end_of_the_song(addon, files):
+    """Continue With: Model Dynamics: the walker (8 s) goes on past its end by its GPDM's
+    mean dynamics, one join at its end, and still moves there (not a held pose)."""
+    nat = native_or_skip()
+    assert nat.names()["continue_with"] == ["loop", "dynamics"]
+    assert nat.defaults()["continue_with"] == "loop"
+    tgt = _scene(files, "SOURCE", continue_with="DYNAMICS")
+    _, _, report, _ = transfer_checked(addon, tgt)
+    c = report["continuation"]
+    start, end = report["output_range"]
+    print(f"\ndynamics: {c['kind']}, energy {c['energy']:.2f}, joins {c['joins']}")
+    assert c["kind"] == "dynamics" and len(c["joins"]) == 1
+    assert c["energy"] > 0.3 and c["still_after"] is None
+    assert (end - start) / SCENE_FPS >= SONG_SECONDS - 2.0 / SCENE_FPS
+
+
+def test_an_unknown_continuation_is_refused_by_name(addon, files):
+    nat = native_or_skip()
+    tgt = _scene(files, "SOURCE")
+    obj_pos = np.zeros((40, 2, 3))
+    obj_pos[..., 1] = np.linspace(0.0, 1.0, 40)[:, None]
+    with pytest.raises(nat.OnbeatError, match="continue_with"):
+        nat.transfer(
+            None,
+            obj_pos,
+            np.tile([1.0, 0.0, 0.0, 0.0], (40, 2, 1)),
+            np.zeros((40, 2, 3)),
+            target_fps=30.0,
+            joint_names=["root", "leg"],
+            parents=[-1, 0],
+            offsets=np.zeros((2, 3)),
+            source_bpm=120.0,
+            continue_with="spiral",
+        )
+    assert tgt.animation_data.action is not None

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    parse_named, BeatEdit, BpmGrid, DanceMusic, Features, Interpolation, Length, MatchCost, Method,
+    parse_named, BeatEdit, BpmGrid, ContinueWith, DanceMusic, Features, Interpolation, Length, MatchCost, Method,
     Motion, MusicBeats, MusicParams, Preset, Rhythm, Source, SourceBeats, SourceRhythm,
     TransferOptions, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
@@ -37,6 +37,8 @@ pub struct Options {
     pub match_cost: Option<String>,
     pub min_speed: Option<f64>,
     pub max_speed: Option<f64>,
+    /// One of [`ContinueWith::NAMES`].
+    pub continue_with: Option<String>,
 }
 
 fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
@@ -79,6 +81,9 @@ fn to_options(o: &Options) -> Result<TransferOptions, onbeat::Error> {
     }
     if let Some(c) = &o.match_cost {
         b = b.match_cost(parse_named::<MatchCost>("match_cost", c)?);
+    }
+    if let Some(c) = &o.continue_with {
+        b = b.continue_with(parse_named::<ContinueWith>("continue_with", c)?);
     }
     if o.min_speed.is_some() || o.max_speed.is_some() {
         b = b.speed_range(

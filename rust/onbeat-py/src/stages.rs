@@ -41,6 +41,7 @@ fn names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("source_kind", onbeat::SourceKind::NAMES.to_vec())?;
     d.set_item("length", Length::NAMES.to_vec())?;
     d.set_item("match_cost", MatchCost::NAMES.to_vec())?;
+    d.set_item("continue_with", onbeat::ContinueWith::NAMES.to_vec())?;
     Ok(d)
 }
 
@@ -270,7 +271,10 @@ fn match_points(
 /// source, a short target continued; the default), "target" (until the target ends) or a
 /// number of seconds. `match_cost` "pace" (the default) keeps the playback speed within
 /// `min_speed`..`max_speed` (0.67..1.5) by skipping beats rather than rushing; "distance"
-/// is the paper's `(u - v)^2`. `method`, `interpolation` and `preset` take
+/// is the paper's `(u - v)^2`. `continue_with` "loop" (the default) loops a cyclic target
+/// past its end and holds a non-cyclic one's last pose; "dynamics" runs the target's
+/// GPDM's mean dynamics on from its last frame (no repeated clip, but it drifts off the
+/// target's poses; the report's `continuation` says how). `method`, `interpolation` and `preset` take
 /// the names of `names()`; every option left `None` takes onbeat's default (the CLI's).
 /// Returns the CLI's transfer report as a dict, key for key (`beats` are the beats matched
 /// against, extended with `extend_beats`; `target_times`, `seconds`, `weights`, `gpdm`,
@@ -290,7 +294,8 @@ fn match_points(
     method = None, interpolation = None, preset = None, weights = None, window = None,
     fps = None,
     output_fps = None, tempo_range = None, extend_beats = None, seed = None,
-    length = None, match_cost = None, min_speed = None, max_speed = None, progress = None
+    length = None, match_cost = None, min_speed = None, max_speed = None,
+    continue_with = None, progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn transfer<'py>(
@@ -334,6 +339,7 @@ fn transfer<'py>(
     match_cost: Option<String>,
     min_speed: Option<f64>,
     max_speed: Option<f64>,
+    continue_with: Option<String>,
     progress: Option<Bound<'py, PyProgress>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = length_arg(length.as_ref())?;
@@ -396,6 +402,7 @@ fn transfer<'py>(
         match_cost,
         min_speed,
         max_speed,
+        continue_with,
     };
     let progress = progress.map(|p| p.get().0.clone());
     let (report, out) = py

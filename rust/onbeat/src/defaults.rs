@@ -28,6 +28,8 @@ pub struct Defaults {
     pub tempo_range: (f64, f64),
     pub length: String,
     pub match_cost: String,
+    /// How a short target goes on (`loop` or `dynamics`).
+    pub continue_with: String,
     pub min_speed: f64,
     pub max_speed: f64,
     pub extend_beats: bool,
@@ -52,6 +54,7 @@ pub fn defaults() -> Defaults {
         tempo_range: (DEFAULT_MIN_BPM, DEFAULT_MAX_BPM),
         length: o.length().to_string(),
         match_cost: o.match_cost().name().to_string(),
+        continue_with: o.continue_with().name().to_string(),
         min_speed: o.min_speed(),
         max_speed: o.max_speed(),
         extend_beats: o.extend_beats(),
@@ -74,6 +77,7 @@ mod tests {
         assert_eq!((d.min_speed, d.max_speed), (o.min_speed(), o.max_speed()));
         assert_eq!(d.length, "source");
         assert_eq!(d.match_cost, "pace");
+        assert_eq!(d.continue_with, "loop");
         // Every name is one the parsers accept.
         assert!(d.method.parse::<crate::Method>().is_ok());
         assert!(d.preset.parse::<Preset>().is_ok());
