@@ -5,9 +5,9 @@ use std::path::Path;
 
 use onbeat::sample::{make_sample, Sample};
 use onbeat::{
-    parse_named, BeatEdit, BpmGrid, ContinueWith, DanceMusic, Features, Interpolation, Length, MatchCost, Method,
-    Motion, MusicBeats, MusicParams, Preset, Rhythm, Source, SourceBeats, SourceRhythm,
-    TransferOptions, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    parse_named, BeatEdit, BpmGrid, ContinueWith, DanceMusic, Features, Interpolation, Length,
+    MatchCost, Method, Motion, MusicBeats, MusicParams, Preset, Rhythm, Source, SourceBeats,
+    SourceRhythm, TransferOptions, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 use onbeat_motion::ValidPositions;
 

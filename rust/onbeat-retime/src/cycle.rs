@@ -14,10 +14,9 @@
 //! first [`CycleParams::blend_seconds`] `W` of each copy with cubic Hermite weights
 //! ([`join_blend`]): the copy leaves the join with the previous copy's pose and velocity,
 //! and is the clip itself after `W` frames. The cost is a pose up to about `0.15 W` frames
-//! of the velocity mismatch off the clip's inside the blend (`pace_sweep warp`, CMU
-//! 02_01 onto the salsa 60_10: nearest-pose p95 0.55 -> 1.09 % of body height, velocity
-//! jump at the join 1.06 -> 0.87x the clip's largest; over the 9 pairs the largest jump
-//! 1.06 -> 0.88x, the median pose p95 0.56 -> 0.75 %).
+//! of the velocity mismatch off the clip's inside the blend (`pace_sweep warp` over its
+//! 9 pairs: the largest velocity jump at a join 1.06 -> 1.00x the clip's largest, the
+//! median nearest-pose p95 0.56 -> 0.74 % of body height).
 //!
 //! Whether a motion is cyclic: the best loop's mismatch (pose distance plus velocity
 //! distance, RMS over joints) in units of the clip's median change over 1/30 s. The
@@ -261,45 +260,58 @@ pub fn continue_motion(
         .collect();
     let window =
         ((params.blend_seconds * motion.fps).round() as usize).clamp(1, ((b - a) / 2).max(1));
-    // The velocities' mismatch, per frame: frame b's velocity into it against frame a's
-    // out of it. One frame at the clip's own rate, as the join steps (a 1/30 s step at
-    // 120 fps left a part of the mismatch: velocity jump 1.00 against 0.82 on CMU 35_18
-    // looped onto the salsa 61_10).
-    let pose_bd = &motion.poses[b - 1];
-    let pose_ad = &motion.poses[a + 1];
+    // The velocities' mismatch, per frame: frame b's velocity against frame a's, each the
+    // same difference, central over +-1/30 s where the clip has the frames (else one-sided,
+    // on the same side of both). One-frame differences at 120 fps are mostly mocap
+    // jitter, which the blend then spreads over the window (examples/gpdm_noise.rs, 1 deg
+    // of jitter: pose p95 7.8 % of body height; central: 2.1 %, a linear ramp without
+    // the velocity term 1.7 %). A forward difference at a against a backward one at b
+    // would count the clip's own acceleration at the loop point as a mismatch (on the
+    // procedural walker, a perfect cycle, it raised the join's velocity change from 1.00
+    // to 1.27x).
+    let d = ((motion.fps / REFERENCE_FPS).round() as usize).clamp(1, b - a);
+    let (a0, a1, b0, b1, span) = if a >= d && b + d < n {
+        (a - d, a + d, b - d, b + d, 2 * d)
+    } else if a >= d {
+        (a - d, a, b - d, b, d)
+    } else if b + d < n {
+        (a, a + d, b, b + d, d)
+    } else {
+        (a, a + d, b - d, b, d)
+    };
+    let per = 1.0 / span as f64;
+    let [pa0, pa1, pb0, pb1] = [a0, a1, b0, b1].map(|f| &motion.poses[f]);
     let rot_vel: Vec<Vector3<f64>> = (0..joints)
         .map(|j| {
-            let into_b = (pose_b.rotations[j] * pose_bd.rotations[j].inverse()).scaled_axis();
-            let out_of_a = (pose_ad.rotations[j] * pose_a.rotations[j].inverse()).scaled_axis();
-            into_b - out_of_a
+            let at_b = (pb1.rotations[j] * pb0.rotations[j].inverse()).scaled_axis();
+            let at_a = (pa1.rotations[j] * pa0.rotations[j].inverse()).scaled_axis();
+            (at_b - at_a) * per
         })
         .collect();
     let trans_vel: Vec<Vector3<f64>> = (0..joints)
         .map(|j| {
-            let into_b = pose_b.translations[j] - pose_bd.translations[j];
-            let out_of_a = pose_ad.translations[j] - pose_a.translations[j];
-            into_b - out_of_a
+            let at_b = pb1.translations[j] - pb0.translations[j];
+            let at_a = pa1.translations[j] - pa0.translations[j];
+            (at_b - at_a) * per
         })
         .collect();
-    let (yaw_bd, tilt_bd) = heading.split(&pose_bd.rotations[0]);
-    let (yaw_ad, tilt_ad) = heading.split(&pose_ad.rotations[0]);
+    let [(ya0, ta0), (ya1, ta1), (yb0, tb0), (yb1, tb1)] =
+        [pa0, pa1, pb0, pb1].map(|p| heading.split(&p.rotations[0]));
     let tilt_vel =
-        (tilt_b * tilt_bd.inverse()).scaled_axis() - (tilt_ad * tilt_a.inverse()).scaled_axis();
-    let yaw_vel = wrap_angle(yaw_b - yaw_bd) - wrap_angle(yaw_ad - yaw_a);
-    let height_vel = (heading.height(&pose_b.translations[0])
-        - heading.height(&pose_bd.translations[0]))
-        - (heading.height(&pose_ad.translations[0]) - heading.height(&pose_a.translations[0]));
+        ((tb1 * tb0.inverse()).scaled_axis() - (ta1 * ta0.inverse()).scaled_axis()) * per;
+    let yaw_vel = (wrap_angle(yb1 - yb0) - wrap_angle(ya1 - ya0)) * per;
+    let height = |p: &onbeat_motion::Pose| heading.height(&p.translations[0]);
+    let height_vel = ((height(pb1) - height(pb0)) - (height(pa1) - height(pa0))) * per;
     // Horizontal velocity in copy coordinates (before the copy's turn): frame b's, turned
     // back by one cycle's heading change, against frame a's.
     let rotate = |angle: f64, v: Vector2<f64>| {
         let (s, c) = angle.sin_cos();
         Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
     };
-    let horizontal_vel = rotate(
-        -turn,
-        heading.horizontal(&pose_b.translations[0]) - heading.horizontal(&pose_bd.translations[0]),
-    ) - (heading.horizontal(&pose_ad.translations[0])
-        - heading.horizontal(&pose_a.translations[0]));
+    let horizontal = |p: &onbeat_motion::Pose| heading.horizontal(&p.translations[0]);
+    let horizontal_vel = (rotate(-turn, horizontal(pb1) - horizontal(pb0))
+        - (horizontal(pa1) - horizontal(pa0)))
+        * per;
 
     let mut out = motion.clone();
     out.poses.truncate(b + 1);
@@ -355,7 +367,7 @@ pub fn continue_motion(
 /// continuous basis' unit slope), so the copy leaves the join with the previous copy's
 /// pose *and* velocity and meets the clip itself without a kink. A linear ramp left a
 /// velocity step of the pose offset over the window at the join (CMU 02_01 looped onto
-/// the salsas: velocity change 1.06x the clip's largest, 0.87x with these). Quintic and
+/// the salsas: velocity change 1.06x the clip's largest, 1.00x with these). Quintic and
 /// quartic bases (no curvature at the join either) were tried: their first step after
 /// the join is not exactly the previous copy's, and on a 30 fps loop of 8 blend frames
 /// they left a larger velocity change on the frame after the join than these.
