@@ -16,7 +16,7 @@ pub mod cmu;
 pub mod dances;
 pub mod measures;
 
-pub use measures::{acceleration, segment_speed, two_joint_line};
+pub use measures::{acceleration, accelerations, body_height, segment_speed, two_joint_line};
 
 use std::path::PathBuf;
 

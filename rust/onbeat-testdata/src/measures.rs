@@ -35,6 +35,27 @@ pub fn acceleration(p: &JointPositions, i: usize) -> f64 {
         .sum()
 }
 
+/// [`acceleration`] at every frame of `p` that has a frame on each side.
+pub fn accelerations(p: &JointPositions) -> Vec<f64> {
+    (1..p.frames().saturating_sub(1))
+        .map(|i| acceleration(p, i))
+        .collect()
+}
+
+/// Largest extent of the joints along up over the clip (the body height the examples
+/// scale pose errors by).
+pub fn body_height(p: &JointPositions) -> f64 {
+    let up = p.up.index();
+    (0..p.frames())
+        .map(|i| {
+            let f = p.frame(i);
+            let hi = f.iter().map(|v| v[up]).fold(f64::NEG_INFINITY, f64::max);
+            let lo = f.iter().map(|v| v[up]).fold(f64::INFINITY, f64::min);
+            hi - lo
+        })
+        .fold(0.0, f64::max)
+}
+
 /// Playback speed (target frames per output frame) of the segment that ends at matched
 /// pair `k` of `matches` (`(target frame, output frame)`, both increasing); 1 before the
 /// first pair and after the last.

@@ -30,6 +30,7 @@ use onbeat::{
     transfer_motions, JointPositions, Length, Method, Motion, TransferOptions, ValidMotion,
 };
 use onbeat_retime::Heading;
+use onbeat_testdata::{accelerations, body_height};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -73,25 +74,6 @@ fn pose_positions(m: &Motion) -> Result<JointPositions, String> {
 
 fn at_rate(m: &Motion) -> Result<JointPositions, String> {
     pose_positions(&m.resample(FPS).map_err(|e| e.to_string())?)
-}
-
-/// Largest extent of the joints along up over the clip.
-fn body_height(p: &JointPositions) -> f64 {
-    let up = p.up.index();
-    (0..p.frames())
-        .map(|i| {
-            let f = p.frame(i);
-            let hi = f.iter().map(|v| v[up]).fold(f64::NEG_INFINITY, f64::max);
-            let lo = f.iter().map(|v| v[up]).fold(f64::INFINITY, f64::min);
-            hi - lo
-        })
-        .fold(0.0, f64::max)
-}
-
-fn accelerations(rel: &JointPositions) -> Vec<f64> {
-    (1..rel.frames().saturating_sub(1))
-        .map(|i| onbeat_testdata::acceleration(rel, i))
-        .collect()
 }
 
 /// Per frame of `out`, the RMS joint distance to the nearest frame of `target`.

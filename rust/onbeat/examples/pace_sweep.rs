@@ -32,6 +32,7 @@ use onbeat::{
     MatchCost, Method, Motion, Transfer, TransferOptions,
 };
 use onbeat_retime::Heading;
+use onbeat_testdata::{accelerations, body_height};
 
 const SOURCES: [&str; 2] = ["60_10_scaled.bvh", "61_10_scaled.bvh"];
 const TARGETS: [&str; 4] = ["02_01.amc", "131_01.bvh", "35_18.amc", "002_01.bvh"];
@@ -88,24 +89,6 @@ fn foot_slide(m: &Motion, height: f64) -> Result<f64, String> {
     } else {
         distance / steps as f64 * FPS / height
     })
-}
-
-fn body_height(p: &JointPositions) -> f64 {
-    let up = p.up.index();
-    (0..p.frames())
-        .map(|i| {
-            let f = p.frame(i);
-            let hi = f.iter().map(|v| v[up]).fold(f64::NEG_INFINITY, f64::max);
-            let lo = f.iter().map(|v| v[up]).fold(f64::INFINITY, f64::min);
-            hi - lo
-        })
-        .fold(0.0, f64::max)
-}
-
-fn accelerations(rel: &JointPositions) -> Vec<f64> {
-    (1..rel.frames().saturating_sub(1))
-        .map(|i| onbeat_testdata::acceleration(rel, i))
-        .collect()
 }
 
 fn rms(a: &[Vector3<f64>], b: &[Vector3<f64>]) -> f64 {
