@@ -83,7 +83,7 @@ class Settings:
         self.min_speed = kw.pop("min_speed", DEFAULTS["min_speed"])
         self.max_speed = kw.pop("max_speed", DEFAULTS["max_speed"])
         #: "loop" (loop a cyclic target, hold a non-cyclic one) or "dynamics" (the GPDM's).
-        self.continue_with = kw.pop("continue_with", DEFAULTS.get("continue_with", "loop"))
+        self.continue_with = kw.pop("continue_with", DEFAULTS["continue_with"])
         self.output_name = kw.pop("output_name", "")
         #: "beats" (beats and hits), "hits" or "none".
         self.markers = kw.pop("markers", "beats")

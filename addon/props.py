@@ -261,7 +261,7 @@ def run_options():
         "continue_with": EnumProperty(
             name="Continue With",
             items=CONTINUATIONS,
-            default=DEFAULTS.get("continue_with", "loop").upper(),
+            default=DEFAULTS["continue_with"].upper(),
             description="How a target shorter than the new action goes on past its end",
         ),
         "match_cost": EnumProperty(

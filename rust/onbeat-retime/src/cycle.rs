@@ -23,7 +23,7 @@
 //! threshold was set on the development set (`examples/pace_sweep.rs` prints each
 //! target's figure).
 
-use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 
 use onbeat_motion::{JointPositions, Motion};
 
@@ -304,12 +304,8 @@ pub fn continue_motion(
     let height_vel = ((height(pb1) - height(pb0)) - (height(pa1) - height(pa0))) * per;
     // Horizontal velocity in copy coordinates (before the copy's turn): frame b's, turned
     // back by one cycle's heading change, against frame a's.
-    let rotate = |angle: f64, v: Vector2<f64>| {
-        let (s, c) = angle.sin_cos();
-        Vector2::new(c * v.x - s * v.y, s * v.x + c * v.y)
-    };
     let horizontal = |p: &onbeat_motion::Pose| heading.horizontal(&p.translations[0]);
-    let horizontal_vel = (rotate(-turn, horizontal(pb1) - horizontal(pb0))
+    let horizontal_vel = (heading.to_local(turn, &(horizontal(pb1) - horizontal(pb0)))
         - (horizontal(pa1) - horizontal(pa0)))
         * per;
 
@@ -341,7 +337,7 @@ pub fn continue_motion(
                 * tilt;
             pose.rotations[0] = heading.rotation(yaw + turned + yaw_vel * v) * tilt;
             let h = heading.horizontal(&src.translations[0]) - h_a + horizontal_vel * v;
-            let h = base + rotate(turned, h);
+            let h = base + heading.to_world(turned, &h);
             let height = heading.height(&src.translations[0]) + height_offset * w + height_vel * v;
             pose.translations[0] = heading.compose(&h, height);
             out.poses.push(pose);
