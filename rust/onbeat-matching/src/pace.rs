@@ -26,7 +26,15 @@
 //!   `min_speed` must stay possible when no beat comes early enough;
 //! - with an output end `E` (the output must cover the source), trailing feature points
 //!   may be left unmatched (they fall after the music), each one that would still show
-//!   before `E` at the target's own speed costing `drop_weight`.
+//!   before `E` at the target's own speed costing `drop_weight`;
+//! - an interior feature point may be left unmatched too, at `skip_weight` each and at
+//!   most `max_skip` in a row: the time map then passes it at the pace of its segment.
+//!   Points are not all equally firm: CMU 131_01 has one 12 frames after its neighbour
+//!   among steps of 18-25, which no beat interval of a 90 BPM source can take inside the
+//!   speed bounds. Without the skip the matching had to stop there and leave the rest of
+//!   the walk unmatched (8 of 46 points matched, a 0.16x lead-in to push the matched
+//!   stretch as late as possible). Its weight equals a dropped point's: a step that shows
+//!   off its beat, whether inside or after the matched stretch.
 //!
 //! Speeds outside `[min_speed, max_speed]` are not allowed. When no assignment keeps every
 //! segment inside, the bounds are widened by a factor of 1.25 at a time until one does,
@@ -55,14 +63,19 @@ pub struct PaceParams {
     /// Cost of each trailing feature point left unmatched that would show before the
     /// output end.
     pub drop_weight: f64,
+    /// Cost of each interior feature point left unmatched.
+    pub skip_weight: f64,
+    /// Most interior points left unmatched in a row (0: every point up to the last
+    /// matched one is matched, as before skipping existed).
+    pub max_skip: usize,
     /// The output's last frame (on the beats' axis): when set, trailing points may go
-    /// unmatched; when `None` every point is matched.
+    /// unmatched; when `None` the last point is matched.
     pub output_end: Option<usize>,
 }
 
 impl Default for PaceParams {
-    /// Speeds in `[0.67, 1.5]`, unit weights, a dropped point costs 10, all points
-    /// matched.
+    /// Speeds in `[0.67, 1.5]`, unit weights, a dropped or skipped point costs 10, at
+    /// most 2 skipped in a row, the last point matched.
     fn default() -> Self {
         Self {
             min_speed: 0.67,
@@ -70,6 +83,8 @@ impl Default for PaceParams {
             speed_weight: 1.0,
             change_weight: 1.0,
             drop_weight: 10.0,
+            skip_weight: 10.0,
+            max_skip: 2,
             output_end: None,
         }
     }
@@ -98,6 +113,7 @@ impl PaceParams {
             ("speed", self.speed_weight),
             ("change", self.change_weight),
             ("drop", self.drop_weight),
+            ("skip", self.skip_weight),
         ] {
             if !(w.is_finite() && w >= 0.0) {
                 return Err(MatchError::BadWeight { name, value: w });
@@ -121,8 +137,8 @@ impl std::ops::Deref for ValidPaceParams {
 /// The result of [`match_points_paced`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Paced {
-    /// `(feature point, beat)` pairs, in order; a prefix of the points when trailing ones
-    /// were left unmatched.
+    /// `(feature point, beat)` pairs, in order, the first point always among them; the
+    /// points left out are trailing ones (after the music) or skipped interior ones.
     pub pairs: Vec<(usize, usize)>,
     /// The total cost of the assignment.
     pub cost: f64,
@@ -183,28 +199,38 @@ fn drop_cost(p: &PaceParams, points: &[usize], j: usize, u: usize) -> f64 {
     }
 }
 
-/// The total cost [`match_points_paced`] minimises, for a given assignment (a prefix of
-/// `points` paired with increasing beats). Speeds outside the bounds cost infinity.
+/// The total cost [`match_points_paced`] minimises, for a given assignment (a
+/// subsequence of `points` starting with the first, paired with increasing beats).
+/// Speeds outside the bounds, more than `max_skip` points skipped in a row or a pair
+/// whose point is not in `points` cost infinity.
 pub fn paced_cost(pairs: &[(usize, usize)], points: &[usize], p: &PaceParams) -> f64 {
-    if pairs.is_empty() {
+    let index: Option<Vec<usize>> = pairs
+        .iter()
+        .map(|&(v, _)| points.binary_search(&v).ok())
+        .collect();
+    let Some(index) = index else {
+        return f64::INFINITY;
+    };
+    if index.first() != Some(&0) {
         return f64::INFINITY;
     }
     let spacing = spacing(points);
     let mut cost = first_cost(p, pairs[0].1, pairs[0].0, spacing);
     let mut prev = Some(lead_in_speed(pairs[0].1, pairs[0].0));
-    for w in pairs.windows(2) {
+    for (w, i) in pairs.windows(2).zip(index.windows(2)) {
         let s = (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64;
-        if !(p.min_speed - 1e-12..=p.max_speed + 1e-12).contains(&s) {
+        let skipped = i[1] - i[0] - 1;
+        if !(p.min_speed - 1e-12..=p.max_speed + 1e-12).contains(&s) || skipped > p.max_skip {
             return f64::INFINITY;
         }
-        cost += speed_cost(p, s);
+        cost += speed_cost(p, s) + p.skip_weight * skipped as f64;
         if let Some(a) = prev {
             cost += change_cost(p, a, s);
         }
         prev = Some(s);
     }
     let last = pairs[pairs.len() - 1];
-    cost + drop_cost(p, points, pairs.len(), last.1)
+    cost + drop_cost(p, points, index[index.len() - 1] + 1, last.1)
 }
 
 /// Mean spacing of the feature points (1 frame for a single point).
@@ -216,15 +242,18 @@ fn spacing(points: &[usize]) -> f64 {
     }
 }
 
-/// One cell of the table: point `j` on beat `b`, the previous point on beat `a`.
+/// One cell of the table: point `j` on beat `b`, the previous matched point `i` on beat
+/// `a`.
 #[derive(Debug, Clone, Copy)]
 struct Cell {
-    /// Beat index of the previous point (`usize::MAX` for the first point).
+    /// Index of the previous matched point (`usize::MAX` for the first point).
+    i: usize,
+    /// Beat index of the previous matched point (`usize::MAX` for the first point).
     a: usize,
     /// Speed of the segment ending here (the lead-in's for the first point).
     speed: f64,
     cost: f64,
-    /// Index of the predecessor in the previous point's cell list of beat `a`.
+    /// Index of the predecessor in the cell list of point `i` on beat `a`.
     back: usize,
 }
 
@@ -284,6 +313,7 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
         (0..m)
             .map(|b| {
                 vec![Cell {
+                    i: usize::MAX,
                     a: usize::MAX,
                     speed: lead_in_speed(beats[b], points[0]),
                     cost: first_cost(p, beats[b], points[0], spacing),
@@ -293,50 +323,54 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
             .collect(),
     );
     for j in 1..n {
-        let dv = (points[j] - points[j - 1]) as f64;
         let mut row: Vec<Vec<Cell>> = vec![Vec::new(); m];
-        for (b, slot) in row.iter_mut().enumerate() {
-            // Beats a < b with min <= dv / (u_b - u_a) <= max, i.e.
-            // u_b - dv / min <= u_a <= u_b - dv / max.
-            let ub = beats[b] as f64;
-            let lo = ub - dv / p.min_speed - 1e-9;
-            let hi = ub - dv / p.max_speed + 1e-9;
-            let start = beats[..b].partition_point(|&u| (u as f64) < lo);
-            let end = beats[..b].partition_point(|&u| (u as f64) <= hi);
-            for a in start..end {
-                let prev = &cells[j - 1][a];
-                if prev.is_empty() {
-                    continue;
-                }
-                let s = dv / (beats[b] - beats[a]) as f64;
-                let own = speed_cost(p, s);
-                let best = prev
-                    .iter()
-                    .enumerate()
-                    .map(|(k, c)| (k, c.cost + own + change_cost(p, c.speed, s)))
-                    .min_by(|x, y| x.1.total_cmp(&y.1));
-                if let Some((k, cost)) = best {
-                    slot.push(Cell {
-                        a,
-                        speed: s,
-                        cost,
-                        back: k,
-                    });
+        // The previous matched point: j - 1, or an earlier one with the points between
+        // skipped (never point 0: the first point is always matched).
+        let first = j.saturating_sub(p.max_skip + 1);
+        for i in first..j {
+            let skipped = (j - i - 1) as f64 * p.skip_weight;
+            let dv = (points[j] - points[i]) as f64;
+            for (b, slot) in row.iter_mut().enumerate() {
+                // Beats a < b with min <= dv / (u_b - u_a) <= max, i.e.
+                // u_b - dv / min <= u_a <= u_b - dv / max.
+                let ub = beats[b] as f64;
+                let lo = ub - dv / p.min_speed - 1e-9;
+                let hi = ub - dv / p.max_speed + 1e-9;
+                let start = beats[..b].partition_point(|&u| (u as f64) < lo);
+                let end = beats[..b].partition_point(|&u| (u as f64) <= hi);
+                for a in start..end {
+                    let prev = &cells[i][a];
+                    let s = dv / (beats[b] - beats[a]) as f64;
+                    let own = speed_cost(p, s) + skipped;
+                    let best = prev
+                        .iter()
+                        .enumerate()
+                        .map(|(k, c)| (k, c.cost + own + change_cost(p, c.speed, s)))
+                        .min_by(|x, y| x.1.total_cmp(&y.1));
+                    if let Some((k, cost)) = best {
+                        slot.push(Cell {
+                            i,
+                            a,
+                            speed: s,
+                            cost,
+                            back: k,
+                        });
+                    }
                 }
             }
         }
         cells.push(row);
     }
-    // The end: point j - 1 (all of them, or any prefix when an output end is set) on beat
-    // b, plus the cost of the points left out.
+    // The end: point j (the last one, or any when an output end is set) on beat b, plus
+    // the cost of the points after it left out.
     let mut best: Option<(usize, usize, usize, f64)> = None;
-    for j in 1..=n {
+    for j in 0..n {
         for b in 0..m {
-            let drop = drop_cost(p, points, j, beats[b]);
+            let drop = drop_cost(p, points, j + 1, beats[b]);
             if !drop.is_finite() {
                 continue;
             }
-            for (k, c) in cells[j - 1][b].iter().enumerate() {
+            for (k, c) in cells[j][b].iter().enumerate() {
                 let total = c.cost + drop;
                 if best.is_none_or(|x| total < x.3) {
                     best = Some((j, b, k, total));
@@ -344,13 +378,15 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
             }
         }
     }
-    let (count, mut b, mut k, cost) = best?;
-    let mut pairs = Vec::with_capacity(count);
-    for j in (0..count).rev() {
+    let (mut j, mut b, mut k, cost) = best?;
+    let mut pairs = Vec::new();
+    loop {
         pairs.push((points[j], beats[b]));
         let c = cells[j][b][k];
-        b = c.a;
-        k = c.back;
+        if c.i == usize::MAX {
+            break;
+        }
+        (j, b, k) = (c.i, c.a, c.back);
     }
     pairs.reverse();
     Some((pairs, cost))
@@ -408,6 +444,34 @@ mod tests {
         assert!(
             match_points_paced(&beats, &points, &PaceParams::default().check().unwrap()).is_err(),
             "all points must be matched without an output end"
+        );
+    }
+
+    #[test]
+    fn a_point_no_beat_interval_can_take_is_skipped_not_the_rest_of_the_walk() {
+        // Steps every 20 frames with one extra point 8 frames after the fourth step, beats
+        // every 20 frames: the 8-frame segment would need 0.4x. Skipped, the walk goes on
+        // being matched to the end of the output; without skipping the matching stops
+        // at that point and drops every step after it.
+        let beats: Vec<usize> = (0..12).map(|k| 20 * k).collect();
+        let mut points: Vec<usize> = (0..10).map(|k| 20 * k).collect();
+        points.insert(4, 68);
+        let p = PaceParams {
+            output_end: Some(220),
+            ..PaceParams::default()
+        };
+        let paced = match_points_paced(&beats, &points, &p.check().unwrap()).unwrap();
+        assert!(!paced.widened);
+        assert_eq!(paced.pairs.len(), 10, "{:?}", paced.pairs);
+        assert!(paced.pairs.iter().all(|&(v, u)| v == u && v != 68));
+        let strict = PaceParams { max_skip: 0, ..p };
+        let stopped = match_points_paced(&beats, &points, &strict.check().unwrap()).unwrap();
+        assert_eq!(stopped.pairs.last().unwrap().0, 60, "{:?}", stopped.pairs);
+        assert!(
+            stopped.cost > paced.cost + 10.0,
+            "{} vs {}",
+            stopped.cost,
+            paced.cost
         );
     }
 

@@ -145,39 +145,43 @@ fn large_inputs_run_in_the_band() {
     }
 }
 
-/// Least paced cost over every strictly increasing choice of beats for every prefix of the
-/// points the parameters allow (all of them without an output end).
+/// Least paced cost over every strictly increasing choice of beats for every
+/// subsequence of the points that starts with the first (`paced_cost` prices the skips
+/// and the trailing points left out, and refuses what the parameters do not allow).
 fn brute_force_paced(beats: &[usize], points: &[usize], p: &PaceParams) -> f64 {
     fn go(
         beats: &[usize],
         points: &[usize],
         p: &PaceParams,
-        from: usize,
+        (next_point, next_beat): (usize, usize),
         chosen: &mut Vec<(usize, usize)>,
         best: &mut f64,
     ) {
         if !chosen.is_empty() {
             *best = best.min(paced_cost(chosen, points, p));
         }
-        let j = chosen.len();
-        if j == points.len() {
-            return;
-        }
-        for i in from..beats.len() {
-            chosen.push((points[j], beats[i]));
-            go(beats, points, p, i + 1, chosen, best);
-            chosen.pop();
+        let candidates = if chosen.is_empty() {
+            0..1
+        } else {
+            next_point..points.len()
+        };
+        for j in candidates {
+            for i in next_beat..beats.len() {
+                chosen.push((points[j], beats[i]));
+                go(beats, points, p, (j + 1, i + 1), chosen, best);
+                chosen.pop();
+            }
         }
     }
     let mut best = f64::INFINITY;
-    go(beats, points, p, 0, &mut Vec::new(), &mut best);
+    go(beats, points, p, (0, 0), &mut Vec::new(), &mut best);
     best
 }
 
 #[test]
 fn paced_dp_equals_brute_force_on_random_cases() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    let (mut widened, mut partial) = (0, 0);
+    let (mut widened, mut partial, mut skipped) = (0, 0, 0);
     for case in 0..1500 {
         let m = rng.random_range(1..=8);
         let n = rng.random_range(1..=6);
@@ -188,6 +192,8 @@ fn paced_dp_equals_brute_force_on_random_cases() {
             min_speed: rng.random_range(0.3..1.0),
             max_speed: rng.random_range(1.0..3.0),
             change_weight: rng.random_range(0.0..2.0),
+            skip_weight: rng.random_range(0.0..12.0),
+            max_skip: rng.random_range(0..=2),
             output_end,
             ..PaceParams::default()
         };
@@ -195,16 +201,29 @@ fn paced_dp_equals_brute_force_on_random_cases() {
             assert!(output_end.is_none() && m < n, "case {case}");
             continue;
         };
-        // The result is a valid assignment of a prefix of the points.
-        for (k, &(v, u)) in paced.pairs.iter().enumerate() {
-            assert_eq!(v, points[k], "case {case}");
-            assert!(beats.contains(&u), "case {case}");
-        }
+        // The result is a valid assignment of a subsequence of the points that starts
+        // with the first, at most max_skip skipped in a row, the last one matched
+        // without an output end.
+        let index: Vec<usize> = paced
+            .pairs
+            .iter()
+            .map(|&(v, u)| {
+                assert!(beats.contains(&u), "case {case}");
+                points.binary_search(&v).expect("a feature point")
+            })
+            .collect();
+        assert_eq!(index[0], 0, "case {case}");
+        assert!(index
+            .windows(2)
+            .all(|w| w[1] > w[0] && w[1] - w[0] <= params.max_skip + 1));
         assert!(paced.pairs.windows(2).all(|w| w[1].1 > w[0].1));
         if output_end.is_none() {
-            assert_eq!(paced.pairs.len(), n, "case {case}");
-        } else if paced.pairs.len() < n {
+            assert_eq!(index[index.len() - 1], n - 1, "case {case}");
+        } else if index[index.len() - 1] < n - 1 {
             partial += 1;
+        }
+        if index.windows(2).any(|w| w[1] - w[0] > 1) {
+            skipped += 1;
         }
         // Optimal at the bounds it used, and those are the asked ones unless nothing fit.
         let used = PaceParams {
@@ -231,7 +250,7 @@ fn paced_dp_equals_brute_force_on_random_cases() {
         }
     }
     assert!(
-        widened > 10 && partial > 10,
-        "{widened} widened, {partial} partial"
+        widened > 10 && partial > 10 && skipped > 10,
+        "{widened} widened, {partial} partial, {skipped} with a skip"
     );
 }
