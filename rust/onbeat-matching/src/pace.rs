@@ -364,13 +364,13 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
     // The end: point j (the last one, or any when an output end is set) on beat b, plus
     // the cost of the points after it left out.
     let mut best: Option<(usize, usize, usize, f64)> = None;
-    for j in 0..n {
-        for b in 0..m {
+    for (j, row) in cells.iter().enumerate() {
+        for (b, list) in row.iter().enumerate() {
             let drop = drop_cost(p, points, j + 1, beats[b]);
             if !drop.is_finite() {
                 continue;
             }
-            for (k, c) in cells[j][b].iter().enumerate() {
+            for (k, c) in list.iter().enumerate() {
                 let total = c.cost + drop;
                 if best.is_none_or(|x| total < x.3) {
                     best = Some((j, b, k, total));
