@@ -12,6 +12,15 @@
 //!   than rushing onto the next one;
 //! - `change_weight * (ln s_k - ln s_{k-1})^2` between neighbouring segments (a steady
 //!   pace, not alternately fast and slow);
+//! - `bound_weight * r^4 / (1 - r^2)` per segment, `r = ln s / ln bound` on its side
+//!   (`max_speed` above 1, `min_speed` below), capped at 100 x the weight just inside the
+//!   bound: near 0 in the middle of the range (0.05 at 1.2x, 8 at 0.684x), it grows without a jump to
+//!   far more than a skipped point costs at the bound. Without it the cost went from
+//!   small to infinite at the bound, so a frame's rounding could tip the whole chain: on
+//!   40 CMU dance -> walk pairs the matching of a target at 120 fps and at 60 fps agreed
+//!   throughout on 27 (71.5 % of the matches shared), with it on 30 (81 %;
+//!   `examples/resample_stability.rs` in the onbeat crate). CMU 131_01 onto 60_10 had a
+//!   point matched at 0.684x at 60 fps that sat at 0.632x (outside) at 120;
 //! - `((u_0 - v_0) / L)^2` for the first pair, `L` the target's mean feature spacing (how
 //!   many steps the start is shifted: without it the cost would not care where the target
 //!   starts);
@@ -60,6 +69,8 @@ pub struct PaceParams {
     pub speed_weight: f64,
     /// Weight of the squared change of `ln s` between neighbouring segments.
     pub change_weight: f64,
+    /// Weight of the cost of a speed near a bound (module doc).
+    pub bound_weight: f64,
     /// Cost of each trailing feature point left unmatched that would show before the
     /// output end.
     pub drop_weight: f64,
@@ -82,6 +93,7 @@ impl Default for PaceParams {
             max_speed: 1.5,
             speed_weight: 1.0,
             change_weight: 1.0,
+            bound_weight: 1.0,
             drop_weight: 10.0,
             skip_weight: 10.0,
             max_skip: 2,
@@ -112,6 +124,7 @@ impl PaceParams {
         for (name, w) in [
             ("speed", self.speed_weight),
             ("change", self.change_weight),
+            ("bound", self.bound_weight),
             ("drop", self.drop_weight),
             ("skip", self.skip_weight),
         ] {
@@ -154,6 +167,28 @@ fn speed_cost(p: &PaceParams, s: f64) -> f64 {
     let l = s.ln();
     let rush = if s > 1.0 { 2.0 } else { 1.0 };
     p.speed_weight * rush * l * l
+}
+
+/// Cost of a segment's speed near the bounds (module doc): continuous up to the bound,
+/// where it reaches 100 x `bound_weight`.
+fn bound_cost(p: &PaceParams, s: f64) -> f64 {
+    let l = s.ln();
+    let bound = if l > 0.0 {
+        p.max_speed.ln()
+    } else {
+        p.min_speed.ln()
+    };
+    if l == 0.0 || bound == 0.0 {
+        return 0.0;
+    }
+    let r2 = (l / bound).powi(2).min(1.0);
+    p.bound_weight * r2 * r2 / (1.0 - r2).max(0.01)
+}
+
+/// Cost of one segment at speed `s` (inside the bounds): its speed and its nearness to
+/// a bound.
+fn segment_cost(p: &PaceParams, s: f64) -> f64 {
+    speed_cost(p, s) + bound_cost(p, s)
 }
 
 fn change_cost(p: &PaceParams, a: f64, b: f64) -> f64 {
@@ -223,7 +258,7 @@ pub fn paced_cost(pairs: &[(usize, usize)], points: &[usize], p: &PaceParams) ->
         if !(p.min_speed - 1e-12..=p.max_speed + 1e-12).contains(&s) || skipped > p.max_skip {
             return f64::INFINITY;
         }
-        cost += speed_cost(p, s) + p.skip_weight * skipped as f64;
+        cost += segment_cost(p, s) + p.skip_weight * skipped as f64;
         if let Some(a) = prev {
             cost += change_cost(p, a, s);
         }
@@ -341,7 +376,7 @@ fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usiz
                 for a in start..end {
                     let prev = &cells[i][a];
                     let s = dv / (beats[b] - beats[a]) as f64;
-                    let own = speed_cost(p, s) + skipped;
+                    let own = segment_cost(p, s) + skipped;
                     let best = prev
                         .iter()
                         .enumerate()
@@ -473,6 +508,32 @@ mod tests {
             stopped.cost,
             paced.cost
         );
+    }
+
+    #[test]
+    fn nearness_to_a_bound_costs_more_and_more_without_a_jump() {
+        let p = PaceParams::default();
+        assert_eq!(bound_cost(&p, 1.0), 0.0);
+        assert!(bound_cost(&p, 1.2) < 0.1, "{}", bound_cost(&p, 1.2));
+        for (inside, bound) in [(1.2, p.max_speed), (0.8, p.min_speed)] {
+            let n = 100_000;
+            let steps: Vec<f64> = (0..=n)
+                .map(|k| inside + (bound - inside) * k as f64 / n as f64)
+                .map(|s| bound_cost(&p, s))
+                .collect();
+            assert!(steps.windows(2).all(|w| w[1] >= w[0]));
+            // No jump between speeds 3e-6 apart, and far above a skipped point's cost
+            // at the bound.
+            let jump = steps.windows(2).map(|w| w[1] - w[0]).fold(0.0, f64::max);
+            assert!(jump < 1.0, "{jump}");
+            assert!(steps[n] >= 10.0 * p.skip_weight, "{}", steps[n]);
+            assert!(steps[n].is_finite());
+        }
+        let off = PaceParams {
+            bound_weight: 0.0,
+            ..p
+        };
+        assert_eq!(bound_cost(&off, 1.49), 0.0);
     }
 
     #[test]

@@ -192,6 +192,7 @@ fn paced_dp_equals_brute_force_on_random_cases() {
             min_speed: rng.random_range(0.3..1.0),
             max_speed: rng.random_range(1.0..3.0),
             change_weight: rng.random_range(0.0..2.0),
+            bound_weight: rng.random_range(0.0..2.0),
             skip_weight: rng.random_range(0.0..12.0),
             max_skip: rng.random_range(0..=2),
             output_end,

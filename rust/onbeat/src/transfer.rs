@@ -696,8 +696,9 @@ pub fn match_until(
 
 /// Every `k`th feature point, `k` the beat period over the points' median spacing
 /// (rounded; 1 when the points are not denser than the beats): the paced matching skips
-/// beats but never an interior point, so a target stepping twice per beat would
-/// otherwise have to play at half speed (below the bounds) or stop being matched.
+/// beats freely but an interior point only at a cost and at most two in a row, so a
+/// target stepping twice per beat would otherwise pay for every other point or play at
+/// half speed (below the bounds).
 fn thinned(points: &[usize], period: f64) -> Vec<usize> {
     let mut gaps: Vec<usize> = points.windows(2).map(|w| w[1] - w[0]).collect();
     if gaps.is_empty() || !(period.is_finite() && period > 0.0) {
