@@ -18,6 +18,19 @@ def scene_with(source="60_10_scaled.bvh", target="131_01.bvh"):
     return src, tgt
 
 
+def every_other_frame(bvh, out):
+    """Writes ``bvh`` with every second motion frame only (frame time doubled): the samples
+    the add-on reads of a 120 fps BVH imported, fps-scaled, into a 60 fps scene (its keys
+    land on half frames; the scene's whole frames are the file's even frames)."""
+    lines = bvh.read_text().splitlines()
+    at = next(k for k, line in enumerate(lines) if line.strip().upper() == "MOTION")
+    frame_time = float(lines[at + 2].split(":")[1])
+    frames = [line for line in lines[at + 3 :] if line.strip()][::2]
+    header = [f"Frames: {len(frames)}", f"Frame Time: {2 * frame_time:.7f}"]
+    out.write_text("\n".join(lines[: at + 1] + header + frames) + "\n")
+    return out
+
+
 def fcurve_snapshot(action, obj):
     """Every key of every F-curve of ``action`` (data path, index) -> (n, 2) array."""
     from onbeat_addon import compat

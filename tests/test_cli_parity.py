@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import CMU, ROOT, bpy, native_or_skip
-from helpers import scene_with, world_positions
+from helpers import every_other_frame, scene_with, world_positions
 
 
 def cli():
@@ -24,12 +24,18 @@ def test_addon_and_cli_agree(addon, tmp_path):
     native_or_skip()
     exe = cli()
     out_bvh, rep = tmp_path / "cli.bvh", tmp_path / "cli.json"
+    # The add-on reads the 120 fps walk at the 60 fps scene's frames: the CLI is given the
+    # same samples, so that both front ends run the pipeline on the same data. How much
+    # the matching itself depends on the rate is measured apart (rust/onbeat/examples/
+    # resample_stability.rs): a frame's rounding can move a loop point and, near a speed
+    # bound, the chain of matched beats.
+    walk = every_other_frame(CMU / "131_01.bvh", tmp_path / "131_01_60fps.bvh")
     res = subprocess.run(
         [
             str(exe),
             "transfer",
             str(CMU / "60_10_scaled.bvh"),
-            str(CMU / "131_01.bvh"),
+            str(walk),
             "-o",
             str(out_bvh),
             "--source-fps",
@@ -52,13 +58,20 @@ def test_addon_and_cli_agree(addon, tmp_path):
     assert len(ours["beats"]) == len(cli_report["beats"])
     assert np.max(np.abs(np.subtract(ours["beats"], cli_report["beats"]))) <= 1
     assert len(ours["matches"]) == len(cli_report["matches"])
-    assert np.max(np.abs(np.subtract(ours["matches"], cli_report["matches"]))) <= 1
+    # A key moment in the k-th copy of a loop may be k frames further off (a loop a frame
+    # longer or shorter, as for the joins below).
+    joins = np.asarray(cli_report["continuation"]["joins"]) * cli_report["fps"]
+    copies = np.searchsorted(joins, np.asarray(cli_report["matches"])[:, 1])
+    offset = np.abs(np.subtract(ours["matches"], cli_report["matches"]))
+    assert np.all(offset[:, 1] <= 1), offset[:, 1]
+    assert np.all(offset[:, 0] <= 1 + copies), (offset[:, 0], copies)
 
     # Same continuation: the output covers the salsa (19.9 s) by looping the 8.3 s walk.
-    # The CLI reads the walk at its 120 fps, the add-on samples its action at the scene's
-    # 60 fps, so a loop point may move by one 60 fps frame, and each loop may be a frame
-    # longer or shorter: join k within k + 1 frames.
+    # Float32 keys may move a loop point by a frame, and each loop may then be a frame
+    # longer or shorter. A join's output time comes from the time map, whose knots are
+    # the matches in analysis frames: join k within k + 1 analysis frames.
     frame = 1.0 / ours["output_fps"]
+    step = 1.0 / cli_report["fps"]
     mine, theirs = ours["continuation"], cli_report["continuation"]
     assert mine["kind"] == theirs["kind"] == "loop"
     assert ours["output_seconds"] == pytest.approx(cli_report["output_seconds"], abs=frame)
@@ -66,7 +79,7 @@ def test_addon_and_cli_agree(addon, tmp_path):
         assert abs(mine[key] - theirs[key]) <= frame + 1e-9, key
     assert len(mine["joins"]) == len(theirs["joins"]) > 0
     for k, (a, b) in enumerate(zip(mine["joins"], theirs["joins"], strict=True)):
-        assert abs(a - b) <= (k + 1) * frame + 1e-9, (k, a, b)
+        assert abs(a - b) <= (k + 1) * step + 1e-9, (k, a, b)
 
     # Same motion: the CLI's BVH, imported by the same importer, against our action,
     # compared in world space at the CLI's output times, up to the first loop join (after
@@ -79,7 +92,8 @@ def test_addon_and_cli_agree(addon, tmp_path):
     o_start, o_end = (int(round(f)) for f in other.animation_data.action.frame_range)
     b_pos, _ = world_positions(other, other.animation_data.action, range(o_start, o_end + 1))
     n = len(a_pos)
-    assert len(b_pos) >= n > 0.4 * len(b_pos)
+    # At least 5 s (several steps and key moments) compared.
+    assert len(b_pos) >= n >= 5 * ours["output_fps"]
     height = np.ptp(a_pos[..., 2])
     err = np.linalg.norm(a_pos[:n] - b_pos[:n], axis=-1)
     print(
