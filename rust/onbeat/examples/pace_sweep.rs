@@ -20,7 +20,9 @@
 //!
 //! `cargo run --release -p onbeat --example pace_sweep [-- warp|gpdm|all [pace|distance]
 //! [source|target]]`; `PACE_SWEEP_ONLY=TEXT` measures only the pairs whose name contains
-//! it, `PACE_SWEEP_VERBOSE=1` lists every match's offset, `PACE_SWEEP_CONTINUE=dynamics`
+//! it, `PACE_SWEEP_VERBOSE=1` lists every match's offset, `PACE_SWEEP_WIDE=1` measures
+//! 46 pairs instead (5 CMU dances onto 9 walks and runs, and the procedural pair: the
+//! development pairs are among them), `PACE_SWEEP_CONTINUE=dynamics`
 //! continues a short target by its GPDM's dynamics instead of the loop (the note then
 //! gives the continuation's energy, its mean joint speed over the target's, and when it
 //! goes still).
@@ -36,6 +38,26 @@ use onbeat_testdata::{accelerations, body_height};
 
 const SOURCES: [&str; 2] = ["60_10_scaled.bvh", "61_10_scaled.bvh"];
 const TARGETS: [&str; 4] = ["02_01.amc", "131_01.bvh", "35_18.amc", "002_01.bvh"];
+/// `PACE_SWEEP_WIDE=1`: dances and walks/runs outside the development pairs too, to see
+/// that the figures hold beyond them.
+const WIDE_SOURCES: [&str; 5] = [
+    "60_10_scaled.bvh",
+    "61_10_scaled.bvh",
+    "charleston1.amc",
+    "lambada.amc",
+    "05_11.amc",
+];
+const WIDE_TARGETS: [&str; 9] = [
+    "02_01.amc",
+    "02_02.amc",
+    "02_03.amc",
+    "131_01.bvh",
+    "131_02.bvh",
+    "35_01.amc",
+    "35_18.amc",
+    "35_22.amc",
+    "002_01.bvh",
+];
 const FPS: f64 = 30.0;
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -355,11 +377,17 @@ fn main() -> Result<(), String> {
     };
     let only = std::env::var("PACE_SWEEP_ONLY").unwrap_or_default();
     let wanted = |pair: &str| pair.contains(only.as_str());
+    let wide = std::env::var_os("PACE_SWEEP_WIDE").is_some();
+    let (sources, targets): (&[&str], &[&str]) = if wide {
+        (&WIDE_SOURCES, &WIDE_TARGETS)
+    } else {
+        (&SOURCES, &TARGETS)
+    };
     for method in methods {
         let mut totals = Totals::default();
-        for source in SOURCES {
+        for &source in sources {
             let s = onbeat_testdata::cmu::motion(source)?;
-            for target in TARGETS {
+            for &target in targets {
                 let t = onbeat_testdata::cmu::motion(target)?;
                 let pair = format!("{source} -> {target}");
                 if !wanted(&pair) {
