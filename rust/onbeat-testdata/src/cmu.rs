@@ -85,6 +85,28 @@ pub const DANCES: &[(&str, &str)] = &[
     ("modern 05_16", "05_16.amc"),
 ];
 
+/// The dances the wider retiming sweeps put walks and runs on (`pace_sweep` with
+/// `PACE_SWEEP_WIDE=1`, `resample_stability`): salsa, charleston, lambada, modern.
+pub const SWEEP_DANCES: [&str; 5] = [
+    "60_10_scaled.bvh",
+    "61_10_scaled.bvh",
+    "charleston1.amc",
+    "lambada.amc",
+    "05_11.amc",
+];
+
+/// The walks and runs at 120 fps those sweeps retime (two subjects' AMC, one BVH set).
+pub const SWEEP_WALKS_120: [&str; 8] = [
+    "02_01.amc",
+    "02_02.amc",
+    "02_03.amc",
+    "131_01.bvh",
+    "131_02.bvh",
+    "35_01.amc",
+    "35_18.amc",
+    "35_22.amc",
+];
+
 /// The CMU directory; panics with a clear message when it is missing.
 pub fn dir() -> PathBuf {
     crate::data_dir("cmu")

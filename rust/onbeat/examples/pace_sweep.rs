@@ -38,26 +38,6 @@ use onbeat_testdata::{accelerations, body_height};
 
 const SOURCES: [&str; 2] = ["60_10_scaled.bvh", "61_10_scaled.bvh"];
 const TARGETS: [&str; 4] = ["02_01.amc", "131_01.bvh", "35_18.amc", "002_01.bvh"];
-/// `PACE_SWEEP_WIDE=1`: dances and walks/runs outside the development pairs too, to see
-/// that the figures hold beyond them.
-const WIDE_SOURCES: [&str; 5] = [
-    "60_10_scaled.bvh",
-    "61_10_scaled.bvh",
-    "charleston1.amc",
-    "lambada.amc",
-    "05_11.amc",
-];
-const WIDE_TARGETS: [&str; 9] = [
-    "02_01.amc",
-    "02_02.amc",
-    "02_03.amc",
-    "131_01.bvh",
-    "131_02.bvh",
-    "35_01.amc",
-    "35_18.amc",
-    "35_22.amc",
-    "002_01.bvh",
-];
 const FPS: f64 = 30.0;
 
 fn quantile(v: &[f64], q: f64) -> f64 {
@@ -378,8 +358,14 @@ fn main() -> Result<(), String> {
     let only = std::env::var("PACE_SWEEP_ONLY").unwrap_or_default();
     let wanted = |pair: &str| pair.contains(only.as_str());
     let wide = std::env::var_os("PACE_SWEEP_WIDE").is_some();
+    // PACE_SWEEP_WIDE: dances and walks/runs beyond the development pairs, to see that
+    // the figures hold outside them.
+    let wide_targets: Vec<&str> = onbeat_testdata::cmu::SWEEP_WALKS_120
+        .into_iter()
+        .chain(["002_01.bvh"])
+        .collect();
     let (sources, targets): (&[&str], &[&str]) = if wide {
-        (&WIDE_SOURCES, &WIDE_TARGETS)
+        (&onbeat_testdata::cmu::SWEEP_DANCES, &wide_targets)
     } else {
         (&SOURCES, &TARGETS)
     };

@@ -17,24 +17,7 @@
 //! the matching.
 
 use onbeat::{transfer_motions, Motion, TransferOptions};
-
-const SOURCES: [&str; 5] = [
-    "60_10_scaled.bvh",
-    "61_10_scaled.bvh",
-    "charleston1.amc",
-    "lambada.amc",
-    "05_11.amc",
-];
-const TARGETS: [&str; 8] = [
-    "02_01.amc",
-    "02_02.amc",
-    "02_03.amc",
-    "131_01.bvh",
-    "131_02.bvh",
-    "35_01.amc",
-    "35_18.amc",
-    "35_22.amc",
-];
+use onbeat_testdata::cmu::{SWEEP_DANCES, SWEEP_WALKS_120};
 
 /// How many of `a`'s pairs `b` has (same beat, feature point within 2 frames: the copies
 /// of a loop drift by the rounding of its length).
@@ -48,9 +31,9 @@ fn main() -> Result<(), String> {
     let e = |e: onbeat::Error| e.to_string();
     let options = TransferOptions::builder().check().map_err(e)?;
     let (mut pairs, mut agree, mut kept, mut total) = (0, 0, 0, 0);
-    for source in SOURCES {
+    for source in SWEEP_DANCES {
         let s = onbeat_testdata::cmu::motion(source)?;
-        for target in TARGETS {
+        for target in SWEEP_WALKS_120 {
             let t = onbeat_testdata::cmu::motion(target)?;
             let half: Motion = t.resample(t.fps / 2.0).map_err(|e| e.to_string())?;
             let pair = format!("{source} -> {target}");
