@@ -14,13 +14,13 @@
 //!   pace, not alternately fast and slow);
 //! - `bound_weight * r^4 / (1 - r^2)` per segment, `r = ln s / ln bound` on its side
 //!   (`max_speed` above 1, `min_speed` below), capped at 100 x the weight just inside the
-//!   bound: near 0 in the middle of the range (0.05 at 1.2x, 8 at 0.684x), it grows without a jump to
-//!   far more than a skipped point costs at the bound. Without it the cost went from
-//!   small to infinite at the bound, so a frame's rounding could tip the whole chain: on
-//!   40 CMU dance -> walk pairs the matching of a target at 120 fps and at 60 fps agreed
-//!   throughout on 27 (71.5 % of the matches shared), with it on 30 (81 %;
-//!   `examples/resample_stability.rs` in the onbeat crate). CMU 131_01 onto 60_10 had a
-//!   point matched at 0.684x at 60 fps that sat at 0.632x (outside) at 120;
+//!   bound: near 0 in the middle of the range (0.05 at 1.2x, 8 at 0.684x), it grows
+//!   without a jump to far more than a skipped point costs at the bound. Without it the
+//!   cost went from small to infinite at the bound, so a frame's rounding could tip the
+//!   whole chain: on 40 CMU dance -> walk pairs the matching of a target at 120 fps and
+//!   at 60 fps agreed throughout on 27 (71.5 % of the matches shared), with it on 30
+//!   (81 %; `examples/resample_stability.rs` in the onbeat crate). CMU 131_01 onto 60_10
+//!   had a point matched at 0.684x at 60 fps that sat at 0.632x (outside) at 120;
 //! - `((u_0 - v_0) / L)^2` for the first pair, `L` the target's mean feature spacing (how
 //!   many steps the start is shifted: without it the cost would not care where the target
 //!   starts);
