@@ -16,7 +16,7 @@
 //! the loop points: where the two parted, in the features and the continuation or only in
 //! the matching.
 
-use onbeat::{transfer_motions, Motion, TransferOptions};
+use onbeat::{transfer_motions, Motion, Transfer, TransferOptions};
 use onbeat_testdata::cmu::{SWEEP_DANCES, SWEEP_WALKS_120};
 
 /// How many of `a`'s pairs `b` has (same beat, feature point within 2 frames: the copies
@@ -27,7 +27,30 @@ fn shared(a: &[(usize, usize)], b: &[(usize, usize)]) -> usize {
         .count()
 }
 
+/// Where two retimings parted: their feature points (how many agree) and loop points.
+fn parted(a: &Transfer, b: &Transfer) -> String {
+    let points = |t: &Transfer| -> Vec<(usize, usize)> {
+        t.features.points.iter().map(|&v| (v, 0)).collect()
+    };
+    let looped = |t: &Transfer| {
+        (
+            t.continuation.loop_start.unwrap_or(0.0),
+            t.continuation.loop_end.unwrap_or(0.0),
+        )
+    };
+    let (pa, pb) = (points(a), points(b));
+    format!(
+        "  points {} / {} shared {}; loop {:.3?} / {:.3?}",
+        pa.len(),
+        pb.len(),
+        shared(&pa, &pb),
+        looped(a),
+        looped(b)
+    )
+}
+
 fn main() -> Result<(), String> {
+    let verbose = std::env::var_os("VERBOSE").is_some();
     let e = |e: onbeat::Error| e.to_string();
     let options = TransferOptions::builder().check().map_err(e)?;
     let (mut pairs, mut agree, mut kept, mut total) = (0, 0, 0, 0);
@@ -42,25 +65,8 @@ fn main() -> Result<(), String> {
                 transfer_motions(&s, &half, &options),
             ) {
                 (Ok(a), Ok(b)) => {
-                    let pts = |t: &onbeat::Transfer| -> Vec<(usize, usize)> {
-                        t.features.points.iter().map(|&v| (v, 0)).collect()
-                    };
-                    let (pa, pb) = (pts(&a), pts(&b));
-                    let loops = |t: &onbeat::Transfer| {
-                        (
-                            t.continuation.loop_start.unwrap_or(0.0),
-                            t.continuation.loop_end.unwrap_or(0.0),
-                        )
-                    };
-                    if std::env::var_os("VERBOSE").is_some() {
-                        println!(
-                            "  points {} / {} shared {}; loop {:.3?} / {:.3?}",
-                            pa.len(),
-                            pb.len(),
-                            shared(&pa, &pb),
-                            loops(&a),
-                            loops(&b)
-                        );
+                    if verbose {
+                        println!("{}", parted(&a, &b));
                     }
                     (a.matches, b.matches)
                 }
