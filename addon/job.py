@@ -552,6 +552,8 @@ class TransferJob:
             "method": self.s.method,
             "interpolation": self.s.interpolation,
             "tempo_bpm": out.get("tempo_bpm"),
+            # Which evidence chose the beat level, and the other levels' scores.
+            "level_evidence": out.get("level_evidence"),
             "beats": list(out["beats"]),
             "beat_frames": [self._scene_frame(b) for b in out["beats"]],
             "period": out["period"],

@@ -420,6 +420,7 @@ class OnbeatSettings(bpy.types.PropertyGroup):
         "result_length": StringProperty(name="Length"),
         "result_speed": StringProperty(name="Speed"),
         "result_music": StringProperty(name="Dance Against Its Music"),
+        "result_level": StringProperty(name="Beat Level"),
         #: JSON list of [name, frame] of the markers the add-on made (and only those).
         "marker_record": StringProperty(name="Markers Made", default="[]"),
     }

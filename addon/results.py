@@ -170,6 +170,7 @@ def record(scene, report, action, original, obj):
     p.result_length = length_summary(report)
     p.result_speed = speed_summary(report)
     p.result_music = music_summary(report)
+    p.result_level = level_summary(report)
 
 
 def length_summary(report):
@@ -200,6 +201,24 @@ def music_summary(report):
     median = check.get("median_offset")
     if median is not None:
         text += f", {1000 * median:+.0f} ms"
+    return text
+
+
+def level_summary(report):
+    """'steps; next: double 180 BPM (0.63 of the score)': which evidence chose the source's
+    beat level, and the best other metrical level, which a Tempo Range around it takes
+    (empty for a report without it)."""
+    evidence = report.get("level_evidence")
+    if not evidence:
+        return ""
+    text = evidence["decided_by"]
+    others = evidence.get("alternatives") or []
+    if others:
+        best = others[0]
+        text += (
+            f"; next: {best['relation']} {best['bpm']:.0f} BPM "
+            f"({best['relative_score']:.2f} of the score)"
+        )
     return text
 
 

@@ -180,6 +180,8 @@ class _LastRun(_Sidebar):
         if p.result_object is not None:
             col.label(text=f"On: {p.result_object.name}", icon="ARMATURE_DATA")
         col.label(text=f"Tempo: {p.result_tempo:.0f} BPM, {p.result_beats} beats")
+        if p.result_level:
+            col.label(text=f"Level: {p.result_level}")
         col.label(text=f"On beats: {p.result_matches} of {p.result_points} key moments")
         if p.result_length:
             col.label(text=f"Length: {p.result_length}")

@@ -71,6 +71,14 @@ def test_sample_dancer_tempo(nat, addon, tmp_path):
     assert abs(r["tempo_bpm"] - 120.0) / 120.0 < 0.04, r["tempo_bpm"]
     assert abs(r["afpr"] - 15.0) / 15.0 < 0.04, r["afpr"]
     assert isinstance(r["curve"], np.ndarray) and r["curve"].dtype == np.float64
+    # It bounces on every beat: its own periodicity chose the level, and the report puts
+    # the double and the half tempo among the other levels, scored below it.
+    level = r["level_evidence"]
+    assert level["decided_by"] == r["decided_by"] == "periodicity"
+    others = {a["relation"]: a for a in level["alternatives"]}
+    assert {"double", "half"} <= set(others)
+    assert others["double"]["bpm"] == pytest.approx(240.0, rel=0.05)
+    assert all(0.0 <= a["relative_score"] < 1.0 for a in others.values())
     with pytest.raises(nat.OnbeatError, match="unknown sample"):
         nat.sample("robot", str(tmp_path / "x.bvh"))
 

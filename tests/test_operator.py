@@ -43,6 +43,12 @@ def test_transfer_on_cmu(addon, target, length):
         # and its lead-in plays at 0.2x, where the output's feature curve is nearly flat.
         off = [o for o in offsets if o > 1]
         assert len(off) <= 1 and max(offsets) <= 2, f"feature points off by {offsets}"
+    # The Result panel says which evidence chose the source's beat level and names the
+    # runner-up level, the one a Tempo Range around it would take.
+    evidence = report["level_evidence"]
+    best = evidence["alternatives"][0]
+    assert p.result_level.startswith(evidence["decided_by"] + "; next: ")
+    assert f"{best['relation']} {best['bpm']:.0f} BPM" in p.result_level
     # Markers for the beats, on the source's timeline.
     names = {m.name for m in bpy.context.scene.timeline_markers}
     assert names == set(report["markers"]) and len(names) == len(report["beats"])

@@ -51,6 +51,10 @@ def assert_same_value(key, a, b):
         assert a.keys() == b.keys(), key
         for k in b:
             assert_same_value(f"{key}.{k}", a[k], b[k])
+    elif isinstance(b, list) and any(isinstance(x, dict) for x in b):
+        assert len(a) == len(b), key
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_same_value(f"{key}[{i}]", x, y)
     elif b is None or isinstance(b, str):
         assert a == b, key
     else:

@@ -14,9 +14,9 @@ use onbeat::sample::{make_sample, Sample};
 use onbeat::{
     analyse_features, analyse_source, analysis_positions, file_name, load, parse_tempo_range,
     parse_weights, save_bvh, transfer_from_motion, Axis, BeatEdit, BpmGrid, ContinueWith,
-    DanceMusic, Error, Interpolation, Length, LoadOptions, MatchCost, Method, Motion, Preset,
-    Source, SourceBeats, SourceRhythm, Timings, TransferOptions, TransferParams, TransferReport,
-    DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
+    DanceMusic, Error, Interpolation, Length, LevelEvidence, LoadOptions, MatchCost, Method,
+    Motion, Preset, Source, SourceBeats, SourceKind, SourceRhythm, Timings, TransferOptions,
+    TransferParams, TransferReport, DEFAULT_MAX_SPEED, DEFAULT_MIN_SPEED,
 };
 
 mod gpdm_cmd;
@@ -475,6 +475,11 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
             "period {:.2} frames ({:.1} BPM), AFPR {:.2} frames",
             rhythm.period, rhythm.tempo_bpm, rhythm.afpr
         );
+        if music_check.is_none() && kind == SourceKind::Motion {
+            for line in level_lines(&rhythm.level_evidence) {
+                println!("{line}");
+            }
+        }
         if let Some(check) = &music_check {
             println!("beats decided by {}", rhythm.level_evidence.decided_by);
             println!("{}", check.summary());
@@ -490,6 +495,30 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
         }
         Ok(())
     }
+}
+
+/// The beat level's evidence for a terminal: why this level, the other metrical levels
+/// with their share of the score, and the flag that takes the best of them.
+fn level_lines(e: &LevelEvidence) -> Vec<String> {
+    let mut lines = vec![format!("level: {}", e.describe())];
+    if let Some(best) = e.alternatives.first() {
+        let others: Vec<String> = e
+            .alternatives
+            .iter()
+            .map(|a| format!("{} {:.0} BPM ({:.2})", a.relation, a.bpm, a.relative_score))
+            .collect();
+        lines.push(format!(
+            "other levels (score over the chosen one's): {}",
+            others.join(", ")
+        ));
+        lines.push(format!(
+            "to take the {} instead: --tempo-range {:.0}:{:.0}",
+            best.relation,
+            0.95 * best.bpm,
+            1.05 * best.bpm
+        ));
+    }
+    lines
 }
 
 fn features(a: FeaturesArgs) -> Result<(), Error> {

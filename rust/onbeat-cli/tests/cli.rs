@@ -394,3 +394,66 @@ fn gpdm_method_reports_its_model_and_variance() {
     let again = json(&succeeds(&["features", p(&out), "--json"]));
     assert_eq!(again["frames"], r["output_frames"]);
 }
+
+/// The beat level is the extractor's least certain decision, so `beats` says which
+/// evidence chose it and how the other metrical levels scored, and its hint is a working
+/// command line: the range it names takes the runner-up level.
+#[test]
+fn the_level_report_names_its_evidence_and_a_working_override() {
+    let dir = scratch("level");
+    let d = dancer(&dir, "20");
+    let j = json(&succeeds(&["beats", p(&d), "--json"]));
+    let e = &j["level_evidence"];
+    assert_eq!(e["decided_by"], "periodicity", "{e}");
+    let alts = e["alternatives"].as_array().expect("alternatives");
+    let scores: Vec<f64> = alts
+        .iter()
+        .map(|a| a["relative_score"].as_f64().unwrap())
+        .collect();
+    assert!(scores.iter().all(|s| (0.0..=1.0).contains(s)), "{scores:?}");
+    assert!(scores.windows(2).all(|w| w[0] >= w[1]), "{scores:?}");
+    let double = alts
+        .iter()
+        .find(|a| a["relation"] == "double")
+        .expect("the double tempo is inside the search range");
+    assert!(
+        (double["bpm"].as_f64().unwrap() / 240.0 - 1.0).abs() < 0.05,
+        "{double}"
+    );
+
+    let text = String::from_utf8_lossy(&succeeds(&["beats", p(&d)]).stdout).into_owned();
+    assert!(
+        text.contains("level: periodicity: the motion repeats most at 120 BPM"),
+        "{text}"
+    );
+    let hint = text
+        .lines()
+        .find(|l| l.starts_with("to take the "))
+        .unwrap_or_else(|| panic!("no hint in {text}"));
+    let range = hint.rsplit(' ').next().unwrap();
+    let (lo, hi) = range.split_once(':').unwrap();
+    let (lo, hi): (f64, f64) = (lo.parse().unwrap(), hi.parse().unwrap());
+    let best = alts[0]["bpm"].as_f64().unwrap();
+    assert!(lo < best && best < hi, "{hint} for {best}");
+    let taken = json(&succeeds(&[
+        "beats",
+        p(&d),
+        "--tempo-range",
+        range,
+        "--json",
+    ]));
+    let bpm = taken["tempo_bpm"].as_f64().unwrap();
+    assert!((lo..=hi).contains(&bpm), "{hint}: {bpm} BPM");
+    assert!(
+        taken["level_evidence"]["decided_by"]
+            .as_str()
+            .unwrap()
+            .starts_with("tempo range, "),
+        "{}",
+        taken["level_evidence"]
+    );
+
+    let w = walker(&dir, "10");
+    let r = transfer_report(&d, &w, &dir.join("o.bvh"), &dir.join("r.json"), &[]);
+    assert_eq!(r["level_evidence"], *e);
+}

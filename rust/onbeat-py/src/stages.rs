@@ -134,6 +134,8 @@ fn rhythm_dict<'py>(py: Python<'py>, r: Rhythm) -> PyResult<Bound<'py, PyDict>> 
     d.set_item("period", r.period)?;
     d.set_item("afpr", r.afpr)?;
     d.set_item("tempo_bpm", r.tempo_bpm)?;
+    let level = serde_json::to_value(&r.level_evidence).unwrap_or_default();
+    d.set_item("level_evidence", to_python(py, &level)?)?;
     d.set_item("decided_by", r.level_evidence.decided_by)?;
     Ok(d)
 }
@@ -154,7 +156,10 @@ fn features_dict<'py>(py: Python<'py>, f: Features) -> PyResult<Bound<'py, PyDic
 /// Beats of a rhythmic motion (ST-PCA + reference period), from global joint positions
 /// `positions` (frames, joints, 3) sampled at `input_fps`. Returns a dict with `fps`,
 /// `frames`, `curve`, `candidates`, `beats` (analysis frames), `period`, `afpr`,
-/// `tempo_bpm`, `decided_by` (the evidence that chose the beat level) and `music_check`.
+/// `tempo_bpm`, `decided_by` (the evidence that chose the beat level), `level_evidence`
+/// (`decided_by`, `step_bpm`, `periodicity_bpm`, `with_steps_bpm` and `alternatives`: the
+/// other metrical levels with their `relation`, `bpm` and `relative_score`) and
+/// `music_check`.
 /// With `music` (the path of the sound or beats file the dance was danced to, its time
 /// 0 at `music_offset` seconds of the dance), the beats are the music's inside the dance
 /// and `music_check` (else None) reports the motion's own beats against them: `offsets`,

@@ -5,9 +5,10 @@ use serde::Serialize;
 
 use crate::error::RhythmError;
 use crate::extrema::local_extrema;
+use crate::level::LevelEvidence;
 use crate::params::{RhythmParams, ValidRhythmParams};
 use crate::signals::motion_signals;
-use crate::tempo::{self, LevelEvidence, TempoCandidate, TempoSearch};
+use crate::tempo::{self, TempoCandidate, TempoSearch};
 use crate::{beats, steps, stpca};
 
 /// Rhythm points of a motion.

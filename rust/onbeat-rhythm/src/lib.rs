@@ -15,6 +15,7 @@ pub mod error;
 pub mod evaluate;
 pub mod extract;
 pub mod extrema;
+pub mod level;
 pub mod params;
 pub mod signals;
 mod steps;
@@ -25,6 +26,7 @@ pub mod tempogram;
 
 pub use error::RhythmError;
 pub use extract::Rhythm;
+pub use level::{LevelAlternative, LevelEvidence};
 pub use params::{RhythmParams, ValidRhythmParams};
-pub use tempo::{LevelEvidence, TempoCandidate, TempoEstimate};
+pub use tempo::{TempoCandidate, TempoEstimate};
 pub use tempo_range::{TempoRange, TempoRangeError, TempoSettings, SUPPORTED_BPM};

@@ -37,6 +37,7 @@
 //! support at 90 is four times that at 180) and agree on 58-60 % of their beats: a known
 //! shortfall of issue 11.
 
+use crate::level::{self, LevelEvidence};
 use crate::signals::Signal;
 use crate::tempogram::{detrend, interp, windowed_acf};
 use serde::Serialize;
@@ -71,23 +72,6 @@ pub struct TempoCandidate {
     pub prior: f64,
     /// `salience * steps * prior`: the chosen candidate has the largest.
     pub score: f64,
-}
-
-/// Which evidence chose the metrical level: the tempo the periodicities alone would
-/// choose, with the steps added, and with the prior added (the result).
-#[derive(Debug, Clone, Serialize, PartialEq)]
-pub struct LevelEvidence {
-    /// "periodicity" (the motion's repetitions alone), "steps" (the step interval moved
-    /// the choice to another level), "prior" (a near tie broken by the tempo prior),
-    /// prefixed by "tempo range, " when the user's range bounded the search.
-    pub decided_by: String,
-    /// The tempo of the step interval (half a foot's median cycle), BPM, if the feet
-    /// stepped.
-    pub step_bpm: Option<f64>,
-    /// The best tempo by metrical support alone, BPM.
-    pub periodicity_bpm: f64,
-    /// The best tempo by support and steps, BPM.
-    pub with_steps_bpm: f64,
 }
 
 /// Result of the tempo analysis.
@@ -327,6 +311,15 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
         step_bpm: search.step_period.map(|q| 60.0 * fps / q),
         periodicity_bpm: 60.0 * fps / p_support,
         with_steps_bpm: 60.0 * fps / p_steps,
+        alternatives: level::alternatives(
+            &scored
+                .iter()
+                .map(|x| (x.0, total_score(x)))
+                .collect::<Vec<_>>(),
+            period,
+            cands.first().map_or(0.0, |c| c.score),
+            fps,
+        ),
     };
     cands.truncate(8);
     TempoEstimate {

@@ -53,3 +53,4 @@ pub use onbeat_motion::{
 pub use onbeat_music::{BpmGrid, MusicBeats, MusicError, MusicParams};
 pub use onbeat_retime::{gpdm, onbeat_gpdm, GpdmSummary, Interpolation, TimeMap, ValidMotion};
 pub use onbeat_rhythm::Rhythm;
+pub use onbeat_rhythm::{LevelAlternative, LevelEvidence};

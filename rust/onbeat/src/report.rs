@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 
 use onbeat_features::Features;
 use onbeat_retime::GpdmSummary;
-use onbeat_rhythm::Rhythm;
+use onbeat_rhythm::{LevelEvidence, Rhythm};
 
 use crate::continuation::ContinuationReport;
 use crate::music_check::MusicCheck;
@@ -16,7 +16,7 @@ use crate::source::SourceKind;
 use crate::speed::SpeedSummary;
 use crate::transfer::{Timings, Transfer};
 
-/// `{fps, frames, candidates, beats, period, afpr, tempo_bpm, curve}`.
+/// `{fps, frames, candidates, beats, period, afpr, tempo_bpm, level_evidence, curve}`.
 pub fn rhythm_json(r: &Rhythm) -> Value {
     json!({
         "fps": r.fps,
@@ -26,6 +26,7 @@ pub fn rhythm_json(r: &Rhythm) -> Value {
         "period": r.period,
         "afpr": r.afpr,
         "tempo_bpm": r.tempo_bpm,
+        "level_evidence": r.level_evidence,
         "curve": r.curve,
     })
 }
@@ -83,6 +84,9 @@ pub struct TransferReport {
     pub period: f64,
     pub afpr: f64,
     pub tempo_bpm: f64,
+    /// Which evidence chose the beat level and how the other levels scored (for a dance
+    /// with its music, `decided_by` names the music).
+    pub level_evidence: LevelEvidence,
     /// The source's rhythm curve, one value per analysis frame (for music the onset
     /// envelope at the analysis rate, for beat lists 1 on the beats and 0 elsewhere).
     pub rhythm_curve: Vec<f64>,
@@ -140,6 +144,7 @@ impl TransferReport {
             period: t.rhythm.period,
             afpr: t.rhythm.afpr,
             tempo_bpm: t.rhythm.tempo_bpm,
+            level_evidence: t.rhythm.level_evidence.clone(),
             rhythm_curve: t.rhythm.curve.clone(),
             feature_points: t.features.points.clone(),
             weights: t.features.weights,

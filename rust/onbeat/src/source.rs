@@ -405,12 +405,7 @@ fn from_beats(
         window: 0,
         tempo_candidates,
         tempo_votes: Vec::new(),
-        level_evidence: LevelEvidence {
-            decided_by: decided_by.to_string(),
-            step_bpm: None,
-            periodicity_bpm: 0.0,
-            with_steps_bpm: 0.0,
-        },
+        level_evidence: LevelEvidence::given(decided_by, 0.0),
         steps: Vec::new(),
     };
     // The tracker's global tempo describes the unedited beats.
@@ -473,6 +468,9 @@ fn dance_with_music(
     rhythm.tempo_bpm = by_music.rhythm.tempo_bpm;
     rhythm.tempo_candidates = by_music.rhythm.tempo_candidates;
     rhythm.level_evidence.decided_by = format!("music ({})", music.name);
+    // The motion's other levels relate to its own tempo, not to the music's beats used
+    // (the music check reports the motion's level against the music).
+    rhythm.level_evidence.alternatives.clear();
     Ok(SourceRhythm {
         rhythm,
         kind: SourceKind::Motion,
