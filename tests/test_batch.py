@@ -42,6 +42,8 @@ def test_batch_from_bvh(tmp_path):
     assert out.stat().st_size > 0 and bvh.stat().st_size > 0
     report = json.loads(rep.read_text())
     assert report["output_frames"] > 0 and report["matches"]
+    # The batch log says which evidence chose the source's beat level.
+    assert f"beat level by {report['level_evidence']['decided_by']}; next: " in res.stdout
     # The exported BVH has one frame per output frame.
     frames = [ln for ln in bvh.read_text().splitlines() if ln.startswith("Frames:")]
     assert frames and int(frames[0].split()[1]) == report["output_frames"]
