@@ -2,7 +2,7 @@
 //!
 //! The level (beat, half or double tempo, a bar of three...) is the extractor's least
 //! certain decision (README.md, "Rhythm of a dance"): on the salsa partner 60_10 the
-//! double tempo scores 0.63 of the chosen one, on the waltz W_10 the 2/3 level 0.50. A user who
+//! double tempo scores 0.60 of the chosen one, on the waltz W_10 the 2/3 level 0.49. A user who
 //! knows the music can tell at once which level is right, if the report says what the
 //! alternatives were and why one won; the front ends then offer their override (the
 //! CLI's `--tempo-range`, the add-on's Tempo Range). This module holds that report and

@@ -33,9 +33,9 @@
 //! The prior used to be centred at 155 BPM with 0.7 octave, which decided the octave on
 //! its own: it put the salsa partners 60_10/61_10 at 180/176 BPM (83 % of beats within 2
 //! frames) but 70-100 BPM motion at double tempo and waltzes at 120 BPM. Now the salsa
-//! partners land at 92/89 BPM (their steps say 133-150 BPM, their figure 45, and the
-//! support at 90 is four times that at 180) and agree on 58-60 % of their beats: a known
-//! shortfall of issue 11.
+//! partners land at 91/88 BPM (their steps say 133-150 BPM, their figure 45, and the
+//! support at 90 is four to six times that at 180), 7.9 % apart, and their beats agree
+//! at chance (23-24 % within 2 frames): a known shortfall of issue 11.
 
 use crate::level::{self, LevelEvidence};
 use crate::signals::Signal;
@@ -133,21 +133,28 @@ const SIEVE: std::ops::RangeInclusive<usize> = 2..=7;
 /// afterwards cannot credit a 3- or 5-beat multiple to a wrong tempo class. At the true
 /// period the subdivisions fall between the peaks (for a sinusoid their mean is
 /// `-1/(d-1)`).
+///
+/// Each multiple counts with the weight [`lag_taper`] of its lag, so that the salience is
+/// continuous in `p`: with every multiple up to `max_lag` counted in full, the number of
+/// multiples changed by one at every `p = max_lag / k`, which made steps in the salience
+/// and pulled the tempo towards multiples of `60 / max_lag` seconds (15 BPM with a 4 s
+/// lag: 10 of 23 real dances came out within 0.5 % of one, about 2 by chance).
 fn comb_contrast(acf: &[f64], p: f64, max_lag: f64) -> f64 {
     let mut on = 0.0;
     let mut sub = [0.0; 8];
     let mut count = 0.0;
     let mut k = 1.0;
-    while k * p <= max_lag {
-        on += interp(acf, k * p);
+    while k * p < max_lag {
+        let w = lag_taper(k * p, max_lag);
+        on += w * interp(acf, k * p);
         for d in SIEVE {
             let mean: f64 = (1..d)
                 .map(|j| interp(acf, (k - j as f64 / d as f64) * p))
                 .sum::<f64>()
                 / (d - 1) as f64;
-            sub[d] += mean;
+            sub[d] += w * mean;
         }
-        count += 1.0;
+        count += w;
         k += 1.0;
     }
     if count == 0.0 {
@@ -157,9 +164,28 @@ fn comb_contrast(acf: &[f64], p: f64, max_lag: f64) -> f64 {
     (on - worst) / count
 }
 
+/// Weight of an autocorrelation lag in [`comb_contrast`]: 1 up to half of `max_lag`,
+/// then a raised cosine down to 0 at `max_lag`.
+fn lag_taper(lag: f64, max_lag: f64) -> f64 {
+    let half = 0.5 * max_lag;
+    if lag <= half {
+        1.0
+    } else if lag >= max_lag {
+        0.0
+    } else {
+        0.5 * (1.0 + (std::f64::consts::PI * (lag - half) / half).cos())
+    }
+}
+
+/// Longest autocorrelation lag, seconds: lags up to half of it count in full (a full
+/// salsa figure is ~2.5 s), then fade out (see [`lag_taper`]).
+const MAX_LAG_SECONDS: f64 = 6.0;
+
 fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
-    // Longest lag: 4 s (a full salsa figure is ~2.5 s), at most half the clip.
-    let max_lag = ((4.0 * fps).round() as usize).min(frames / 2).max(4);
+    // At most half the clip.
+    let max_lag = ((MAX_LAG_SECONDS * fps).round() as usize)
+        .min(frames / 2)
+        .max(4);
     let x = detrend(signal, max_lag);
     let win = ((8.0 * fps).round() as usize).max(2 * max_lag);
     let acf = windowed_acf(&x, max_lag, win);
@@ -214,6 +240,20 @@ pub fn prior(bpm: f64, center: f64, sigma_oct: f64) -> f64 {
 /// One trial period on the grid: (period, metrical support, step agreement, prior).
 type GridPoint = (f64, f64, f64, f64);
 
+/// The local maxima of the metrical support on the grid (a plateau counts once, at its
+/// first point); the grid's ends count when the support falls away from them.
+fn support_peaks(scored: &[GridPoint]) -> Vec<GridPoint> {
+    (0..scored.len())
+        .filter(|&i| {
+            let m = scored[i].1;
+            let left = i == 0 || m > scored[i - 1].1;
+            let right = i + 1 == scored.len() || m >= scored[i + 1].1;
+            left && right && m > 0.0
+        })
+        .map(|i| scored[i])
+        .collect()
+}
+
 /// Estimate the reference beat period of a clip from its signals.
 pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) -> TempoEstimate {
     let fps = search.fps;
@@ -246,31 +286,22 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
         })
         .collect();
     let total_score = |x: &GridPoint| x.1 * x.2 * x.3;
-    let mut cands: Vec<TempoCandidate> = Vec::new();
-    for i in 0..scored.len() {
-        let s = total_score(&scored[i]);
-        let left = if i > 0 {
-            total_score(&scored[i - 1])
-        } else {
-            f64::NEG_INFINITY
-        };
-        let right = if i + 1 < scored.len() {
-            total_score(&scored[i + 1])
-        } else {
-            f64::NEG_INFINITY
-        };
-        if s > left && s >= right {
-            let (p, m, st, pr) = scored[i];
-            cands.push(TempoCandidate {
-                bpm: 60.0 * fps / p,
-                period: p,
-                salience: m,
-                steps: st,
-                prior: pr,
-                score: s,
-            });
-        }
-    }
+    // The candidates are the peaks of the metrical support alone, each then scored with
+    // the steps and the prior. The steps and the prior choose among the levels the motion
+    // repeats at; taking the peaks of the product instead let their slopes move a level's
+    // period (the prior's towards 110 BPM: 1-3 % on the development waltzes and rumbas).
+    let peaks = support_peaks(&scored);
+    let mut cands: Vec<TempoCandidate> = peaks
+        .iter()
+        .map(|&(p, m, st, pr)| TempoCandidate {
+            bpm: 60.0 * fps / p,
+            period: p,
+            salience: m,
+            steps: st,
+            prior: pr,
+            score: m * st * pr,
+        })
+        .collect();
     cands.sort_by(|a, b| b.score.total_cmp(&a.score));
     let period = match cands.first() {
         Some(c) if c.score > 0.0 => c.period,
@@ -287,7 +318,7 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
         .map(|(s, v)| (s.name.to_string(), support(v, period)))
         .collect();
     let best_by = |f: fn(&GridPoint) -> f64| {
-        scored
+        peaks
             .iter()
             .max_by(|a, b| f(a).total_cmp(&f(b)))
             .map_or(period, |x| x.0)
@@ -333,6 +364,29 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The salience has no step where a multiple of the period reaches the longest lag
+    /// (`p = max_lag / k`): such steps made peaks at multiples of 60 / max_lag seconds
+    /// BPM on real dances.
+    #[test]
+    fn comb_contrast_is_continuous_where_a_multiple_leaves_the_lag_range() {
+        let max_lag = 180usize;
+        let acf: Vec<f64> = (0..=max_lag)
+            .map(|l| (0.29 * l as f64).cos() * (-(l as f64) / 90.0).exp())
+            .collect();
+        for k in 2..=9 {
+            let p = max_lag as f64 / k as f64;
+            let below = comb_contrast(&acf, p - 1e-7, max_lag as f64);
+            let above = comb_contrast(&acf, p + 1e-7, max_lag as f64);
+            assert!(
+                (below - above).abs() < 1e-4,
+                "k {k}: {below} below p = {p}, {above} above"
+            );
+        }
+        assert_eq!(lag_taper(10.0, 180.0), 1.0);
+        assert_eq!(lag_taper(180.0, 180.0), 0.0);
+        assert!((lag_taper(135.0, 180.0) - 0.5).abs() < 1e-12);
+    }
 
     /// A step every beat or every second beat is the beat's own evidence; a beat slower
     /// than the steps, or one with three beats to a step, is not.

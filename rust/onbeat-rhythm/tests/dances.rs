@@ -12,9 +12,10 @@ use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
 const TOL: f64 = 0.07;
 
 /// Mean F at ±70 ms over the twelve ballroom dances, and how many land within 4 % of
-/// their music's tempo. Measured 0.278 and 6/12 (waltzes W_10/14/20/30, rumbas R_4/R_5;
-/// with the step weight centred on the merged step interval: 0.244 and 5/12; the
-/// extractor before issue 11: 0.267 and 0/12). Both F figures are at chance level
+/// their music's tempo. Measured 0.260 and 6/12 (waltzes W_10/14/20/30, rumbas R_4/R_5;
+/// 0.278 with the same levels while the salience's steps pulled tempi to multiples of
+/// 15 BPM; with the step weight centred on the merged step interval: 0.244 and 5/12; the
+/// extractor before issue 11: 0.267 and 0/12). The F figures are at chance level
 /// (random-phase beats at the music's tempo score 0.257 on average): the foot events,
 /// hip dips and speed dips of these clips keep no fixed phase to the music's beats
 /// (vector strength 0.01-0.28 over a clip), so the test holds the level count and keeps
