@@ -204,10 +204,11 @@ def music_summary(report):
     return text
 
 
-def level_summary(report):
-    """'steps; next: double 180 BPM (0.63 of the score)': which evidence chose the source's
-    beat level, and the best other metrical level, which a Tempo Range around it takes
-    (empty for a report without it)."""
+def level_summary(report, with_score=False):
+    """'steps (next: 3/2 at 137 BPM)': which evidence chose the source's beat level, and the
+    best other metrical level, which a Tempo Range around it takes; `with_score` adds its
+    score over the chosen level's (the panel's line has no room for it). Empty for a
+    report without it."""
     evidence = report.get("level_evidence")
     if not evidence:
         return ""
@@ -215,10 +216,8 @@ def level_summary(report):
     others = evidence.get("alternatives") or []
     if others:
         best = others[0]
-        text += (
-            f"; next: {best['relation']} {best['bpm']:.0f} BPM "
-            f"({best['relative_score']:.2f} of the score)"
-        )
+        score = f", {best['relative_score']:.2f} of the score" if with_score else ""
+        text += f" (next: {best['relation']} at {best['bpm']:.0f} BPM{score})"
     return text
 
 

@@ -443,7 +443,7 @@ def run(argv):
         f"(read {run.timings['read']:.3f} s, rust {run.timings['rust']:.3f} s, "
         f"write {run.timings['write']:.3f} s)"
     )
-    level = addon.results.level_summary(report)
+    level = addon.results.level_summary(report, with_score=True)
     if level:
         print(f"onbeat: {report.get('tempo_bpm') or 0:.0f} BPM, beat level by {level}")
     out = Path(args.out).resolve()

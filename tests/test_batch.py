@@ -43,7 +43,12 @@ def test_batch_from_bvh(tmp_path):
     report = json.loads(rep.read_text())
     assert report["output_frames"] > 0 and report["matches"]
     # The batch log says which evidence chose the source's beat level.
-    assert f"beat level by {report['level_evidence']['decided_by']}; next: " in res.stdout
+    best = report["level_evidence"]["alternatives"][0]
+    assert (
+        f"beat level by {report['level_evidence']['decided_by']} (next: {best['relation']} at "
+        in res.stdout
+    )
+    assert f"{best['relative_score']:.2f} of the score)" in res.stdout
     # The exported BVH has one frame per output frame.
     frames = [ln for ln in bvh.read_text().splitlines() if ln.startswith("Frames:")]
     assert frames and int(frames[0].split()[1]) == report["output_frames"]

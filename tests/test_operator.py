@@ -47,8 +47,9 @@ def test_transfer_on_cmu(addon, target, length):
     # runner-up level, the one a Tempo Range around it would take.
     evidence = report["level_evidence"]
     best = evidence["alternatives"][0]
-    assert p.result_level.startswith(evidence["decided_by"] + "; next: ")
-    assert f"{best['relation']} {best['bpm']:.0f} BPM" in p.result_level
+    assert p.result_level == (
+        f"{evidence['decided_by']} (next: {best['relation']} at {best['bpm']:.0f} BPM)"
+    )
     # Markers for the beats, on the source's timeline.
     names = {m.name for m in bpy.context.scene.timeline_markers}
     assert names == set(report["markers"]) and len(names) == len(report["beats"])
