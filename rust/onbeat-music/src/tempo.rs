@@ -151,9 +151,7 @@ pub(crate) fn global(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, 
         })
         .collect();
     let mut candidates: Vec<(f64, f64)> = (0..grid.len())
-        .filter(|&i| {
-            (i == 0 || score[i] > score[i - 1]) && (i + 1 == grid.len() || score[i] >= score[i + 1])
-        })
+        .filter(|&i| onbeat_rhythm::tempogram::is_local_max(grid.len(), i, |j| score[j]))
         .map(|i| (grid[i], score[i]))
         .collect();
     candidates.sort_by(|a, b| b.1.total_cmp(&a.1));

@@ -10,6 +10,8 @@
 
 use serde::Serialize;
 
+use crate::tempogram::is_local_max;
+
 /// The metrical relations reported, as (name, tempo of the alternative over the chosen
 /// tempo): half and double (the octave errors), a bar of three and its beat (waltz), and
 /// 3/2 and 2/3 (a two-beat foot cycle against a three-beat bar).
@@ -31,8 +33,9 @@ const RELATION_TOLERANCE: f64 = 0.04;
 pub struct LevelAlternative {
     /// Its relation to the chosen tempo: "double", "half", "triple", "third", "3/2" or
     /// "2/3" (see [`RELATIONS`]).
-    pub relation: String,
-    /// Its tempo, BPM: the best-scoring tempo within 4 % of the relation.
+    pub relation: &'static str,
+    /// Its tempo, BPM: the best peak of the score within 4 % of the relation, or the
+    /// tempo nearest to the relation when no peak is there.
     pub bpm: f64,
     /// Its score (support x steps x prior) over the chosen level's, in [0, 1].
     pub relative_score: f64,
@@ -115,9 +118,7 @@ pub(crate) fn alternatives(
         return Vec::new();
     }
     let score = |i: usize| grid[i].1;
-    let is_peak = |i: usize| {
-        (i == 0 || score(i) > score(i - 1)) && (i + 1 == grid.len() || score(i) >= score(i + 1))
-    };
+    let is_peak = |i: usize| is_local_max(grid.len(), i, score);
     let mut out: Vec<LevelAlternative> = RELATIONS
         .iter()
         .filter_map(|&(name, ratio)| {
@@ -137,7 +138,7 @@ pub(crate) fn alternatives(
                 })
             };
             peak.or_else(nearest).map(|i| LevelAlternative {
-                relation: name.to_string(),
+                relation: name,
                 bpm: 60.0 * fps / grid[i].0,
                 relative_score: (score(i) / chosen_score).clamp(0.0, 1.0),
             })

@@ -39,7 +39,7 @@
 
 use crate::level::{self, LevelEvidence};
 use crate::signals::Signal;
-use crate::tempogram::{detrend, interp, windowed_acf};
+use crate::tempogram::{detrend, interp, is_local_max, windowed_acf};
 use serde::Serialize;
 
 /// Centre of the log-normal tempo prior, in BPM: the middle of the 100-120 BPM where
@@ -244,12 +244,7 @@ type GridPoint = (f64, f64, f64, f64);
 /// first point); the grid's ends count when the support falls away from them.
 fn support_peaks(scored: &[GridPoint]) -> Vec<GridPoint> {
     (0..scored.len())
-        .filter(|&i| {
-            let m = scored[i].1;
-            let left = i == 0 || m > scored[i - 1].1;
-            let right = i + 1 == scored.len() || m >= scored[i + 1].1;
-            left && right && m > 0.0
-        })
+        .filter(|&i| scored[i].1 > 0.0 && is_local_max(scored.len(), i, |j| scored[j].1))
         .map(|i| scored[i])
         .collect()
 }

@@ -80,6 +80,14 @@ pub fn interp(f: &[f64], x: f64) -> f64 {
     f[i] * (1.0 - t) + f[i + 1] * t
 }
 
+/// Whether entry `i` of a sequence of `n` values (`value(j)` the j-th) is a local
+/// maximum: above its left neighbour and not below its right one, so a plateau counts
+/// once, at its first point; the ends count when the values fall away from them.
+pub fn is_local_max(n: usize, i: usize, value: impl Fn(usize) -> f64) -> bool {
+    let v = value(i);
+    (i == 0 || v > value(i - 1)) && (i + 1 == n || v >= value(i + 1))
+}
+
 /// Local maxima of `f` in `lo..=hi` (integer lags), refined by parabolic interpolation:
 /// `(fractional lag, interpolated value)`.
 pub fn peaks(f: &[f64], lo: usize, hi: usize) -> Vec<(f64, f64)> {

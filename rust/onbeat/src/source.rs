@@ -411,8 +411,7 @@ fn from_beats(
     // The tracker's global tempo describes the unedited beats.
     let tempo = beats.tempo_bpm.filter(|_| edit.every() == 1);
     set_tempo(&mut rhythm, &times, tempo);
-    rhythm.level_evidence.periodicity_bpm = rhythm.tempo_bpm;
-    rhythm.level_evidence.with_steps_bpm = rhythm.tempo_bpm;
+    rhythm.level_evidence = LevelEvidence::given(decided_by, rhythm.tempo_bpm);
     let downbeat_times = edit_downbeats(&beats.downbeat_times, &beats.beat_times, edit, beats);
     Ok(SourceRhythm {
         rhythm,
