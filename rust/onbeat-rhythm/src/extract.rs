@@ -91,7 +91,7 @@ impl ValidRhythmParams {
             step_period: steps.period,
             user_range: self.tempo.range.is_some(),
         };
-        let estimate = tempo::estimate(&signals, &search, frames);
+        let estimate = tempo::estimate(&signals, &search);
         let period = estimate.period;
         // Dips of the joints' overall speed and of the hips' height mark the beats; the
         // feet's and hands' own dips made the salsa partners' beats agree less (feet,

@@ -2,15 +2,13 @@
 //!
 //! The level (beat, half or double tempo, a bar of three...) is the extractor's least
 //! certain decision (README.md, "Rhythm of a dance"): on the salsa partner 60_10 the
-//! double tempo scores 0.60 of the chosen one, on the waltz W_10 the 2/3 level 0.49. A user who
+//! double tempo scores 0.60 of the chosen one, on the waltz W_10 the 2/3 level 0.46. A user who
 //! knows the music can tell at once which level is right, if the report says what the
 //! alternatives were and why one won; the front ends then offer their override (the
 //! CLI's `--tempo-range`, the add-on's Tempo Range). This module holds that report and
 //! builds it from the tempo search's scored grid; it knows nothing of the front ends.
 
 use serde::Serialize;
-
-use crate::tempogram::is_local_max;
 
 /// The metrical relations reported, as (name, tempo of the alternative over the chosen
 /// tempo): half and double (the octave errors), a bar of three and its beat (waltz), and
@@ -103,13 +101,16 @@ impl LevelEvidence {
     }
 }
 
-/// The alternatives to the chosen `period` (frames) on the scored grid `(period,
-/// score)`, ordered by period: for each relation, the best peak of the score within
-/// [`RELATION_TOLERANCE`] of it (or, without a peak there, the grid point nearest to it:
-/// the best point of the window would be the flank of a neighbouring peak), relative to
-/// the chosen score; relations outside the grid are left out. Best first.
+/// The alternatives to the chosen `period` (frames) on the scored grid `(period, score,
+/// candidate)`, ordered by period, where `candidate` marks the levels the search chose
+/// among (the peaks of the metrical support, so that an alternative is one of them and
+/// its tempo is where the motion repeats, not a point the prior's slope moved): for each
+/// relation, the best-scoring candidate within [`RELATION_TOLERANCE`] of it (or, without
+/// one there, the grid point nearest to it: the best point of the window would be the
+/// flank of a neighbouring peak), relative to the chosen score; relations outside the
+/// grid are left out. Best first.
 pub(crate) fn alternatives(
-    grid: &[(f64, f64)],
+    grid: &[(f64, f64, bool)],
     period: f64,
     chosen_score: f64,
     fps: f64,
@@ -118,7 +119,7 @@ pub(crate) fn alternatives(
         return Vec::new();
     }
     let score = |i: usize| grid[i].1;
-    let is_peak = |i: usize| is_local_max(grid.len(), i, score);
+    let is_peak = |i: usize| grid[i].2;
     let mut out: Vec<LevelAlternative> = RELATIONS
         .iter()
         .filter_map(|&(name, ratio)| {
@@ -152,16 +153,20 @@ pub(crate) fn alternatives(
 mod tests {
     use super::*;
 
-    /// A grid with a peak at 20 frames (90 BPM at 30 fps) and one at 10 (its double):
-    /// the double is reported with its share of the score, relations off the grid are
-    /// not.
+    /// A grid with candidate levels at 20 frames (90 BPM at 30 fps) and at 10 (its
+    /// double): the double is reported with its share of the score, relations off the
+    /// grid are not.
     #[test]
     fn alternatives_report_the_metrical_neighbours_inside_the_grid() {
-        let grid: Vec<(f64, f64)> = (0..=300)
+        let grid: Vec<(f64, f64, bool)> = (0..=300)
             .map(|i| {
                 let p = 8.0 + 0.1 * i as f64; // 8 to 38 frames
                 let bump = |c: f64, h: f64| h * (-(p - c).powi(2) / 0.5).exp();
-                (p, bump(20.0, 1.0) + bump(10.0, 0.25) + 0.01)
+                (
+                    p,
+                    bump(20.0, 1.0) + bump(10.0, 0.25) + 0.01,
+                    i == 120 || i == 20,
+                )
             })
             .collect();
         let alts = alternatives(&grid, 20.0, 1.01, 30.0);
@@ -182,6 +187,28 @@ mod tests {
             .windows(2)
             .all(|w| w[0].relative_score >= w[1].relative_score));
         assert!(alternatives(&grid, 20.0, 0.0, 30.0).is_empty());
+    }
+
+    /// The alternative is the candidate level, not the best-scoring point near the
+    /// relation: a point that scores more but is no candidate (the flank the prior's slope
+    /// raised) is passed over.
+    #[test]
+    fn an_alternative_is_a_candidate_level() {
+        let grid: Vec<(f64, f64, bool)> = (0..=300)
+            .map(|i| {
+                let p = 8.0 + 0.1 * i as f64;
+                // The score peaks at 10.3 frames (a slope moved it), the support's
+                // peak, the candidate, is at 10.0 (180 BPM).
+                let score = 0.3 * (-(p - 10.3).powi(2) / 0.5).exp();
+                (p, if i == 120 { 1.0 } else { score }, i == 120 || i == 20)
+            })
+            .collect();
+        let alts = alternatives(&grid, 20.0, 1.0, 30.0);
+        let double = alts
+            .iter()
+            .find(|a| a.relation == "double")
+            .expect("double");
+        assert!((double.bpm - 180.0).abs() < 0.5, "{double:?}");
     }
 
     #[test]

@@ -181,14 +181,19 @@ fn lag_taper(lag: f64, max_lag: f64) -> f64 {
 /// salsa figure is ~2.5 s), then fade out (see [`lag_taper`]).
 const MAX_LAG_SECONDS: f64 = 6.0;
 
-fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
-    // At most half the clip.
+/// The windowed autocorrelation the salience is read from, and its longest lag (frames):
+/// at most half the clip.
+fn signal_acf(signal: &[f64], fps: f64) -> (Vec<f64>, usize) {
     let max_lag = ((MAX_LAG_SECONDS * fps).round() as usize)
-        .min(frames / 2)
+        .min(signal.len() / 2)
         .max(4);
     let x = detrend(signal, max_lag);
     let win = ((8.0 * fps).round() as usize).max(2 * max_lag);
-    let acf = windowed_acf(&x, max_lag, win);
+    (windowed_acf(&x, max_lag, win), max_lag)
+}
+
+fn salience(signal: &[f64], fps: f64) -> Salience {
+    let (acf, max_lag) = signal_acf(signal, fps);
     let p0 = 2.0;
     let step = 0.02 * (fps / 30.0).max(1.0);
     let n = ((max_lag as f64 - p0) / step).floor().max(0.0) as usize + 1;
@@ -196,6 +201,16 @@ fn salience(signal: &[f64], fps: f64, frames: usize) -> Salience {
         .map(|i| comb_contrast(&acf, p0 + i as f64 * step, max_lag as f64).max(0.0))
         .collect();
     Salience { p0, step, values }
+}
+
+/// The comb contrast of one signal at `bpm`, before the estimator clips it at zero: how
+/// much more the signal repeats every beat than at the beat's subdivisions. For the
+/// diagnosis of the beat level (`examples/beat_salience.rs`): on real dances it is
+/// negative at every beat-level tempo and positive only at the bar and figure periods
+/// (README, session 12).
+pub fn comb_salience(signal: &[f64], fps: f64, bpm: f64) -> f64 {
+    let (acf, max_lag) = signal_acf(signal, fps);
+    comb_contrast(&acf, 60.0 * fps / bpm, max_lag as f64)
 }
 
 /// Metrical support of the beat period `p` by one signal: its own salience at `p`, the
@@ -244,17 +259,22 @@ type GridPoint = (f64, f64, f64, f64);
 /// first point); the grid's ends count when the support falls away from them.
 fn support_peaks(scored: &[GridPoint]) -> Vec<GridPoint> {
     (0..scored.len())
-        .filter(|&i| scored[i].1 > 0.0 && is_local_max(scored.len(), i, |j| scored[j].1))
+        .filter(|&i| is_support_peak(scored, i))
         .map(|i| scored[i])
         .collect()
 }
 
+/// Whether grid point `i` is a peak of the metrical support: a candidate level.
+fn is_support_peak(scored: &[GridPoint], i: usize) -> bool {
+    scored[i].1 > 0.0 && is_local_max(scored.len(), i, |j| scored[j].1)
+}
+
 /// Estimate the reference beat period of a clip from its signals.
-pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) -> TempoEstimate {
+pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch) -> TempoEstimate {
     let fps = search.fps;
     let sal: Vec<(&Signal, Salience)> = signals
         .iter()
-        .map(|s| (s, salience(&s.values, fps, frames)))
+        .map(|s| (s, salience(&s.values, fps)))
         .collect();
     let p_min = 60.0 * fps / search.max_bpm;
     let p_max = 60.0 * fps / search.min_bpm;
@@ -340,7 +360,8 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch, frames: usize) 
         alternatives: level::alternatives(
             &scored
                 .iter()
-                .map(|x| (x.0, total_score(x)))
+                .enumerate()
+                .map(|(i, x)| (x.0, total_score(x), is_support_peak(&scored, i)))
                 .collect::<Vec<_>>(),
             period,
             cands.first().map_or(0.0, |c| c.score),

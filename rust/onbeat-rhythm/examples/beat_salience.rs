@@ -1,0 +1,88 @@
+//! Is the beat a periodicity of the motion? The comb contrast of each motion signal
+//! ([`onbeat_rhythm::tempo::comb_salience`], before the estimator clips it at zero),
+//! averaged over the signals with their weights, at the beat, at its half and double,
+//! and its largest value at the bar and figure periods (15-45 BPM).
+//!
+//! On the ballroom dances the beat is the music's (W_5 at its ~84 BPM beat, half of
+//! librosa's), on the CMU dances the tempo found, on the procedural dancer its own.
+//! README.md ("Measured in session 12") reads the table.
+//!
+//! `cargo run --release -p onbeat-rhythm --example beat_salience`
+
+use onbeat_motion::JointPositions;
+use onbeat_rhythm::signals::motion_signals;
+use onbeat_rhythm::tempo::comb_salience;
+use onbeat_rhythm::RhythmParams;
+use onbeat_samples::{dancer, DancerParams};
+use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
+
+/// Weighted mean comb contrast of the clip's signals at `bpm`.
+fn salience(pos: &JointPositions, curve: &[f64], bpm: f64) -> f64 {
+    let signals = motion_signals(&pos.without_root_horizontal(), curve);
+    let total: f64 = signals.iter().map(|s| s.weight).sum();
+    signals
+        .iter()
+        .map(|s| s.weight * comb_salience(&s.values, pos.fps, bpm))
+        .sum::<f64>()
+        / total
+}
+
+/// One table row; returns whether the beat's salience is positive.
+fn row(name: &str, pos: &JointPositions, beat_bpm: f64) -> Result<bool, String> {
+    let r = RhythmParams::new()
+        .extract(pos)
+        .map_err(|e| format!("{name}: {e}"))?;
+    let at = |bpm: f64| salience(pos, &r.curve, bpm);
+    let (beat, half, double) = (at(beat_bpm), at(0.5 * beat_bpm), at(2.0 * beat_bpm));
+    let (bar_bpm, bar) = (150..=450)
+        .map(|b| b as f64 / 10.0)
+        .map(|b| (b, at(b)))
+        .fold(
+            (0.0, f64::NEG_INFINITY),
+            |m, x| if x.1 > m.1 { x } else { m },
+        );
+    println!(
+        "{name:13} {beat_bpm:>6.1} {beat:>7.3} {half:>7.3} {double:>7.3} {bar_bpm:>6.1} {bar:>6.3}  {:>6.1}",
+        beat_bpm / bar_bpm
+    );
+    Ok(beat > 0.0)
+}
+
+fn main() -> Result<(), String> {
+    println!(
+        "{:13} {:>6} {:>7} {:>7} {:>7} {:>6} {:>6}  {:>6}",
+        "clip", "beat", "at beat", "half", "double", "bar", "at bar", "beats/bar"
+    );
+    let (mut positive, mut real) = (0, 0);
+    for d in dances::load_all(ANALYSIS_FPS)? {
+        let beat = if d.name == "DANCE_W_5" {
+            0.5 * d.music_bpm
+        } else {
+            d.music_bpm
+        };
+        positive += row(&d.name, &d.positions, beat)? as usize;
+        real += 1;
+    }
+    for &(name, file) in cmu::DANCES {
+        let pos = cmu::positions(file, ANALYSIS_FPS)?;
+        let r = RhythmParams::new()
+            .extract(&pos)
+            .map_err(|e| format!("{name}: {e}"))?;
+        positive += row(name, &pos, 60.0 * r.fps / r.afpr)? as usize;
+        real += 1;
+    }
+    println!("real dances with a positive salience at the beat: {positive} of {real}");
+    let mut positive = 0;
+    for bpm in [70.0, 90.0, 120.0, 150.0, 180.0] {
+        let p = DancerParams::new()
+            .bpm(bpm)
+            .seconds(24.0)
+            .noise(0.01)
+            .seed(1)
+            .check()
+            .map_err(|e| e.to_string())?;
+        positive += row(&format!("dancer {bpm}"), &dancer(&p).positions(), bpm)? as usize;
+    }
+    println!("procedural dancer with a positive salience at the beat: {positive} of 5");
+    Ok(())
+}
