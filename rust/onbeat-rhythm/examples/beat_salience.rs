@@ -4,7 +4,8 @@
 //! and its largest value at the bar and figure periods (15-45 BPM).
 //!
 //! On the ballroom dances the beat is the music's (W_5 at its ~84 BPM beat, half of
-//! librosa's), on the CMU dances the tempo found, on the procedural dancer its own.
+//! librosa's), on the CMU dances the tempo found, on the procedural dancers (bouncing
+//! and stepping) their own.
 //! README.md ("Measured in session 12") reads the table.
 //!
 //! `cargo run --release -p onbeat-rhythm --example beat_salience`
@@ -13,7 +14,7 @@ use onbeat_motion::JointPositions;
 use onbeat_rhythm::signals::motion_signals;
 use onbeat_rhythm::tempo::comb_salience;
 use onbeat_rhythm::RhythmParams;
-use onbeat_samples::{dancer, DancerParams};
+use onbeat_samples::{dancer, stepper, DancerParams, StepperParams};
 use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
 
 /// Weighted mean comb contrast of the clip's signals at `bpm`.
@@ -84,5 +85,20 @@ fn main() -> Result<(), String> {
         positive += row(&format!("dancer {bpm}"), &dancer(&p).positions(), bpm)? as usize;
     }
     println!("procedural dancer with a positive salience at the beat: {positive} of 5");
+    let mut positive = 0;
+    for figure in ["xxx", "xxx.xxx.", ".xxx", "xx"] {
+        for bpm in [90.0, 150.0] {
+            let p = StepperParams::new()
+                .bpm(bpm)
+                .figure(figure)
+                .noise(0.003)
+                .seed(1)
+                .check()
+                .map_err(|e| e.to_string())?;
+            let name = format!("step {figure} {bpm}");
+            positive += row(&name, &stepper(&p).positions(), bpm)? as usize;
+        }
+    }
+    println!("stepping dancer with a positive salience at the beat: {positive} of 8");
     Ok(())
 }

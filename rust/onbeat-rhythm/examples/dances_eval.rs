@@ -5,7 +5,9 @@
 //!   and at the best of half/beat/double;
 //! - the CMU dances: tempo, and the salsa partners' beats within 2 frames of each other;
 //! - the procedural dancer of onbeat-samples at 70-180 BPM in 2/4 and in 3/4 (accented
-//!   downbeat, sway over the bar of three): tempo and F against its true beats.
+//!   downbeat, sway over the bar of three): tempo and F against its true beats;
+//! - the stepping dancer of onbeat-samples (waltz, salsa, rumba figures and a step on
+//!   every beat) at 70-180 BPM: tempo and F against its beats.
 //!
 //! `cargo run --release -p onbeat-rhythm --example dances_eval`
 
@@ -13,7 +15,9 @@ use onbeat_testdata::{agreement, cmu, dances, seconds, ANALYSIS_FPS};
 
 use onbeat_rhythm::evaluate::{f_measure, f_measure_any_level};
 use onbeat_rhythm::{Rhythm, RhythmParams};
-use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
+use onbeat_samples::{
+    dancer, dancer_beat_frames, stepper, stepper_beat_frames, DancerParams, StepperParams,
+};
 
 /// mir_eval's default beat tolerance.
 const TOL: f64 = 0.07;
@@ -153,5 +157,48 @@ fn main() -> Result<(), String> {
         }
     }
     println!("dancer: level right on {ok2}/{tot}");
+
+    println!(
+        "\n== stepping dancer (onbeat-samples), 24 s, F at ±70 ms against its beats (holds included)"
+    );
+    let (mut right, mut tot, mut sum_f) = (0, 0, 0.0);
+    for figure in STEPPER_FIGURES {
+        let mut cells = Vec::new();
+        for (k, bpm) in (70..=180).step_by(10).enumerate() {
+            let p = StepperParams::new()
+                .bpm(bpm as f64)
+                .figure(figure)
+                .noise(0.003)
+                .seed(k as u64 + 1)
+                .check()
+                .map_err(|e| e.to_string())?;
+            let truth: Vec<f64> = stepper_beat_frames(&p)
+                .iter()
+                .map(|f| f / p.fps())
+                .collect();
+            let r = params
+                .extract(&stepper(&p).positions())
+                .map_err(|e| e.to_string())?;
+            let found = 60.0 * r.fps / r.afpr;
+            let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
+            let ok = (found / bpm as f64 - 1.0).abs() <= 0.04;
+            right += usize::from(ok);
+            tot += 1;
+            sum_f += f;
+            cells.push(format!(
+                "{bpm}:{found:.0}{} F{f:.2}",
+                if ok { "" } else { "!" }
+            ));
+        }
+        println!("{figure:9} {}", cells.join(" "));
+    }
+    println!(
+        "stepper: level right on {right}/{tot}, mean F {:.2} (! marks a wrong level)",
+        sum_f / tot as f64
+    );
     Ok(())
 }
+
+/// The stepping dancer's figures: a bar of three stepped on every beat (waltz), salsa
+/// on 1 (holds on 4 and 8), rumba (hold on 1), a step on every beat.
+const STEPPER_FIGURES: [&str; 4] = ["xxx", "xxx.xxx.", ".xxx", "xx"];
