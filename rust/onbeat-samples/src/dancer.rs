@@ -17,7 +17,7 @@ use onbeat_motion::{Axis, Motion};
 
 use onbeat_params::ParamGuard;
 
-use crate::error::{check_range, SampleError};
+use crate::error::{check_clip, check_range, SampleError};
 use crate::noise::Jitter;
 use crate::rig::{rest_pose, rx, ry, rz};
 use crate::skeleton::{human_skeleton, joint, HIP_HEIGHT, SHIN, THIGH};
@@ -150,16 +150,7 @@ impl ParamGuard for DancerParams {
     /// bar, an accent in [0, 1] (with the dip, still within 0.4 m), noise in [0, 0.5].
     fn check_ref(&self) -> Result<&ValidDancerParams, SampleError> {
         let p = &self.0;
-        check_range("fps", p.fps, f64::MIN_POSITIVE, 1000.0, "in (0, 1000]")?;
-        check_range("seconds", p.seconds, 0.0, 1e6, "in [0, 1e6]")?;
-        check_range(
-            "seconds * fps",
-            (p.seconds * p.fps).round(),
-            2.0,
-            f64::MAX,
-            "at least 2 frames",
-        )?;
-        check_range("bpm", p.bpm, 20.0, 400.0, "in [20, 400]")?;
+        check_clip(p.fps, p.seconds, p.bpm)?;
         check_range("drift", p.drift, 0.0, 0.5, "in [0, 0.5]")?;
         check_range(
             "drift_period",

@@ -25,7 +25,7 @@ use onbeat_motion::{Axis, Motion};
 
 use onbeat_params::ParamGuard;
 
-use crate::error::{check_range, SampleError};
+use crate::error::{check_clip, check_range, SampleError};
 use crate::noise::Jitter;
 use crate::rig::{rest_pose, rx, ry, rz};
 use crate::skeleton::{human_skeleton, joint};
@@ -131,16 +131,7 @@ impl ParamGuard for StepperParams {
     /// must take some time and end before the next beat's), noise in [0, 0.5] rad.
     fn check_ref(&self) -> Result<&ValidStepperParams, SampleError> {
         let p = &self.0;
-        check_range("fps", p.fps, f64::MIN_POSITIVE, 1000.0, "in (0, 1000]")?;
-        check_range("seconds", p.seconds, 0.0, 1e6, "in [0, 1e6]")?;
-        check_range(
-            "seconds * fps",
-            (p.seconds * p.fps).round(),
-            2.0,
-            f64::MAX,
-            "at least 2 frames",
-        )?;
-        check_range("bpm", p.bpm, 20.0, 400.0, "in [20, 400]")?;
+        check_clip(p.fps, p.seconds, p.bpm)?;
         check_range(
             "figure length",
             p.figure.chars().count() as f64,
