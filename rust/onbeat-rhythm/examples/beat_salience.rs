@@ -17,13 +17,14 @@ use onbeat_rhythm::RhythmParams;
 use onbeat_samples::{dancer, stepper, DancerParams, StepperParams};
 use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
 
-/// Weighted mean comb contrast of the clip's signals at `bpm`.
+/// Weighted mean comb contrast of the clip's signals at `bpm` (a signal it cannot be
+/// measured on counts as not periodic there).
 fn salience(pos: &JointPositions, curve: &[f64], bpm: f64) -> f64 {
     let signals = motion_signals(&pos.without_root_horizontal(), curve);
     let total: f64 = signals.iter().map(|s| s.weight).sum();
     signals
         .iter()
-        .map(|s| s.weight * comb_salience(&s.values, pos.fps, bpm))
+        .map(|s| s.weight * comb_salience(&s.values, pos.fps, bpm).unwrap_or(0.0))
         .sum::<f64>()
         / total
 }

@@ -207,10 +207,23 @@ fn salience(signal: &[f64], fps: f64) -> Salience {
 /// much more the signal repeats every beat than at the beat's subdivisions. For the
 /// diagnosis of the beat level (`examples/beat_salience.rs`): on real dances it is
 /// negative at every beat-level tempo and positive only at the bar and figure periods
-/// (README, session 12).
-pub fn comb_salience(signal: &[f64], fps: f64, bpm: f64) -> f64 {
+/// (README, session 12). `None` for a rate or tempo that is not finite and positive, a
+/// signal with a value that is not finite or shorter than 8 frames, or a beat shorter
+/// than a frame.
+pub fn comb_salience(signal: &[f64], fps: f64, bpm: f64) -> Option<f64> {
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !positive(fps) || !positive(bpm) || signal.len() < 8 {
+        return None;
+    }
+    if signal.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let period = 60.0 * fps / bpm;
+    if period < 1.0 {
+        return None;
+    }
     let (acf, max_lag) = signal_acf(signal, fps);
-    comb_contrast(&acf, 60.0 * fps / bpm, max_lag as f64)
+    Some(comb_contrast(&acf, period, max_lag as f64))
 }
 
 /// Metrical support of the beat period `p` by one signal: its own salience at `p`, the
@@ -380,6 +393,29 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch) -> TempoEstimat
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The diagnostic salience is high at a sinusoid's period, low at its double tempo,
+    /// and refuses what it cannot measure.
+    #[test]
+    fn comb_salience_marks_the_period_and_rejects_bad_input() {
+        let fps = 30.0;
+        let x: Vec<f64> = (0..600)
+            .map(|i| (std::f64::consts::TAU * i as f64 / 20.0).sin())
+            .collect();
+        let at_period = comb_salience(&x, fps, 90.0).expect("valid");
+        let at_double = comb_salience(&x, fps, 180.0).expect("valid");
+        assert!(
+            at_period > 0.5 && at_double < 0.0,
+            "{at_period} {at_double}"
+        );
+        assert_eq!(comb_salience(&x, fps, -90.0), None);
+        assert_eq!(comb_salience(&x, f64::NAN, 90.0), None);
+        assert_eq!(comb_salience(&x, fps, 1e6), None);
+        assert_eq!(comb_salience(&x[..5], fps, 90.0), None);
+        let mut bad = x.clone();
+        bad[7] = f64::INFINITY;
+        assert_eq!(comb_salience(&bad, fps, 90.0), None);
+    }
 
     /// The salience has no step where a multiple of the period reaches the longest lag
     /// (`p = max_lag / k`): such steps made peaks at multiples of 60 / max_lag seconds
