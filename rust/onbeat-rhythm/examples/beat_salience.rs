@@ -17,32 +17,38 @@ use onbeat_rhythm::RhythmParams;
 use onbeat_samples::{dancer, stepper, DancerParams, StepperParams};
 use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
 
-/// Weighted mean comb contrast of the clip's signals at `bpm` (a signal it cannot be
-/// measured on counts as not periodic there).
-fn salience(pos: &JointPositions, curve: &[f64], bpm: f64) -> f64 {
+/// Weighted mean comb contrast of the clip's signals at each of `bpms` (a signal it
+/// cannot be measured on counts as not periodic there).
+fn salience(pos: &JointPositions, curve: &[f64], bpms: &[f64]) -> Vec<f64> {
     let signals = motion_signals(&pos.without_root_horizontal(), curve);
     let total: f64 = signals.iter().map(|s| s.weight).sum();
-    signals
-        .iter()
-        .map(|s| s.weight * comb_salience(&s.values, pos.fps, bpm).unwrap_or(0.0))
-        .sum::<f64>()
-        / total
+    let mut out = vec![0.0; bpms.len()];
+    for s in &signals {
+        if let Some(values) = comb_salience(&s.values, pos.fps, bpms) {
+            for (o, v) in out.iter_mut().zip(values) {
+                *o += s.weight * v / total;
+            }
+        }
+    }
+    out
 }
 
-/// One table row; returns whether the beat's salience is positive.
-fn row(name: &str, pos: &JointPositions, beat_bpm: f64) -> Result<bool, String> {
+/// One table row at the beat `beat_bpm`, or at the tempo found when it is `None`;
+/// returns whether the beat's salience is positive.
+fn row(name: &str, pos: &JointPositions, beat_bpm: Option<f64>) -> Result<bool, String> {
     let r = RhythmParams::new()
         .extract(pos)
         .map_err(|e| format!("{name}: {e}"))?;
-    let at = |bpm: f64| salience(pos, &r.curve, bpm);
-    let (beat, half, double) = (at(beat_bpm), at(0.5 * beat_bpm), at(2.0 * beat_bpm));
-    let (bar_bpm, bar) = (150..=450)
-        .map(|b| b as f64 / 10.0)
-        .map(|b| (b, at(b)))
-        .fold(
-            (0.0, f64::NEG_INFINITY),
-            |m, x| if x.1 > m.1 { x } else { m },
-        );
+    let beat_bpm = beat_bpm.unwrap_or(60.0 * r.fps / r.afpr);
+    let bars: Vec<f64> = (150..=450).map(|b| b as f64 / 10.0).collect();
+    let mut bpms = vec![beat_bpm, 0.5 * beat_bpm, 2.0 * beat_bpm];
+    bpms.extend(&bars);
+    let sal = salience(pos, &r.curve, &bpms);
+    let (beat, half, double) = (sal[0], sal[1], sal[2]);
+    let (bar_bpm, bar) = bars.iter().copied().zip(sal[3..].iter().copied()).fold(
+        (0.0, f64::NEG_INFINITY),
+        |m, x| if x.1 > m.1 { x } else { m },
+    );
     println!(
         "{name:13} {beat_bpm:>6.1} {beat:>7.3} {half:>7.3} {double:>7.3} {bar_bpm:>6.1} {bar:>6.3}  {:>6.1}",
         beat_bpm / bar_bpm
@@ -62,15 +68,12 @@ fn main() -> Result<(), String> {
         } else {
             d.music_bpm
         };
-        positive += row(&d.name, &d.positions, beat)? as usize;
+        positive += row(&d.name, &d.positions, Some(beat))? as usize;
         real += 1;
     }
     for &(name, file) in cmu::DANCES {
         let pos = cmu::positions(file, ANALYSIS_FPS)?;
-        let r = RhythmParams::new()
-            .extract(&pos)
-            .map_err(|e| format!("{name}: {e}"))?;
-        positive += row(name, &pos, 60.0 * r.fps / r.afpr)? as usize;
+        positive += row(name, &pos, None)? as usize;
         real += 1;
     }
     println!("real dances with a positive salience at the beat: {positive} of {real}");
@@ -83,7 +86,7 @@ fn main() -> Result<(), String> {
             .seed(1)
             .check()
             .map_err(|e| e.to_string())?;
-        positive += row(&format!("dancer {bpm}"), &dancer(&p).positions(), bpm)? as usize;
+        positive += row(&format!("dancer {bpm}"), &dancer(&p).positions(), Some(bpm))? as usize;
     }
     println!("procedural dancer with a positive salience at the beat: {positive} of 5");
     let mut positive = 0;
@@ -97,7 +100,7 @@ fn main() -> Result<(), String> {
                 .check()
                 .map_err(|e| e.to_string())?;
             let name = format!("step {figure} {bpm}");
-            positive += row(&name, &stepper(&p).positions(), bpm)? as usize;
+            positive += row(&name, &stepper(&p).positions(), Some(bpm))? as usize;
         }
     }
     println!("stepping dancer with a positive salience at the beat: {positive} of 8");

@@ -47,6 +47,14 @@ fn evidence(r: &Rhythm) -> String {
     )
 }
 
+/// A procedural clip's result against its true beats (seconds) at `bpm`: the tempo
+/// found, the F-measure, and whether the level is right (within 4 %).
+fn against_truth(r: &Rhythm, truth: &[f64], bpm: f64) -> (f64, f64, bool) {
+    let found = 60.0 * r.fps / r.afpr;
+    let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), truth, TOL);
+    (found, f, (found / bpm - 1.0).abs() <= 0.04)
+}
+
 fn main() -> Result<(), String> {
     let params = RhythmParams::new();
     println!("== ballroom dances (../shared/data/dances), F at ±70 ms against the music's beats");
@@ -145,10 +153,9 @@ fn main() -> Result<(), String> {
             let r = params
                 .extract(&dancer(&p).positions())
                 .map_err(|e| e.to_string())?;
-            let found = 60.0 * r.fps / r.afpr;
-            let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
+            let (found, f, ok) = against_truth(&r, &truth, bpm as f64);
             let ratio = found / bpm as f64;
-            ok2 += usize::from((ratio - 1.0).abs() <= 0.04);
+            ok2 += usize::from(ok);
             tot += 1;
             println!(
                 "{metre:5} {bpm:>5} {found:>7.1} {ratio:>6.2} {f:>6.3}  {}",
@@ -179,9 +186,7 @@ fn main() -> Result<(), String> {
             let r = params
                 .extract(&stepper(&p).positions())
                 .map_err(|e| e.to_string())?;
-            let found = 60.0 * r.fps / r.afpr;
-            let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
-            let ok = (found / bpm as f64 - 1.0).abs() <= 0.04;
+            let (found, f, ok) = against_truth(&r, &truth, bpm as f64);
             right += usize::from(ok);
             tot += 1;
             sum_f += f;

@@ -32,8 +32,9 @@ pub struct LevelAlternative {
     /// Its relation to the chosen tempo: "double", "half", "triple", "third", "3/2" or
     /// "2/3" (see [`RELATIONS`]).
     pub relation: &'static str,
-    /// Its tempo, BPM: the best peak of the score within 4 % of the relation, or the
-    /// tempo nearest to the relation when no peak is there.
+    /// Its tempo, BPM: the best-scoring candidate level (a peak of the metrical support)
+    /// within 4 % of the relation, or the tempo nearest to the relation when no candidate
+    /// is there.
     pub bpm: f64,
     /// Its score (support x steps x prior) over the chosen level's, in [0, 1].
     pub relative_score: f64,

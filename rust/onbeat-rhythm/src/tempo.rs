@@ -203,27 +203,29 @@ fn salience(signal: &[f64], fps: f64) -> Salience {
     Salience { p0, step, values }
 }
 
-/// The comb contrast of one signal at `bpm`, before the estimator clips it at zero: how
-/// much more the signal repeats every beat than at the beat's subdivisions. For the
-/// diagnosis of the beat level (`examples/beat_salience.rs`): on real dances it is
-/// negative at every beat-level tempo and positive only at the bar and figure periods
-/// (README, session 12). `None` for a rate or tempo that is not finite and positive, a
-/// signal with a value that is not finite or shorter than 8 frames, or a beat shorter
-/// than a frame.
-pub fn comb_salience(signal: &[f64], fps: f64, bpm: f64) -> Option<f64> {
+/// The comb contrast of one signal at each of `bpms`, before the estimator clips it at
+/// zero: how much more the signal repeats every beat than at the beat's subdivisions
+/// (the autocorrelation is computed once for all of them). For the diagnosis of the beat
+/// level (`examples/beat_salience.rs`): on real dances it is negative at every
+/// beat-level tempo and positive only at the bar and figure periods (README, session
+/// 12). `None` for a rate or a tempo that is not finite and positive, a beat shorter
+/// than a frame, or a signal with a value that is not finite or shorter than 8 frames.
+pub fn comb_salience(signal: &[f64], fps: f64, bpms: &[f64]) -> Option<Vec<f64>> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    if !positive(fps) || !positive(bpm) || signal.len() < 8 {
+    if !positive(fps) || signal.len() < 8 || signal.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    if signal.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let period = 60.0 * fps / bpm;
-    if period < 1.0 {
+    let periods: Vec<f64> = bpms.iter().map(|&bpm| 60.0 * fps / bpm).collect();
+    if bpms.iter().any(|&b| !positive(b)) || periods.iter().any(|&p| p < 1.0) {
         return None;
     }
     let (acf, max_lag) = signal_acf(signal, fps);
-    Some(comb_contrast(&acf, period, max_lag as f64))
+    Some(
+        periods
+            .iter()
+            .map(|&p| comb_contrast(&acf, p, max_lag as f64))
+            .collect(),
+    )
 }
 
 /// Metrical support of the beat period `p` by one signal: its own salience at `p`, the
@@ -268,18 +270,13 @@ pub fn prior(bpm: f64, center: f64, sigma_oct: f64) -> f64 {
 /// One trial period on the grid: (period, metrical support, step agreement, prior).
 type GridPoint = (f64, f64, f64, f64);
 
-/// The local maxima of the metrical support on the grid (a plateau counts once, at its
-/// first point); the grid's ends count when the support falls away from them.
-fn support_peaks(scored: &[GridPoint]) -> Vec<GridPoint> {
+/// For each grid point, whether it is a local maximum of the metrical support (a plateau
+/// counts once, at its first point; the grid's ends count when the support falls away
+/// from them): the candidate levels.
+fn support_peaks(scored: &[GridPoint]) -> Vec<bool> {
     (0..scored.len())
-        .filter(|&i| is_support_peak(scored, i))
-        .map(|i| scored[i])
+        .map(|i| scored[i].1 > 0.0 && is_local_max(scored.len(), i, |j| scored[j].1))
         .collect()
-}
-
-/// Whether grid point `i` is a peak of the metrical support: a candidate level.
-fn is_support_peak(scored: &[GridPoint], i: usize) -> bool {
-    scored[i].1 > 0.0 && is_local_max(scored.len(), i, |j| scored[j].1)
 }
 
 /// Estimate the reference beat period of a clip from its signals.
@@ -318,16 +315,22 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch) -> TempoEstimat
     // the steps and the prior. The steps and the prior choose among the levels the motion
     // repeats at; taking the peaks of the product instead let their slopes move a level's
     // period (the prior's towards 110 BPM: 1-3 % on the development waltzes and rumbas).
-    let peaks = support_peaks(&scored);
+    let is_peak = support_peaks(&scored);
+    let peaks: Vec<GridPoint> = scored
+        .iter()
+        .zip(&is_peak)
+        .filter(|(_, &peak)| peak)
+        .map(|(x, _)| *x)
+        .collect();
     let mut cands: Vec<TempoCandidate> = peaks
         .iter()
-        .map(|&(p, m, st, pr)| TempoCandidate {
-            bpm: 60.0 * fps / p,
-            period: p,
-            salience: m,
-            steps: st,
-            prior: pr,
-            score: m * st * pr,
+        .map(|x| TempoCandidate {
+            bpm: 60.0 * fps / x.0,
+            period: x.0,
+            salience: x.1,
+            steps: x.2,
+            prior: x.3,
+            score: total_score(x),
         })
         .collect();
     cands.sort_by(|a, b| b.score.total_cmp(&a.score));
@@ -373,8 +376,8 @@ pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch) -> TempoEstimat
         alternatives: level::alternatives(
             &scored
                 .iter()
-                .enumerate()
-                .map(|(i, x)| (x.0, total_score(x), is_support_peak(&scored, i)))
+                .zip(&is_peak)
+                .map(|(x, &peak)| (x.0, total_score(x), peak))
                 .collect::<Vec<_>>(),
             period,
             cands.first().map_or(0.0, |c| c.score),
@@ -402,19 +405,19 @@ mod tests {
         let x: Vec<f64> = (0..600)
             .map(|i| (std::f64::consts::TAU * i as f64 / 20.0).sin())
             .collect();
-        let at_period = comb_salience(&x, fps, 90.0).expect("valid");
-        let at_double = comb_salience(&x, fps, 180.0).expect("valid");
+        let both = comb_salience(&x, fps, &[90.0, 180.0]).expect("valid");
+        let (at_period, at_double) = (both[0], both[1]);
         assert!(
             at_period > 0.5 && at_double < 0.0,
             "{at_period} {at_double}"
         );
-        assert_eq!(comb_salience(&x, fps, -90.0), None);
-        assert_eq!(comb_salience(&x, f64::NAN, 90.0), None);
-        assert_eq!(comb_salience(&x, fps, 1e6), None);
-        assert_eq!(comb_salience(&x[..5], fps, 90.0), None);
+        assert_eq!(comb_salience(&x, fps, &[90.0, -90.0]), None);
+        assert_eq!(comb_salience(&x, f64::NAN, &[90.0]), None);
+        assert_eq!(comb_salience(&x, fps, &[1e6]), None);
+        assert_eq!(comb_salience(&x[..5], fps, &[90.0]), None);
         let mut bad = x.clone();
         bad[7] = f64::INFINITY;
-        assert_eq!(comb_salience(&bad, fps, 90.0), None);
+        assert_eq!(comb_salience(&bad, fps, &[90.0]), None);
     }
 
     /// The salience has no step where a multiple of the period reaches the longest lag
