@@ -222,12 +222,14 @@ def level_summary(report, with_score=False):
 
 
 def speed_summary(report):
-    """'0.92x-1.21x' (5th to 95th percentile of the playback speed) and the share of frames
-    inside the allowed range (empty for a report without it)."""
+    """'0.92x-1.21x; 97 % within 0.67x-1.50x': the 5th to 95th percentile of the playback
+    speed, then the share of frames inside the allowed range (empty for a report without
+    it). The Last Run panel shows the two parts on two lines (split at '; '), as one line
+    is cut off at the sidebar's default width."""
     sp = report.get("speed")
     if not sp:
         return ""
     return (
-        f"{sp['p5']:.2f}x-{sp['p95']:.2f}x, {100 * sp['inside']:.0f} % within "
+        f"{sp['p5']:.2f}x-{sp['p95']:.2f}x; {100 * sp['inside']:.0f} % within "
         f"{sp['min_speed']:.2f}x-{sp['max_speed']:.2f}x"
     )

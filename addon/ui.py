@@ -186,7 +186,10 @@ class _LastRun(_Sidebar):
         if p.result_length:
             col.label(text=f"Length: {p.result_length}")
         if p.result_speed:
-            col.label(text=f"Speed: {p.result_speed}")
+            spread, _, inside = p.result_speed.partition("; ")
+            col.label(text=f"Speed: {spread}")
+            if inside:
+                col.label(text=f"    {inside}")
         if p.result_music:
             col.label(text=f"Dance: {p.result_music}")
         col.label(text=f"Keys: {p.result_keys}")
