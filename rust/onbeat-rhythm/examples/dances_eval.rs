@@ -7,7 +7,9 @@
 //! - the procedural dancer of onbeat-samples at 70-180 BPM in 2/4 and in 3/4 (accented
 //!   downbeat, sway over the bar of three): tempo and F against its true beats;
 //! - the stepping dancer of onbeat-samples (waltz, salsa, rumba figures and a step on
-//!   every beat) at 70-180 BPM: tempo and F against its beats.
+//!   every beat) at 70-180 BPM: tempo and F against its beats;
+//! - the procedural dancer with its arms hitting the half beats too (`hits` 0.5-1) at
+//!   70-180 BPM: the level where the hips and the arms repeat at different levels.
 //!
 //! `cargo run --release -p onbeat-rhythm --example dances_eval`
 
@@ -201,6 +203,35 @@ fn main() -> Result<(), String> {
         "stepper: level right on {right}/{tot}, mean F {:.2} (! marks a wrong level)",
         sum_f / tot as f64
     );
+
+    println!(
+        "\n== procedural dancer with arm hits (2/4): the hips dip on the beats, the arms pump \
+         on the beats and, by `hits`, on the half beats"
+    );
+    for hits in [0.5, 0.75, 1.0] {
+        let (mut right, mut cells) = (0, Vec::new());
+        for (k, bpm) in (70..=180).step_by(10).enumerate() {
+            let p = DancerParams::new()
+                .bpm(bpm as f64)
+                .seconds(24.0)
+                .noise(0.01)
+                .hits(hits)
+                .seed(k as u64 + 1)
+                .check()
+                .map_err(|e| e.to_string())?;
+            let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
+            let r = params
+                .extract(&dancer(&p).positions())
+                .map_err(|e| e.to_string())?;
+            let (found, f, ok) = against_truth(&r, &truth, bpm as f64);
+            right += usize::from(ok);
+            cells.push(format!(
+                "{bpm}:{found:.0}{} F{f:.2}",
+                if ok { "" } else { "!" }
+            ));
+        }
+        println!("hits {hits:4} {right:2}/12  {}", cells.join(" "));
+    }
     Ok(())
 }
 

@@ -31,6 +31,10 @@ const MIN_STEP_FRACTION: f64 = 0.1;
 /// Two points belong to different feet when their distance varies by more than this
 /// fraction of its mean (a rigid foot's points: marker noise only, a few per cent).
 const SEPARATE_FEET_CV: f64 = 0.1;
+/// A second foot's mean height is at most this fraction of the root's height above the
+/// lowest joint: ankles, heels and toes are (at most ~0.1 of it on a standing rig, more
+/// for a foot that kicks), knees (~0.5) and hanging hands (~0.8) are not.
+const FOOT_BAND: f64 = 0.25;
 /// Fewer steps than this (both feet), or fewer than half as many intervals between one
 /// foot's own steps, give no evidence.
 const MIN_STEPS: usize = 8;
@@ -87,24 +91,25 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
     Steps { onsets, period }
 }
 
-/// The two feet: the lowest non-root joint, and the lowest other joint whose distance to
-/// it varies (a second foot, not a second point of the same foot).
+/// The two feet: the lowest non-root joint, and the lowest other joint near the floor
+/// whose distance to it varies (a second foot, not a second point of the same foot).
+/// "Near the floor" is a mean height within [`FOOT_BAND`] of the root's height above the
+/// lowest joint: with both feet planted apart (their distance fixed) the next joint
+/// whose distance varies is a hand or a knee, whose moves are no steps.
 fn feet(pos: &JointPositions) -> Option<(usize, usize)> {
     let n = pos.frames();
     let up = pos.up.index();
+    let mean_up = |j: usize| (0..n).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n as f64;
     let mut by_height: Vec<(usize, f64)> = (0..pos.joints())
         .filter(|&j| j != pos.root)
-        .map(|j| {
-            (
-                j,
-                (0..n).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n as f64,
-            )
-        })
+        .map(|j| (j, mean_up(j)))
         .collect();
     by_height.sort_by(|x, y| x.1.total_cmp(&y.1));
-    let a = by_height.first()?.0;
+    let &(a, floor) = by_height.first()?;
+    let reach = floor + FOOT_BAND * (mean_up(pos.root) - floor);
     by_height[1..]
         .iter()
+        .take_while(|&&(_, h)| h <= reach)
         .map(|&(j, _)| j)
         .find(|&j| {
             let d: Vec<f64> = (0..n)
@@ -203,6 +208,24 @@ mod tests {
     #[test]
     fn planted_feet_give_no_step_evidence() {
         let s = steps(&walker(15, 600, true));
+        assert!(s.onsets.is_empty() && s.period.is_none(), "{s:?}");
+    }
+
+    /// With both feet planted, a hand swinging at hip height every 15 frames is no
+    /// foot: before the floor band, it was taken as the second foot (the lowest joint
+    /// whose distance to the first varies) and its swings counted as steps.
+    #[test]
+    fn a_moving_hand_is_no_foot() {
+        let mut pos = walker(15, 600, true);
+        let mut data = Vec::new();
+        for (i, frame) in pos.data.chunks(3).enumerate() {
+            data.extend_from_slice(frame);
+            let swing = 0.3 * (std::f64::consts::TAU * i as f64 / 15.0).sin();
+            data.push(frame[0] + Vector3::new(swing, -0.2, 0.25));
+        }
+        pos.data = data;
+        pos.names.push("d".into());
+        let s = steps(&pos);
         assert!(s.onsets.is_empty() && s.period.is_none(), "{s:?}");
     }
 }

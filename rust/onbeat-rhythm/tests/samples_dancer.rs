@@ -36,3 +36,38 @@ fn samples_dancer_tempo_and_beats() {
         );
     }
 }
+
+/// The dancer with arm hits (README.md, "The dancer with arm hits"): with the arms'
+/// pump shared between the beats and the half beats the hips' bounce is the beat at
+/// every tempo; with the arms pumping on every half beat only, from 120 BPM (below it
+/// the arms' double wins, a known limit the level report shows as its alternative).
+/// Before a hand was kept from being taken for a planted dancer's second foot, the arms'
+/// pumps counted as steps and put these dancers at 2-4 times their tempo.
+#[test]
+fn arm_hits_on_the_half_beats_keep_the_hips_level() {
+    for (hits, bpms) in [(0.5, [80.0, 120.0, 170.0]), (1.0, [120.0, 140.0, 160.0])] {
+        for (k, bpm) in bpms.into_iter().enumerate() {
+            let params = DancerParams::new()
+                .bpm(bpm)
+                .seconds(24.0)
+                .noise(0.01)
+                .hits(hits)
+                .seed(k as u64 + 1)
+                .check()
+                .expect("dancer params");
+            let r = RhythmParams::new()
+                .extract(&dancer(&params).positions())
+                .expect("extract");
+            let found = 60.0 * r.fps / r.afpr;
+            assert!(
+                (found / bpm - 1.0).abs() <= 0.04,
+                "hits {hits}, {bpm} BPM: found {found:.1} ({})",
+                r.level_evidence.describe()
+            );
+            assert!(
+                r.level_evidence.step_bpm.is_none(),
+                "no steps: feet planted"
+            );
+        }
+    }
+}

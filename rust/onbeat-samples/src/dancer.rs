@@ -8,7 +8,9 @@
 //! the head nods, and the arms pump, all shaped by a sharp bump of the beat phase that
 //! peaks on the beat. A gentle sway of the torso and pelvis over each bar (by default two
 //! beats; three for a waltz) keeps the motion from being a pure metronome, and an optional
-//! accent deepens the dip on each bar's first beat (the metre seen in the body).
+//! accent deepens the dip on each bar's first beat (the metre seen in the body). With
+//! `hits` the arms pump on the half beats as well (street dance's arm hits on the "and"
+//! over a bounce on the beat): the arms then repeat at twice the tempo of the hips.
 
 use std::f64::consts::TAU;
 
@@ -34,6 +36,7 @@ pub struct ValidDancerParams {
     sway: f64,
     beats_per_bar: u32,
     accent: f64,
+    hits: f64,
     noise: f64,
     seed: u64,
 }
@@ -51,6 +54,7 @@ impl Default for ValidDancerParams {
             sway: 0.08,
             beats_per_bar: 2,
             accent: 0.0,
+            hits: 0.0,
             noise: 0.0,
             seed: 0,
         }
@@ -100,6 +104,12 @@ impl ValidDancerParams {
     pub fn accent(&self) -> f64 {
         self.accent
     }
+    /// How much of the arms' pump moves on the half beats (the "and" counts) instead of
+    /// the beats, in [0, 1]: 0 pumps on every beat only, 1 hits every half beat equally
+    /// (the eighth-note arm hits of street dance over a bounce on the beat).
+    pub fn hits(&self) -> f64 {
+        self.hits
+    }
     /// Standard deviation of the per-frame rotation jitter, radians.
     pub fn noise(&self) -> f64 {
         self.noise
@@ -136,6 +146,7 @@ impl DancerParams {
         sway: f64,
         beats_per_bar: u32,
         accent: f64,
+        hits: f64,
         noise: f64,
     );
 }
@@ -147,7 +158,8 @@ impl ParamGuard for DancerParams {
     /// Checks: fps in (0, 1000], at least 2 frames, bpm in [20, 400], drift in
     /// [0, 0.5] (beyond that the tempo could stall), a positive drift period, a dip in
     /// [0, 0.4] m (what the bent legs can reach), sway in [0, 1] rad, 1-12 beats per
-    /// bar, an accent in [0, 1] (with the dip, still within 0.4 m), noise in [0, 0.5].
+    /// bar, an accent in [0, 1] (with the dip, still within 0.4 m), hits in [0, 1],
+    /// noise in [0, 0.5].
     fn check_ref(&self) -> Result<&ValidDancerParams, SampleError> {
         let p = &self.0;
         check_clip(p.fps, p.seconds, p.bpm)?;
@@ -176,6 +188,7 @@ impl ParamGuard for DancerParams {
             0.4,
             "at most 0.4 metres",
         )?;
+        check_range("hits", p.hits, 0.0, 1.0, "in [0, 1]")?;
         check_range("noise", p.noise, 0.0, 0.5, "in [0, 0.5] radians")?;
         Ok(p)
     }
@@ -221,6 +234,8 @@ pub fn dancer(params: &ValidDancerParams) -> Motion {
             // The downbeat (beat phase a multiple of one bar) dips deeper by `accent`.
             let b = bump(theta) * (1.0 + params.accent * bump(theta / bar));
             let sway = params.sway * (theta / bar).sin();
+            // The arms pump on the beats and, by `hits`, on every half beat.
+            let arm = (1.0 - params.hits) * b + params.hits * bump(2.0 * theta);
             let mut pose = rest_pose(&skeleton);
 
             // Dip with the feet planted: thigh forward by a, knee back by 2a, ankle
@@ -241,7 +256,7 @@ pub fn dancer(params: &ValidDancerParams) -> Motion {
             pose.rotations[joint::SPINE] = rz(0.5 * sway);
             pose.rotations[joint::CHEST] = ry(sway) * rx(0.15 * b);
             pose.rotations[joint::HEAD] = rx(0.2 * b);
-            for (side, shoulder, arm, fore) in [
+            for (side, shoulder, upper, fore) in [
                 (
                     1.0,
                     joint::LEFT_SHOULDER,
@@ -255,9 +270,9 @@ pub fn dancer(params: &ValidDancerParams) -> Motion {
                     joint::RIGHT_FORE_ARM,
                 ),
             ] {
-                pose.rotations[shoulder] = rz(side * 0.1 * b);
-                pose.rotations[arm] = rz(side * (0.2 + 0.15 * b)) * rx(-(0.3 + 0.6 * b));
-                pose.rotations[fore] = rx(-(0.7 + 0.7 * b));
+                pose.rotations[shoulder] = rz(side * 0.1 * arm);
+                pose.rotations[upper] = rz(side * (0.2 + 0.15 * arm)) * rx(-(0.3 + 0.6 * arm));
+                pose.rotations[fore] = rx(-(0.7 + 0.7 * arm));
             }
             jitter.apply(&mut pose);
             pose
@@ -354,7 +369,30 @@ mod tests {
         assert!(DancerParams::new().drift(0.9).check().is_err());
         assert!(DancerParams::new().seconds(f64::INFINITY).check().is_err());
         assert!(DancerParams::new().seconds(0.01).check().is_err());
+        assert!(DancerParams::new().hits(1.5).check().is_err());
+        assert!(DancerParams::new().hits(f64::NAN).check().is_err());
         assert!(DancerParams::new().check().is_ok());
+    }
+
+    /// The forearm's bend follows the arms' pump: with `hits` 1 it peaks on the half
+    /// beats as on the beats, while the hips still dip on the beats only.
+    #[test]
+    fn hits_put_the_arms_on_the_half_beats() {
+        let bend = |hits: f64| {
+            let p = DancerParams::new().drift(0.0).hits(hits).check().unwrap();
+            let m = dancer(&p);
+            let beats = dancer_beat_frames(&p);
+            let at = |f: f64| {
+                let q = &m.poses[f.round() as usize].rotations[joint::LEFT_FORE_ARM];
+                q.angle()
+            };
+            let (b, h) = (beats[5], 0.5 * (beats[5] + beats[6]));
+            (at(b), at(h))
+        };
+        let (on, half) = bend(0.0);
+        assert!(on > half + 0.5, "pump on the beat only: {on} {half}");
+        let (on, half) = bend(1.0);
+        assert!(on > 1.2 && half > 1.2, "on both: {on} {half}");
     }
 
     #[test]
