@@ -2,7 +2,8 @@
 
 Every test starts from Blender's factory settings (empty scene) with the BVH importer
 enabled and the add-on (the repository's addon/ folder, loaded as the package
-``onbeat_addon``) registered. The CMU clips are read from ../shared/data/cmu.
+``onbeat_addon``) registered. The CMU clips are read from the ``cmu`` directory of the
+development data: $ONBEAT_DATA if set, else ../shared/data beside the repository.
 """
 
 import importlib.util
@@ -13,7 +14,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CMU = ROOT.parent / "shared" / "data" / "cmu"
+#: The development data: $ONBEAT_DATA if set, else ../shared/data beside the repository
+#: (as the Rust tests find it, through onbeat-testdata).
+DATA = Path(os.environ.get("ONBEAT_DATA") or ROOT.parent / "shared" / "data").resolve()
+CMU = DATA / "cmu"
 ADDON = ROOT / "addon"
 
 bpy = pytest.importorskip("bpy")
@@ -45,9 +49,10 @@ def addon():
 
 
 def import_bvh(name, fps_scale=True, scene_fps=60):
-    """Imports ../shared/data/cmu/NAME with Blender's BVH importer at ``scene_fps`` and
-    returns the armature. ``fps_scale`` maps the file's frame time onto the scene's rate;
-    the salsa files' headers lie (120 for 60 fps data), so they come in unscaled at 60."""
+    """Imports CMU/NAME ($ONBEAT_DATA or ../shared/data) with Blender's BVH importer at
+    ``scene_fps`` and returns the armature. ``fps_scale`` maps the file's frame time onto
+    the scene's rate; the salsa files' headers lie (120 for 60 fps data), so they come in
+    unscaled at 60."""
     scene = bpy.context.scene
     scene.render.fps = scene_fps
     scene.render.fps_base = 1.0

@@ -35,7 +35,9 @@ import addon_utils
 import bpy
 
 ROOT = Path(__file__).resolve().parents[2]
-CMU = ROOT.parent / "shared" / "data" / "cmu"
+#: The development data: $ONBEAT_DATA if set (scripts/test-window passes it), else
+#: ../shared/data beside the repository.
+CMU = Path(os.environ.get("ONBEAT_DATA") or ROOT.parent / "shared" / "data").resolve() / "cmu"
 ADDON = ROOT / "addon"
 OUT = Path(os.environ.get("ONBEAT_WINDOW_OUT", "/tmp/onbeat-window"))
 SOURCE = os.environ.get("ONBEAT_WINDOW_SOURCE", "60_10_scaled.bvh")

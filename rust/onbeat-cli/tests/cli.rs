@@ -324,7 +324,14 @@ fn a_short_cyclic_target_is_continued_to_the_end_of_the_source() {
     );
 }
 
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
+/// A CMU clip of the development data ($ONBEAT_DATA or ../shared/data), as the argument
+/// string the spawned binary is given.
+fn cmu(file: &str) -> String {
+    onbeat_testdata::cmu::path(file)
+        .to_str()
+        .expect("the data path is UTF-8")
+        .to_owned()
+}
 
 /// The issue's check from outside: transfer 60_10 (60 fps data, header 120) onto the 02_01
 /// walk, then `features` on the written output with the same weights: every matched beat
@@ -332,10 +339,7 @@ const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu
 #[test]
 fn salsa_onto_walk_from_the_command_line() {
     let dir = scratch("salsa");
-    let (src, tgt) = (
-        format!("{CMU}/60_10_scaled.bvh"),
-        format!("{CMU}/02_01.amc"),
-    );
+    let (src, tgt) = (cmu("60_10_scaled.bvh"), cmu("02_01.amc"));
     let out = dir.join("salsa-walk.bvh");
     let report = dir.join("report.json");
     succeeds(&[

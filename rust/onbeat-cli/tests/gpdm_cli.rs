@@ -8,11 +8,15 @@ use std::process::Command;
 use onbeat::onbeat_gpdm::GpdmModel;
 
 const BIN: &str = env!("CARGO_BIN_EXE_onbeat");
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
-const WALK_CSV: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
+
+/// The GPDM oracle's walk matrix ($ONBEAT_DATA or ../shared/data), as the argument
+/// string the spawned binary is given.
+fn walk_csv() -> String {
+    onbeat_testdata::gpdm_walk_csv()
+        .to_str()
+        .expect("the data path is UTF-8")
+        .to_owned()
+}
 
 fn scratch(test: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("onbeat-gpdm-cli-{}-{test}", std::process::id()));
@@ -37,9 +41,10 @@ fn model(path: &PathBuf) -> serde_json::Value {
 fn amc_positions_reproduce_the_paper_training_set() {
     let dir = scratch("amc");
     let out = dir.join("model.json");
-    let amc = format!("{CMU}/02_01.amc");
+    let amc = onbeat_testdata::cmu::path("02_01.amc");
+    let amc = amc.to_str().expect("the data path is UTF-8");
     let (ok, err) = gpdm(&[
-        &amc,
+        amc,
         "--frames",
         "14:149",
         "--channels",
@@ -76,13 +81,15 @@ fn csv_matrices_are_taken_as_they_are_and_bad_arguments_fail() {
     let dir = scratch("csv");
     let out = dir.join("model.json");
     let o = out.to_str().unwrap();
-    let (ok, err) = gpdm(&[WALK_CSV, "--balanced", "--max-iterations", "0", "-o", o]);
+    let walk_csv = walk_csv();
+    let walk_csv = walk_csv.as_str();
+    let (ok, err) = gpdm(&[walk_csv, "--balanced", "--max-iterations", "0", "-o", o]);
     assert!(ok, "{err}");
     let m = model(&out);
     assert!((m["objective_initial"].as_f64().unwrap() - 14859.342).abs() < 5e-3);
     assert_eq!(m["balance"].as_f64().unwrap(), 30.0);
     let (ok, err) = gpdm(&[
-        WALK_CSV,
+        walk_csv,
         "--frames",
         "0:19",
         "--max-iterations",
@@ -93,9 +100,9 @@ fn csv_matrices_are_taken_as_they_are_and_bad_arguments_fail() {
     assert!(ok, "{err}");
     assert_eq!(model(&out)["data"].as_array().unwrap().len(), 20);
 
-    let (ok, err) = gpdm(&[WALK_CSV, "--frames", "5:2", "-o", o]);
+    let (ok, err) = gpdm(&[walk_csv, "--frames", "5:2", "-o", o]);
     assert!(!ok && err.contains("frames"), "{err}");
-    let (ok, err) = gpdm(&[WALK_CSV, "--frames", "0:500", "-o", o]);
+    let (ok, err) = gpdm(&[walk_csv, "--frames", "0:500", "-o", o]);
     assert!(!ok && err.contains("0:500") && err.contains("136"), "{err}");
     let bad = dir.join("bad.csv");
     std::fs::write(&bad, "1,2,3\n4,x,6\n").unwrap();

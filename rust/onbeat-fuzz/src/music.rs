@@ -5,7 +5,7 @@
 //! Why one target per beats dialect although one parser reads them all: each dialect
 //! reaches other branches (header skipping, `\`-lines, the downbeat column), and the
 //! figures per dialect show each was fed 10^6 inputs. The seeds are the real beat times
-//! of `../shared/data/dances/beats.json` written in each dialect.
+//! of `dances/beats.json` ($ONBEAT_DATA or `../shared/data`) written in each dialect.
 //!
 //! Accepted inputs are checked against what the readers promise (beats finite, >= 0 and
 //! strictly increasing, downbeats among the beats; audio finite at a supported rate): a

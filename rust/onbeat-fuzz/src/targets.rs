@@ -1,5 +1,5 @@
 //! The fuzzed parsers: for each, its seeds (excerpts of the real files in
-//! `../shared/data`, a few frames each so that one input parses in microseconds), its
+//! $ONBEAT_DATA or `../shared/data`, a few frames each so that one input parses in microseconds), its
 //! generator, its keywords for the mutator, and the call. Accepted motions also go through
 //! `validate` and forward kinematics, as every loader's caller does next.
 

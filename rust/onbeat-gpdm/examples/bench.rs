@@ -14,10 +14,6 @@ use onbeat_gpdm::objective::{pack, Objective};
 use onbeat_gpdm::{read_matrix_csv, DynamicsKernel, GpdmParams, PoseKernel};
 use std::time::Instant;
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
 const REFERENCE_100: f64 = -39284.895;
 
 fn training_set(base: &DMatrix<f64>, n: usize) -> DMatrix<f64> {
@@ -50,7 +46,7 @@ fn main() {
     } else {
         sizes
     };
-    let walk = read_matrix_csv(WALK).expect("shared walk matrix");
+    let walk = read_matrix_csv(onbeat_testdata::gpdm_walk_csv()).expect("shared walk matrix");
     for &n in &sizes {
         let y = if n == walk.nrows() {
             walk.clone()

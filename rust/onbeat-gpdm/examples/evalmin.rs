@@ -6,11 +6,6 @@ use onbeat_gpdm::objective::{pack, Objective};
 use onbeat_gpdm::{read_matrix_csv, DynamicsKernel, GpdmParams, PoseKernel};
 use std::time::Instant;
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
-
 fn best_ms(obj: &mut Objective, z: &[f64]) -> f64 {
     let mut g = vec![0.0; z.len()];
     let mut best = f64::INFINITY;
@@ -25,7 +20,7 @@ fn best_ms(obj: &mut Objective, z: &[f64]) -> f64 {
 }
 
 fn main() {
-    let y = read_matrix_csv(WALK).expect("walk");
+    let y = read_matrix_csv(onbeat_testdata::gpdm_walk_csv()).expect("walk");
     let (yc, _) = centre(&y);
     let x = pca_latent(&yc, 3).expect("pca");
     let z = pack(&x, &PoseKernel::default(), &DynamicsKernel::default());

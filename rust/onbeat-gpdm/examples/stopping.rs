@@ -10,11 +10,6 @@
 use nalgebra::DMatrix;
 use onbeat_gpdm::{read_matrix_csv, GpdmParams};
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
-
 fn held_out_error(all: &DMatrix<f64>, params: &GpdmParams) -> (f64, f64, usize, f64, f64) {
     let n = all.nrows().div_ceil(2);
     let train = DMatrix::from_fn(n, all.ncols(), |i, j| all[(2 * i, j)]);
@@ -44,7 +39,7 @@ fn held_out_error(all: &DMatrix<f64>, params: &GpdmParams) -> (f64, f64, usize, 
 }
 
 fn main() {
-    let walk = read_matrix_csv(WALK).expect("walk");
+    let walk = read_matrix_csv(onbeat_testdata::gpdm_walk_csv()).expect("walk");
     let rms = (walk.iter().map(|v| v * v).sum::<f64>() / walk.len() as f64).sqrt();
     // Baseline: linear interpolation of the two neighbouring poses.
     let mut lin = 0.0;

@@ -2,13 +2,8 @@
 //! (development aid): `cargo run --release -p onbeat-gpdm --example tune`.
 use onbeat_gpdm::{read_matrix_csv, GpdmParams};
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
-
 fn main() {
-    let y = read_matrix_csv(WALK).expect("walk");
+    let y = read_matrix_csv(onbeat_testdata::gpdm_walk_csv()).expect("walk");
     for (cycle, memory) in [
         (5, 10),
         (10, 10),

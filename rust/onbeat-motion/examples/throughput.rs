@@ -1,6 +1,7 @@
 //! Prints parse throughput (MB/s) of the largest BVH and AMC clips of the shared CMU data
 //! and FK time per frame. Run with
-//! `cargo run --release -p onbeat-motion --example throughput [DATA_DIR]`.
+//! `cargo run --release -p onbeat-motion --example throughput [DATA_DIR]` (default: the
+//! `cmu` directory of $ONBEAT_DATA or ../shared/data).
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -43,15 +44,9 @@ fn report_fk(m: &Motion) {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = std::env::args().nth(1).map_or_else(
-        || {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../../shared/data/cmu"
-            ))
-        },
-        PathBuf::from,
-    );
+    let dir = std::env::args()
+        .nth(1)
+        .map_or_else(onbeat_testdata::cmu::dir, PathBuf::from);
     let opts = LoadOptions::default();
     if let Some(path) = largest(&dir, "bvh") {
         let data = std::fs::read(&path)?;

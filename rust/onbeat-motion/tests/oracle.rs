@@ -1,5 +1,6 @@
 //! The ASF/AMC reader and FK against an independent oracle: FK positions of CMU 02_01,
-//! frames 15..150, computed by the reference GPDM toolchain (../shared/data/gpdm).
+//! frames 15..150, computed by the reference GPDM toolchain (`gpdm/` of $ONBEAT_DATA or
+//! ../shared/data).
 
 mod common;
 

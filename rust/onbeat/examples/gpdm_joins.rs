@@ -1,15 +1,11 @@
 //! GPDM re-timing variants on 60_10 -> 02_01: beat hits and acceleration at the joins
 //! (`cargo run --release -p onbeat --example gpdm_joins`).
-use std::path::Path;
-
 use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams, ValidGpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
 use onbeat::{load, JointPositions, LoadOptions, ValidMotion};
 use onbeat::{Preset, TransferOptions};
 use onbeat_gpdm::{GpdmParams, SegmentSampler};
 use onbeat_testdata::acceleration;
-
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
 /// The GPDM method's parameters for the pipeline's `options`, checked.
 fn gpdm_params(
@@ -44,8 +40,10 @@ fn main() {
         input_fps: Some(60.0),
         ..LoadOptions::default()
     };
-    let source = load(&Path::new(CMU).join("60_10_scaled.bvh"), &at_60).expect("source");
-    let target = load(&Path::new(CMU).join("02_01.amc"), &LoadOptions::default()).expect("target");
+    // The CMU clips of $ONBEAT_DATA or ../shared/data.
+    let cmu = onbeat_testdata::cmu::path;
+    let source = load(&cmu("60_10_scaled.bvh"), &at_60).expect("source");
+    let target = load(&cmu("02_01.amc"), &LoadOptions::default()).expect("target");
     let valid_target = ValidMotion::check(&target).expect("target");
     let sp = analysis_positions(&source, fps).expect("sp");
     let tp = analysis_positions(&target, fps).expect("tp");

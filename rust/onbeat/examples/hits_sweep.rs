@@ -5,14 +5,12 @@
 //!
 //! `cargo run --release -p onbeat --example hits_sweep [-- steady|linear|cubic|quintic]`
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use onbeat::{
     analysis_positions, beat_hits, load, save_bvh, transfer_motions, Interpolation, LoadOptions,
     TransferOptions,
 };
-
-const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
 
 /// Dances (with the rate their files should be read at, where the header is wrong).
 const SOURCES: [(&str, Option<f64>); 4] = [
@@ -42,7 +40,8 @@ fn main() -> Result<(), onbeat::Error> {
         Some("linear") => Interpolation::Linear,
         _ => Interpolation::default(),
     };
-    let data = Path::new(DATA);
+    // The CMU clips of $ONBEAT_DATA or ../shared/data.
+    let data = onbeat_testdata::cmu::dir();
     let out = std::env::temp_dir().join("onbeat-hits-sweep.bvh");
     let (mut pairs, mut missed_pairs, mut points, mut missed_points) = (0, 0, 0, 0);
     let mut sum_abs = 0i64;

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p onbeat --example measure`
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use onbeat::{
@@ -12,10 +12,9 @@ use onbeat::{
     TransferOptions,
 };
 
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
-
+/// A CMU clip of the development data ($ONBEAT_DATA or ../shared/data).
 fn cmu(name: &str) -> PathBuf {
-    Path::new(CMU).join(name)
+    onbeat_testdata::cmu::path(name)
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -63,9 +62,10 @@ fn main() -> Result<(), onbeat::Error> {
     );
 
     // Parse throughput on the largest clip.
-    let largest = std::fs::read_dir(CMU)
+    let cmu_dir = onbeat_testdata::cmu::dir();
+    let largest = std::fs::read_dir(&cmu_dir)
         .map_err(|e| onbeat::Error::Output {
-            path: CMU.into(),
+            path: cmu_dir.display().to_string(),
             reason: e.to_string(),
         })?
         .filter_map(|e| e.ok())

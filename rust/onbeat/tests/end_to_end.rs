@@ -7,10 +7,9 @@ use onbeat::sample::{make_sample, Sample};
 use onbeat::{analysis_positions, beat_hits, load, save_bvh, transfer, transfer_motions};
 use onbeat::{Interpolation, Length, LoadOptions, MatchCost, Preset, Transfer, TransferOptions};
 
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
-
+/// A CMU clip of the development data ($ONBEAT_DATA or ../shared/data).
 fn cmu(name: &str) -> PathBuf {
-    Path::new(CMU).join(name)
+    onbeat_testdata::cmu::path(name)
 }
 
 /// 60_10 (60 fps data, its header says 120) onto 02_01, written to `out`.

@@ -8,7 +8,7 @@
 //! every acceleration in it by s^2 (the warp does exactly that), so only an excess over
 //! `own_max * s^2` is a jump.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use onbeat::gpdm::{retime_gpdm, GpdmRetimeParams};
 use onbeat::{analyse_features, analyse_rhythm, analysis_positions, beat_hits, match_to_beats};
@@ -16,10 +16,9 @@ use onbeat::{load, JointPositions, LoadOptions, ValidMotion};
 use onbeat::{transfer_motions, Method, Preset, TransferOptions};
 use onbeat_testdata::{acceleration, segment_speed};
 
-const CMU: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data/cmu");
-
+/// A CMU clip of the development data ($ONBEAT_DATA or ../shared/data).
 fn cmu(name: &str) -> PathBuf {
-    Path::new(CMU).join(name)
+    onbeat_testdata::cmu::path(name)
 }
 
 /// Mean over frames of `p` of the RMS joint distance (root-relative) to the nearest frame

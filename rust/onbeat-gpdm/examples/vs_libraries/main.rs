@@ -41,10 +41,6 @@ use std::cell::RefCell;
 use std::rc::Rc;
 use std::time::Instant;
 
-const WALK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../../shared/data/gpdm/walk_02_01_pos_y.csv"
-);
 const REFERENCE_100: f64 = -39284.895;
 
 /// The walk, or a longer set made from it as `bench.rs` does (the cycle repeated with a
@@ -521,7 +517,7 @@ fn main() {
     let only = |what: &str| {
         !args.iter().any(|a| a == "linalg" || a == "lbfgs") || args.iter().any(|a| a == what)
     };
-    let walk = read_matrix_csv(WALK).expect("shared walk matrix");
+    let walk = read_matrix_csv(onbeat_testdata::gpdm_walk_csv()).expect("shared walk matrix");
     if only("linalg") {
         linalg(&walk, &sizes);
     }
