@@ -9,7 +9,7 @@ use crate::level::LevelEvidence;
 use crate::params::{RhythmParams, ValidRhythmParams};
 use crate::signals::motion_signals;
 use crate::tempo::{self, TempoCandidate, TempoSearch};
-use crate::{beats, steps, stpca};
+use crate::{beats, body, steps, stpca};
 
 /// Rhythm points of a motion.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -65,6 +65,9 @@ impl ValidRhythmParams {
                 fps,
             });
         }
+        // A root on the floor (game rigs) is left out and the hips take its place.
+        let hips_rooted = body::without_floor_root(positions);
+        let positions: &JointPositions = hips_rooted.as_ref().unwrap_or(positions);
         let pos = positions.without_root_horizontal();
         let dim = 3 * pos.joints();
         let flat: Vec<f64> = pos.data.iter().flat_map(|v| [v.x, v.y, v.z]).collect();

@@ -11,6 +11,7 @@
 //! [`RhythmParams::extract`], which checks first).
 
 pub mod beats;
+mod body;
 pub mod error;
 pub mod evaluate;
 pub mod extract;

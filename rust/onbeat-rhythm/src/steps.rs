@@ -21,6 +21,8 @@
 
 use onbeat_motion::JointPositions;
 
+use crate::body::mean_height;
+
 /// A foot moves when its speed is above this fraction of its 95th-percentile speed: the
 /// middle of the 0.25-0.5 span tried on the development dances, over which the ballroom
 /// level count stays at 6/12 (README.md, "Tried in session 8"); the factor of 2 or 3
@@ -31,8 +33,8 @@ const MIN_STEP_FRACTION: f64 = 0.1;
 /// Two points belong to different feet when their distance varies by more than this
 /// fraction of its mean (a rigid foot's points: marker noise only, a few per cent).
 const SEPARATE_FEET_CV: f64 = 0.1;
-/// A second foot's mean height is at most this fraction of the root's height above the
-/// lowest joint: ankles, heels and toes are (at most ~0.1 of it on a standing rig, more
+/// A second foot's mean height is at most this fraction of the root's (the hips') height
+/// above the lowest joint: ankles, heels and toes are (at most ~0.1 of it on a standing rig, more
 /// for a foot that kicks), knees (~0.5) and hanging hands (~0.8) are not.
 const FOOT_BAND: f64 = 0.25;
 /// Fewer steps than this (both feet), or fewer than half as many intervals between one
@@ -63,8 +65,7 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
     let Some((a, b)) = feet(pos) else {
         return none;
     };
-    let up = pos.up.index();
-    let mean_up = |j: usize| (0..n).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n as f64;
+    let mean_up = |j: usize| mean_height(pos, j);
     let leg = mean_up(pos.root) - 0.5 * (mean_up(a) + mean_up(b));
     if leg.is_nan() || leg <= 0.0 {
         return none;
@@ -93,20 +94,18 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
 
 /// The two feet: the lowest non-root joint, and the lowest other joint near the floor
 /// whose distance to it varies (a second foot, not a second point of the same foot).
-/// "Near the floor" is a mean height within [`FOOT_BAND`] of the root's height above the
-/// lowest joint: with both feet planted apart (their distance fixed) the next joint
+/// "Near the floor" is a mean height within [`FOOT_BAND`] of the root's (the hips')
+/// height above the lowest joint: with both feet planted apart (their distance fixed) the next joint
 /// whose distance varies is a hand or a knee, whose moves are no steps.
 fn feet(pos: &JointPositions) -> Option<(usize, usize)> {
     let n = pos.frames();
-    let up = pos.up.index();
-    let mean_up = |j: usize| (0..n).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n as f64;
     let mut by_height: Vec<(usize, f64)> = (0..pos.joints())
         .filter(|&j| j != pos.root)
-        .map(|j| (j, mean_up(j)))
+        .map(|j| (j, mean_height(pos, j)))
         .collect();
     by_height.sort_by(|x, y| x.1.total_cmp(&y.1));
     let &(a, floor) = by_height.first()?;
-    let reach = floor + FOOT_BAND * (mean_up(pos.root) - floor);
+    let reach = floor + FOOT_BAND * (mean_height(pos, pos.root) - floor);
     by_height[1..]
         .iter()
         .take_while(|&&(_, h)| h <= reach)

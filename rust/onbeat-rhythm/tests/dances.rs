@@ -4,6 +4,8 @@
 
 use onbeat_testdata::{dances, seconds, ANALYSIS_FPS};
 
+use nalgebra::Vector3;
+use onbeat_motion::JointPositions;
 use onbeat_rhythm::evaluate::f_measure;
 use onbeat_rhythm::RhythmParams;
 use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
@@ -74,6 +76,58 @@ fn procedural_dancer_level_and_beats_at_70_to_180_bpm_in_2_4_and_3_4() {
             );
             let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
             assert!(f >= 0.95, "{bar} beats a bar, {bpm} BPM: F {f:.3}");
+        }
+    }
+}
+
+/// The positions with a root joint added on the floor, as game rigs have it (Unreal's
+/// mannequin): under the hips, carrying their travel (`follow`), or left at the origin.
+fn with_floor_root(pos: &JointPositions, follow: bool) -> JointPositions {
+    let up = pos.up.index();
+    let mut data = Vec::with_capacity(pos.data.len() + pos.frames());
+    for i in 0..pos.frames() {
+        let frame = pos.frame(i);
+        let mut root = if follow {
+            frame[pos.root]
+        } else {
+            Vector3::zeros()
+        };
+        root[up] = 0.0;
+        data.push(root);
+        data.extend_from_slice(frame);
+    }
+    let mut names = vec!["root".to_string()];
+    names.extend(pos.names.iter().cloned());
+    JointPositions {
+        fps: pos.fps,
+        up: pos.up,
+        root: 0,
+        names,
+        data,
+    }
+}
+
+/// A root on the floor is left out and the hips take its place (body.rs), so the
+/// ballroom dances keep their tempo and its evidence to the frame. Taken for the hips, a
+/// floor root under them flattened the hips' height and voided the steps: 7 of the 12
+/// tempi moved by more than 4 % and the level was right on 2/12 instead of 6/12 (the
+/// waltzes at their 2/3 level, 56-60 BPM); a root left at the origin also left the body's
+/// travel in the signals (W_20 at 117, T_5 at 193, R_7 at 40 BPM).
+#[test]
+fn a_floor_root_changes_no_tempo() {
+    let params = RhythmParams::new();
+    for d in dances::load_all(ANALYSIS_FPS).unwrap_or_else(|e| panic!("{e}")) {
+        let own = params.extract(&d.positions).expect(&d.name);
+        for follow in [true, false] {
+            let r = params
+                .extract(&with_floor_root(&d.positions, follow))
+                .expect(&d.name);
+            assert_eq!(
+                (r.afpr, &r.beats, &r.level_evidence.decided_by),
+                (own.afpr, &own.beats, &own.level_evidence.decided_by),
+                "{} (floor root following the hips: {follow})",
+                d.name
+            );
         }
     }
 }

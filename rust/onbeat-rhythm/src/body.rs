@@ -1,0 +1,171 @@
+//! Which joint carries the body's weight. The analysis takes the root for the hips: it
+//! removes the root's horizontal travel, its height is a rhythm signal
+//! ([`crate::signals`]) and its height above the feet is the leg length the steps are
+//! measured against ([`crate::steps`]).
+//!
+//! On most rigs the root joint is the hips (BVH, CMU's ASF, Mixamo). Game rigs (Unreal's
+//! mannequin and many others) put the root on the floor to carry the root motion, or
+//! leave it at the origin. Taken for the hips, such a root made the hips' height flat
+//! and the leg length nil, so the steps gave no evidence, and a root at the origin left
+//! the body's travel in the signals: on the ballroom waltzes the tempo went to the 2/3
+//! level (59 BPM against 87). Such a root is recognised by standing no higher than the
+//! feet and left out of the analysis, and the hips, found without names (the lowest
+//! joint of the body's central column above the legs), become the root.
+
+use nalgebra::Vector3;
+use onbeat_motion::JointPositions;
+
+/// The root is the hips when its mean height above the lowest joint is at least this
+/// fraction of the body's height (the highest joint's mean height above the lowest):
+/// a pelvis stands at about half of it, a floor root at about zero.
+const HIPS_MIN_HEIGHT: f64 = 0.3;
+/// A joint belongs to the central column (pelvis, spine, neck, head) when its mean
+/// horizontal distance to the body's centre is within this fraction of the body's
+/// height of the nearest such distance (the thighs' heads are off it by about 0.05, the
+/// shoulders by 0.1).
+const COLUMN_WIDTH: f64 = 0.04;
+
+/// The positions without a root that stands on the floor, the hips (see [`hips`]) as
+/// their root; `None` when the root is the hips already (or the rig has a single joint).
+pub(crate) fn without_floor_root(pos: &JointPositions) -> Option<JointPositions> {
+    let h = hips(pos);
+    if h == pos.root || pos.joints() < 2 {
+        return None;
+    }
+    let keep: Vec<usize> = (0..pos.joints()).filter(|&j| j != pos.root).collect();
+    let data = (0..pos.frames())
+        .flat_map(|i| {
+            let frame = pos.frame(i);
+            keep.iter().map(move |&j| frame[j])
+        })
+        .collect();
+    Some(JointPositions {
+        fps: pos.fps,
+        up: pos.up,
+        root: keep.iter().position(|&j| j == h)?,
+        names: keep.iter().map(|&j| pos.names[j].clone()).collect(),
+        data,
+    })
+}
+
+/// Mean height of joint `j` over the clip.
+pub(crate) fn mean_height(pos: &JointPositions, j: usize) -> f64 {
+    let up = pos.up.index();
+    let n = pos.frames().max(1) as f64;
+    (0..pos.frames()).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n
+}
+
+/// The joint that carries the body's weight: the root, unless the root stands on the
+/// floor (see the module documentation); then the lowest joint of the central column
+/// at least [`HIPS_MIN_HEIGHT`] of the body's height above the lowest joint.
+pub(crate) fn hips(pos: &JointPositions) -> usize {
+    let heights: Vec<f64> = (0..pos.joints()).map(|j| mean_height(pos, j)).collect();
+    let others = || (0..pos.joints()).filter(|&j| j != pos.root);
+    let floor = others().map(|j| heights[j]).fold(f64::INFINITY, f64::min);
+    let top = others()
+        .map(|j| heights[j])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let height = top - floor;
+    let flat = height.is_nan() || height <= 0.0;
+    if flat || heights[pos.root] - floor >= HIPS_MIN_HEIGHT * height {
+        return pos.root;
+    }
+    // Horizontal distance to the body's centre (the mean of the other joints), frame by
+    // frame: a floor root may stay put while the body travels.
+    let up = pos.up.index();
+    let n = pos.frames().max(1) as f64;
+    let count = others().count() as f64;
+    let centres: Vec<_> = (0..pos.frames())
+        .map(|i| others().map(|j| pos.frame(i)[j]).sum::<Vector3<f64>>() / count)
+        .collect();
+    let off_centre = |j: usize| {
+        (0..pos.frames())
+            .map(|i| {
+                let mut d = pos.frame(i)[j] - centres[i];
+                d[up] = 0.0;
+                d.norm()
+            })
+            .sum::<f64>()
+            / n
+    };
+    let upper: Vec<(usize, f64)> = others()
+        .filter(|&j| heights[j] - floor >= HIPS_MIN_HEIGHT * height)
+        .map(|j| (j, off_centre(j)))
+        .collect();
+    let nearest = upper.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    upper
+        .iter()
+        .filter(|x| x.1 <= nearest + COLUMN_WIDTH * height)
+        .min_by(|a, b| heights[a.0].total_cmp(&heights[b.0]))
+        .map_or(pos.root, |x| x.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use onbeat_motion::Axis;
+
+    /// A standing figure, Y up, metres: pelvis 0.95, spine 1.2, head 1.6, thighs' heads
+    /// 0.9 at +-0.09, knees 0.5, feet 0.05 at +-0.1, hands 0.8 at +-0.25; the pelvis
+    /// bounces 5 cm and the body travels along X. With `floor_root` a root on the floor
+    /// (at the origin, not following the body) comes first, else the pelvis is the root.
+    fn figure(floor_root: bool) -> JointPositions {
+        let column = [
+            ("pelvis", 0.0, 0.95),
+            ("spine", 0.0, 1.2),
+            ("head", 0.0, 1.6),
+            ("thigh_l", 0.09, 0.9),
+            ("thigh_r", -0.09, 0.9),
+            ("knee_l", 0.1, 0.5),
+            ("knee_r", -0.1, 0.5),
+            ("foot_l", 0.1, 0.05),
+            ("foot_r", -0.1, 0.05),
+            ("hand_l", 0.25, 0.8),
+            ("hand_r", -0.25, 0.8),
+        ];
+        let mut names: Vec<String> = column.iter().map(|c| c.0.to_string()).collect();
+        if floor_root {
+            names.insert(0, "root".into());
+        }
+        let mut data = Vec::new();
+        for i in 0..120 {
+            let t = i as f64 / 30.0;
+            let (x, bounce) = (0.5 * t, 0.05 * (std::f64::consts::TAU * t).cos());
+            if floor_root {
+                data.push(Vector3::zeros());
+            }
+            for &(name, side, h) in &column {
+                let dy = if name.starts_with("foot") {
+                    0.0
+                } else {
+                    bounce
+                };
+                data.push(Vector3::new(x, h + dy, side));
+            }
+        }
+        JointPositions {
+            fps: 30.0,
+            up: Axis::Y,
+            root: 0,
+            names,
+            data,
+        }
+    }
+
+    #[test]
+    fn a_pelvis_root_is_the_hips() {
+        assert_eq!(hips(&figure(false)), 0);
+    }
+
+    #[test]
+    fn under_a_floor_root_the_pelvis_is_the_hips() {
+        let pos = figure(true);
+        assert_eq!(pos.names[hips(&pos)], "pelvis");
+        let kept = without_floor_root(&pos).expect("the floor root is left out");
+        assert_eq!(kept.names, figure(false).names);
+        assert_eq!(kept.data, figure(false).data);
+        assert_eq!(kept.root, 0);
+        assert!(without_floor_root(&figure(false)).is_none());
+    }
+}
