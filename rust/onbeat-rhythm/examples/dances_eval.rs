@@ -18,7 +18,7 @@ use onbeat_testdata::{agreement, cmu, dances, seconds, ANALYSIS_FPS};
 use onbeat_rhythm::evaluate::{f_measure, f_measure_any_level};
 use onbeat_rhythm::{Rhythm, RhythmParams};
 use onbeat_samples::{
-    dancer, dancer_beat_frames, stepper, stepper_beat_frames, DancerParams, StepperParams,
+    dancer_beat_frames, stepper, stepper_beat_frames, DancerParams, StepperParams,
 };
 
 /// mir_eval's default beat tolerance.
@@ -142,20 +142,8 @@ fn main() -> Result<(), String> {
     let (mut ok2, mut tot) = (0, 0);
     for (metre, bar, accent) in [("2/4", 2, 0.0), ("3/4", 3, 0.5)] {
         for (k, bpm) in (70..=180).step_by(10).enumerate() {
-            let p = DancerParams::new()
-                .bpm(bpm as f64)
-                .seconds(24.0)
-                .noise(0.01)
-                .beats_per_bar(bar)
-                .accent(accent)
-                .seed(k as u64 + 1)
-                .check()
-                .map_err(|e| e.to_string())?;
-            let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
-            let r = params
-                .extract(&dancer(&p).positions())
-                .map_err(|e| e.to_string())?;
-            let (found, f, ok) = against_truth(&r, &truth, bpm as f64);
+            let dancer = dancer_24s(bpm, k).beats_per_bar(bar).accent(accent);
+            let (r, found, f, ok) = dancer_result(&params, dancer, bpm)?;
             let ratio = found / bpm as f64;
             ok2 += usize::from(ok);
             tot += 1;
@@ -211,19 +199,7 @@ fn main() -> Result<(), String> {
     for hits in [0.5, 0.75, 1.0] {
         let (mut right, mut cells) = (0, Vec::new());
         for (k, bpm) in (70..=180).step_by(10).enumerate() {
-            let p = DancerParams::new()
-                .bpm(bpm as f64)
-                .seconds(24.0)
-                .noise(0.01)
-                .hits(hits)
-                .seed(k as u64 + 1)
-                .check()
-                .map_err(|e| e.to_string())?;
-            let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
-            let r = params
-                .extract(&dancer(&p).positions())
-                .map_err(|e| e.to_string())?;
-            let (found, f, ok) = against_truth(&r, &truth, bpm as f64);
+            let (_, found, f, ok) = dancer_result(&params, dancer_24s(bpm, k).hits(hits), bpm)?;
             right += usize::from(ok);
             cells.push(format!(
                 "{bpm}:{found:.0}{} F{f:.2}",
@@ -233,6 +209,30 @@ fn main() -> Result<(), String> {
         println!("hits {hits:4} {right:2}/12  {}", cells.join(" "));
     }
     Ok(())
+}
+
+/// The procedural dancer of the tables: 24 s at `bpm`, jitter 0.01 rad, the `k`-th seed.
+fn dancer_24s(bpm: u32, k: usize) -> DancerParams {
+    DancerParams::new()
+        .bpm(f64::from(bpm))
+        .seconds(24.0)
+        .noise(0.01)
+        .seed(k as u64 + 1)
+}
+
+/// The rhythm of `dancer` and [`against_truth`]'s figures against its beats.
+fn dancer_result(
+    params: &RhythmParams,
+    dancer: DancerParams,
+    bpm: u32,
+) -> Result<(Rhythm, f64, f64, bool), String> {
+    let p = dancer.check().map_err(|e| e.to_string())?;
+    let truth: Vec<f64> = dancer_beat_frames(&p).iter().map(|f| f / p.fps()).collect();
+    let r = params
+        .extract(&onbeat_samples::dancer(&p).positions())
+        .map_err(|e| e.to_string())?;
+    let (found, f, ok) = against_truth(&r, &truth, f64::from(bpm));
+    Ok((r, found, f, ok))
 }
 
 /// The stepping dancer's figures: a bar of three stepped on every beat (waltz), salsa
