@@ -226,10 +226,10 @@ impl ValidFeatureParams {
 
     /// Extract the features and feature points of `positions` (global positions at the
     /// analysis rate; the root is removed here with
-    /// [`JointPositions::relative_to_root`]).
+    /// [`JointPositions::relative_to_root`], after a root on the floor is replaced by the
+    /// hips, [`JointPositions::without_floor_root`]).
     pub fn extract(&self, positions: &ValidPositions) -> Result<Features, FeatureError> {
         const NEEDED: usize = 3;
-        let joints = positions.joints();
         let frames = positions.frames();
         if frames < NEEDED {
             return Err(FeatureError::TooFewFrames {
@@ -238,8 +238,12 @@ impl ValidFeatureParams {
             });
         }
 
-        let relative = positions.relative_to_root();
-        let raw = raw_features(&relative.data, joints, frames);
+        // A root on the floor (game rigs) is left out: relative to it a static root's
+        // travel would count as effort everywhere (onbeat-motion, `without_floor_root`).
+        let hips_rooted = positions.without_floor_root();
+        let rooted: &JointPositions = hips_rooted.as_ref().unwrap_or(positions);
+        let relative = rooted.relative_to_root();
+        let raw = raw_features(&relative.data, rooted.joints(), frames);
         let effort = normalise(&raw.effort);
         let span = normalise(&raw.span);
         let density = normalise(&raw.density);

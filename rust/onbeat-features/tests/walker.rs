@@ -1,6 +1,8 @@
 //! Feature points of the procedural walker sit at its known step phase.
 
+use nalgebra::Vector3;
 use onbeat_features::{FeatureParams, Preset};
+use onbeat_motion::JointPositions;
 use onbeat_samples::{walker, walker_step_frames, ValidWalkerParams, WalkerParams};
 
 /// Every feature point within `tol` frames of a step key moment (steps just outside the
@@ -75,4 +77,38 @@ fn at_sixty_fps_the_phase_holds_in_frames() {
         .check()
         .unwrap();
     check(&p, Preset::Walk, 0.5 + 1e-9);
+}
+
+/// A game rig's root left at the origin under the walking body (Unreal's mannequin
+/// without root motion): the root is left out and the hips take its place, so the
+/// feature points are those of the walker with its hips as the root. Relative to the
+/// static root the walk's travel counted as effort on every joint.
+#[test]
+fn a_root_left_on_the_floor_changes_no_feature_point() {
+    let p = WalkerParams::new()
+        .frames(240)
+        .step_period(16.5)
+        .check()
+        .unwrap();
+    let pos = walker(&p).positions();
+    let mut data = Vec::with_capacity(pos.data.len() + pos.frames());
+    for i in 0..pos.frames() {
+        data.push(Vector3::zeros());
+        data.extend_from_slice(pos.frame(i));
+    }
+    let mut names = vec!["root".to_string()];
+    names.extend(pos.names.iter().cloned());
+    let floor_rooted = JointPositions {
+        root: 0,
+        names,
+        data,
+        ..pos.clone()
+    };
+    for preset in [Preset::Walk, Preset::Run] {
+        let own = FeatureParams::preset(preset).extract(&pos).unwrap();
+        let other = FeatureParams::preset(preset)
+            .extract(&floor_rooted)
+            .unwrap();
+        assert_eq!(other.points, own.points, "{preset}");
+    }
 }

@@ -15,6 +15,7 @@ pub mod bvh_write;
 pub mod error;
 pub mod euler;
 pub mod fk;
+mod hips;
 pub mod input;
 mod lex;
 pub mod load;

@@ -9,7 +9,7 @@ use crate::level::LevelEvidence;
 use crate::params::{RhythmParams, ValidRhythmParams};
 use crate::signals::motion_signals;
 use crate::tempo::{self, TempoCandidate, TempoSearch};
-use crate::{beats, body, steps, stpca};
+use crate::{beats, steps, stpca};
 
 /// Rhythm points of a motion.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -66,7 +66,7 @@ impl ValidRhythmParams {
             });
         }
         // A root on the floor (game rigs) is left out and the hips take its place.
-        let hips_rooted = body::without_floor_root(positions);
+        let hips_rooted = positions.without_floor_root();
         let positions: &JointPositions = hips_rooted.as_ref().unwrap_or(positions);
         let pos = positions.without_root_horizontal();
         let dim = 3 * pos.joints();

@@ -11,7 +11,6 @@
 //! [`RhythmParams::extract`], which checks first).
 
 pub mod beats;
-mod body;
 pub mod error;
 pub mod evaluate;
 pub mod extract;

@@ -21,8 +21,6 @@
 
 use onbeat_motion::JointPositions;
 
-use crate::body::mean_height;
-
 /// A foot moves when its speed is above this fraction of its 95th-percentile speed: the
 /// middle of the 0.25-0.5 span tried on the development dances, over which the ballroom
 /// level count stays at 6/12 (README.md, "Tried in session 8"); the factor of 2 or 3
@@ -65,7 +63,7 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
     let Some((a, b)) = feet(pos) else {
         return none;
     };
-    let mean_up = |j: usize| mean_height(pos, j);
+    let mean_up = |j: usize| pos.mean_height(j);
     let leg = mean_up(pos.root) - 0.5 * (mean_up(a) + mean_up(b));
     if leg.is_nan() || leg <= 0.0 {
         return none;
@@ -101,11 +99,11 @@ fn feet(pos: &JointPositions) -> Option<(usize, usize)> {
     let n = pos.frames();
     let mut by_height: Vec<(usize, f64)> = (0..pos.joints())
         .filter(|&j| j != pos.root)
-        .map(|j| (j, mean_height(pos, j)))
+        .map(|j| (j, pos.mean_height(j)))
         .collect();
     by_height.sort_by(|x, y| x.1.total_cmp(&y.1));
     let &(a, floor) = by_height.first()?;
-    let reach = floor + FOOT_BAND * (mean_height(pos, pos.root) - floor);
+    let reach = floor + FOOT_BAND * (pos.mean_height(pos.root) - floor);
     by_height[1..]
         .iter()
         .take_while(|&&(_, h)| h <= reach)

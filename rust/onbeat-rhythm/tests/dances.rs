@@ -107,7 +107,7 @@ fn with_floor_root(pos: &JointPositions, follow: bool) -> JointPositions {
     }
 }
 
-/// A root on the floor is left out and the hips take its place (body.rs), so the
+/// A root on the floor is left out and the hips take its place (onbeat-motion, `JointPositions::without_floor_root`), so the
 /// ballroom dances keep their tempo and its evidence to the frame. Taken for the hips, a
 /// floor root under them flattened the hips' height and voided the steps: 7 of the 12
 /// tempi moved by more than 4 % and the level was right on 2/12 instead of 6/12 (the

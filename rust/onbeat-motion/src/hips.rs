@@ -1,19 +1,21 @@
-//! Which joint carries the body's weight. The analysis takes the root for the hips: it
-//! removes the root's horizontal travel, its height is a rhythm signal
-//! ([`crate::signals`]) and its height above the feet is the leg length the steps are
-//! measured against ([`crate::steps`]).
+//! Which joint carries the body's weight. The analyses take the root for the hips: the
+//! rhythm removes the root's horizontal travel, reads the root's height as a beat signal
+//! and measures the steps against its height above the feet (onbeat-rhythm); the
+//! features are computed relative to it (onbeat-features).
 //!
 //! On most rigs the root joint is the hips (BVH, CMU's ASF, Mixamo). Game rigs (Unreal's
 //! mannequin and many others) put the root on the floor to carry the root motion, or
 //! leave it at the origin. Taken for the hips, such a root made the hips' height flat
 //! and the leg length nil, so the steps gave no evidence, and a root at the origin left
 //! the body's travel in the signals: on the ballroom waltzes the tempo went to the 2/3
-//! level (59 BPM against 87). Such a root is recognised by standing no higher than the
+//! level (59 BPM against 87), and the features of a target would count its travel as
+//! effort. Such a root is recognised by standing no higher than the
 //! feet and left out of the analysis, and the hips, found without names (the lowest
 //! joint of the body's central column above the legs), become the root.
 
 use nalgebra::Vector3;
-use onbeat_motion::JointPositions;
+
+use crate::JointPositions;
 
 /// The root is the hips when its mean height above the lowest joint is at least this
 /// fraction of the body's height (the highest joint's mean height above the lowest):
@@ -25,9 +27,28 @@ const HIPS_MIN_HEIGHT: f64 = 0.3;
 /// shoulders by 0.1).
 const COLUMN_WIDTH: f64 = 0.04;
 
-/// The positions without a root that stands on the floor, the hips (see [`hips`]) as
-/// their root; `None` when the root is the hips already (or the rig has a single joint).
-pub(crate) fn without_floor_root(pos: &JointPositions) -> Option<JointPositions> {
+impl JointPositions {
+    /// The positions without a root that stands on the floor, the hips (see
+    /// [`JointPositions::hips`]) as their root; `None` when the root is the hips already
+    /// (or the rig has a single joint).
+    pub fn without_floor_root(&self) -> Option<JointPositions> {
+        without_floor_root(self)
+    }
+
+    /// The joint that carries the body's weight: the root, unless the root stands on the
+    /// floor (see the module documentation); then the lowest joint of the central
+    /// column at least 0.3 of the body's height above the lowest joint.
+    pub fn hips(&self) -> usize {
+        hips(self)
+    }
+
+    /// Mean height of joint `j` over the clip (along the up axis).
+    pub fn mean_height(&self, j: usize) -> f64 {
+        mean_height(self, j)
+    }
+}
+
+fn without_floor_root(pos: &JointPositions) -> Option<JointPositions> {
     let h = hips(pos);
     if h == pos.root || pos.joints() < 2 {
         return None;
@@ -48,17 +69,13 @@ pub(crate) fn without_floor_root(pos: &JointPositions) -> Option<JointPositions>
     })
 }
 
-/// Mean height of joint `j` over the clip.
-pub(crate) fn mean_height(pos: &JointPositions, j: usize) -> f64 {
+fn mean_height(pos: &JointPositions, j: usize) -> f64 {
     let up = pos.up.index();
     let n = pos.frames().max(1) as f64;
     (0..pos.frames()).map(|i| pos.frame(i)[j][up]).sum::<f64>() / n
 }
 
-/// The joint that carries the body's weight: the root, unless the root stands on the
-/// floor (see the module documentation); then the lowest joint of the central column
-/// at least [`HIPS_MIN_HEIGHT`] of the body's height above the lowest joint.
-pub(crate) fn hips(pos: &JointPositions) -> usize {
+fn hips(pos: &JointPositions) -> usize {
     let heights: Vec<f64> = (0..pos.joints()).map(|j| mean_height(pos, j)).collect();
     let others = || (0..pos.joints()).filter(|&j| j != pos.root);
     let floor = others().map(|j| heights[j]).fold(f64::INFINITY, f64::min);
@@ -103,8 +120,8 @@ pub(crate) fn hips(pos: &JointPositions) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Axis;
     use nalgebra::Vector3;
-    use onbeat_motion::Axis;
 
     /// A standing figure, Y up, metres: pelvis 0.95, spine 1.2, head 1.6, thighs' heads
     /// 0.9 at +-0.09, knees 0.5, feet 0.05 at +-0.1, hands 0.8 at +-0.25; the pelvis
