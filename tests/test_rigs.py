@@ -1,5 +1,6 @@
-"""Any rig: a real Rigify rig animated on its controls, and a Mixamo-style armature (FBX
-import conventions), re-timed by the operator onto the built-in sample dancer's beats.
+"""Any rig: a real Rigify rig animated on its controls, a Mixamo-style armature (FBX
+import conventions), and the same under a game rig's floor root, re-timed by the operator
+onto the built-in sample dancer's beats.
 
 What must hold on every rig: a NEW action is assigned and the original is kept, value
 for value; the new action keys exactly the channels the original keyed, a key on every
@@ -395,11 +396,13 @@ def mixamo_rest(walker):
     return heads
 
 
-def make_mixamo(walker, modes=None):
+def make_mixamo(walker, modes=None, floor_root=False):
     """An armature as Blender's FBX importer leaves a Mixamo character: bones named
     mixamorig:*, lengths in centimetres, Y-up armature space, the object rotated 90
     degrees about X and scaled 0.01; bones pointing at their child with varied rolls,
-    quaternion rotation (``modes`` overrides some)."""
+    quaternion rotation (``modes`` overrides some). With ``floor_root`` a deforming
+    ``root`` bone at the world origin on the floor is the Hips' parent, as on Unreal's
+    mannequin and other game rigs."""
     heads = mixamo_rest(walker)
     arm = bpy.data.armatures.new("Armature")
     obj = bpy.data.objects.new("Armature", arm)
@@ -428,6 +431,11 @@ def make_mixamo(walker, modes=None):
         if parent is not None:
             eb.parent = ebs[parent]
         ebs[name] = eb
+    if floor_root:
+        root = arm.edit_bones.new("root")
+        root.head = to_arm[:3, 3]
+        root.tail = to_arm[:3, :3] @ np.array([0.0, 0.0, 0.1]) + to_arm[:3, 3]
+        ebs["Hips"].parent = root
     bpy.ops.object.mode_set(mode="OBJECT")
     for pb in obj.pose.bones:
         pb.rotation_mode = (modes or {}).get(pb.name[len(PREFIX) :], "QUATERNION")
@@ -567,4 +575,39 @@ def test_mixamo_rig(addon, tmp_path, request, modes, fbx_channels):
     summary(
         f"mixamo {request.node.callspec.id}", wall, report, err, offsets, f"build {t_make:.1f} s; "
     )
+    check_beats(offsets)
+
+
+def test_game_rig_with_a_floor_root(addon, tmp_path):
+    """A game rig: the Mixamo character under a ``root`` bone on the floor at the origin,
+    never keyed, the Hips carrying the walk (Unreal's mannequin without root motion).
+    The analyses leave such a root out and take the hips in its place, so the operator
+    finds the same key moments and matches them to the same beats as on the same rig
+    without it (7 matches); the new action is the original at the mapped times. Taken as
+    the root, the static bone made the walk's travel count as effort: 2 matches, off the
+    plain rig's (the core's test ``a_root_left_on_the_floor_changes_no_feature_point``)."""
+    nat = native_or_skip()
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = FPS, 1.0
+    path = nat.sample("walker", str(tmp_path / "walker.bvh"), seconds=SECONDS)
+    bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True)
+    walker = bpy.context.object
+    frames = range(1, int(SECONDS * FPS) + 1)
+    plain = make_mixamo(walker)
+    animate_mixamo(plain, walker, frames, False)
+    game = make_mixamo(walker, floor_root=True)
+    anim = animate_mixamo(game, walker, frames, False)
+    bpy.data.objects.remove(walker)
+    src = import_dancer(nat, tmp_path)
+    _, _, plain_report, _ = run_operator(addon, src, plain)
+    original, action, report, wall = run_operator(addon, src, game)
+    assert original == anim
+    assert not any(
+        path.startswith('pose.bones["root"]') for path, _ in fcurve_snapshot(action, game)
+    )
+    assert len(report["matches"]) >= 3
+    assert report["matches"] == plain_report["matches"]
+    err = check_retimed(game, original, action, report)
+    offsets = beat_offsets(nat, game, action, report)
+    summary("game rig (floor root)", wall, report, err, offsets)
     check_beats(offsets)
