@@ -9,9 +9,10 @@
 //! and the leg length nil, so the steps gave no evidence, and a root at the origin left
 //! the body's travel in the signals: on the ballroom waltzes the tempo went to the 2/3
 //! level (59 BPM against 87), and the features of a target would count its travel as
-//! effort. Such a root is recognised by standing no higher than the
-//! feet and left out of the analysis, and the hips, found without names (the lowest
-//! joint of the body's central column above the legs), become the root.
+//! effort. Such a root is recognised by its mean height, less than
+//! [`HIPS_MIN_HEIGHT`] of the body's height above the lowest joint, and left out of the
+//! analysis; the hips, found without names (the lowest joint of the body's central
+//! column above the legs), become the root.
 
 use nalgebra::Vector3;
 
