@@ -10,8 +10,8 @@
 //! the body's travel in the signals: on the ballroom waltzes the tempo went to the 2/3
 //! level (59 BPM against 87), and the features of a target would count its travel as
 //! effort. Such a root is recognised by its mean height, less than
-//! [`HIPS_MIN_HEIGHT`] of the body's height above the lowest joint, and left out of the
-//! analysis; the hips, found without names (the lowest joint of the body's central
+//! [`HIPS_MIN_HEIGHT`] of the body's height above the lowest other joint and not more
+//! than [`FLOOR_DEPTH`] of it below (where the feet are), and left out of the analysis; the hips, found without names (the lowest joint of the body's central
 //! column above the legs), become the root.
 
 use nalgebra::Vector3;
@@ -22,6 +22,12 @@ use crate::JointPositions;
 /// fraction of the body's height (the highest joint's mean height above the lowest):
 /// a pelvis stands at about half of it, a floor root at about zero.
 const HIPS_MIN_HEIGHT: f64 = 0.3;
+/// A floor root stands at the feet's level: at most this fraction of the body's height
+/// below the lowest other joint (an ankle stands about 0.05 of it above the floor; the
+/// ballroom dances' lowest markers 0.17 above their capture's y = 0). A root further
+/// below has no feet beside it (a rig without legs: a chain, a tail, a prop; the
+/// add-on's rotation-modes rig has its root 0.47 below) and stays the root.
+const FLOOR_DEPTH: f64 = 0.25;
 /// A joint belongs to the central column (pelvis, spine, neck, head) when its mean
 /// horizontal distance to the body's centre is within this fraction of the body's
 /// height of the nearest such distance (the thighs' heads are off it by about 0.05, the
@@ -85,7 +91,8 @@ fn hips(pos: &JointPositions) -> usize {
         .fold(f64::NEG_INFINITY, f64::max);
     let height = top - floor;
     let flat = height.is_nan() || height <= 0.0;
-    if flat || heights[pos.root] - floor >= HIPS_MIN_HEIGHT * height {
+    let above = heights[pos.root] - floor;
+    if flat || above >= HIPS_MIN_HEIGHT * height || above < -FLOOR_DEPTH * height {
         return pos.root;
     }
     // Horizontal distance to the body's centre (the mean of the other joints), frame by
@@ -174,6 +181,28 @@ mod tests {
     #[test]
     fn a_pelvis_root_is_the_hips() {
         assert_eq!(hips(&figure(false)), 0);
+    }
+
+    /// A chain of bones rising from its root (no legs, no floor: the add-on's rotation
+    /// modes test rig) keeps its root, the lowest joint though it is.
+    #[test]
+    fn a_legless_chain_keeps_its_root() {
+        let heights = [1.0, 1.4, 1.9, 2.25];
+        let data = (0..60)
+            .flat_map(|i| {
+                let sway = 0.1 * (i as f64 / 10.0).sin();
+                heights.map(|h| Vector3::new(sway * (h - 1.0), h, 0.0))
+            })
+            .collect();
+        let pos = JointPositions {
+            fps: 30.0,
+            up: Axis::Y,
+            root: 0,
+            names: ["root", "a", "b", "c"].map(String::from).to_vec(),
+            data,
+        };
+        assert_eq!(hips(&pos), 0);
+        assert!(without_floor_root(&pos).is_none());
     }
 
     #[test]
