@@ -442,6 +442,17 @@ def make_mixamo(walker, modes=None, floor_root=False):
     return obj
 
 
+def import_walker(nat, tmp_path):
+    """The sample walker imported at the scene rate ``FPS``, and the scene frames of its
+    ``SECONDS``. The importer turns it to face -Y, as a Mixamo character faces in
+    Blender."""
+    scene = bpy.context.scene
+    scene.render.fps, scene.render.fps_base = FPS, 1.0
+    path = nat.sample("walker", str(tmp_path / "walker.bvh"), seconds=SECONDS)
+    bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True)
+    return bpy.context.object, range(1, int(SECONDS * FPS) + 1)
+
+
 def rotation_between(a, b):
     return np.array(Vector(a).rotation_difference(Vector(b)).to_matrix())
 
@@ -539,13 +550,7 @@ def test_mixamo_rig(addon, tmp_path, request, modes, fbx_channels):
     all bones' location, quaternion and scale (``fbx-quaternion``), or only rotations in
     mixed modes (Euler orders, axis-angle) and the Hips' location (``mixed-modes``)."""
     nat = native_or_skip()
-    scene = bpy.context.scene
-    scene.render.fps, scene.render.fps_base = FPS, 1.0
-    path = nat.sample("walker", str(tmp_path / "walker.bvh"), seconds=SECONDS)
-    bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True)
-    walker = bpy.context.object
-    # The importer turns the walker to face -Y, as a Mixamo character faces in Blender.
-    frames = range(1, int(SECONDS * FPS) + 1)
+    walker, frames = import_walker(nat, tmp_path)
     t0 = time.perf_counter()
     rig = make_mixamo(walker, modes)
     anim = animate_mixamo(rig, walker, frames, fbx_channels)
@@ -587,12 +592,7 @@ def test_game_rig_with_a_floor_root(addon, tmp_path):
     the root, the static bone made the walk's travel count as effort: 2 matches, off the
     plain rig's (the core's test ``a_root_left_on_the_floor_changes_no_feature_point``)."""
     nat = native_or_skip()
-    scene = bpy.context.scene
-    scene.render.fps, scene.render.fps_base = FPS, 1.0
-    path = nat.sample("walker", str(tmp_path / "walker.bvh"), seconds=SECONDS)
-    bpy.ops.import_anim.bvh(filepath=str(path), use_fps_scale=True)
-    walker = bpy.context.object
-    frames = range(1, int(SECONDS * FPS) + 1)
+    walker, frames = import_walker(nat, tmp_path)
     plain = make_mixamo(walker)
     animate_mixamo(plain, walker, frames, False)
     game = make_mixamo(walker, floor_root=True)
