@@ -9,10 +9,11 @@
 //! and the leg length nil, so the steps gave no evidence, and a root at the origin left
 //! the body's travel in the signals: on the ballroom waltzes the tempo went to the 2/3
 //! level (59 BPM against 87), and the features of a target would count its travel as
-//! effort. Such a root is recognised by its mean height, less than
-//! [`HIPS_MIN_HEIGHT`] of the body's height above the lowest other joint and not more
-//! than [`FLOOR_DEPTH`] of it below (where the feet are), and left out of the analysis; the hips, found without names (the lowest joint of the body's central
-//! column above the legs), become the root.
+//! effort. Such a root is recognised by its mean height, less than [`HIPS_MIN_HEIGHT`]
+//! of the body's height above the lowest other joint and not more than [`FLOOR_DEPTH`]
+//! of it below (where the feet are), and left out of the analysis; the hips, found
+//! without names (the lowest joint of the body's central column above the legs),
+//! become the root.
 
 use nalgebra::Vector3;
 
@@ -37,7 +38,7 @@ const COLUMN_WIDTH: f64 = 0.04;
 impl JointPositions {
     /// The positions without a root that stands on the floor, the hips (see
     /// [`JointPositions::hips`]) as their root; `None` when the root is the hips already
-    /// (or the rig has a single joint).
+    /// (a rig of a single joint included).
     pub fn without_floor_root(&self) -> Option<JointPositions> {
         without_floor_root(self)
     }
@@ -57,7 +58,7 @@ impl JointPositions {
 
 fn without_floor_root(pos: &JointPositions) -> Option<JointPositions> {
     let h = hips(pos);
-    if h == pos.root || pos.joints() < 2 {
+    if h == pos.root {
         return None;
     }
     let keep: Vec<usize> = (0..pos.joints()).filter(|&j| j != pos.root).collect();

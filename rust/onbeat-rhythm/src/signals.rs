@@ -59,14 +59,9 @@ fn select(pos: &JointPositions, pick: fn(&str) -> bool) -> Vec<usize> {
 
 /// The two non-root joints with the lowest mean height: the feet of any standing rig.
 fn lowest_joints(pos: &JointPositions) -> Vec<usize> {
-    let up = pos.up.index();
-    let n = pos.frames().max(1) as f64;
     let mut mean: Vec<(usize, f64)> = (0..pos.joints())
         .filter(|&j| j != pos.root)
-        .map(|j| {
-            let h: f64 = (0..pos.frames()).map(|i| pos.frame(i)[j][up]).sum();
-            (j, h / n)
-        })
+        .map(|j| (j, pos.mean_height(j)))
         .collect();
     mean.sort_by(|a, b| a.1.total_cmp(&b.1));
     mean.iter().take(2).map(|m| m.0).collect()

@@ -32,8 +32,8 @@ const MIN_STEP_FRACTION: f64 = 0.1;
 /// fraction of its mean (a rigid foot's points: marker noise only, a few per cent).
 const SEPARATE_FEET_CV: f64 = 0.1;
 /// A second foot's mean height is at most this fraction of the root's (the hips') height
-/// above the lowest joint: ankles, heels and toes are (at most ~0.1 of it on a standing rig, more
-/// for a foot that kicks), knees (~0.5) and hanging hands (~0.8) are not.
+/// above the lowest joint: ankles, heels and toes are (at most ~0.1 of it on a standing
+/// rig, more for a foot that kicks), knees (~0.5) and hanging hands (~0.8) are not.
 const FOOT_BAND: f64 = 0.25;
 /// Fewer steps than this (both feet), or fewer than half as many intervals between one
 /// foot's own steps, give no evidence.
@@ -63,8 +63,7 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
     let Some((a, b)) = feet(pos) else {
         return none;
     };
-    let mean_up = |j: usize| pos.mean_height(j);
-    let leg = mean_up(pos.root) - 0.5 * (mean_up(a) + mean_up(b));
+    let leg = pos.mean_height(pos.root) - 0.5 * (pos.mean_height(a) + pos.mean_height(b));
     if leg.is_nan() || leg <= 0.0 {
         return none;
     }
@@ -93,8 +92,8 @@ pub(crate) fn steps(pos: &JointPositions) -> Steps {
 /// The two feet: the lowest non-root joint, and the lowest other joint near the floor
 /// whose distance to it varies (a second foot, not a second point of the same foot).
 /// "Near the floor" is a mean height within [`FOOT_BAND`] of the root's (the hips')
-/// height above the lowest joint: with both feet planted apart (their distance fixed) the next joint
-/// whose distance varies is a hand or a knee, whose moves are no steps.
+/// height above the lowest joint: with both feet planted apart (their distance fixed)
+/// the next joint whose distance varies is a hand or a knee, whose moves are no steps.
 fn feet(pos: &JointPositions) -> Option<(usize, usize)> {
     let n = pos.frames();
     let mut by_height: Vec<(usize, f64)> = (0..pos.joints())
