@@ -1,9 +1,8 @@
 //! Feature points of the procedural walker sit at its known step phase.
 
-use nalgebra::Vector3;
 use onbeat_features::{FeatureParams, Preset};
-use onbeat_motion::JointPositions;
 use onbeat_samples::{walker, walker_step_frames, ValidWalkerParams, WalkerParams};
+use onbeat_testdata::with_floor_root;
 
 /// Every feature point within `tol` frames of a step key moment (steps just outside the
 /// clip included, as `step_period * (k + 1/2)` for any integer `k`), no two points on one
@@ -91,19 +90,7 @@ fn a_root_left_on_the_floor_changes_no_feature_point() {
         .check()
         .unwrap();
     let pos = walker(&p).positions();
-    let mut data = Vec::with_capacity(pos.data.len() + pos.frames());
-    for i in 0..pos.frames() {
-        data.push(Vector3::zeros());
-        data.extend_from_slice(pos.frame(i));
-    }
-    let mut names = vec!["root".to_string()];
-    names.extend(pos.names.iter().cloned());
-    let floor_rooted = JointPositions {
-        root: 0,
-        names,
-        data,
-        ..pos.clone()
-    };
+    let floor_rooted = with_floor_root(&pos, false);
     for preset in [Preset::Walk, Preset::Run] {
         let own = FeatureParams::preset(preset).extract(&pos).unwrap();
         let other = FeatureParams::preset(preset)

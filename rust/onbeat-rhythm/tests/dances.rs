@@ -2,10 +2,8 @@
 //! place), and of the procedural dancer at 70-180 BPM in 2/4 and 3/4: the measurements of
 //! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
 
-use onbeat_testdata::{dances, seconds, ANALYSIS_FPS};
+use onbeat_testdata::{dances, seconds, with_floor_root, ANALYSIS_FPS};
 
-use nalgebra::Vector3;
-use onbeat_motion::JointPositions;
 use onbeat_rhythm::evaluate::f_measure;
 use onbeat_rhythm::RhythmParams;
 use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
@@ -77,33 +75,6 @@ fn procedural_dancer_level_and_beats_at_70_to_180_bpm_in_2_4_and_3_4() {
             let f = f_measure(&seconds(&r.beats, ANALYSIS_FPS), &truth, TOL);
             assert!(f >= 0.95, "{bar} beats a bar, {bpm} BPM: F {f:.3}");
         }
-    }
-}
-
-/// The positions with a root joint added on the floor, as game rigs have it (Unreal's
-/// mannequin): under the hips, carrying their travel (`follow`), or left at the origin.
-fn with_floor_root(pos: &JointPositions, follow: bool) -> JointPositions {
-    let up = pos.up.index();
-    let mut data = Vec::with_capacity(pos.data.len() + pos.frames());
-    for i in 0..pos.frames() {
-        let frame = pos.frame(i);
-        let mut root = if follow {
-            frame[pos.root]
-        } else {
-            Vector3::zeros()
-        };
-        root[up] = 0.0;
-        data.push(root);
-        data.extend_from_slice(frame);
-    }
-    let mut names = vec!["root".to_string()];
-    names.extend(pos.names.iter().cloned());
-    JointPositions {
-        fps: pos.fps,
-        up: pos.up,
-        root: 0,
-        names,
-        data,
     }
 }
 

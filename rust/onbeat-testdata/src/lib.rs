@@ -10,6 +10,7 @@
 //! - [`gpdm_walk_csv`]: the GPDM oracle's walk matrix;
 //! - [`measures`]: a closed-form two-joint fixture and the join measures (acceleration,
 //!   segment playback speed) of the re-timing tests and examples;
+//! - [`with_floor_root`]: a clip given a game rig's root on the floor;
 //! - [`cpu_seconds`]: the process's CPU time, which the benches print beside wall time.
 
 pub mod cmu;
@@ -19,6 +20,9 @@ pub mod measures;
 pub use measures::{acceleration, accelerations, body_height, segment_speed, two_joint_line};
 
 use std::path::PathBuf;
+
+use nalgebra::Vector3;
+use onbeat_motion::JointPositions;
 
 /// The environment variable that overrides where the development data is.
 pub const DATA_ENV: &str = "ONBEAT_DATA";
@@ -58,6 +62,35 @@ pub fn data_dir(sub: &str) -> PathBuf {
 /// `gpdm/walk_02_01_pos_y.csv`.
 pub fn gpdm_walk_csv() -> PathBuf {
     data_dir("gpdm").join("walk_02_01_pos_y.csv")
+}
+
+/// The positions with a root joint added first, on the floor, as game rigs have it
+/// (Unreal's mannequin): under the old root, carrying its travel (`follow`), or left at
+/// the origin. The analyses must leave such a root out (onbeat-motion,
+/// `JointPositions::without_floor_root`).
+pub fn with_floor_root(pos: &JointPositions, follow: bool) -> JointPositions {
+    let up = pos.up.index();
+    let mut data = Vec::with_capacity(pos.data.len() + pos.frames());
+    for i in 0..pos.frames() {
+        let frame = pos.frame(i);
+        let mut root = if follow {
+            frame[pos.root]
+        } else {
+            Vector3::zeros()
+        };
+        root[up] = 0.0;
+        data.push(root);
+        data.extend_from_slice(frame);
+    }
+    let mut names = vec!["root".to_string()];
+    names.extend(pos.names.iter().cloned());
+    JointPositions {
+        fps: pos.fps,
+        up: pos.up,
+        root: 0,
+        names,
+        data,
+    }
 }
 
 /// Beat frames at `fps` as seconds.
