@@ -9,7 +9,8 @@
 //! - the stepping dancer of onbeat-samples (waltz, salsa, rumba figures and a step on
 //!   every beat) at 70-180 BPM: tempo and F against its beats;
 //! - the procedural dancer with its arms hitting the half beats too (`hits` 0.5-1) at
-//!   70-180 BPM: the level where the hips and the arms repeat at different levels.
+//!   70-180 BPM: the level where the hips and the arms repeat at different levels; and
+//!   with still hips, the arms alone pumping on the beats.
 //!
 //! `cargo run --release -p onbeat-rhythm --example dances_eval`
 
@@ -180,10 +181,7 @@ fn main() -> Result<(), String> {
             right += usize::from(ok);
             tot += 1;
             sum_f += f;
-            cells.push(format!(
-                "{bpm}:{found:.0}{} F{f:.2}",
-                if ok { "" } else { "!" }
-            ));
+            cells.push(cell(bpm, found, f, ok));
         }
         println!("{figure:9} {}", cells.join(" "));
     }
@@ -197,17 +195,13 @@ fn main() -> Result<(), String> {
          on the beats and, by `hits`, on the half beats"
     );
     for hits in [0.5, 0.75, 1.0] {
-        let (mut right, mut cells) = (0, Vec::new());
-        for (k, bpm) in (70..=180).step_by(10).enumerate() {
-            let (_, found, f, ok) = dancer_result(&params, dancer_24s(bpm, k).hits(hits), bpm)?;
-            right += usize::from(ok);
-            cells.push(format!(
-                "{bpm}:{found:.0}{} F{f:.2}",
-                if ok { "" } else { "!" }
-            ));
-        }
-        println!("hits {hits:4} {right:2}/12  {}", cells.join(" "));
+        let (right, row) = dancer_row(&params, |bpm, k| dancer_24s(bpm, k).hits(hits))?;
+        println!("hits {hits:4} {right:2}/12  {row}");
     }
+    // The mirror case: the hips neither dip nor sway, and the arms alone pump on the
+    // beats (their one vote must still find the beat).
+    let (right, row) = dancer_row(&params, |bpm, k| dancer_24s(bpm, k).depth(0.0).sway(0.0))?;
+    println!("arms only {right:2}/12  {row}");
     Ok(())
 }
 
@@ -218,6 +212,27 @@ fn dancer_24s(bpm: u32, k: usize) -> DancerParams {
         .seconds(24.0)
         .noise(0.01)
         .seed(k as u64 + 1)
+}
+
+/// One cell of a 70-180 BPM row: the true and the found tempo (`!` for a wrong level)
+/// and F.
+fn cell(bpm: u32, found: f64, f: f64, ok: bool) -> String {
+    format!("{bpm}:{found:.0}{} F{f:.2}", if ok { "" } else { "!" })
+}
+
+/// The procedural dancer made by `make(bpm, k)` at 70-180 BPM (the `k`-th of them): how
+/// many levels are right, and the row of [`cell`]s.
+fn dancer_row(
+    params: &RhythmParams,
+    make: impl Fn(u32, usize) -> DancerParams,
+) -> Result<(usize, String), String> {
+    let (mut right, mut cells) = (0, Vec::new());
+    for (k, bpm) in (70..=180).step_by(10).enumerate() {
+        let (_, found, f, ok) = dancer_result(params, make(bpm, k), bpm)?;
+        right += usize::from(ok);
+        cells.push(cell(bpm, found, f, ok));
+    }
+    Ok((right, cells.join(" ")))
 }
 
 /// The rhythm of `dancer` and [`against_truth`]'s figures against its beats.

@@ -82,7 +82,7 @@ impl ValidRhythmParams {
         if extrema.is_empty() {
             return Err(RhythmError::NoExtrema { frames });
         }
-        let signals = motion_signals(&pos, &curve);
+        let signals = motion_signals(&pos, &curve, window);
         let steps = steps::steps(positions);
         let (min_bpm, max_bpm, center) = self.search_range();
         let search = TempoSearch {
@@ -96,12 +96,12 @@ impl ValidRhythmParams {
         };
         let estimate = tempo::estimate(&signals, &search);
         let period = estimate.period;
-        // Dips of the joints' overall speed and of the hips' height mark the beats; the
-        // feet's and hands' own dips made the salsa partners' beats agree less (feet,
-        // speed, hips: 61 %; speed and hips: 83 % within 2 frames).
+        // Dips of the joints' overall speed and of the hips' height mark the beats (the
+        // signals marked `dips`); the feet's and hands' own dips made the salsa partners'
+        // beats agree less (feet, speed, hips: 61 %; speed and hips: 83 % within 2 frames).
         let dip_signals: Vec<&[f64]> = signals
             .iter()
-            .filter(|s| matches!(s.name, "speed" | "root_h"))
+            .filter(|s| s.dips)
             .map(|s| s.values.as_slice())
             .collect();
         let envelope = beats::strength_envelope(frames, &extrema, &dip_signals);

@@ -6,8 +6,23 @@
 //! spans two beats, the arms may move at half time, and the hips may bounce on every beat
 //! or every other one. Each signal below is a different view of "something happens now";
 //! their periodicities are combined in [`crate::tempo`].
+//!
+//! **The arms vote once.** The arms are the fastest-moving and widest part of the body,
+//! so on a rig whose joint names show its arms they dominate the ST-PCA curve and the
+//! overall speed as well as the hands' own signal: three of the five votes followed them.
+//! Street dance's arm hits on the half beats then put a bounce on the beat at double
+//! tempo (the procedural dancer with `hits` 1: 70-110 BPM at double tempo, 7 of 12 levels
+//! right). On such a rig the curve and the speed that vote are those of the body without
+//! the arms, and the hands' speed is the arms' one vote (12 of 12). The whole-body curve
+//! stays the paper's rhythm curve (its extrema are the rhythm points), and the whole-body
+//! speed's dips still mark the beats: the body's speed as a vote only changed the phase
+//! (the salsa partners' beats within 2 frames of each other fell from 29 % to 3 %).
+//! A rig without joint names (marker data) has no known arms and keeps the whole-body
+//! signals.
 
 use onbeat_motion::JointPositions;
+
+use crate::stpca;
 
 /// One named per-frame signal.
 #[derive(Debug, Clone)]
@@ -16,8 +31,10 @@ pub struct Signal {
     pub name: &'static str,
     /// One value per frame.
     pub values: Vec<f64>,
-    /// Weight of this signal's vote in the tempogram.
+    /// Weight of this signal's vote in the tempogram (0: no vote).
     pub weight: f64,
+    /// Whether the signal's dips mark beats in the beat-strength envelope.
+    pub dips: bool,
 }
 
 /// Joints whose name marks them as a foot (or toe, ankle).
@@ -30,6 +47,19 @@ fn is_foot(name: &str) -> bool {
 fn is_hand(name: &str) -> bool {
     let n = name.to_ascii_lowercase();
     (n.contains("hand") || n.contains("wrist")) && !n.contains("finger") && !n.contains("thumb")
+}
+
+/// Joints whose name marks them as part of an arm, from the collarbone to the fingers:
+/// the names of CMU's ASF (`lclavicle`, `lhumerus`, `lradius`, `lwrist`), BVH and Mixamo
+/// (`LeftShoulder`, `LeftArm`, `LeftForeArm`, `LeftHand`), SMPL (`left_collar`,
+/// `left_elbow`), Unreal (`clavicle_l`, `upperarm_l`) and Rigify (`upper_arm`, `forearm`).
+fn is_arm(name: &str) -> bool {
+    const PARTS: [&str; 14] = [
+        "arm", "shoulder", "clavicle", "collar", "elbow", "hand", "wrist", "finger", "thumb",
+        "humerus", "radius", "ulna", "pinky", "index",
+    ];
+    let n = name.to_ascii_lowercase();
+    PARTS.iter().any(|part| n.contains(part))
 }
 
 /// Per-frame speed of a set of joints (sum of norms of the forward difference; the last
@@ -67,49 +97,194 @@ fn lowest_joints(pos: &JointPositions) -> Vec<usize> {
     mean.iter().take(2).map(|m| m.0).collect()
 }
 
+/// The positions of the joints in `keep`, frame-major and flattened to 3 values a joint:
+/// the input of [`stpca::stpca_curve`].
+fn flat_positions(pos: &JointPositions, keep: &[usize]) -> Vec<f64> {
+    (0..pos.frames())
+        .flat_map(|i| {
+            let frame = pos.frame(i);
+            keep.iter()
+                .flat_map(move |&j| [frame[j].x, frame[j].y, frame[j].z])
+        })
+        .collect()
+}
+
 /// Build the signals of a clip. `pos` must already have the root's horizontal motion
-/// removed; `curve` is its ST-PCA curve.
-pub fn motion_signals(pos: &JointPositions, curve: &[f64]) -> Vec<Signal> {
+/// removed; `curve` is its ST-PCA curve over `window` frames.
+pub fn motion_signals(pos: &JointPositions, curve: &[f64], window: usize) -> Vec<Signal> {
     let all: Vec<usize> = (0..pos.joints()).collect();
     let mut feet = select(pos, is_foot);
     if feet.is_empty() {
         feet = lowest_joints(pos);
     }
     let hands = select(pos, is_hand);
+    let arms = select(pos, is_arm);
+    let body: Vec<usize> = all.iter().copied().filter(|j| !arms.contains(j)).collect();
     let up = pos.up.index();
     let root_h: Vec<f64> = (0..pos.frames())
         .map(|i| pos.frame(i)[pos.root][up])
         .collect();
-    let mut out = vec![
-        Signal {
-            name: "pc1",
-            values: curve.to_vec(),
-            weight: 1.0,
-        },
-        Signal {
-            name: "speed",
-            values: speed_of(pos, &all),
-            weight: 1.0,
-        },
-        Signal {
-            name: "root_h",
-            values: root_h,
-            weight: 1.0,
-        },
-    ];
+    let signal = |name, values, weight, dips| Signal {
+        name,
+        values,
+        weight,
+        dips,
+    };
+    let speed = speed_of(pos, &all);
+    // The root and one more joint at least: a body the arms can be told apart from.
+    let mut out = if arms.is_empty() || body.len() < 2 {
+        vec![
+            signal("pc1", curve.to_vec(), 1.0, false),
+            signal("speed", speed, 1.0, true),
+        ]
+    } else {
+        let body_curve = stpca::stpca_curve(&flat_positions(pos, &body), 3 * body.len(), window);
+        vec![
+            signal("pc1_body", body_curve, 1.0, false),
+            signal("speed", speed, 0.0, true),
+            signal("speed_body", speed_of(pos, &body), 1.0, false),
+        ]
+    };
+    out.push(signal("root_h", root_h, 1.0, true));
     if !feet.is_empty() {
-        out.push(Signal {
-            name: "feet",
-            values: speed_of(pos, &feet),
-            weight: 1.0,
-        });
+        out.push(signal("feet", speed_of(pos, &feet), 1.0, false));
     }
     if !hands.is_empty() {
-        out.push(Signal {
-            name: "hands",
-            values: speed_of(pos, &hands),
-            weight: 1.0,
-        });
+        out.push(signal("hands", speed_of(pos, &hands), 1.0, false));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Vector3;
+    use onbeat_motion::Axis;
+
+    #[test]
+    fn arm_joints_are_told_by_their_names() {
+        let arms = [
+            "lclavicle",
+            "rhumerus",
+            "lradius",
+            "rwrist",
+            "lfingers",
+            "rthumb",
+            "LeftShoulder",
+            "LeftArm",
+            "RightForeArm",
+            "mixamorig:LeftHandIndex1",
+            "left_collar",
+            "right_elbow",
+            "upperarm_l",
+            "lowerarm_r",
+            "index_01_l",
+            "pinky_03_r",
+            "forearm.L",
+        ];
+        let body = [
+            "Hips",
+            "Spine1",
+            "Chest",
+            "Neck",
+            "Head",
+            "LeftUpLeg",
+            "RightLeg",
+            "LeftFoot",
+            "LeftToeBase",
+            "lfemur",
+            "rtibia",
+            "lowerback",
+            "thorax",
+            "upperneck",
+            "pelvis",
+            "thigh_l",
+            "calf_r",
+            "ball_l",
+            "shin.L",
+            "P07",
+        ];
+        for name in arms {
+            assert!(is_arm(name), "{name} is an arm joint");
+        }
+        for name in body {
+            assert!(!is_arm(name), "{name} is no arm joint");
+        }
+    }
+
+    /// Hips, chest, an arm and a hand, two feet: only the arm and the hand move (a pump
+    /// every 10 frames). `named` gives the joints a rig's names, else marker labels.
+    fn arms_only(named: bool) -> JointPositions {
+        let names = [
+            "Hips",
+            "Chest",
+            "LeftArm",
+            "LeftHand",
+            "LeftFoot",
+            "RightFoot",
+        ];
+        let mut data = Vec::new();
+        for i in 0..300 {
+            let pump = 0.2 * (std::f64::consts::TAU * i as f64 / 10.0).sin();
+            data.extend([
+                Vector3::new(0.0, 1.0, 0.0),
+                Vector3::new(0.0, 1.4, 0.0),
+                Vector3::new(0.2, 1.4, pump),
+                Vector3::new(0.2, 1.0, 2.0 * pump),
+                Vector3::new(0.1, 0.05, 0.0),
+                Vector3::new(-0.1, 0.05, 0.0),
+            ]);
+        }
+        JointPositions {
+            fps: 30.0,
+            up: Axis::Y,
+            root: 0,
+            names: (0..names.len())
+                .map(|j| {
+                    if named {
+                        names[j].to_string()
+                    } else {
+                        format!("P{j:02}")
+                    }
+                })
+                .collect(),
+            data,
+        }
+    }
+
+    /// On a rig whose names show its arms, the curve and the speed that vote are the
+    /// body's without them (here still), the whole-body speed only marks beats, and the
+    /// hands are the arms' one vote; without names the whole-body signals vote.
+    #[test]
+    fn the_arms_vote_once() {
+        let window = 60;
+        let pos = arms_only(true);
+        let flat = flat_positions(&pos, &(0..pos.joints()).collect::<Vec<_>>());
+        let curve = stpca::stpca_curve(&flat, 3 * pos.joints(), window);
+        let named = motion_signals(&pos, &curve, window);
+        let get = |signals: &[Signal], name: &str| -> (f64, f64, bool) {
+            let s = signals.iter().find(|s| s.name == name).expect(name);
+            let peak = s.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            (peak, s.weight, s.dips)
+        };
+        let names: Vec<&str> = named.iter().map(|s| s.name).collect();
+        assert_eq!(
+            names,
+            ["pc1_body", "speed", "speed_body", "root_h", "feet", "hands"]
+        );
+        assert!(get(&named, "pc1_body").0 < 1e-9, "the body is still");
+        assert!(get(&named, "speed_body").0 < 1e-12, "the body is still");
+        let (speed, weight, dips) = get(&named, "speed");
+        assert!(
+            speed > 0.1 && weight == 0.0 && dips,
+            "{speed} {weight} {dips}"
+        );
+        assert!(get(&named, "hands").0 > 0.1 && get(&named, "hands").1 == 1.0);
+
+        let markers = motion_signals(&arms_only(false), &curve, window);
+        let names: Vec<&str> = markers.iter().map(|s| s.name).collect();
+        assert_eq!(names, ["pc1", "speed", "root_h", "feet"]);
+        assert_eq!(markers[0].values, curve);
+        assert_eq!((markers[1].weight, markers[1].dips), (1.0, true));
+    }
 }

@@ -282,8 +282,10 @@ fn support_peaks(scored: &[GridPoint]) -> Vec<bool> {
 /// Estimate the reference beat period of a clip from its signals.
 pub(crate) fn estimate(signals: &[Signal], search: &TempoSearch) -> TempoEstimate {
     let fps = search.fps;
+    // Signals of weight 0 mark beats with their dips but have no vote.
     let sal: Vec<(&Signal, Salience)> = signals
         .iter()
+        .filter(|s| s.weight > 0.0)
         .map(|s| (s, salience(&s.values, fps)))
         .collect();
     let p_min = 60.0 * fps / search.max_bpm;

@@ -37,31 +37,43 @@ fn samples_dancer_tempo_and_beats() {
     }
 }
 
-/// The dancer with arm hits (README.md, "The dancer with arm hits"): with the arms'
-/// pump shared between the beats and the half beats the hips' bounce is the beat at
-/// every tempo; with the arms pumping on every half beat only, from 120 BPM (below it
-/// the arms' double wins, a known limit the level report shows as its alternative).
-/// Before a hand was kept from being taken for a planted dancer's second foot, the arms'
-/// pumps counted as steps and put these dancers at 2-4 times their tempo.
+/// The dancer with arm hits (README.md, "The dancer with arm hits"): the hips dip on the
+/// beats while the arms pump on the beats and, by `hits`, on the half beats, up to every
+/// half beat alike. The hips' bounce is the beat at every tempo: the arms vote once
+/// (`signals.rs`), where before the ST-PCA curve and the overall speed followed them too
+/// and put 70-110 BPM at double tempo at hits 1. Before a hand was kept from being taken
+/// for a planted dancer's second foot, the arms' pumps counted as steps and put these
+/// dancers at 2-4 times their tempo. With still hips, the arms alone pumping on the
+/// beats keep their beat: their one vote decides when the body's are silent.
 #[test]
 fn arm_hits_on_the_half_beats_keep_the_hips_level() {
-    for (hits, bpms) in [(0.5, [80.0, 120.0, 170.0]), (1.0, [120.0, 140.0, 160.0])] {
+    let cases = [
+        (0.08, 0.5, [80.0, 120.0, 170.0]),
+        (0.08, 0.75, [70.0, 100.0, 150.0]),
+        (0.08, 1.0, [70.0, 90.0, 110.0]),
+        (0.08, 1.0, [120.0, 140.0, 160.0]),
+        (0.0, 0.0, [70.0, 110.0, 160.0]),
+    ];
+    for (depth, hits, bpms) in cases {
         for (k, bpm) in bpms.into_iter().enumerate() {
-            let params = DancerParams::new()
+            let mut params = DancerParams::new()
                 .bpm(bpm)
                 .seconds(24.0)
                 .noise(0.01)
                 .hits(hits)
-                .seed(k as u64 + 1)
-                .check()
-                .expect("dancer params");
+                .depth(depth)
+                .seed(k as u64 + 1);
+            if depth == 0.0 {
+                params = params.sway(0.0);
+            }
+            let params = params.check().expect("dancer params");
             let r = RhythmParams::new()
                 .extract(&dancer(&params).positions())
                 .expect("extract");
             let found = 60.0 * r.fps / r.afpr;
             assert!(
                 (found / bpm - 1.0).abs() <= 0.04,
-                "hits {hits}, {bpm} BPM: found {found:.1} ({})",
+                "depth {depth}, hits {hits}, {bpm} BPM: found {found:.1} ({})",
                 r.level_evidence.describe()
             );
             assert!(
