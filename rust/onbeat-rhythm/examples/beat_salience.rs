@@ -18,10 +18,9 @@ use onbeat_samples::{dancer, stepper, DancerParams, StepperParams};
 use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
 
 /// Weighted mean comb contrast of the clip's signals at each of `bpms` (a signal it
-/// cannot be measured on counts as not periodic there); `curve` is the clip's ST-PCA
-/// curve over `window` frames.
-fn salience(pos: &JointPositions, curve: &[f64], window: usize, bpms: &[f64]) -> Vec<f64> {
-    let signals = motion_signals(&pos.without_root_horizontal(), curve, window);
+/// cannot be measured on counts as not periodic there).
+fn salience(pos: &JointPositions, curve: &[f64], bpms: &[f64]) -> Vec<f64> {
+    let signals = motion_signals(&pos.without_root_horizontal(), curve);
     let total: f64 = signals.iter().map(|s| s.weight).sum();
     let mut out = vec![0.0; bpms.len()];
     for s in &signals {
@@ -44,7 +43,7 @@ fn row(name: &str, pos: &JointPositions, beat_bpm: Option<f64>) -> Result<bool, 
     let bars: Vec<f64> = (150..=450).map(|b| b as f64 / 10.0).collect();
     let mut bpms = vec![beat_bpm, 0.5 * beat_bpm, 2.0 * beat_bpm];
     bpms.extend(&bars);
-    let sal = salience(pos, &r.curve, r.window, &bpms);
+    let sal = salience(pos, &r.curve, &bpms);
     let (beat, half, double) = (sal[0], sal[1], sal[2]);
     let (bar_bpm, bar) = bars.iter().copied().zip(sal[3..].iter().copied()).fold(
         (0.0, f64::NEG_INFINITY),

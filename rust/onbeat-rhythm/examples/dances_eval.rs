@@ -106,6 +106,27 @@ fn main() -> Result<(), String> {
         dances.len()
     );
     println!("(DANCE_W_5: librosa's 167.8 BPM is the double of the waltz's ~84 BPM beat)");
+    // The same dances on a named rig: the arms known, the signals treat them apart.
+    let (mut named_f, mut named_right, mut moved) = (0.0, 0, Vec::new());
+    for d in &dances {
+        let own = params.extract(&d.positions).map_err(|e| e.to_string())?;
+        let r = params
+            .extract(&dances::with_arm_names(&d.positions))
+            .map_err(|e| format!("{}: {e}", d.name))?;
+        named_f += f_measure(&seconds(&r.beats, ANALYSIS_FPS), &d.beats_s, TOL);
+        let bpm = 60.0 * r.fps / r.afpr;
+        named_right += usize::from((bpm / d.music_bpm - 1.0).abs() <= 0.04);
+        if (r.afpr / own.afpr - 1.0).abs() > 0.04 {
+            moved.push(format!("{} {bpm:.1}", d.name));
+        }
+    }
+    println!(
+        "with the arm markers named as a rig's: mean F {:.3}, level right on {named_right}/{}, \
+         tempo moved by more than 4 % on [{}]",
+        named_f / n,
+        dances.len(),
+        moved.join(", ")
+    );
 
     println!("\n== CMU dances (../shared/data/cmu)");
     println!(

@@ -98,7 +98,7 @@ fn main() -> Result<(), String> {
         let r = RhythmParams::new()
             .extract(&d.positions)
             .map_err(|e| format!("{}: {e}", d.name))?;
-        let signals = motion_signals(&d.positions.without_root_horizontal(), &r.curve, r.window);
+        let signals = motion_signals(&d.positions.without_root_horizontal(), &r.curve);
         let feet = &signals
             .iter()
             .find(|s| s.name == "feet")

@@ -82,7 +82,7 @@ impl ValidRhythmParams {
         if extrema.is_empty() {
             return Err(RhythmError::NoExtrema { frames });
         }
-        let signals = motion_signals(&pos, &curve, window);
+        let signals = motion_signals(&pos, &curve);
         let steps = steps::steps(positions);
         let (min_bpm, max_bpm, center) = self.search_range();
         let search = TempoSearch {

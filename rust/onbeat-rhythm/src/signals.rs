@@ -7,22 +7,19 @@
 //! or every other one. Each signal below is a different view of "something happens now";
 //! their periodicities are combined in [`crate::tempo`].
 //!
-//! **The arms vote once.** The arms are the fastest-moving and widest part of the body,
-//! so on a rig whose joint names show its arms they dominate the ST-PCA curve and the
-//! overall speed as well as the hands' own signal: three of the five votes followed them.
-//! Street dance's arm hits on the half beats then put a bounce on the beat at double
-//! tempo (the procedural dancer with `hits` 1: 70-110 BPM at double tempo, 7 of 12 levels
-//! right). On such a rig the curve and the speed that vote are those of the body without
-//! the arms, and the hands' speed is the arms' one vote (12 of 12). The whole-body curve
-//! stays the paper's rhythm curve (its extrema are the rhythm points), and the whole-body
-//! speed's dips still mark the beats: the body's speed as a vote only changed the phase
-//! (the salsa partners' beats within 2 frames of each other fell from 29 % to 3 %).
-//! A rig without joint names (marker data) has no known arms and keeps the whole-body
-//! signals.
+//! **The arms vote through the curve and the hands, not through the speed.** The arms are
+//! the fastest-moving part of the body, so on a rig whose joint names show its arms they
+//! dominate the joints' overall speed as well as the hands' own signal and much of the
+//! ST-PCA curve: three of the five votes followed them, and street dance's arm hits on
+//! the half beats put a bounce on the beat at double tempo (the procedural dancer with
+//! `hits` 1: 70-110 BPM at double tempo, 7 of 12 levels right). On such a rig the speed
+//! that votes is the body's without the arms (`speed_body`; hits 1: 10 of 12). The
+//! whole-body speed's dips still mark the beats, and the ST-PCA curve stays the whole
+//! body's: the curve without the arms put two of the five ballroom waltzes, their arm
+//! markers named as a rig's, at their 4/3 level (README, "Session 14"). A rig without
+//! joint names (marker data) has no known arms and keeps the whole-body speed.
 
 use onbeat_motion::JointPositions;
-
-use crate::stpca;
 
 /// One named per-frame signal.
 #[derive(Debug, Clone)]
@@ -97,21 +94,9 @@ fn lowest_joints(pos: &JointPositions) -> Vec<usize> {
     mean.iter().take(2).map(|m| m.0).collect()
 }
 
-/// The positions of the joints in `keep`, frame-major and flattened to 3 values a joint:
-/// the input of [`stpca::stpca_curve`].
-fn flat_positions(pos: &JointPositions, keep: &[usize]) -> Vec<f64> {
-    (0..pos.frames())
-        .flat_map(|i| {
-            let frame = pos.frame(i);
-            keep.iter()
-                .flat_map(move |&j| [frame[j].x, frame[j].y, frame[j].z])
-        })
-        .collect()
-}
-
 /// Build the signals of a clip. `pos` must already have the root's horizontal motion
-/// removed; `curve` is its ST-PCA curve over `window` frames.
-pub fn motion_signals(pos: &JointPositions, curve: &[f64], window: usize) -> Vec<Signal> {
+/// removed; `curve` is its ST-PCA curve.
+pub fn motion_signals(pos: &JointPositions, curve: &[f64]) -> Vec<Signal> {
     let all: Vec<usize> = (0..pos.joints()).collect();
     let mut feet = select(pos, is_foot);
     if feet.is_empty() {
@@ -131,20 +116,14 @@ pub fn motion_signals(pos: &JointPositions, curve: &[f64], window: usize) -> Vec
         dips,
     };
     let speed = speed_of(pos, &all);
+    let mut out = vec![signal("pc1", curve.to_vec(), 1.0, false)];
     // The root and one more joint at least: a body the arms can be told apart from.
-    let mut out = if arms.is_empty() || body.len() < 2 {
-        vec![
-            signal("pc1", curve.to_vec(), 1.0, false),
-            signal("speed", speed, 1.0, true),
-        ]
+    if arms.is_empty() || body.len() < 2 {
+        out.push(signal("speed", speed, 1.0, true));
     } else {
-        let body_curve = stpca::stpca_curve(&flat_positions(pos, &body), 3 * body.len(), window);
-        vec![
-            signal("pc1_body", body_curve, 1.0, false),
-            signal("speed", speed, 0.0, true),
-            signal("speed_body", speed_of(pos, &body), 1.0, false),
-        ]
-    };
+        out.push(signal("speed", speed, 0.0, true));
+        out.push(signal("speed_body", speed_of(pos, &body), 1.0, false));
+    }
     out.push(signal("root_h", root_h, 1.0, true));
     if !feet.is_empty() {
         out.push(signal("feet", speed_of(pos, &feet), 1.0, false));
@@ -252,16 +231,14 @@ mod tests {
         }
     }
 
-    /// On a rig whose names show its arms, the curve and the speed that vote are the
-    /// body's without them (here still), the whole-body speed only marks beats, and the
-    /// hands are the arms' one vote; without names the whole-body signals vote.
+    /// On a rig whose names show its arms, the speed that votes is the body's without
+    /// them (here still), the whole-body speed only marks beats, and the hands vote;
+    /// without names the whole-body speed votes.
     #[test]
-    fn the_arms_vote_once() {
-        let window = 60;
+    fn the_arms_do_not_vote_through_the_speed() {
         let pos = arms_only(true);
-        let flat = flat_positions(&pos, &(0..pos.joints()).collect::<Vec<_>>());
-        let curve = stpca::stpca_curve(&flat, 3 * pos.joints(), window);
-        let named = motion_signals(&pos, &curve, window);
+        let curve: Vec<f64> = (0..pos.frames()).map(|i| (i as f64 * 0.3).sin()).collect();
+        let named = motion_signals(&pos, &curve);
         let get = |signals: &[Signal], name: &str| -> (f64, f64, bool) {
             let s = signals.iter().find(|s| s.name == name).expect(name);
             let peak = s.values.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -270,9 +247,9 @@ mod tests {
         let names: Vec<&str> = named.iter().map(|s| s.name).collect();
         assert_eq!(
             names,
-            ["pc1_body", "speed", "speed_body", "root_h", "feet", "hands"]
+            ["pc1", "speed", "speed_body", "root_h", "feet", "hands"]
         );
-        assert!(get(&named, "pc1_body").0 < 1e-9, "the body is still");
+        assert_eq!(named[0].values, curve);
         assert!(get(&named, "speed_body").0 < 1e-12, "the body is still");
         let (speed, weight, dips) = get(&named, "speed");
         assert!(
@@ -281,7 +258,7 @@ mod tests {
         );
         assert!(get(&named, "hands").0 > 0.1 && get(&named, "hands").1 == 1.0);
 
-        let markers = motion_signals(&arms_only(false), &curve, window);
+        let markers = motion_signals(&arms_only(false), &curve);
         let names: Vec<&str> = markers.iter().map(|s| s.name).collect();
         assert_eq!(names, ["pc1", "speed", "root_h", "feet"]);
         assert_eq!(markers[0].values, curve);

@@ -57,3 +57,32 @@ pub fn load_all(fps: f64) -> Result<Vec<Dance>, String> {
     out.sort_by(|a, b| a.name.cmp(&b.name));
     Ok(out)
 }
+
+/// The dataset's arm markers (`P03`-`P06`, `P12`-`P15`, `P21`, `P22`: shoulders, elbows,
+/// wrists and hands, told apart by their mean heights and their spread around the root)
+/// with the names a rig would give them.
+const ARM_MARKERS: [(&str, &str); 10] = [
+    ("P03", "LeftShoulder"),
+    ("P04", "LeftElbow"),
+    ("P05", "LeftWrist"),
+    ("P06", "LeftHand"),
+    ("P22", "LeftHandEnd"),
+    ("P12", "RightShoulder"),
+    ("P13", "RightElbow"),
+    ("P14", "RightWrist"),
+    ("P15", "RightHand"),
+    ("P21", "RightHandEnd"),
+];
+
+/// `pos` (a dance of [`load_all`]) with its arm markers named as a rig's joints, the
+/// other markers unchanged: what the analyses see of the same dance on a named rig,
+/// where the arms are known (onbeat-rhythm's signals treat them apart).
+pub fn with_arm_names(pos: &JointPositions) -> JointPositions {
+    let mut named = pos.clone();
+    for name in named.names.iter_mut() {
+        if let Some((_, rig)) = ARM_MARKERS.iter().find(|(marker, _)| marker == name) {
+            *name = rig.to_string();
+        }
+    }
+    named
+}

@@ -10,7 +10,8 @@
 //! - [`gpdm_walk_csv`]: the GPDM oracle's walk matrix;
 //! - [`measures`]: a closed-form two-joint fixture and the join measures (acceleration,
 //!   segment playback speed) of the re-timing tests and examples;
-//! - [`with_floor_root`]: a clip given a game rig's root on the floor;
+//! - [`with_floor_root`]: a clip given a game rig's root on the floor, and
+//!   [`dances::with_arm_names`]: a ballroom dance with its arm markers named as a rig's;
 //! - [`cpu_seconds`]: the process's CPU time, which the benches print beside wall time.
 
 pub mod cmu;
