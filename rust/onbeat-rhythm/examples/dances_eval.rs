@@ -111,7 +111,7 @@ fn main() -> Result<(), String> {
     for d in &dances {
         let own = params.extract(&d.positions).map_err(|e| e.to_string())?;
         let r = params
-            .extract(&dances::with_arm_names(&d.positions))
+            .extract(&dances::with_rig_names(&d.positions))
             .map_err(|e| format!("{}: {e}", d.name))?;
         named_f += f_measure(&seconds(&r.beats, ANALYSIS_FPS), &d.beats_s, TOL);
         let bpm = 60.0 * r.fps / r.afpr;
@@ -121,8 +121,8 @@ fn main() -> Result<(), String> {
         }
     }
     println!(
-        "with the arm markers named as a rig's: mean F {:.3}, level right on {named_right}/{}, \
-         tempo moved by more than 4 % on [{}]",
+        "with the arm and leg markers named as a rig's: mean F {:.3}, level right on \
+         {named_right}/{}, tempo moved by more than 4 % on [{}]",
         named_f / n,
         dances.len(),
         moved.join(", ")

@@ -2,7 +2,7 @@
 //! place), and of the procedural dancer at 70-180 BPM in 2/4 and 3/4: the measurements of
 //! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
 
-use onbeat_testdata::dances::with_arm_names;
+use onbeat_testdata::dances::with_rig_names;
 use onbeat_testdata::{dances, seconds, with_floor_root, ANALYSIS_FPS};
 
 use onbeat_rhythm::evaluate::f_measure;
@@ -104,25 +104,26 @@ fn a_floor_root_changes_no_tempo() {
     }
 }
 
-/// The same dances on a named rig: with their arm markers named as a rig's joints
-/// (shoulders, elbows, wrists, hands) the signals treat the arms apart (`signals.rs`: the
-/// speed that votes is the body's without them), and no tempo may move by more than 4 %.
+/// The same dances on a named rig: with their arm and leg markers named as a rig's
+/// joints (shoulders to hands, knees to toes) the signals know the arms, the hands and
+/// the feet by name (`signals.rs`: the speed that votes is the body's without the arms,
+/// the feet are the named ones), and no tempo may move by more than 4 %.
 /// Taking the ST-PCA curve without the arms as well put W_14 and W_30 at their 4/3 level
 /// (117-120 BPM) and T_5 at 192 BPM: the level count fell from 6/12 to 4/12.
 #[test]
-fn naming_the_arms_moves_no_tempo() {
+fn naming_the_joints_moves_no_tempo() {
     let params = RhythmParams::new();
     let mut sum_f = 0.0;
     let dances = dances::load_all(ANALYSIS_FPS).unwrap_or_else(|e| panic!("{e}"));
     for d in &dances {
         let own = params.extract(&d.positions).expect(&d.name);
-        let named = with_arm_names(&d.positions);
-        assert_ne!(named.names, d.positions.names, "{}: arms named", d.name);
+        let named = with_rig_names(&d.positions);
+        assert_ne!(named.names, d.positions.names, "{}: joints named", d.name);
         let r = params.extract(&named).expect(&d.name);
         sum_f += f_measure(&seconds(&r.beats, ANALYSIS_FPS), &d.beats_s, TOL);
         assert!(
             (r.afpr / own.afpr - 1.0).abs() <= 0.04,
-            "{}: {:.1} BPM with the arms named, {:.1} without ({})",
+            "{}: {:.1} BPM with the joints named, {:.1} without ({})",
             d.name,
             60.0 * r.fps / r.afpr,
             60.0 * own.fps / own.afpr,
@@ -130,5 +131,5 @@ fn naming_the_arms_moves_no_tempo() {
         );
     }
     let mean = sum_f / dances.len() as f64;
-    assert!(mean >= 0.25, "mean F {mean:.3} with the arms named");
+    assert!(mean >= 0.25, "mean F {mean:.3} with the joints named");
 }

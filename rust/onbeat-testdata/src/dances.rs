@@ -58,10 +58,12 @@ pub fn load_all(fps: f64) -> Result<Vec<Dance>, String> {
     Ok(out)
 }
 
-/// The dataset's arm markers (`P03`-`P06`, `P12`-`P15`, `P21`, `P22`: shoulders, elbows,
-/// wrists and hands, told apart by their mean heights and their spread around the root)
-/// with the names a rig would give them.
-const ARM_MARKERS: [(&str, &str); 10] = [
+/// The dataset's markers of the arms (`P03`-`P06`, `P12`-`P15`, `P21`, `P22`: shoulders,
+/// elbows, wrists and hands) and of the legs (`P08`-`P11`, `P17`-`P20`: knees, ankles,
+/// feet and toes), told apart by their mean heights and their spread around the root,
+/// with the names a rig would give them. The head, the chest and the hip markers keep
+/// their labels.
+const RIG_NAMES: [(&str, &str); 18] = [
     ("P03", "LeftShoulder"),
     ("P04", "LeftElbow"),
     ("P05", "LeftWrist"),
@@ -72,15 +74,23 @@ const ARM_MARKERS: [(&str, &str); 10] = [
     ("P14", "RightWrist"),
     ("P15", "RightHand"),
     ("P21", "RightHandEnd"),
+    ("P08", "LeftKnee"),
+    ("P09", "LeftAnkle"),
+    ("P10", "LeftFoot"),
+    ("P11", "LeftToe"),
+    ("P17", "RightKnee"),
+    ("P18", "RightAnkle"),
+    ("P19", "RightFoot"),
+    ("P20", "RightToe"),
 ];
 
-/// `pos` (a dance of [`load_all`]) with its arm markers named as a rig's joints, the
-/// other markers unchanged: what the analyses see of the same dance on a named rig,
-/// where the arms are known (onbeat-rhythm's signals treat them apart).
-pub fn with_arm_names(pos: &JointPositions) -> JointPositions {
+/// `pos` (a dance of [`load_all`]) with its arm and leg markers named as a rig's joints:
+/// what the analyses see of the same dance on a named rig, where the arms, hands and
+/// feet are known by name (onbeat-rhythm's signals treat them apart).
+pub fn with_rig_names(pos: &JointPositions) -> JointPositions {
     let mut named = pos.clone();
     for name in named.names.iter_mut() {
-        if let Some((_, rig)) = ARM_MARKERS.iter().find(|(marker, _)| marker == name) {
+        if let Some((_, rig)) = RIG_NAMES.iter().find(|(marker, _)| marker == name) {
             *name = rig.to_string();
         }
     }

@@ -11,7 +11,7 @@
 //! - [`measures`]: a closed-form two-joint fixture and the join measures (acceleration,
 //!   segment playback speed) of the re-timing tests and examples;
 //! - [`with_floor_root`]: a clip given a game rig's root on the floor, and
-//!   [`dances::with_arm_names`]: a ballroom dance with its arm markers named as a rig's;
+//!   [`dances::with_rig_names`]: a ballroom dance with its arm and leg markers named as a rig's;
 //! - [`cpu_seconds`]: the process's CPU time, which the benches print beside wall time.
 
 pub mod cmu;
