@@ -49,7 +49,8 @@ fn is_hand(name: &str) -> bool {
 /// Joints whose name marks them as part of an arm, from the collarbone to the fingers:
 /// the names of CMU's ASF (`lclavicle`, `lhumerus`, `lradius`, `lwrist`), BVH and Mixamo
 /// (`LeftShoulder`, `LeftArm`, `LeftForeArm`, `LeftHand`), SMPL (`left_collar`,
-/// `left_elbow`), Unreal (`clavicle_l`, `upperarm_l`) and Rigify (`upper_arm`, `forearm`).
+/// `left_elbow`), Unreal (`clavicle_l`, `upperarm_l`), Rigify (`upper_arm`, `forearm`)
+/// and 3ds Max's Biped (`Bip01 L UpperArm`, `Bip01 L Clavicle`).
 fn is_arm(name: &str) -> bool {
     const PARTS: [&str; 14] = [
         "arm", "shoulder", "clavicle", "collar", "elbow", "hand", "wrist", "finger", "thumb",
@@ -160,6 +161,9 @@ mod tests {
             "index_01_l",
             "pinky_03_r",
             "forearm.L",
+            "Bip01 L UpperArm",
+            "Bip01 R Forearm",
+            "Bip01 L Clavicle",
         ];
         let body = [
             "Hips",
