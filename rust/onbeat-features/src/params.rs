@@ -227,7 +227,7 @@ impl ValidFeatureParams {
     /// Extract the features and feature points of `positions` (global positions at the
     /// analysis rate; the root is removed here with
     /// [`JointPositions::relative_to_root`], after a root on the floor is replaced by the
-    /// hips, [`JointPositions::without_floor_root`]).
+    /// hips, [`JointPositions::rooted_at_hips`]).
     pub fn extract(&self, positions: &ValidPositions) -> Result<Features, FeatureError> {
         const NEEDED: usize = 3;
         let frames = positions.frames();
@@ -239,9 +239,8 @@ impl ValidFeatureParams {
         }
 
         // A root on the floor (game rigs) is left out: relative to it a static root's
-        // travel would count as effort everywhere (onbeat-motion, `without_floor_root`).
-        let hips_rooted = positions.without_floor_root();
-        let rooted: &JointPositions = hips_rooted.as_ref().unwrap_or(positions);
+        // travel would count as effort everywhere (onbeat-motion, `rooted_at_hips`).
+        let rooted = positions.rooted_at_hips();
         let relative = rooted.relative_to_root();
         let raw = raw_features(&relative.data, rooted.joints(), frames);
         let effort = normalise(&raw.effort);

@@ -15,6 +15,8 @@
 //! without names (the lowest joint of the body's central column above the legs),
 //! become the root.
 
+use std::borrow::Cow;
+
 use nalgebra::Vector3;
 
 use crate::JointPositions;
@@ -41,6 +43,13 @@ impl JointPositions {
     /// (a rig of a single joint included).
     pub fn without_floor_root(&self) -> Option<JointPositions> {
         without_floor_root(self)
+    }
+
+    /// The positions the analyses read: these, or without their floor root with the hips
+    /// as the root ([`JointPositions::without_floor_root`]).
+    pub fn rooted_at_hips(&self) -> Cow<'_, JointPositions> {
+        self.without_floor_root()
+            .map_or(Cow::Borrowed(self), Cow::Owned)
     }
 
     /// The joint that carries the body's weight: the root, unless the root stands on the
@@ -215,5 +224,8 @@ mod tests {
         assert_eq!(kept.data, figure(false).data);
         assert_eq!(kept.root, 0);
         assert!(without_floor_root(&figure(false)).is_none());
+        assert_eq!(pos.rooted_at_hips().names, figure(false).names);
+        let plain = figure(false);
+        assert!(matches!(plain.rooted_at_hips(), Cow::Borrowed(p) if std::ptr::eq(p, &plain)));
     }
 }

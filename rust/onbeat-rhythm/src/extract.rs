@@ -66,8 +66,8 @@ impl ValidRhythmParams {
             });
         }
         // A root on the floor (game rigs) is left out and the hips take its place.
-        let hips_rooted = positions.without_floor_root();
-        let positions: &JointPositions = hips_rooted.as_ref().unwrap_or(positions);
+        let rooted = positions.rooted_at_hips();
+        let positions: &JointPositions = &rooted;
         let pos = positions.without_root_horizontal();
         let dim = 3 * pos.joints();
         let flat: Vec<f64> = pos.data.iter().flat_map(|v| [v.x, v.y, v.z]).collect();

@@ -79,8 +79,9 @@ fn procedural_dancer_level_and_beats_at_70_to_180_bpm_in_2_4_and_3_4() {
     }
 }
 
-/// A root on the floor is left out and the hips take its place (onbeat-motion, `JointPositions::without_floor_root`), so the
-/// ballroom dances keep their tempo and its evidence to the frame. Taken for the hips, a
+/// A root on the floor is left out and the hips take its place (onbeat-motion,
+/// `JointPositions::rooted_at_hips`), so the ballroom dances keep their tempo and its
+/// evidence to the frame. Taken for the hips, a
 /// floor root under them flattened the hips' height and voided the steps: 7 of the 12
 /// tempi moved by more than 4 % and the level was right on 2/12 instead of 6/12 (the
 /// waltzes at their 2/3 level, 56-60 BPM); a root left at the origin also left the body's

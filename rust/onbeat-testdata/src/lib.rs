@@ -68,7 +68,7 @@ pub fn gpdm_walk_csv() -> PathBuf {
 /// The positions with a root joint added first, on the floor, as game rigs have it
 /// (Unreal's mannequin): under the old root, carrying its travel (`follow`), or left at
 /// the origin. The analyses must leave such a root out (onbeat-motion,
-/// `JointPositions::without_floor_root`).
+/// `JointPositions::rooted_at_hips`).
 pub fn with_floor_root(pos: &JointPositions, follow: bool) -> JointPositions {
     let up = pos.up.index();
     let mut data = Vec::with_capacity(pos.data.len() + pos.frames());
