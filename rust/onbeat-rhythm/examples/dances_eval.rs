@@ -67,6 +67,7 @@ fn main() -> Result<(), String> {
     );
     let dances = dances::load_all(ANALYSIS_FPS)?;
     let (mut sum_f, mut sum_any, mut right) = (0.0, 0.0, 0);
+    let mut own_afpr = Vec::new();
     for d in &dances {
         let r = params
             .extract(&d.positions)
@@ -74,6 +75,7 @@ fn main() -> Result<(), String> {
         let est = seconds(&r.beats, ANALYSIS_FPS);
         let f = f_measure(&est, &d.beats_s, TOL);
         let (fa, at) = f_measure_any_level(&est, &d.beats_s, TOL);
+        own_afpr.push(r.afpr);
         let bpm = 60.0 * r.fps / r.afpr;
         let ratio = bpm / d.music_bpm;
         let ok = (ratio - 1.0).abs() <= 0.04;
@@ -108,15 +110,14 @@ fn main() -> Result<(), String> {
     println!("(DANCE_W_5: librosa's 167.8 BPM is the double of the waltz's ~84 BPM beat)");
     // The same dances on a named rig: the arms known, the signals treat them apart.
     let (mut named_f, mut named_right, mut moved) = (0.0, 0, Vec::new());
-    for d in &dances {
-        let own = params.extract(&d.positions).map_err(|e| e.to_string())?;
+    for (d, own) in dances.iter().zip(own_afpr) {
         let r = params
             .extract(&dances::with_rig_names(&d.positions))
             .map_err(|e| format!("{}: {e}", d.name))?;
         named_f += f_measure(&seconds(&r.beats, ANALYSIS_FPS), &d.beats_s, TOL);
         let bpm = 60.0 * r.fps / r.afpr;
         named_right += usize::from((bpm / d.music_bpm - 1.0).abs() <= 0.04);
-        if (r.afpr / own.afpr - 1.0).abs() > 0.04 {
+        if (r.afpr / own - 1.0).abs() > 0.04 {
             moved.push(format!("{} {bpm:.1}", d.name));
         }
     }
