@@ -44,31 +44,31 @@ fn samples_dancer_tempo_and_beats() {
 /// the arms too and put 70-110 BPM at double tempo at hits 1, 70-100 BPM at hits 0.75.
 /// Over five seeds at 70-180 BPM the level is right on 46 and 49 of 60 (before: 40 and
 /// 35); 70-80 BPM stay at double tempo and 90 BPM is a seed's toss (README, "Session
-/// 14"). Before a hand was kept from being taken for a planted
-/// dancer's second foot, the arms' pumps counted as steps and put these dancers at 2-4
-/// times their tempo. With still hips, the arms alone pumping on the beats keep their
+/// 14"). Before a hand was kept from being taken for a planted dancer's second foot,
+/// the arms' pumps counted as steps and put these dancers at 2-4 times their tempo.
+/// With still hips (no dip, no sway), the arms alone pumping on the beats keep their
 /// beat: the hands and the curve decide when the body's signals are silent.
 #[test]
 fn arm_hits_on_the_half_beats_keep_the_hips_level() {
+    // (dip depth m, sway rad, hits, tempi): the dancer's own dip and sway, or none.
     let cases = [
-        (0.08, 0.5, [80.0, 120.0, 170.0]),
-        (0.08, 0.75, [100.0, 110.0, 150.0]),
-        (0.08, 1.0, [100.0, 110.0, 140.0]),
-        (0.0, 0.0, [70.0, 110.0, 160.0]),
+        (0.08, 0.08, 0.5, [80.0, 120.0, 170.0]),
+        (0.08, 0.08, 0.75, [100.0, 110.0, 150.0]),
+        (0.08, 0.08, 1.0, [100.0, 110.0, 140.0]),
+        (0.0, 0.0, 0.0, [70.0, 110.0, 160.0]),
     ];
-    for (depth, hits, bpms) in cases {
+    for (depth, sway, hits, bpms) in cases {
         for (k, bpm) in bpms.into_iter().enumerate() {
-            let mut params = DancerParams::new()
+            let params = DancerParams::new()
                 .bpm(bpm)
                 .seconds(24.0)
                 .noise(0.01)
                 .hits(hits)
                 .depth(depth)
-                .seed(k as u64 + 1);
-            if depth == 0.0 {
-                params = params.sway(0.0);
-            }
-            let params = params.check().expect("dancer params");
+                .sway(sway)
+                .seed(k as u64 + 1)
+                .check()
+                .expect("dancer params");
             let r = RhythmParams::new()
                 .extract(&dancer(&params).positions())
                 .expect("extract");
