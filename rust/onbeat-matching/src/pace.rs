@@ -33,6 +33,20 @@
 //!   output's feature curve, nearly flat over the slow lead-in, showed the first point
 //!   2-3 frames before its beat. It is a cost, not a bound: a lead-in slower than
 //!   `min_speed` must stay possible when no beat comes early enough;
+//! - with [`PaceParams::lead_skips`], leading feature points may be left to the lead-in:
+//!   the first matched point is then the one whose time suits the first beat, and the
+//!   target plays into it at its own pace. Without it a song whose first beat comes after
+//!   an intro slowed the target's first steps over the whole intro (a BPM grid starting at
+//!   8 s onto the walk 02_01: 0.07x for 7.5 s, 40 % of a 20 s output). Only points the
+//!   output shows in the intro, more than one beat interval before the first beat, may be
+//!   left out (at no cost: there is no beat for them); a point shown later is a key
+//!   moment the first beats should take, and one not shown at all would cut the target's
+//!   start. (Letting those go at `skip_weight` each, as interior points do, made the two
+//!   sampling rates of one target enter it a beat apart after a first beat 0.1 s in:
+//!   `resample_stability`'s pairs agreeing throughout fell from 30 to 26-27 of 40.) The lead-in then also pays for nearness to `min_speed`
+//!   like any segment (a later step can take the first beat). Only for a target that
+//!   goes on past the output's end (looped, or long enough): a short one would spend its
+//!   key moments in the intro and hold its last pose through the music;
 //! - with an output end `E` (the output must cover the source), trailing feature points
 //!   may be left unmatched (they fall after the music), each one that would still show
 //!   before `E` at the target's own speed costing `drop_weight`;
@@ -82,11 +96,14 @@ pub struct PaceParams {
     /// The output's last frame (on the beats' axis): when set, trailing points may go
     /// unmatched; when `None` the last point is matched.
     pub output_end: Option<usize>,
+    /// Whether leading points may go unmatched, left to the lead-in (module doc); when
+    /// `false` the first point is matched.
+    pub lead_skips: bool,
 }
 
 impl Default for PaceParams {
     /// Speeds in `[0.67, 1.5]`, unit weights, a dropped or skipped point costs 10, at
-    /// most 2 skipped in a row, the last point matched.
+    /// most 2 skipped in a row, the first and the last point matched.
     fn default() -> Self {
         Self {
             min_speed: 0.67,
@@ -98,6 +115,7 @@ impl Default for PaceParams {
             skip_weight: 10.0,
             max_skip: 2,
             output_end: None,
+            lead_skips: false,
         }
     }
 }
@@ -150,8 +168,9 @@ impl std::ops::Deref for ValidPaceParams {
 /// The result of [`match_points_paced`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Paced {
-    /// `(feature point, beat)` pairs, in order, the first point always among them; the
-    /// points left out are trailing ones (after the music) or skipped interior ones.
+    /// `(feature point, beat)` pairs, in order; the points left out are trailing ones
+    /// (after the music), skipped interior ones and, with [`PaceParams::lead_skips`],
+    /// leading ones (left to the lead-in; else the first point is always matched).
     pub pairs: Vec<(usize, usize)>,
     /// The total cost of the assignment.
     pub cost: f64,
@@ -212,9 +231,53 @@ fn lead_in_speed(u0: usize, v0: usize) -> f64 {
     }
 }
 
-/// The first pair's cost: the shift of the start plus the lead-in's speed.
+/// The first pair's cost: the shift of the start plus the lead-in's speed. With
+/// [`PaceParams::lead_skips`] the lead-in is a segment like the others, its nearness to a
+/// bound costing too: a later step can always take the first beat, so a lead-in slower
+/// than `min_speed` is as unwanted as any other segment (without it, it must stay
+/// possible when no beat comes early enough for the first point).
 fn first_cost(p: &PaceParams, u0: usize, v0: usize, spacing: f64) -> f64 {
-    lead_cost(u0, v0, spacing) + speed_cost(p, lead_in_speed(u0, v0))
+    let s = lead_in_speed(u0, v0);
+    let speed = if p.lead_skips {
+        segment_cost(p, s)
+    } else {
+        speed_cost(p, s)
+    };
+    lead_cost(u0, v0, spacing) + speed
+}
+
+/// The output frame before which a leading point is in the intro: one beat interval
+/// before the first beat (a point shown later is a step the first beat should take).
+fn intro_end(beats: &[usize]) -> f64 {
+    match beats {
+        [] => 0.0,
+        [b0] => *b0 as f64,
+        [b0, b1, ..] => 2.0 * *b0 as f64 - *b1 as f64,
+    }
+}
+
+/// Cost of leaving points `..j` unmatched when point `j` is the first matched one, on the
+/// beat at output frame `u`: nothing when the output shows each of them before
+/// [`intro_end`] (`intro`), in the intro; infinite when it shows one later (a key moment
+/// the first beats should take) or not at all (the output would start after it), and
+/// without [`PaceParams::lead_skips`]. The lead-in shows target frame `w < v_j` at
+/// `u - (v_j - w)` when the target plays into its first pair at its own speed
+/// (`u <= v_j`) and at `w u / v_j` when the lead-in slows.
+fn lead_skip_cost(p: &PaceParams, points: &[usize], j: usize, u: usize, intro: f64) -> f64 {
+    if j == 0 {
+        return 0.0;
+    }
+    let (v, u) = (points[j] as f64, u as f64);
+    let shown_at = |w: f64| if u <= v { u - (v - w) } else { w * u / v };
+    let in_intro = |&w: &usize| {
+        let t = shown_at(w as f64);
+        (0.0..intro).contains(&t)
+    };
+    if p.lead_skips && points[..j].iter().all(in_intro) {
+        0.0
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Cost of leaving points `j..` unmatched when point `j - 1` sits on beat `u`: those that
@@ -235,10 +298,16 @@ fn drop_cost(p: &PaceParams, points: &[usize], j: usize, u: usize) -> f64 {
 }
 
 /// The total cost [`match_points_paced`] minimises, for a given assignment (a
-/// subsequence of `points` starting with the first, paired with increasing beats).
-/// Speeds outside the bounds, more than `max_skip` points skipped in a row or a pair
-/// whose point is not in `points` cost infinity.
-pub fn paced_cost(pairs: &[(usize, usize)], points: &[usize], p: &PaceParams) -> f64 {
+/// subsequence of `points`, starting with the first unless [`PaceParams::lead_skips`],
+/// paired with increasing `beats`, which say where the intro ends). Speeds outside the
+/// bounds, more than `max_skip` interior points skipped in a row or a pair whose point is
+/// not in `points` cost infinity.
+pub fn paced_cost(
+    pairs: &[(usize, usize)],
+    points: &[usize],
+    beats: &[usize],
+    p: &PaceParams,
+) -> f64 {
     let index: Option<Vec<usize>> = pairs
         .iter()
         .map(|&(v, _)| points.binary_search(&v).ok())
@@ -246,11 +315,12 @@ pub fn paced_cost(pairs: &[(usize, usize)], points: &[usize], p: &PaceParams) ->
     let Some(index) = index else {
         return f64::INFINITY;
     };
-    if index.first() != Some(&0) {
+    let Some(&first) = index.first() else {
         return f64::INFINITY;
-    }
+    };
     let spacing = spacing(points);
-    let mut cost = first_cost(p, pairs[0].1, pairs[0].0, spacing);
+    let mut cost = first_cost(p, pairs[0].1, pairs[0].0, spacing)
+        + lead_skip_cost(p, points, first, pairs[0].1, intro_end(beats));
     let mut prev = Some(lead_in_speed(pairs[0].1, pairs[0].0));
     for (w, i) in pairs.windows(2).zip(index.windows(2)) {
         let s = (w[1].0 - w[0].0) as f64 / (w[1].1 - w[0].1) as f64;
@@ -342,25 +412,27 @@ pub fn match_points_paced(
 fn solve(beats: &[usize], points: &[usize], p: &PaceParams) -> Option<(Vec<(usize, usize)>, f64)> {
     let (m, n) = (beats.len(), points.len());
     let spacing = spacing(points);
+    // The state of point j as the first matched one, on beat b (the leading points left
+    // to the lead-in), if allowed.
+    let intro = intro_end(beats);
+    let entry = |j: usize, b: usize| {
+        let cost = first_cost(p, beats[b], points[j], spacing)
+            + lead_skip_cost(p, points, j, beats[b], intro);
+        cost.is_finite().then(|| Cell {
+            i: usize::MAX,
+            a: usize::MAX,
+            speed: lead_in_speed(beats[b], points[j]),
+            cost,
+            back: 0,
+        })
+    };
     // cells[j][b]: the states with point j on beat b.
     let mut cells: Vec<Vec<Vec<Cell>>> = Vec::with_capacity(n);
-    cells.push(
-        (0..m)
-            .map(|b| {
-                vec![Cell {
-                    i: usize::MAX,
-                    a: usize::MAX,
-                    speed: lead_in_speed(beats[b], points[0]),
-                    cost: first_cost(p, beats[b], points[0], spacing),
-                    back: 0,
-                }]
-            })
-            .collect(),
-    );
+    cells.push((0..m).map(|b| entry(0, b).into_iter().collect()).collect());
     for j in 1..n {
-        let mut row: Vec<Vec<Cell>> = vec![Vec::new(); m];
+        let mut row: Vec<Vec<Cell>> = (0..m).map(|b| entry(j, b).into_iter().collect()).collect();
         // The previous matched point: j - 1, or an earlier one with the points between
-        // skipped (never point 0: the first point is always matched).
+        // skipped.
         let first = j.saturating_sub(p.max_skip + 1);
         for i in first..j {
             let skipped = (j - i - 1) as f64 * p.skip_weight;
@@ -543,13 +615,57 @@ mod tests {
         // by the lead-in's speed cost and the change from 0.05x to 1x.
         let points = [2, 32];
         let p = PaceParams::default();
-        let got = paced_cost(&[(2, 40), (32, 70)], &points, &p);
+        let got = paced_cost(&[(2, 40), (32, 70)], &points, &[40, 70], &p);
         let shift = lead_cost(40, 2, 30.0);
         let l = (0.05f64).ln();
         assert!((got - (shift + 2.0 * l * l)).abs() < 1e-9, "{got}");
         // A first beat no later than the first point: a lead-in at the target's own speed.
-        let early = paced_cost(&[(32, 30), (62, 60)], &[32, 62], &p);
+        let early = paced_cost(&[(32, 30), (62, 60)], &[32, 62], &[30, 60], &p);
         assert!((early - lead_cost(30, 32, 30.0)).abs() < 1e-12, "{early}");
+    }
+
+    #[test]
+    fn a_late_first_beat_is_met_at_the_targets_own_pace_when_points_may_lead() {
+        // Steps every 20 frames from frame 10; beats every 20 frames from frame 240 (an
+        // intro of 8 s at 30 fps) up to the output's end at 600.
+        let points: Vec<usize> = (0..40).map(|k| 10 + 20 * k).collect();
+        let beats: Vec<usize> = (0..19).map(|k| 240 + 20 * k).collect();
+        let base = PaceParams {
+            output_end: Some(600),
+            ..PaceParams::default()
+        };
+        let forced = match_points_paced(&beats, &points, &base.check().unwrap()).unwrap();
+        assert_eq!(
+            forced.pairs[0],
+            (10, 240),
+            "the first point waits for the first beat"
+        );
+        let free = PaceParams {
+            lead_skips: true,
+            ..base
+        };
+        let led = match_points_paced(&beats, &points, &free.check().unwrap()).unwrap();
+        // The first beat takes the step the target reaches at its own pace (frame 230
+        // or 250, 10 frames off), and every beat after it a step of its own.
+        let (v0, u0) = led.pairs[0];
+        assert_eq!(u0, 240);
+        assert!(v0.abs_diff(u0) <= 10, "{:?}", led.pairs);
+        assert_eq!(led.pairs.len(), beats.len());
+        assert!(led.cost < forced.cost);
+        // Points may be left out only in the intro, which ends a beat interval before
+        // the first beat (frame 220): entering at point 12 (frame 250) on the first beat
+        // would show point 11 (frame 230) at 220, unmatched.
+        let intro = intro_end(&beats);
+        assert_eq!(intro, 220.0);
+        assert_eq!(lead_skip_cost(&free, &points, 11, 240, intro), 0.0);
+        assert!(lead_skip_cost(&free, &points, 12, 240, intro).is_infinite());
+        assert!(lead_skip_cost(&base, &points, 11, 240, intro).is_infinite());
+        // Entering at point 2 (frame 50) on a beat at frame 100 would cut the first 30
+        // frames: point 0 (frame 10) would never be shown.
+        assert!(lead_skip_cost(&free, &points, 2, 20, 80.0).is_infinite());
+        assert_eq!(lead_skip_cost(&free, &points, 2, 60, 80.0), 0.0);
+        // Without lead skips a first pair that is not the first point is refused.
+        assert!(paced_cost(&led.pairs, &points, &beats, &base).is_infinite());
     }
 
     #[test]

@@ -158,10 +158,10 @@ fn brute_force_paced(beats: &[usize], points: &[usize], p: &PaceParams) -> f64 {
         best: &mut f64,
     ) {
         if !chosen.is_empty() {
-            *best = best.min(paced_cost(chosen, points, p));
+            *best = best.min(paced_cost(chosen, points, beats, p));
         }
         let candidates = if chosen.is_empty() {
-            0..1
+            0..if p.lead_skips { points.len() } else { 1 }
         } else {
             next_point..points.len()
         };
@@ -181,7 +181,7 @@ fn brute_force_paced(beats: &[usize], points: &[usize], p: &PaceParams) -> f64 {
 #[test]
 fn paced_dp_equals_brute_force_on_random_cases() {
     let mut rng = ChaCha8Rng::seed_from_u64(12);
-    let (mut widened, mut partial, mut skipped) = (0, 0, 0);
+    let (mut widened, mut partial, mut skipped, mut led) = (0, 0, 0, 0);
     for case in 0..1500 {
         let m = rng.random_range(1..=8);
         let n = rng.random_range(1..=6);
@@ -196,6 +196,7 @@ fn paced_dp_equals_brute_force_on_random_cases() {
             skip_weight: rng.random_range(0.0..12.0),
             max_skip: rng.random_range(0..=2),
             output_end,
+            lead_skips: rng.random_bool(0.5),
             ..PaceParams::default()
         };
         let Ok(paced) = match_points_paced(&beats, &points, &params.check().unwrap()) else {
@@ -213,7 +214,11 @@ fn paced_dp_equals_brute_force_on_random_cases() {
                 points.binary_search(&v).expect("a feature point")
             })
             .collect();
-        assert_eq!(index[0], 0, "case {case}");
+        if params.lead_skips {
+            led += usize::from(index[0] > 0);
+        } else {
+            assert_eq!(index[0], 0, "case {case}");
+        }
         assert!(index
             .windows(2)
             .all(|w| w[1] > w[0] && w[1] - w[0] <= params.max_skip + 1));
@@ -233,7 +238,7 @@ fn paced_dp_equals_brute_force_on_random_cases() {
             ..params
         };
         let best = brute_force_paced(&beats, &points, &used);
-        let got = paced_cost(&paced.pairs, &points, &used);
+        let got = paced_cost(&paced.pairs, &points, &beats, &used);
         assert!(
             (got - best).abs() <= 1e-9 * best.abs().max(1.0) && (paced.cost - got).abs() < 1e-9,
             "case {case}: beats {beats:?} points {points:?} {params:?}: got {:?} cost {got}, best {best}",
@@ -251,7 +256,7 @@ fn paced_dp_equals_brute_force_on_random_cases() {
         }
     }
     assert!(
-        widened > 10 && partial > 10 && skipped > 10,
-        "{widened} widened, {partial} partial, {skipped} with a skip"
+        widened > 10 && partial > 10 && skipped > 10 && led > 10,
+        "{widened} widened, {partial} partial, {skipped} with a skip, {led} led in"
     );
 }

@@ -41,8 +41,8 @@ pub use speed::SpeedSummary;
 pub use stages::{analyse_features, analyse_rhythm, analysis_positions, check_positions};
 pub use transfer::{
     beat_hits, beats_to_match, match_to_beats, match_until, original_time, retime, retime_to,
-    transfer, transfer_from, transfer_from_motion, transfer_motions, BeatHits, Matched, Retimed,
-    Timings, Transfer,
+    transfer, transfer_from, transfer_from_motion, transfer_motions, BeatHits, MatchEnd, Matched,
+    Retimed, Timings, Transfer,
 };
 
 pub use onbeat_features::{Features, Preset};

@@ -343,12 +343,20 @@ fn run(
     // A grid extended by its period is exact, so it always gives every key moment a beat.
     let extend = options.extend_beats() || matches!(source, Source::Grid(_));
     let end_frame = out_seconds.map(|s| (s * options.fps() + 1e-9).floor() as usize);
+    // A target that goes on past the output's end (looped, or long enough) may enter the
+    // output at a later step when the first beat comes late; a short one that holds its
+    // last pose keeps its first step for the first beat.
+    let lead_skips =
+        end_frame.is_some() && !matches!(continued.continuation, Continuation::Hold { .. });
     let matched = timings.time("matching", || {
         match_until(
             &rhythm,
             &features,
             options,
-            end_frame,
+            MatchEnd {
+                end: end_frame,
+                lead_skips,
+            },
             extend,
             (sname, tname),
         )
@@ -599,10 +607,23 @@ pub fn match_to_beats(
         rhythm,
         features,
         options,
-        None,
+        MatchEnd::default(),
         options.extend_beats(),
         (source_name, target_name),
     )
+}
+
+/// Where the output ends and what that allows the matching at its start.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MatchEnd {
+    /// The output's last frame (analysis frames), `None` when the output ends with the
+    /// target (the paper's).
+    pub end: Option<usize>,
+    /// Whether the first feature points may be left to the lead-in (the paced cost's
+    /// `lead_skips`): for a target that goes on past the output's end, so that a late
+    /// first beat is met by the step the target reaches at its own pace instead of
+    /// slowing its first step over the intro.
+    pub lead_skips: bool,
 }
 
 /// The matching of [`transfer`]: with an output end (`end`, analysis frames) only the
@@ -610,12 +631,13 @@ pub fn match_to_beats(
 /// show may stay unmatched (the paced cost leaves out trailing points; the paper's
 /// distance cost takes the points up to `end`, each of which needs a beat); without one
 /// every point is matched. `extend` lengthens the beats by the source's period: to one
-/// per point without an end, up to the end with one.
+/// per point without an end, up to the end with one. With `lead_skips` the paced cost
+/// may leave the first points to the lead-in.
 pub fn match_until(
     rhythm: &Rhythm,
     features: &Features,
     options: &TransferOptions,
-    end: Option<usize>,
+    MatchEnd { end, lead_skips }: MatchEnd,
     extend: bool,
     (source_name, target_name): (&str, &str),
 ) -> Result<Matched> {
@@ -680,6 +702,7 @@ pub fn match_until(
                 min_speed: options.min_speed(),
                 max_speed: options.max_speed(),
                 output_end: end,
+                lead_skips,
                 ..PaceParams::default()
             }
             .check()

@@ -162,6 +162,57 @@ fn a_grid_gives_as_many_seconds_as_asked() {
     assert!((t.output_seconds() - walker.duration()).abs() < 1.0 / 30.0 + 1e-9);
 }
 
+/// A song whose first beat comes after an intro: a looped walker plays the intro at its
+/// own pace and the step it reaches then takes the first beat. Before the lead-in could
+/// leave the first steps to the intro, the first step waited for the first beat and the
+/// walker crept through the intro at 0.07x (`onbeat transfer --bpm 110 --offset 8` onto
+/// CMU 02_01).
+#[test]
+fn an_intro_before_the_first_beat_plays_at_the_targets_own_pace() {
+    let walker = make_sample(Sample::Walker, Some(5.0), None, 3).unwrap();
+    let intro = 8.0;
+    let grid = BpmGrid::new(110.0, intro).unwrap();
+    let options = TransferOptions::builder()
+        .length(Length::Seconds(20.0))
+        .check()
+        .unwrap();
+    let t = transfer_from(
+        Source::Grid(grid),
+        "grid",
+        &Default::default(),
+        &walker.positions().check().unwrap(),
+        &walker,
+        &options,
+    )
+    .unwrap();
+    assert_eq!(t.continuation.kind, "loop");
+    // Every output frame plays inside the speed bounds, the intro's included.
+    let intro_frames = (intro * FPS) as usize;
+    let slowest = t.playback_speed[..intro_frames]
+        .iter()
+        .fold(f64::INFINITY, |m, &s| m.min(s));
+    assert!(
+        slowest >= 0.67,
+        "the intro plays at {slowest}x at its slowest"
+    );
+    assert!(t.speed.inside >= 0.99, "{:?}", t.speed);
+    // The walker enters at a later step: the first matched point is near the first
+    // beat's time in the (looped) walker, not its first step.
+    let (v0, u0) = t.matches[0];
+    assert!(
+        u0 as f64 >= intro * FPS - 1.0,
+        "first match on beat frame {u0}"
+    );
+    assert!(v0 > t.features.points[0], "first matched point {v0}");
+    assert!(
+        (v0 as f64 - u0 as f64).abs() <= 0.5 * FPS,
+        "{:?}",
+        t.matches[0]
+    );
+    let (within, of) = hits_within_one(&t, &options);
+    assert!(within * 100 >= 95 * of, "{within} of {of} within 1 frame");
+}
+
 #[test]
 fn a_target_that_is_not_cyclic_holds_its_last_pose_and_says_so() {
     let dancer = make_sample(Sample::Dancer { bpm: 110.0 }, Some(12.0), None, 4).unwrap();
