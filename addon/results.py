@@ -174,8 +174,9 @@ def record(scene, report, action, original, obj):
 
 
 def length_summary(report):
-    """'16.0 s, the target looped' and the like: how long the result is and how the target
-    was carried to that length (empty for a report without it)."""
+    """'16.0 s, the target looped' and the like: how long the result is, how the target
+    was carried to that length and how long its first pose waits for a late first beat
+    (empty for a report without it)."""
     if "output_seconds" not in report:
         return ""
     text = f"{report['output_seconds']:.1f} s"
@@ -187,6 +188,10 @@ def length_summary(report):
     elif kind == "hold":
         held = cont.get("held_from")
         text += ", last pose held" + (f" from {held:.1f} s" if held is not None else "")
+    waiting = (report.get("speed") or {}).get("waiting_frames") or 0
+    fps = report.get("output_fps")
+    if waiting and fps:
+        text += f", waits {waiting / fps:.1f} s first"
     return text
 
 

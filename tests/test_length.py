@@ -101,6 +101,21 @@ def test_pace_keeps_the_speed_in_range(addon, files):
     assert nat.defaults()["match_cost"] == "pace"
 
 
+def test_an_intro_before_the_first_beat_plays_at_the_walks_own_pace(addon, files):
+    # A BPM grid whose first beat comes 6 s into the scene: the walk plays the intro at
+    # its own pace and the step it reaches then takes the first beat (it crept through
+    # the intro at 0.07x before), and the panel's Length line does not report a wait.
+    tgt = _scene(files, "SCENE", beats_from="BPM", bpm=110.0, bpm_offset=6.0)
+    _, _, report, _ = transfer_checked(addon, tgt)
+    speed = np.asarray(report["playback_speed"])
+    intro = speed[: 6 * SCENE_FPS]
+    print(f"\nintro of 6 s: slowest {intro.min():.2f}x, first match {report['matches'][0]}")
+    assert intro.min() >= 0.67 - 1e-6
+    assert report["speed"]["waiting_frames"] == 0
+    assert report["matches"][0][1] >= 6 * SCENE_FPS - 1
+    assert "waits" not in bpy.context.scene.onbeat.result_length
+
+
 def test_model_dynamics_continue_the_walk_to_the_end_of_the_song(addon, files):
     """Continue With: Model Dynamics: the walker (8 s) goes on past its end by its GPDM's
     mean dynamics, one join at its end, and still moves there (not a held pose)."""

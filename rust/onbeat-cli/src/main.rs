@@ -656,6 +656,14 @@ fn transfer(a: TransferArgs) -> Result<(), Error> {
             _ => {}
         }
         let sp = &t.speed;
+        if sp.waiting_frames > 0 {
+            eprintln!(
+                "onbeat: the first pose waits {:.2} s for the first beat (the target has too \
+                 little motion before its first key moment to fill the intro at {}x)",
+                sp.waiting_frames as f64 / t.output_fps(),
+                sp.min_speed
+            );
+        }
         eprintln!(
             "onbeat: playback speed p5 {:.2}, median {:.2}, p95 {:.2}, max {:.2}; {:.0} % of \
              frames within {}..{}{}",

@@ -27,6 +27,10 @@ pub enum RetimeError {
     },
     #[error("target duration must be finite and >= 0, got {0}")]
     BadDuration(f64),
+    #[error(
+        "the slowest lead-in speed must be in [0, 1] (target seconds per output second), got {0}"
+    )]
+    BadSpeed(f64),
     #[error("motion '{name}' has no frames")]
     EmptyMotion { name: String },
     #[error("motion '{name}' has no joints")]

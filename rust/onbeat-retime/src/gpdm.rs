@@ -168,6 +168,8 @@ pub struct ValidGpdmRetimeParams {
     /// Output duration in seconds; `None` plays until the time map reaches the target's
     /// end (as [`crate::WarpParams::duration`]).
     pub(crate) duration: Option<f64>,
+    /// The time map's slowest lead-in ([`TimeMap::with_slowest_lead_in`]).
+    pub(crate) slowest_lead_in: f64,
 }
 
 /// How the GPDM method re-times: the rates and time map of the pipeline, the model's
@@ -219,6 +221,7 @@ impl GpdmRetimeParams {
             poses: GpdmPoses::default(),
             training_frames: TRAINING_FRAMES,
             duration: None,
+            slowest_lead_in: 0.0,
         })
     }
 
@@ -262,6 +265,13 @@ impl GpdmRetimeParams {
         self
     }
 
+    /// The slowest the time map's lead-in plays, holding the target's first frame before
+    /// (default 0: as slow as it must; see [`TimeMap::with_slowest_lead_in`]).
+    pub fn slowest_lead_in(mut self, speed: f64) -> Self {
+        self.0.slowest_lead_in = speed;
+        self
+    }
+
     /// Checks the parameters (see [`ParamGuard`]).
     pub fn check(self) -> Result<ValidGpdmRetimeParams, GpdmRetimeError> {
         ParamGuard::check(self)
@@ -299,6 +309,9 @@ impl ParamGuard for GpdmRetimeParams {
             if !(d.is_finite() && d >= 0.0) {
                 return Err(RetimeError::BadOutputDuration(d).into());
             }
+        }
+        if !(0.0..=1.0).contains(&p.slowest_lead_in) {
+            return Err(RetimeError::BadSpeed(p.slowest_lead_in).into());
         }
         Ok(p)
     }
@@ -437,7 +450,8 @@ impl Segments {
             .iter()
             .map(|&(v, u)| (v as f64 / r, u as f64 / r))
             .collect();
-        let map = TimeMap::new(&pairs, params.interpolation, target_seconds)?;
+        let map = TimeMap::new(&pairs, params.interpolation, target_seconds)?
+            .with_slowest_lead_in(params.slowest_lead_in)?;
         let duration = params.duration.unwrap_or_else(|| map.output_end());
         let frames = (duration * r + 1e-9).floor() as usize + 1;
         let last = gpdm.last_clip_frame();

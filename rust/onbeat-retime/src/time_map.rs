@@ -28,7 +28,9 @@
 //! the steady map reaches it from the pair's plateau speed over 0.3 s), before the first
 //! pair slower if the target has too little motion before its first feature point to
 //! fill the output's lead-in: the output starts on the target's first frame rather than
-//! holding it. After the last pair it plays until the target ends. Mapped times are clamped to the target's range
+//! holding it, down to [`TimeMap::with_slowest_lead_in`] (the pace's `min_speed` in the
+//! pipeline), below which it waits on that frame and then plays into the first pair at
+//! that speed. After the last pair it plays until the target ends. Mapped times are clamped to the target's range
 //! `[0, duration]`.
 
 use serde::{Deserialize, Serialize};
@@ -107,6 +109,10 @@ pub struct TimeMap {
     interpolation: Interpolation,
     /// The target's duration: mapped times are clamped to `[0, target_duration]`.
     target_duration: f64,
+    /// The slowest the lead-in plays ([`TimeMap::with_slowest_lead_in`]; 0: as slow as
+    /// it must to start on the target's first frame).
+    #[serde(default)]
+    slowest_lead_in: f64,
 }
 
 impl TimeMap {
@@ -159,7 +165,23 @@ impl TimeMap {
             tangents,
             interpolation,
             target_duration,
+            slowest_lead_in: 0.0,
         })
+    }
+
+    /// The map with a lead-in that never plays slower than `speed` (target seconds per
+    /// output second, in `[0, 1]`; the pace's `min_speed`): when the target has too little
+    /// motion before its first pair to fill the output's lead-in even at that speed, the
+    /// output holds the target's first frame until it can play into the first pair at
+    /// `speed`. Without it the whole lead-in slows: a song's 8 s intro before the first
+    /// beat played a walk's first 0.57 s at 0.07x. A short wait on the first pose reads
+    /// as a dancer waiting for the music; slow motion over the intro does not.
+    pub fn with_slowest_lead_in(mut self, speed: f64) -> Result<Self> {
+        if !(0.0..=1.0).contains(&speed) {
+            return Err(RetimeError::BadSpeed(speed));
+        }
+        self.slowest_lead_in = speed;
+        Ok(self)
     }
 
     /// The interpolation between pairs.
@@ -225,14 +247,16 @@ impl TimeMap {
     /// before its first feature point to fill the output's lead-in; else at the constant
     /// speed that starts the output on the target's first frame, rather than holding that
     /// frame (a held pose has no speed, which would flatten the curve the first feature
-    /// point sits in).
+    /// point sits in), but no slower than [`TimeMap::with_slowest_lead_in`]: below it the
+    /// first frame is held (the clamp at 0 of [`TimeMap::target_time`]) until the target
+    /// can play into its first pair at that speed.
     fn lead_in(&self, t: f64) -> f64 {
         let (t0, s0) = (self.output[0], self.target[0]);
         let edge = self.edge(0);
         if edge.distance(t0.max(0.0)) <= s0 {
             s0 - edge.distance(t0 - t)
         } else {
-            s0 + (t - t0) * edge.p.min(s0 / t0).max(0.0)
+            s0 + (t - t0) * edge.p.min(s0 / t0).max(self.slowest_lead_in)
         }
     }
 
@@ -437,6 +461,28 @@ mod tests {
             assert!(map.target_time(0.0).abs() < 1e-12, "{interp:?}");
             assert!((map.target_time(1.0) - 0.25).abs() < 1e-12, "{interp:?}");
         }
+    }
+
+    #[test]
+    fn a_lead_in_slower_than_its_floor_holds_the_first_frame_then_plays_at_it() {
+        // The first feature point 0.2 s into the target must show 8 s into the output:
+        // 0.025x from the start without a floor; with 0.5, frame 0 held until 7.6 s.
+        for interp in ALL {
+            let map = TimeMap::new(&[(0.2, 8.0), (1.2, 9.0)], interp, 3.0).unwrap();
+            assert!((map.target_time(4.0) - 0.1).abs() < 1e-12, "{interp:?}");
+            let floored = map.clone().with_slowest_lead_in(0.5).unwrap();
+            assert_eq!(floored.target_time(0.0), 0.0);
+            assert_eq!(floored.target_time(7.5), 0.0, "{interp:?}");
+            assert!((floored.target_time(7.8) - 0.1).abs() < 1e-12, "{interp:?}");
+            assert!((floored.target_time(8.0) - 0.2).abs() < 1e-12, "{interp:?}");
+            // A lead-in already faster than the floor is unchanged.
+            let quick = TimeMap::new(&[(0.5, 2.0), (1.5, 3.0)], interp, 3.0).unwrap();
+            let same = quick.clone().with_slowest_lead_in(0.2).unwrap();
+            assert_eq!(quick.target_time(1.0), same.target_time(1.0));
+        }
+        let map = TimeMap::new(&[(0.2, 8.0)], Interpolation::Linear, 3.0).unwrap();
+        assert!(map.clone().with_slowest_lead_in(1.5).is_err());
+        assert!(map.with_slowest_lead_in(f64::NAN).is_err());
     }
 
     #[test]

@@ -6,7 +6,8 @@
 //! - `hits`: matched feature points found again on the output within 1 analysis frame of
 //!   their beats;
 //! - `speed`: playback speed (target seconds per output second) p5 / p50 / p95 / max over
-//!   the output frames that play the target, and the share inside [min, max];
+//!   the output frames that play the target (not those waiting on its first pose for a
+//!   late first beat, nor those holding its last), and the share inside [min, max];
 //! - `acc`: p99 of the joint acceleration (sum over joints of the root-relative second
 //!   difference, at the analysis rate) of the output over the target's own p99;
 //! - `pose`: p95 over output frames of the RMS joint distance to the nearest target pose
@@ -157,8 +158,9 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
         }
         println!("  found {:?}", hits.points);
     }
+    // The frames that play the target: no wait on the first pose, no hold of the last.
     let playing = t.playback_speed.len() - t.speed.held_frames;
-    let speeds = t.playback_speed[..playing].to_vec();
+    let speeds = t.playback_speed[t.speed.waiting_frames.min(playing)..playing].to_vec();
     let tpose = pose_positions(&target.resample(FPS).map_err(|e| e.to_string())?);
     let opose = pose_positions(&t.motion.resample(FPS).map_err(|e| e.to_string())?);
     let height = body_height(&tpose);
@@ -194,6 +196,10 @@ fn measure(source: &Motion, target: &Motion, options: &TransferOptions) -> Resul
         ),
         _ => String::new(),
     };
+    if t.speed.waiting_frames > 0 {
+        let wait = t.speed.waiting_frames as f64 / t.output_fps();
+        note.push_str(&format!(", waits {wait:.2} s on the first pose"));
+    }
     if t.speed.widened {
         if let Some([lo, hi]) = t.speed.bounds {
             note.push_str(&format!(" bounds widened to {lo:.2}..{hi:.2}"));

@@ -27,6 +27,10 @@ pub struct SpeedSummary {
     /// Output frames that hold a pose after the re-timed motion ended (a non-cyclic
     /// target's last pose, held to the end of the music): speed 0, left out above.
     pub held_frames: usize,
+    /// Output frames at the start that hold the target's first pose, waiting for the
+    /// first beat (an intro longer than the target can fill at the slowest speed):
+    /// speed 0, left out above.
+    pub waiting_frames: usize,
 }
 
 /// Playback speed at each output frame: the backward difference of `times` (the
@@ -56,6 +60,21 @@ pub fn held_frames(times: &[f64], end: f64) -> usize {
     }
 }
 
+/// Frames at the start that show the first frame's second again (the output waits on the
+/// target's first pose): with the first frame, which repeats the second's speed, the
+/// leading frames of speed 0; none when the target advances from the first frame on.
+pub fn waiting_frames(times: &[f64]) -> usize {
+    let Some(&first) = times.first() else {
+        return 0;
+    };
+    let same = times.iter().take_while(|&&t| t <= first).count();
+    if same >= 2 {
+        same
+    } else {
+        0
+    }
+}
+
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     if sorted.is_empty() {
         return f64::NAN;
@@ -63,14 +82,16 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
 }
 
-/// The summary of `speed` (per output frame) whose last `held` frames hold a pose.
+/// The summary of `speed` (per output frame) whose first `waiting` frames wait on the
+/// first pose and whose last `held` frames hold the last.
 pub fn summarise(
     speed: &[f64],
-    held: usize,
+    (waiting, held): (usize, usize),
     (min_speed, max_speed): (f64, f64),
     bounds: Option<(f64, f64, bool)>,
 ) -> SpeedSummary {
-    let playing = &speed[..speed.len().saturating_sub(held)];
+    let end = speed.len().saturating_sub(held);
+    let playing = &speed[waiting.min(end)..end];
     let mut sorted = playing.to_vec();
     sorted.sort_by(f64::total_cmp);
     let inside = playing
@@ -93,6 +114,7 @@ pub fn summarise(
         bounds: bounds.map(|(lo, hi, _)| [lo, hi]),
         widened: bounds.is_some_and(|(_, _, w)| w),
         held_frames: held,
+        waiting_frames: waiting,
     }
 }
 
@@ -112,7 +134,8 @@ mod tests {
         assert!((s[15] - 2.0).abs() < 1e-9 && s[16] == 0.0);
         let held = held_frames(&t, 20.0 / 30.0);
         assert_eq!(held, 4);
-        let sum = summarise(&s, held, (0.67, 1.5), Some((0.67, 1.5, false)));
+        assert_eq!(waiting_frames(&t), 0);
+        let sum = summarise(&s, (0, held), (0.67, 1.5), Some((0.67, 1.5, false)));
         assert!(
             (sum.max - 2.0).abs() < 1e-9 && (sum.min - 1.0).abs() < 1e-9,
             "{sum:?}"
@@ -121,5 +144,22 @@ mod tests {
         // Frames 0-10 at speed 1, 11-15 at 2: 11 of the 16 playing frames inside.
         assert!((sum.inside - 11.0 / 16.0).abs() < 1e-12, "{sum:?}");
         assert!(!sum.widened && sum.bounds == Some([0.67, 1.5]));
+    }
+
+    #[test]
+    fn frames_waiting_on_the_first_pose_are_left_out_of_the_range() {
+        // 30 fps: 6 frames on the first pose, then 10 at 0.7x.
+        let mut t = vec![0.0; 6];
+        t.extend((1..=10).map(|k| 0.7 * k as f64 / 30.0));
+        let s = playback_speed(&t, 30.0);
+        assert_eq!(waiting_frames(&t), 6);
+        assert!(s[..6].iter().all(|&v| v == 0.0) && (s[6] - 0.7).abs() < 1e-9);
+        let sum = summarise(&s, (6, 0), (0.67, 1.5), None);
+        assert_eq!((sum.waiting_frames, sum.inside), (6, 1.0));
+        assert!((sum.min - 0.7).abs() < 1e-9, "{sum:?}");
+        // A target that advances from its first frame does not wait.
+        assert_eq!(waiting_frames(&[0.0, 0.01, 0.02]), 0);
+        assert_eq!(waiting_frames(&[0.3, 0.3]), 2);
+        assert_eq!(waiting_frames(&[]), 0);
     }
 }

@@ -19,7 +19,7 @@ use crate::gpdm_hits::{frames_changed, keep_warp_hits, keep_warp_seams};
 use crate::music_check::MusicCheck;
 use crate::options::{Length, MatchCost, Method, TransferOptions};
 use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
-use crate::speed::{held_frames, playback_speed, summarise, SpeedSummary};
+use crate::speed::{held_frames, playback_speed, summarise, waiting_frames, SpeedSummary};
 use crate::stages::{analyse_features, analysis_positions, name_or};
 
 /// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
@@ -453,7 +453,7 @@ fn run(
     let held = held_frames(&continued_times, motion.duration());
     let speed = summarise(
         &playback,
-        held,
+        (waiting_frames(&continued_times), held),
         (options.min_speed(), options.max_speed()),
         matched.speed_bounds,
     );
@@ -810,7 +810,10 @@ fn retime_as(
         .iter()
         .map(|&(v, u)| (v as f64 / r, u as f64 / r))
         .collect();
-    let map = TimeMap::new(&pairs, options.interpolation(), target.duration()).map_err(wrap)?;
+    // The lead-in waits on the first pose rather than creeping through an intro.
+    let map = TimeMap::new(&pairs, options.interpolation(), target.duration())
+        .and_then(|m| m.with_slowest_lead_in(options.min_speed()))
+        .map_err(wrap)?;
     if let Some(d) = duration {
         let frames = d * options.output_fps().max(r);
         if frames.is_nan() || frames > onbeat_motion::MAX_FRAMES as f64 {
@@ -851,6 +854,7 @@ fn retime_as(
                 options.interpolation(),
                 options.seed(),
             )
+            .slowest_lead_in(options.min_speed())
             .check()
             .map_err(gpdm_error)?;
             // The model learns what the output shows (and half a second more): a looped

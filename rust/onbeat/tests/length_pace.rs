@@ -67,12 +67,13 @@ fn a_short_walker_covers_a_longer_dance_at_a_natural_pace() {
     assert_eq!(t.playback_speed.len(), t.output_frames());
     assert!(t.speed.inside >= 0.95, "{:?}", t.speed);
     assert!(!t.speed.widened);
-    let own_inside = t
-        .playback_speed
+    // Over the frames that play (any wait on the first pose left out).
+    let playing = &t.playback_speed[t.speed.waiting_frames..];
+    let own_inside = playing
         .iter()
         .filter(|&&s| (0.67 - 1e-9..=1.5 + 1e-9).contains(&s))
         .count();
-    assert!((own_inside as f64 / t.playback_speed.len() as f64 - t.speed.inside).abs() < 1e-9);
+    assert!((own_inside as f64 / playing.len() as f64 - t.speed.inside).abs() < 1e-9);
     // Matched all the way: the last matched beat is in the last two seconds.
     let last = t.matches.last().unwrap().1 as f64 / FPS;
     assert!(last > t.output_seconds() - 2.0, "last match at {last} s");
@@ -208,6 +209,45 @@ fn an_intro_before_the_first_beat_plays_at_the_targets_own_pace() {
         (v0 as f64 - u0 as f64).abs() <= 0.5 * FPS,
         "{:?}",
         t.matches[0]
+    );
+    let (within, of) = hits_within_one(&t, &options);
+    assert!(within * 100 >= 95 * of, "{within} of {of} within 1 frame");
+}
+
+/// The same intro before a target that is not cyclic: it keeps its first step for the
+/// first beat, and waits on its first pose rather than creeping through the intro (it
+/// played its first 0.3 s over 8 s before, at 0.04x).
+#[test]
+fn a_target_that_is_not_cyclic_waits_on_its_first_pose_through_an_intro() {
+    let target = sinking_walker(4.0);
+    let intro = 8.0;
+    let options = TransferOptions::builder()
+        .length(Length::Seconds(16.0))
+        .check()
+        .unwrap();
+    let t = transfer_from(
+        Source::Grid(BpmGrid::new(110.0, intro).unwrap()),
+        "grid",
+        &Default::default(),
+        &target.positions().check().unwrap(),
+        &target,
+        &options,
+    )
+    .unwrap();
+    assert_eq!(t.continuation.kind, "hold", "{:?}", t.continuation);
+    assert_eq!(t.matches[0], (t.features.points[0], t.beats[0]));
+    // It waits most of the intro, then plays no slower than the slowest speed.
+    let waiting = t.speed.waiting_frames;
+    assert!(waiting as f64 > 0.8 * intro * FPS, "waits {waiting} frames");
+    assert!(t.motion.poses[..waiting]
+        .iter()
+        .all(|p| p == &t.motion.poses[0]));
+    // (The frame where it starts moving shows part of a frame's motion.)
+    assert!(t.speed.p5 >= 0.67 - 1e-6, "{:?}", t.speed);
+    assert!(t.speed.inside >= 0.95, "{:?}", t.speed);
+    assert_eq!(
+        TransferReport::of(&t).to_json()["speed"]["waiting_frames"],
+        waiting
     );
     let (within, of) = hits_within_one(&t, &options);
     assert!(within * 100 >= 95 * of, "{within} of {of} within 1 frame");
