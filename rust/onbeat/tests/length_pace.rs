@@ -21,6 +21,27 @@ fn run(source: &Motion, target: &Motion, options: &TransferOptions) -> Transfer 
     .unwrap()
 }
 
+/// `target` re-timed onto `grid` with `options`.
+fn on_grid(grid: BpmGrid, target: &Motion, options: &TransferOptions) -> Transfer {
+    transfer_from(
+        Source::Grid(grid),
+        "grid",
+        &Default::default(),
+        &target.positions().check().unwrap(),
+        target,
+        options,
+    )
+    .unwrap()
+}
+
+/// The default options with an output of `seconds`.
+fn lasting(seconds: f64) -> TransferOptions {
+    TransferOptions::builder()
+        .length(Length::Seconds(seconds))
+        .check()
+        .unwrap()
+}
+
 /// Share of matched points found again on the output within 1 analysis frame.
 fn hits_within_one(t: &Transfer, options: &TransferOptions) -> (usize, usize) {
     let out = analysis_positions(&t.motion, FPS).unwrap();
@@ -132,34 +153,15 @@ fn a_dynamics_continuation_is_seeded_covers_the_output_and_joins_smoothly() {
 fn a_grid_gives_as_many_seconds_as_asked() {
     let walker = make_sample(Sample::Walker, Some(5.0), None, 1).unwrap();
     let grid = BpmGrid::new(100.0, 0.3).unwrap();
-    let options = TransferOptions::builder()
-        .length(Length::Seconds(16.0))
-        .check()
-        .unwrap();
-    let t = transfer_from(
-        Source::Grid(grid),
-        "grid",
-        &Default::default(),
-        &walker.positions().check().unwrap(),
-        &walker,
-        &options,
-    )
-    .unwrap();
+    let options = lasting(16.0);
+    let t = on_grid(grid, &walker, &options);
     assert_eq!(t.output_frames(), 16 * 30 + 1);
     assert_eq!(t.continuation.kind, "loop");
     assert!(t.speed.inside >= 0.95, "{:?}", t.speed);
     let (within, of) = hits_within_one(&t, &options);
     assert!(within * 100 >= 95 * of, "{within} of {of} within 1 frame");
     // Without a length a grid lasts as long as the target.
-    let t = transfer_from(
-        Source::Grid(grid),
-        "grid",
-        &Default::default(),
-        &walker.positions().check().unwrap(),
-        &walker,
-        &TransferOptions::default(),
-    )
-    .unwrap();
+    let t = on_grid(grid, &walker, &TransferOptions::default());
     assert!((t.output_seconds() - walker.duration()).abs() < 1.0 / 30.0 + 1e-9);
 }
 
@@ -172,20 +174,8 @@ fn a_grid_gives_as_many_seconds_as_asked() {
 fn an_intro_before_the_first_beat_plays_at_the_targets_own_pace() {
     let walker = make_sample(Sample::Walker, Some(5.0), None, 3).unwrap();
     let intro = 8.0;
-    let grid = BpmGrid::new(110.0, intro).unwrap();
-    let options = TransferOptions::builder()
-        .length(Length::Seconds(20.0))
-        .check()
-        .unwrap();
-    let t = transfer_from(
-        Source::Grid(grid),
-        "grid",
-        &Default::default(),
-        &walker.positions().check().unwrap(),
-        &walker,
-        &options,
-    )
-    .unwrap();
+    let options = lasting(20.0);
+    let t = on_grid(BpmGrid::new(110.0, intro).unwrap(), &walker, &options);
     assert_eq!(t.continuation.kind, "loop");
     // Every output frame plays inside the speed bounds, the intro's included.
     let intro_frames = (intro * FPS) as usize;
@@ -221,19 +211,8 @@ fn an_intro_before_the_first_beat_plays_at_the_targets_own_pace() {
 fn a_target_that_is_not_cyclic_waits_on_its_first_pose_through_an_intro() {
     let target = sinking_walker(4.0);
     let intro = 8.0;
-    let options = TransferOptions::builder()
-        .length(Length::Seconds(16.0))
-        .check()
-        .unwrap();
-    let t = transfer_from(
-        Source::Grid(BpmGrid::new(110.0, intro).unwrap()),
-        "grid",
-        &Default::default(),
-        &target.positions().check().unwrap(),
-        &target,
-        &options,
-    )
-    .unwrap();
+    let options = lasting(16.0);
+    let t = on_grid(BpmGrid::new(110.0, intro).unwrap(), &target, &options);
     assert_eq!(t.continuation.kind, "hold", "{:?}", t.continuation);
     assert_eq!(t.matches[0], (t.features.points[0], t.beats[0]));
     // It waits most of the intro, then plays no slower than the slowest speed.
