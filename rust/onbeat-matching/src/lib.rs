@@ -9,7 +9,8 @@
 //!
 //! [`match_points_paced`] chooses among the beats by the playback speed each choice
 //! implies instead (a natural pace, bounded speeds, trailing points past the output's end
-//! left unmatched); the paper's cost stays in [`match_points`].
+//! left unmatched, and on request leading ones shown in an intro before the first beat);
+//! the paper's cost stays in [`match_points`].
 //!
 //! When there are fewer beats than feature points no such assignment exists:
 //! [`match_points`] says so with [`MatchError::TooFewBeats`], and [`extend_beats`] offers the
