@@ -191,7 +191,7 @@ def length_summary(report):
     waiting = (report.get("speed") or {}).get("waiting_frames") or 0
     fps = report.get("output_fps")
     if waiting and fps:
-        text += f", waits {waiting / fps:.1f} s first"
+        text += f", waits {waiting / fps:.1f} s at start"
     return text
 
 
