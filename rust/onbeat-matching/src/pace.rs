@@ -43,10 +43,10 @@
 //!   moment the first beats should take, and one not shown at all would cut the target's
 //!   start. (Letting those go at `skip_weight` each, as interior points do, made the two
 //!   sampling rates of one target enter it a beat apart after a first beat 0.1 s in:
-//!   `resample_stability`'s pairs agreeing throughout fell from 30 to 26-27 of 40.) The lead-in then also pays for nearness to `min_speed`
-//!   like any segment (a later step can take the first beat). Only for a target that
-//!   goes on past the output's end (looped, or long enough): a short one would spend its
-//!   key moments in the intro and hold its last pose through the music;
+//!   `resample_stability`'s pairs agreeing throughout fell from 30 to 26-27 of 40.) The
+//!   lead-in then also pays for nearness to `min_speed` like any segment. Only for a
+//!   target that goes on past the output's end (looped, or long enough): a short one
+//!   would spend its key moments in the intro and hold its last pose through the music;
 //! - with an output end `E` (the output must cover the source), trailing feature points
 //!   may be left unmatched (they fall after the music), each one that would still show
 //!   before `E` at the target's own speed costing `drop_weight`;
@@ -221,8 +221,11 @@ fn lead_cost(u0: usize, v0: usize, spacing: f64) -> f64 {
 }
 
 /// Playback speed of the lead-in (output frames `0..u0` showing target frames `0..v0`):
-/// the time map's, its own speed when the first beat is not later than the first point.
-/// A point on frame 0 counts as one frame, so the cost of a lead-in that holds stays finite.
+/// its own speed when the first beat is not later than the first point, else `v0 / u0`.
+/// Below `min_speed` the pipeline's time map waits on the first pose and then plays at
+/// `min_speed` instead; the speed still prices that lead-in, the longer the wait the
+/// dearer. A point on frame 0 counts as one frame, so the cost of a lead-in that holds
+/// stays finite.
 fn lead_in_speed(u0: usize, v0: usize) -> f64 {
     if u0 > v0 {
         v0.max(1) as f64 / u0 as f64
@@ -233,9 +236,10 @@ fn lead_in_speed(u0: usize, v0: usize) -> f64 {
 
 /// The first pair's cost: the shift of the start plus the lead-in's speed. With
 /// [`PaceParams::lead_skips`] the lead-in is a segment like the others, its nearness to a
-/// bound costing too: a later step can always take the first beat, so a lead-in slower
-/// than `min_speed` is as unwanted as any other segment (without it, it must stay
-/// possible when no beat comes early enough for the first point).
+/// bound costing too: the first point can take an earlier beat or, after an intro, a
+/// later step the first beat, so a lead-in slower than `min_speed` is as unwanted as any
+/// other segment (without lead skips it must stay cheap enough when no beat comes early
+/// enough for the first point).
 fn first_cost(p: &PaceParams, u0: usize, v0: usize, spacing: f64) -> f64 {
     let s = lead_in_speed(u0, v0);
     let speed = if p.lead_skips {

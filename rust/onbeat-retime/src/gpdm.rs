@@ -310,9 +310,7 @@ impl ParamGuard for GpdmRetimeParams {
                 return Err(RetimeError::BadOutputDuration(d).into());
             }
         }
-        if !(0.0..=1.0).contains(&p.slowest_lead_in) {
-            return Err(RetimeError::BadSpeed(p.slowest_lead_in).into());
-        }
+        crate::time_map::check_slowest_lead_in(p.slowest_lead_in)?;
         Ok(p)
     }
 

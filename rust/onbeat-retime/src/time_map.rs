@@ -96,6 +96,16 @@ impl std::str::FromStr for Interpolation {
     }
 }
 
+/// `speed` if it can be a slowest lead-in speed ([`TimeMap::with_slowest_lead_in`]): in
+/// `[0, 1]` target seconds per output second (NaN is not).
+pub(crate) fn check_slowest_lead_in(speed: f64) -> Result<f64> {
+    if (0.0..=1.0).contains(&speed) {
+        Ok(speed)
+    } else {
+        Err(RetimeError::BadSpeed(speed))
+    }
+}
+
 /// A monotone (non-decreasing) map from output time to target time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TimeMap {
@@ -177,10 +187,7 @@ impl TimeMap {
     /// beat played a walk's first 0.57 s at 0.07x. A short wait on the first pose reads
     /// as a dancer waiting for the music; slow motion over the intro does not.
     pub fn with_slowest_lead_in(mut self, speed: f64) -> Result<Self> {
-        if !(0.0..=1.0).contains(&speed) {
-            return Err(RetimeError::BadSpeed(speed));
-        }
-        self.slowest_lead_in = speed;
+        self.slowest_lead_in = check_slowest_lead_in(speed)?;
         Ok(self)
     }
 
