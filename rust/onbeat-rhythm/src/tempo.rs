@@ -14,8 +14,8 @@
 //!    sieve). It is high when the signal repeats every `p` and *not* every `p / d`, so it
 //!    marks a signal's fundamental period only.
 //! 2. **Metrical support** (`support`): a beat period is supported by the salience at
-//!    itself, and less by that at its bar and figure levels (`2p`, `3p`, `4p`) and its
-//!    half-beat subdivision. Unlike the octave folding used before, a bar of three
+//!    itself, and less by that at its bar levels (`2p` and `3p` at half weight, `4p`,
+//!    two levels up, at a quarter) and its half-beat subdivision (a quarter). Unlike the octave folding used before, a bar of three
 //!    supports its beat (a waltz's 3-beat bar and 2-beat foot cycle both point at its
 //!    beat), and a level the motion repeats at itself wins over one it merely divides:
 //!    a dancer bouncing at 70 BPM is at 70, not 140.
@@ -229,13 +229,22 @@ pub fn comb_salience(signal: &[f64], fps: f64, bpms: &[f64]) -> Option<Vec<f64>>
 }
 
 /// Metrical support of the beat period `p` by one signal: its own salience at `p`, the
-/// bar and figure levels above it (2, 3 and 4 beats) at half weight, the half-beat
-/// subdivision at a quarter. Each level away from the beat counts half as much as the
-/// one nearer: a period the motion repeats at itself wins over one it merely divides,
-/// and a bar of three (a waltz) supports its beat as a bar of two or four does, which
-/// folding by octaves alone could not do.
+/// levels one step above it (the bar of two and the bar of three, `2p` and `3p`) at half
+/// weight, the level two steps above (`4p`, a bar of four: two of two) at a quarter, and
+/// the half-beat subdivision, one step below, at a quarter. Each metrical level away from
+/// the beat counts half as much as the one nearer: a period the motion repeats at itself
+/// wins over one it merely divides, and a bar of three (a waltz) supports its beat as a
+/// bar of two does, which folding by octaves alone could not do.
+///
+/// The bar of four at half weight (as it was until session 16) made a waltz's bar support
+/// the 4/3 level (four beats to the bar) as much as the beat (three): in 30 s windows of
+/// the ballroom dances 5 of 17 waltz windows came out at 117-122 BPM, and 18 of 44
+/// windows had their level right; with a quarter none of them and 24 of 44 (15 s
+/// windows: 51 -> 63 of 143, 20 s: 25 -> 39 of 90; any weight from 0.15 to 0.35 gives
+/// the same 24), with every whole-clip level unchanged (README.md, "Session 16";
+/// `examples/invariance.rs`).
 fn support(s: &Salience, p: f64) -> f64 {
-    s.at(p) + 0.5 * (s.at(2.0 * p) + s.at(3.0 * p) + s.at(4.0 * p)) + 0.25 * s.at(0.5 * p)
+    s.at(p) + 0.5 * (s.at(2.0 * p) + s.at(3.0 * p)) + 0.25 * (s.at(4.0 * p) + s.at(0.5 * p))
 }
 
 /// Agreement of the beat period `p` with the step interval `step` (see `steps.rs`): 1

@@ -2,6 +2,7 @@
 //! place), and of the procedural dancer at 70-180 BPM in 2/4 and 3/4: the measurements of
 //! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
 
+use nalgebra::Vector3;
 use onbeat_testdata::dances::with_rig_names;
 use onbeat_testdata::{dances, seconds, with_floor_root, ANALYSIS_FPS};
 
@@ -13,7 +14,11 @@ use onbeat_samples::{dancer, dancer_beat_frames, DancerParams};
 const TOL: f64 = 0.07;
 
 /// Mean F at ±70 ms over the twelve ballroom dances, and how many land within 4 % of
-/// their music's tempo. Measured 0.260 and 6/12 (waltzes W_10/14/20/30, rumbas R_4/R_5;
+/// their music's tempo. Measured 0.252 and 6/12 since session 16 (the bar of four at a
+/// quarter weight in the metrical support: the same levels, and in 30 s windows of these
+/// clips 24 of 44 levels right instead of 18; W_30's period moved from 86.2 to 88.3 BPM
+/// and its F from 0.473 to 0.407, R_5's from 0.275 to 0.224); 0.260 and 6/12 before
+/// (waltzes W_10/14/20/30, rumbas R_4/R_5;
 /// 0.278 with the same levels while the salience's steps pulled tempi to multiples of
 /// 15 BPM; with the step weight centred on the merged step interval: 0.244 and 5/12; the
 /// extractor before issue 11: 0.267 and 0/12). The F figures are at chance level
@@ -38,7 +43,7 @@ fn ballroom_dances_keep_their_level_and_f_measure() {
         }
     }
     let mean = sum_f / dances.len() as f64;
-    assert!(mean >= 0.26, "mean F {mean:.3} fell below 0.26");
+    assert!(mean >= 0.25, "mean F {mean:.3} fell below 0.25");
     assert!(
         right.len() >= 6,
         "beat level right on {}/12 only: {right:?}",
@@ -133,4 +138,108 @@ fn naming_the_joints_moves_no_tempo() {
     }
     let mean = sum_f / dances.len() as f64;
     assert!(mean >= 0.25, "mean F {mean:.3} with the joints named");
+}
+
+/// A dance's beats do not depend on its units, its heading or its handedness: every
+/// threshold of the extractor is relative to the body (the leg's length, the hips'
+/// height, a signal's own scale) and every signal is a speed, a height or a principal
+/// component, so the same dance in metres instead of centimetres, turned about the up
+/// axis or mirrored gives the same beats to the frame (`examples/invariance.rs`: all 18
+/// real dances long enough to cut). A threshold in centimetres, or a horizontal axis
+/// read as "forward", would fail here.
+#[test]
+fn units_heading_and_handedness_change_no_beat() {
+    let params = RhythmParams::new();
+    let all = dances::load_all(ANALYSIS_FPS).unwrap_or_else(|e| panic!("{e}"));
+    for d in all
+        .iter()
+        .filter(|d| ["DANCE_R_4", "DANCE_T_5", "DANCE_W_20"].contains(&d.name.as_str()))
+    {
+        let own = params.extract(&d.positions).expect(&d.name);
+        let (a, b) = match d.positions.up {
+            onbeat_motion::Axis::X => (1, 2),
+            onbeat_motion::Axis::Y => (2, 0),
+            onbeat_motion::Axis::Z => (0, 1),
+        };
+        let (sin, cos) = 40f64.to_radians().sin_cos();
+        let changes: [(&str, Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>); 3] = [
+            ("in metres", Box::new(|v| 0.01 * v)),
+            (
+                "turned 40 degrees",
+                Box::new(move |v| {
+                    let mut w = v;
+                    w[a] = cos * v[a] - sin * v[b];
+                    w[b] = sin * v[a] + cos * v[b];
+                    w
+                }),
+            ),
+            (
+                "mirrored",
+                Box::new(move |v| {
+                    let mut w = v;
+                    w[a] = -v[a];
+                    w
+                }),
+            ),
+        ];
+        for (what, change) in &changes {
+            let mut pos = d.positions.clone();
+            pos.data = pos.data.iter().map(|v| change(*v)).collect();
+            let r = params.extract(&pos).expect(&d.name);
+            assert_eq!(r.beats, own.beats, "{} {what}", d.name);
+            assert!(
+                (r.period / own.period - 1.0).abs() < 1e-9,
+                "{} {what}: period {} against {}",
+                d.name,
+                r.period,
+                own.period
+            );
+        }
+    }
+}
+
+/// The waltzes keep their beat in any 30 s of them, not only over the whole clip: their
+/// motion repeats at the bar of three, which supports the beat (three to the bar) and
+/// the 4/3 level (four to the bar) alike when the bar of four counts as much as the bar
+/// of three. With the bar of four at half weight 10 of the 17 windows (30 s every 7.5 s)
+/// were at the beat (five at 117-122 BPM); with it at a quarter, two metrical levels up,
+/// 16 (`examples/invariance.rs`; W_5 at its ~84 BPM beat, half of librosa's).
+#[test]
+fn waltzes_keep_their_beat_in_every_half_minute() {
+    let params = RhythmParams::new();
+    let all = dances::load_all(ANALYSIS_FPS).unwrap_or_else(|e| panic!("{e}"));
+    let (mut right, mut total, mut wrong) = (0, 0, Vec::new());
+    for d in all.iter().filter(|d| d.kind.starts_with("waltz")) {
+        let beat = if d.name == "DANCE_W_5" {
+            0.5 * d.music_bpm
+        } else {
+            d.music_bpm
+        };
+        let pos = &d.positions;
+        let (len, hop) = ((30.0 * pos.fps) as usize, (7.5 * pos.fps) as usize);
+        let j = pos.joints();
+        let mut from = 0;
+        while from + len <= pos.frames() {
+            let mut window = pos.clone();
+            window.data = pos.data[from * j..(from + len) * j].to_vec();
+            let r = params.extract(&window).expect(&d.name);
+            let bpm = 60.0 * r.fps / r.afpr;
+            if (bpm / beat - 1.0).abs() <= 0.04 {
+                right += 1;
+            } else {
+                wrong.push(format!(
+                    "{} from {:.1} s: {bpm:.1}",
+                    d.name,
+                    from as f64 / pos.fps
+                ));
+            }
+            total += 1;
+            from += hop;
+        }
+    }
+    assert_eq!(total, 17, "windows of the five waltzes");
+    assert!(
+        right >= 15,
+        "{right} of {total} windows at the beat: {wrong:?}"
+    );
 }
