@@ -143,10 +143,10 @@ fn row(
         let mids: Vec<f64> = reference.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
         let half = agreeing(&shifted, &mids, offset + 1.0, end.min(span) - 1.0, 0.067);
         line += &format!(
-            "  {ratio:>4.2}{} {:>3.0}%{}",
+            "  {ratio:>4.2}{} {:>3.0}%/{:>2.0}",
             if kept { ' ' } else { '!' },
             100.0 * share,
-            format!("/{:>2.0}", 100.0 * half)
+            100.0 * half
         );
         out.push((kept, share));
     }

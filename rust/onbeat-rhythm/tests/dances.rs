@@ -140,6 +140,9 @@ fn naming_the_joints_moves_no_tempo() {
     assert!(mean >= 0.25, "mean F {mean:.3} with the joints named");
 }
 
+/// A change of every position of a clip.
+type Change = Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>;
+
 /// A dance's beats do not depend on its units, its heading or its handedness: every
 /// threshold of the extractor is relative to the body (the leg's length, the hips'
 /// height, a signal's own scale) and every signal is a speed, a height or a principal
@@ -162,7 +165,7 @@ fn units_heading_and_handedness_change_no_beat() {
             onbeat_motion::Axis::Z => (0, 1),
         };
         let (sin, cos) = 40f64.to_radians().sin_cos();
-        let changes: [(&str, Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>); 3] = [
+        let changes: [(&str, Change); 3] = [
             ("in metres", Box::new(|v| 0.01 * v)),
             (
                 "turned 40 degrees",
