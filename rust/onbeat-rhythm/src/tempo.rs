@@ -34,7 +34,7 @@
 //! its own: it put the salsa partners 60_10/61_10 at 180/176 BPM (83 % of beats within 2
 //! frames) but 70-100 BPM motion at double tempo and waltzes at 120 BPM. Now the salsa
 //! partners land at 91/88 BPM (their steps say 133-150 BPM, their figure 45, and the
-//! support at 90 is four to six times that at 180), 7.9 % apart, and their beats agree
+//! support at 90 is six to seven times that at 180), 7.9 % apart, and their beats agree
 //! at chance (23-24 % within 2 frames): a known shortfall of issue 11.
 
 use crate::level::{self, LevelEvidence};
