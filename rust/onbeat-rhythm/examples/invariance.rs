@@ -10,10 +10,10 @@
 //!    less a second at either end) within 67 ms of a beat found as given, and after the
 //!    slash the share within 67 ms of the midpoint between two of them (half a beat
 //!    off). A method that holds on dances it has never seen has to hold here first.
-//! 2. The ballroom dances in windows of 30 s (`INVARIANCE_WINDOW_S`) every quarter window: the reference period P and the
-//!    tempo of the tracked beats of each window against the music's (`!` past 4 %): a
-//!    larger sample of the level decision than the twelve whole clips, and how much it
-//!    depends on the span analysed.
+//! 2. The ballroom dances in windows of 30 s (`INVARIANCE_WINDOW_S`) every quarter
+//!    window: the reference period P and the tempo of the tracked beats of each window
+//!    against the music's (`!` past 4 %): a larger sample of the level decision than the
+//!    twelve whole clips, and how much it depends on the span analysed.
 //!
 //! `cargo run --release -p onbeat-rhythm --example invariance` (about 20 s)
 

@@ -15,10 +15,11 @@
 //!    marks a signal's fundamental period only.
 //! 2. **Metrical support** (`support`): a beat period is supported by the salience at
 //!    itself, and less by that at its bar levels (`2p` and `3p` at half weight, `4p`,
-//!    two levels up, at a quarter) and its half-beat subdivision (a quarter). Unlike the octave folding used before, a bar of three
-//!    supports its beat (a waltz's 3-beat bar and 2-beat foot cycle both point at its
-//!    beat), and a level the motion repeats at itself wins over one it merely divides:
-//!    a dancer bouncing at 70 BPM is at 70, not 140.
+//!    two levels up, at a quarter) and its half-beat subdivision (a quarter). Unlike
+//!    the octave folding used before, a bar of three supports its beat (a waltz's
+//!    3-beat bar and 2-beat foot cycle both point at its beat), and a level the motion
+//!    repeats at itself wins over one it merely divides: a dancer bouncing at 70 BPM is
+//!    at 70, not 140.
 //! 3. **Steps** (`steps.rs`, `step_agreement`): the step interval (half a foot's
 //!    median cycle), 0.87-1.33 beats on every development dance that moves at its
 //!    music's tempo, bounds the levels: full weight when a step takes one to two beats, a

@@ -18,10 +18,10 @@ const TOL: f64 = 0.07;
 /// quarter weight in the metrical support: the same levels, and in 30 s windows of these
 /// clips 24 of 44 levels right instead of 18; W_30's period moved from 86.2 to 88.3 BPM
 /// and its F from 0.473 to 0.407, R_5's from 0.275 to 0.224); 0.260 and 6/12 before
-/// (waltzes W_10/14/20/30, rumbas R_4/R_5;
-/// 0.278 with the same levels while the salience's steps pulled tempi to multiples of
-/// 15 BPM; with the step weight centred on the merged step interval: 0.244 and 5/12; the
-/// extractor before issue 11: 0.267 and 0/12). The F figures are at chance level
+/// (waltzes W_10/14/20/30, rumbas R_4/R_5; 0.278 with the same levels while the
+/// salience's steps pulled tempi to multiples of 15 BPM; with the step weight centred on
+/// the merged step interval: 0.244 and 5/12; the extractor before issue 11: 0.267 and
+/// 0/12). The F figures are at chance level
 /// (random-phase beats at the music's tempo score 0.257 on average): the foot events,
 /// hip dips and speed dips of these clips keep no fixed phase to the music's beats
 /// (vector strength 0.01-0.28 over a clip), so the test holds the level count and keeps
