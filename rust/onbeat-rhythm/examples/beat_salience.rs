@@ -63,11 +63,7 @@ fn main() -> Result<(), String> {
     );
     let (mut positive, mut real) = (0, 0);
     for d in dances::load_all(ANALYSIS_FPS)? {
-        let beat = if d.name == "DANCE_W_5" {
-            0.5 * d.music_bpm
-        } else {
-            d.music_bpm
-        };
+        let beat = d.beat_bpm();
         positive += row(&d.name, &d.positions, Some(beat))? as usize;
         real += 1;
     }

@@ -17,9 +17,9 @@
 //!
 //! `cargo run --release -p onbeat-rhythm --example invariance` (about 20 s)
 
-use nalgebra::Vector3;
-use onbeat_motion::{Axis, JointPositions};
+use onbeat_motion::JointPositions;
 use onbeat_rhythm::RhythmParams;
+use onbeat_testdata::variants::{cut, mirrored, scaled, turned};
 use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
 
 /// The clip's beats in seconds and its tempo (BPM, from the tracked beats).
@@ -29,49 +29,6 @@ fn beats(pos: &JointPositions) -> Result<(f64, Vec<f64>), String> {
         .map_err(|e| e.to_string())?;
     let s = r.beats.iter().map(|&b| b as f64 / r.fps).collect();
     Ok((60.0 * r.fps / r.afpr, s))
-}
-
-/// The two horizontal coordinates of `up`'s world, as indices into a vector.
-fn horizontal(up: Axis) -> (usize, usize) {
-    match up {
-        Axis::X => (1, 2),
-        Axis::Y => (2, 0),
-        Axis::Z => (0, 1),
-    }
-}
-
-fn mapped(pos: &JointPositions, f: impl Fn(Vector3<f64>) -> Vector3<f64>) -> JointPositions {
-    let mut out = pos.clone();
-    out.data = pos.data.iter().map(|v| f(*v)).collect();
-    out
-}
-
-fn turned(pos: &JointPositions, degrees: f64) -> JointPositions {
-    let (a, b) = horizontal(pos.up);
-    let (s, c) = degrees.to_radians().sin_cos();
-    mapped(pos, |v| {
-        let mut w = v;
-        w[a] = c * v[a] - s * v[b];
-        w[b] = s * v[a] + c * v[b];
-        w
-    })
-}
-
-fn mirrored(pos: &JointPositions) -> JointPositions {
-    let (a, _) = horizontal(pos.up);
-    mapped(pos, |v| {
-        let mut w = v;
-        w[a] = -v[a];
-        w
-    })
-}
-
-/// Frames `from..to` of the clip.
-fn cut(pos: &JointPositions, from: usize, to: usize) -> JointPositions {
-    let j = pos.joints();
-    let mut out = pos.clone();
-    out.data = pos.data[from * j..to * j].to_vec();
-    out
 }
 
 /// Share of `beats` inside `[lo, hi]` with a beat of `reference` within `tol` seconds.
@@ -105,7 +62,7 @@ fn variants(
         return Err(format!("{name}: too short to cut"));
     }
     Ok(vec![
-        ("metres", (mapped(&pos, |v| 0.01 * v), 0.0)),
+        ("metres", (scaled(&pos, 0.01), 0.0)),
         ("turned", (turned(&pos, 40.0), 0.0)),
         ("mirror", (mirrored(&pos), 0.0)),
         ("-1.5 s", (cut(&pos, skip, n), skip as f64 / pos.fps)),
@@ -210,11 +167,7 @@ fn windows(all_dances: &[dances::Dance]) -> Result<(), String> {
         .unwrap_or(30.0);
     let (mut right, mut total) = (0, 0);
     for d in all_dances {
-        let beat = if d.name == "DANCE_W_5" {
-            0.5 * d.music_bpm
-        } else {
-            d.music_bpm
-        };
+        let beat = d.beat_bpm();
         let pos = &d.positions;
         let (len, hop) = (
             (window_s * pos.fps) as usize,

@@ -2,8 +2,8 @@
 //! place), and of the procedural dancer at 70-180 BPM in 2/4 and 3/4: the measurements of
 //! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
 
-use nalgebra::Vector3;
 use onbeat_testdata::dances::with_rig_names;
+use onbeat_testdata::variants::{cut, mirrored, scaled, turned};
 use onbeat_testdata::{dances, seconds, with_floor_root, ANALYSIS_FPS};
 
 use onbeat_rhythm::evaluate::f_measure;
@@ -140,9 +140,6 @@ fn naming_the_joints_moves_no_tempo() {
     assert!(mean >= 0.25, "mean F {mean:.3} with the joints named");
 }
 
-/// A change of every position of a clip.
-type Change = Box<dyn Fn(Vector3<f64>) -> Vector3<f64>>;
-
 /// A dance's beats do not depend on its units, its heading or its handedness: every
 /// threshold of the extractor is relative to the body (the leg's length, the hips'
 /// height, a signal's own scale) and every signal is a speed, a height or a principal
@@ -159,36 +156,13 @@ fn units_heading_and_handedness_change_no_beat() {
         .filter(|d| ["DANCE_R_4", "DANCE_T_5", "DANCE_W_20"].contains(&d.name.as_str()))
     {
         let own = params.extract(&d.positions).expect(&d.name);
-        let (a, b) = match d.positions.up {
-            onbeat_motion::Axis::X => (1, 2),
-            onbeat_motion::Axis::Y => (2, 0),
-            onbeat_motion::Axis::Z => (0, 1),
-        };
-        let (sin, cos) = 40f64.to_radians().sin_cos();
-        let changes: [(&str, Change); 3] = [
-            ("in metres", Box::new(|v| 0.01 * v)),
-            (
-                "turned 40 degrees",
-                Box::new(move |v| {
-                    let mut w = v;
-                    w[a] = cos * v[a] - sin * v[b];
-                    w[b] = sin * v[a] + cos * v[b];
-                    w
-                }),
-            ),
-            (
-                "mirrored",
-                Box::new(move |v| {
-                    let mut w = v;
-                    w[a] = -v[a];
-                    w
-                }),
-            ),
+        let changes = [
+            ("in metres", scaled(&d.positions, 0.01)),
+            ("turned 40 degrees", turned(&d.positions, 40.0)),
+            ("mirrored", mirrored(&d.positions)),
         ];
-        for (what, change) in &changes {
-            let mut pos = d.positions.clone();
-            pos.data = pos.data.iter().map(|v| change(*v)).collect();
-            let r = params.extract(&pos).expect(&d.name);
+        for (what, pos) in &changes {
+            let r = params.extract(pos).expect(&d.name);
             assert_eq!(r.beats, own.beats, "{} {what}", d.name);
             assert!(
                 (r.period / own.period - 1.0).abs() < 1e-9,
@@ -213,19 +187,12 @@ fn waltzes_keep_their_beat_in_every_half_minute() {
     let all = dances::load_all(ANALYSIS_FPS).unwrap_or_else(|e| panic!("{e}"));
     let (mut right, mut total, mut wrong) = (0, 0, Vec::new());
     for d in all.iter().filter(|d| d.kind.starts_with("waltz")) {
-        let beat = if d.name == "DANCE_W_5" {
-            0.5 * d.music_bpm
-        } else {
-            d.music_bpm
-        };
+        let beat = d.beat_bpm();
         let pos = &d.positions;
         let (len, hop) = ((30.0 * pos.fps) as usize, (7.5 * pos.fps) as usize);
-        let j = pos.joints();
         let mut from = 0;
         while from + len <= pos.frames() {
-            let mut window = pos.clone();
-            window.data = pos.data[from * j..(from + len) * j].to_vec();
-            let r = params.extract(&window).expect(&d.name);
+            let r = params.extract(&cut(pos, from, from + len)).expect(&d.name);
             let bpm = 60.0 * r.fps / r.afpr;
             if (bpm / beat - 1.0).abs() <= 0.04 {
                 right += 1;

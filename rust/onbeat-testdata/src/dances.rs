@@ -16,6 +16,18 @@ pub struct Dance {
     pub positions: JointPositions,
 }
 
+impl Dance {
+    /// The tempo of the music's beat: librosa's, but half of it for DANCE_W_5, whose
+    /// librosa beats are at the double of its ~84 BPM waltz beat (`dances/README.md`).
+    pub fn beat_bpm(&self) -> f64 {
+        if self.name == "DANCE_W_5" {
+            0.5 * self.music_bpm
+        } else {
+            self.music_bpm
+        }
+    }
+}
+
 /// Every clip of `dances/beats.json`, sorted by name, resampled to `fps`.
 pub fn load_all(fps: f64) -> Result<Vec<Dance>, String> {
     let dir = crate::try_data_dir("dances").ok_or_else(|| {

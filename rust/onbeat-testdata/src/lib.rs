@@ -12,11 +12,13 @@
 //!   segment playback speed) of the re-timing tests and examples;
 //! - [`with_floor_root`]: a clip given a game rig's root on the floor, and
 //!   [`dances::with_rig_names`]: a ballroom dance with its arm and leg markers named as a rig's;
+//! - [`variants`]: a clip scaled, turned, mirrored or cut, for the invariance checks;
 //! - [`cpu_seconds`]: the process's CPU time, which the benches print beside wall time.
 
 pub mod cmu;
 pub mod dances;
 pub mod measures;
+pub mod variants;
 
 pub use measures::{acceleration, accelerations, body_height, segment_speed, two_joint_line};
 
