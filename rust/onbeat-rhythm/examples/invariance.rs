@@ -19,7 +19,7 @@
 
 use onbeat_motion::JointPositions;
 use onbeat_rhythm::RhythmParams;
-use onbeat_testdata::variants::{cut, mirrored, scaled, turned};
+use onbeat_testdata::variants::{cut, mirrored, scaled, turned, windows};
 use onbeat_testdata::{cmu, dances, ANALYSIS_FPS};
 
 /// The clip's beats in seconds and its tempo (BPM, from the tracked beats).
@@ -124,18 +124,22 @@ fn main() -> Result<(), String> {
          half a beat off)"
     );
     let mut all: Vec<Vec<(bool, f64)>> = Vec::new();
+    // Every dance at each rate, read once (`load_all` reads all twelve).
     let all_dances = dances::load_all(ANALYSIS_FPS)?;
-    for d in &all_dances {
-        let name = d.name.clone();
+    let other_rates = [
+        (24.0, dances::load_all(24.0)?),
+        (60.0, dances::load_all(60.0)?),
+    ];
+    for (i, d) in all_dances.iter().enumerate() {
         let at = |fps: f64| -> Result<JointPositions, String> {
             if fps == ANALYSIS_FPS {
                 return Ok(d.positions.clone());
             }
-            dances::load_all(fps)?
-                .into_iter()
-                .find(|x| x.name == name)
-                .map(|x| x.positions)
-                .ok_or(format!("{name} is gone"))
+            other_rates
+                .iter()
+                .find(|(rate, _)| *rate == fps)
+                .map(|(_, at_rate)| at_rate[i].positions.clone())
+                .ok_or(format!("{}: not read at {fps} fps", d.name))
         };
         all.push(row(&d.name, &at)?);
     }
@@ -153,14 +157,14 @@ fn main() -> Result<(), String> {
         print!("  {kept:>2}/{:<2} {:>3.0}%", all.len(), 100.0 * share);
     }
     println!();
-    windows(&all_dances)
+    level_in_windows(&all_dances)
 }
 
 /// The ballroom dances in windows of `INVARIANCE_WINDOW_S` seconds (30 when unset) every
 /// quarter window: the beat level (within 4 % of
 /// the music's, W_5 at its ~84 BPM beat) of each window, from the tracked beats' tempo
 /// as `dances_eval` judges it, with the reference period P beside it.
-fn windows(all_dances: &[dances::Dance]) -> Result<(), String> {
+fn level_in_windows(all_dances: &[dances::Dance]) -> Result<(), String> {
     let window_s: f64 = std::env::var("INVARIANCE_WINDOW_S")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -168,16 +172,10 @@ fn windows(all_dances: &[dances::Dance]) -> Result<(), String> {
     let (mut right, mut total) = (0, 0);
     for d in all_dances {
         let beat = d.beat_bpm();
-        let pos = &d.positions;
-        let (len, hop) = (
-            (window_s * pos.fps) as usize,
-            (0.25 * window_s * pos.fps) as usize,
-        );
         let mut line = format!("{:13} {beat:>6.1} ", d.name);
-        let mut from = 0;
-        while from + len <= pos.frames() {
+        for (_, window) in windows(&d.positions, window_s) {
             let r = RhythmParams::new()
-                .extract(&cut(pos, from, from + len))
+                .extract(&window)
                 .map_err(|e| e.to_string())?;
             let bpm = 60.0 * r.fps / r.afpr;
             let ok = (bpm / beat - 1.0).abs() <= 0.04;
@@ -188,7 +186,6 @@ fn windows(all_dances: &[dances::Dance]) -> Result<(), String> {
             );
             right += usize::from(ok);
             total += 1;
-            from += hop;
         }
         println!("{line}");
     }

@@ -3,7 +3,7 @@
 //! `examples/dances_eval.rs`, held so that they cannot fall unnoticed.
 
 use onbeat_testdata::dances::with_rig_names;
-use onbeat_testdata::variants::{cut, mirrored, scaled, turned};
+use onbeat_testdata::variants::{mirrored, scaled, turned, windows};
 use onbeat_testdata::{dances, seconds, with_floor_root, ANALYSIS_FPS};
 
 use onbeat_rhythm::evaluate::f_measure;
@@ -188,11 +188,8 @@ fn waltzes_keep_their_beat_in_every_half_minute() {
     let (mut right, mut total, mut wrong) = (0, 0, Vec::new());
     for d in all.iter().filter(|d| d.kind.starts_with("waltz")) {
         let beat = d.beat_bpm();
-        let pos = &d.positions;
-        let (len, hop) = ((30.0 * pos.fps) as usize, (7.5 * pos.fps) as usize);
-        let mut from = 0;
-        while from + len <= pos.frames() {
-            let r = params.extract(&cut(pos, from, from + len)).expect(&d.name);
+        for (from, window) in windows(&d.positions, 30.0) {
+            let r = params.extract(&window).expect(&d.name);
             let bpm = 60.0 * r.fps / r.afpr;
             if (bpm / beat - 1.0).abs() <= 0.04 {
                 right += 1;
@@ -200,11 +197,10 @@ fn waltzes_keep_their_beat_in_every_half_minute() {
                 wrong.push(format!(
                     "{} from {:.1} s: {bpm:.1}",
                     d.name,
-                    from as f64 / pos.fps
+                    from as f64 / d.positions.fps
                 ));
             }
             total += 1;
-            from += hop;
         }
     }
     assert_eq!(total, 17, "windows of the five waltzes");

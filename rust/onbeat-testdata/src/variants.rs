@@ -57,6 +57,18 @@ pub fn cut(pos: &JointPositions, from: usize, to: usize) -> JointPositions {
     out
 }
 
+/// The clip in windows of `seconds` every quarter window, each with its first frame:
+/// the spans a level decision is judged on beside the whole clip.
+pub fn windows(pos: &JointPositions, seconds: f64) -> Vec<(usize, JointPositions)> {
+    let len = (seconds * pos.fps) as usize;
+    let hop = ((0.25 * seconds * pos.fps) as usize).max(1);
+    (0..)
+        .map(|k| k * hop)
+        .take_while(|from| len > 0 && from + len <= pos.frames())
+        .map(|from| (from, cut(pos, from, from + len)))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -80,5 +92,8 @@ mod tests {
         assert_eq!(mirrored(&turned(&pos, 90.0)).data[1][2], 1.0);
         assert_eq!(scaled(&pos, 0.5).data[3], Vector3::new(0.5, 1.5, 0.0));
         assert_eq!(cut(&pos, 1, 3).data, pos.data[1..3].to_vec());
+        let w = windows(&pos, 2.0 / 30.0);
+        assert_eq!(w.iter().map(|x| x.0).collect::<Vec<_>>(), [0, 1, 2]);
+        assert_eq!(w[2].1.data, pos.data[2..4].to_vec());
     }
 }
