@@ -30,8 +30,8 @@
 //! fill the output's lead-in: the output starts on the target's first frame rather than
 //! holding it, down to [`TimeMap::with_slowest_lead_in`] (the pace's `min_speed` in the
 //! pipeline), below which it waits on that frame and then plays into the first pair at
-//! that speed. After the last pair it plays until the target ends. Mapped times are clamped to the target's range
-//! `[0, duration]`.
+//! that speed. After the last pair it plays until the target ends. Mapped times are
+//! clamped to the target's range `[0, duration]`.
 
 use serde::{Deserialize, Serialize};
 
