@@ -15,7 +15,7 @@
 //!    against the music's (`!` past 4 %): a larger sample of the level decision than the
 //!    twelve whole clips, and how much it depends on the span analysed.
 //!
-//! `cargo run --release -p onbeat-rhythm --example invariance` (about 20 s)
+//! `cargo run --release -p onbeat-rhythm --example invariance` (about 15 s)
 
 use onbeat_motion::JointPositions;
 use onbeat_rhythm::RhythmParams;
