@@ -278,7 +278,40 @@ class ANIM_OT_onbeat_show(bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (ANIM_OT_onbeat_transfer, ANIM_OT_onbeat_clear_markers, ANIM_OT_onbeat_show)
+class ANIM_OT_onbeat_use_level(bpy.types.Operator):
+    """Set the Tempo Range to the last run's next beat level (half, double, 3/2...), so
+    that the next Retime to Beats takes it instead"""
+
+    bl_idname = "anim.onbeat_use_level"
+    bl_label = "Use Next Beat Level"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        p = getattr(context.scene, "onbeat", None)
+        if p is None or not p.result_next_level:
+            cls.poll_message_set("The last run found no other beat level")
+            return False
+        return True
+
+    def execute(self, context):
+        p = context.scene.onbeat
+        p.use_tempo_range = True
+        p.tempo_min, p.tempo_max = p.result_next_min, p.result_next_max
+        self.report(
+            {"INFO"},
+            f"onbeat: Tempo Range {p.tempo_min:.0f}-{p.tempo_max:.0f} BPM "
+            f"({p.result_next_level}); Retime to Beats to use it",
+        )
+        return {"FINISHED"}
+
+
+classes = (
+    ANIM_OT_onbeat_transfer,
+    ANIM_OT_onbeat_clear_markers,
+    ANIM_OT_onbeat_show,
+    ANIM_OT_onbeat_use_level,
+)
 
 
 register, unregister = bpy.utils.register_classes_factory(classes)

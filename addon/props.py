@@ -421,6 +421,10 @@ class OnbeatSettings(bpy.types.PropertyGroup):
         "result_speed": StringProperty(name="Speed"),
         "result_music": StringProperty(name="Dance Against Its Music"),
         "result_level": StringProperty(name="Beat Level"),
+        # The runner-up beat level of the last run and the Tempo Range that takes it.
+        "result_next_level": StringProperty(name="Next Beat Level"),
+        "result_next_min": FloatProperty(name="Next Level Min BPM"),
+        "result_next_max": FloatProperty(name="Next Level Max BPM"),
         #: JSON list of [name, frame] of the markers the add-on made (and only those).
         "marker_record": StringProperty(name="Markers Made", default="[]"),
     }

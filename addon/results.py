@@ -171,6 +171,7 @@ def record(scene, report, action, original, obj):
     p.result_speed = speed_summary(report)
     p.result_music = music_summary(report)
     p.result_level = level_summary(report)
+    p.result_next_level, (p.result_next_min, p.result_next_max) = next_level(report)
 
 
 def length_summary(report):
@@ -224,6 +225,18 @@ def level_summary(report, with_score=False):
         score = f", {best['relative_score']:.2f} of the score" if with_score else ""
         text += f" (next: {best['relation']} at {best['bpm']:.0f} BPM{score})"
     return text
+
+
+def next_level(report):
+    """('3/2 at 137 BPM', (130.2, 143.9)): the runner-up beat level of a motion source and
+    the Tempo Range the native core says takes it; ('', (0, 0)) when there is none (music,
+    given beats, or a range that leaves no other level)."""
+    others = (report.get("level_evidence") or {}).get("alternatives") or []
+    if not others:
+        return "", (0.0, 0.0)
+    best = others[0]
+    lo, hi = best["tempo_range"]
+    return f"{best['relation']} at {best['bpm']:.0f} BPM", (lo, hi)
 
 
 def speed_summary(report):

@@ -182,6 +182,8 @@ class _LastRun(_Sidebar):
         col.label(text=f"Tempo: {p.result_tempo:.0f} BPM, {p.result_beats} beats")
         if p.result_level:
             col.label(text=f"Level: {p.result_level}")
+        if p.result_next_level:
+            col.operator("anim.onbeat_use_level", text=f"Use {p.result_next_level}", icon="TIME")
         col.label(text=f"On beats: {p.result_matches} of {p.result_points} key moments")
         if p.result_length:
             col.label(text=f"Length: {p.result_length}")

@@ -446,6 +446,9 @@ def run(argv):
     level = addon.results.level_summary(report, with_score=True)
     if level:
         print(f"onbeat: {report.get('tempo_bpm') or 0:.0f} BPM, beat level by {level}")
+        nxt, (lo, hi) = addon.results.next_level(report)
+        if nxt:
+            print(f"onbeat: to take the {nxt} instead: --tempo-range {lo:.0f}:{hi:.0f}")
     out = Path(args.out).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     if args.export_bvh:

@@ -49,6 +49,8 @@ def test_batch_from_bvh(tmp_path):
         in res.stdout
     )
     assert f"{best['relative_score']:.2f} of the score)" in res.stdout
+    lo, hi = best["tempo_range"]
+    assert f"instead: --tempo-range {lo:.0f}:{hi:.0f}" in res.stdout
     # The exported BVH has one frame per output frame.
     frames = [ln for ln in bvh.read_text().splitlines() if ln.startswith("Frames:")]
     assert frames and int(frames[0].split()[1]) == report["output_frames"]

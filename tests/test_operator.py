@@ -55,6 +55,43 @@ def test_transfer_on_cmu(addon, target, length):
     assert names == set(report["markers"]) and len(names) == len(report["beats"])
 
 
+def test_next_level_button_takes_the_runner_up(addon):
+    """Last Run's "Use <next level>" sets the Tempo Range the core gives for the runner-up
+    level, and the next run takes that level; within it no other level is left, so the
+    button goes."""
+    native_or_skip()
+    src, tgt = scene_with(target="002_01.bvh")
+    p = bpy.context.scene.onbeat
+    assert not p.use_tempo_range and not bpy.ops.anim.onbeat_use_level.poll()
+    _, _, report, _ = transfer_checked(addon, tgt)
+    best = report["level_evidence"]["alternatives"][0]
+    lo, hi = best["tempo_range"]
+    assert lo < best["bpm"] < hi
+    assert p.result_next_level == f"{best['relation']} at {best['bpm']:.0f} BPM"
+    assert bpy.ops.anim.onbeat_use_level() == {"FINISHED"}
+    assert p.use_tempo_range
+    assert (p.tempo_min, p.tempo_max) == pytest.approx((lo, hi), rel=1e-6)
+    assert bpy.ops.anim.onbeat_transfer() == {"FINISHED"}  # replaces the first result
+    taken = dict(addon.job.LAST_REPORT)
+    assert lo <= taken["tempo_bpm"] <= hi, (best, taken["tempo_bpm"])
+    assert taken["level_evidence"]["decided_by"].startswith("tempo range, ")
+    assert p.result_next_level == "" and not bpy.ops.anim.onbeat_use_level.poll()
+
+
+def test_next_level_button_is_undone(addon):
+    """The button changes the panel's settings only, and undo puts them back."""
+    p = bpy.context.scene.onbeat
+    p.use_tempo_range, p.tempo_min, p.tempo_max = False, 60.0, 180.0
+    p.result_next_level, p.result_next_min, p.result_next_max = "double at 182 BPM", 173, 191
+    bpy.ops.ed.undo_push(message="before the level")
+    assert bpy.ops.anim.onbeat_use_level("EXEC_DEFAULT", True) == {"FINISHED"}
+    p = bpy.context.scene.onbeat
+    assert p.use_tempo_range and (p.tempo_min, p.tempo_max) == (173.0, 191.0)
+    bpy.ops.ed.undo()
+    p = bpy.context.scene.onbeat
+    assert not p.use_tempo_range and (p.tempo_min, p.tempo_max) == (60.0, 180.0)
+
+
 def test_undo_restores_scene(addon):
     native_or_skip()
     src, tgt = scene_with(target="002_01.bvh")

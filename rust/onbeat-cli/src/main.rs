@@ -513,9 +513,7 @@ fn level_lines(e: &LevelEvidence) -> Vec<String> {
         ));
         lines.push(format!(
             "to take the {} instead: --tempo-range {:.0}:{:.0}",
-            best.relation,
-            0.95 * best.bpm,
-            1.05 * best.bpm
+            best.relation, best.tempo_range.0, best.tempo_range.1
         ));
     }
     lines

@@ -439,6 +439,14 @@ fn the_level_report_names_its_evidence_and_a_working_override() {
     let (lo, hi): (f64, f64) = (lo.parse().unwrap(), hi.parse().unwrap());
     let best = alts[0]["bpm"].as_f64().unwrap();
     assert!(lo < best && best < hi, "{hint} for {best}");
+    // The hint is the report's own `tempo_range` for that level (the add-on's button
+    // takes the same one).
+    let given = &alts[0]["tempo_range"];
+    let given = (given[0].as_f64().unwrap(), given[1].as_f64().unwrap());
+    assert!(
+        (given.0 - lo).abs() <= 0.5 && (given.1 - hi).abs() <= 0.5,
+        "{hint} against {given:?}"
+    );
     let taken = json(&succeeds(&[
         "beats",
         p(&d),

@@ -158,7 +158,8 @@ fn features_dict<'py>(py: Python<'py>, f: Features) -> PyResult<Bound<'py, PyDic
 /// `frames`, `curve`, `candidates`, `beats` (analysis frames), `period`, `afpr`,
 /// `tempo_bpm`, `decided_by` (the evidence that chose the beat level), `level_evidence`
 /// (`decided_by`, `step_bpm`, `periodicity_bpm`, `with_steps_bpm` and `alternatives`: the
-/// other metrical levels with their `relation`, `bpm` and `relative_score`) and
+/// other metrical levels with their `relation`, `bpm`, `relative_score` and
+/// `tempo_range`, the `tempo_range` argument that takes that level) and
 /// `music_check`.
 /// With `music` (the path of the sound or beats file the dance was danced to, its time
 /// 0 at `music_offset` seconds of the dance), the beats are the music's inside the dance

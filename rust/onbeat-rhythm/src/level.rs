@@ -26,6 +26,11 @@ pub const RELATIONS: [(&str, f64); 6] = [
 /// evaluation uses for a right level).
 const RELATION_TOLERANCE: f64 = 0.04;
 
+/// The tempo range that takes an alternative spans this fraction either side of its tempo:
+/// wider than [`RELATION_TOLERANCE`], so the level's support peak is inside it, and far
+/// narrower than the nearest other relation (3/2 and double are a third apart).
+const TAKE_RANGE: f64 = 0.05;
+
 /// Another metrical level than the chosen one, with its score.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct LevelAlternative {
@@ -38,6 +43,10 @@ pub struct LevelAlternative {
     pub bpm: f64,
     /// Its score (support x steps x prior) over the chosen level's, in [0, 1].
     pub relative_score: f64,
+    /// The tempo range (min, max BPM, for [`crate::RhythmParams::tempo_range`]) that
+    /// takes this level instead: 5 % either side of `bpm`. The CLI's hint and the
+    /// add-on's button both use it, so they take the same level.
+    pub tempo_range: (f64, f64),
 }
 
 /// Which evidence chose the metrical level: the tempo the periodicities alone would
@@ -139,10 +148,14 @@ pub(crate) fn alternatives(
                         .total_cmp(&(grid[b].0 - target).abs())
                 })
             };
-            peak.or_else(nearest).map(|i| LevelAlternative {
-                relation: name,
-                bpm: 60.0 * fps / grid[i].0,
-                relative_score: (score(i) / chosen_score).clamp(0.0, 1.0),
+            peak.or_else(nearest).map(|i| {
+                let bpm = 60.0 * fps / grid[i].0;
+                LevelAlternative {
+                    relation: name,
+                    bpm,
+                    relative_score: (score(i) / chosen_score).clamp(0.0, 1.0),
+                    tempo_range: ((1.0 - TAKE_RANGE) * bpm, (1.0 + TAKE_RANGE) * bpm),
+                }
             })
         })
         .collect();
@@ -180,6 +193,11 @@ mod tests {
             (double.relative_score - 0.26 / 1.01).abs() < 0.01,
             "{double:?}"
         );
+        // Its tempo range holds it and no other level: not the chosen 90 BPM, not the
+        // 3/2 level at 135.
+        let (lo, hi) = double.tempo_range;
+        assert!(lo < double.bpm && double.bpm < hi, "{double:?}");
+        assert!(lo > 135.0 && hi < 270.0, "{double:?}");
         assert!(alts
             .iter()
             .all(|a| a.relation != "half" && a.relation != "third"));
