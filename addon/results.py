@@ -210,6 +210,18 @@ def music_summary(report):
     return text
 
 
+def _runner_up(report):
+    """The best other metrical level of the report's source (a dict of `level_evidence`'s
+    `alternatives`), or None (music, given beats, a range that leaves no other level)."""
+    others = (report.get("level_evidence") or {}).get("alternatives") or []
+    return others[0] if others else None
+
+
+def _level_name(level):
+    """'3/2 at 137 BPM': one alternative as the Level line and its button both name it."""
+    return f"{level['relation']} at {level['bpm']:.0f} BPM"
+
+
 def level_summary(report, with_score=False):
     """'steps (next: 3/2 at 137 BPM)': which evidence chose the source's beat level, and the
     best other metrical level, which a Tempo Range around it takes; `with_score` adds its
@@ -219,11 +231,10 @@ def level_summary(report, with_score=False):
     if not evidence:
         return ""
     text = evidence["decided_by"]
-    others = evidence.get("alternatives") or []
-    if others:
-        best = others[0]
+    best = _runner_up(report)
+    if best:
         score = f", {best['relative_score']:.2f} of the score" if with_score else ""
-        text += f" (next: {best['relation']} at {best['bpm']:.0f} BPM{score})"
+        text += f" (next: {_level_name(best)}{score})"
     return text
 
 
@@ -231,12 +242,11 @@ def next_level(report):
     """('3/2 at 137 BPM', (130.2, 143.9)): the runner-up beat level of a motion source and
     the Tempo Range the native core says takes it; ('', (0, 0)) when there is none (music,
     given beats, or a range that leaves no other level)."""
-    others = (report.get("level_evidence") or {}).get("alternatives") or []
-    if not others:
+    best = _runner_up(report)
+    if not best:
         return "", (0.0, 0.0)
-    best = others[0]
     lo, hi = best["tempo_range"]
-    return f"{best['relation']} at {best['bpm']:.0f} BPM", (lo, hi)
+    return _level_name(best), (lo, hi)
 
 
 def speed_summary(report):
