@@ -11,9 +11,13 @@
 //!   onbeat-rhythm's log-normal [`onbeat_rhythm::tempo::prior`], centred by default at
 //!   librosa's 120 BPM with one octave of spread.
 //! - **Local tempo**: a Viterbi path through the columns over tempi within
-//!   [`LOCAL_SPAN_OCT`] of the global tempo (the metrical level stays the global one),
-//!   scoring each column's ACF at the tempo minus a penalty on the squared change of log
-//!   tempo between columns. Steady music gives a flat path; a ritardando a falling one.
+//!   [`LOCAL_SPAN_OCT`] of the global tempo, scoring each column's ACF at the tempo,
+//!   weighted by [`LEVEL_SIGMA_OCT`] around the global tempo, minus a penalty on the
+//!   squared change of log tempo between columns. Steady music gives a flat path; a
+//!   ritardando a falling one. The weight keeps the path at the global tempo's metrical
+//!   level: the ACF of a 4 s window grows towards short lags, and without it the path
+//!   ran to the span's fast edge (1.32x) on 10 of 79 real recordings whose global tempo
+//!   was right (`scripts/music-measure-real`).
 
 use realfft::RealFftPlanner;
 
@@ -28,6 +32,13 @@ pub const LOCAL_SPAN_OCT: f64 = 0.4;
 /// Window of the local tempo columns, seconds: shorter than the global one so a
 /// ritardando over a few bars is seen.
 pub const LOCAL_WINDOW_SECONDS: f64 = 4.0;
+/// Spread, in octaves, of the log-normal weight on the local tempo's ACF around the
+/// global tempo: half the search span, so that a tempo change the music shows in every
+/// column is followed (the renders' ramps of 90-130 BPM lie within 0.27 octave of their
+/// global tempo; their beats are unchanged with the weight at 0.1-0.3 octave) while a
+/// neighbouring peak at 4/3 or 5/4 of the tempo (0.32-0.42 octave) weighs 0.11-0.33 of
+/// one at the global tempo and no longer pulls the path off the level.
+pub const LEVEL_SIGMA_OCT: f64 = 0.2;
 /// Penalty on the squared change of log2 tempo between consecutive columns (per
 /// column); 400 makes a 5 % jump cost as much as a perfect ACF peak (1.0) gains.
 const CHANGE_PENALTY: f64 = 400.0;
@@ -95,22 +106,10 @@ fn lerp(f: &[f64], x: f64) -> f64 {
     onbeat_rhythm::tempogram::interp(f, x)
 }
 
-/// Tempo analysis of `env` (at `fps`) under `params`.
+/// Tempo analysis of `env` (at `fps`) under `params`: the global tempo, then the local
+/// path around it.
 pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
     let (bpm, candidates) = global(env, fps, params);
-    at_level(env, fps, bpm, candidates, params)
-}
-
-/// The tempo analysis with the global tempo fixed at `bpm` (the local path is found
-/// around it): used by [`estimate`], and by the tracker when the beats it found at the
-/// tempogram's level turn out to be off-beats (see `crate::track`).
-pub(crate) fn at_level(
-    env: &[f64],
-    fps: f64,
-    bpm: f64,
-    candidates: Vec<(f64, f64)>,
-    params: &ValidMusicParams,
-) -> Tempo {
     let (min_bpm, max_bpm) = params.tempo_range();
     let (column_times, local_bpm) = if params.follow_tempo() {
         local_path(env, fps, bpm, min_bpm, max_bpm)
@@ -176,7 +175,8 @@ pub(crate) fn local_path(
     let bins: Vec<f64> = (0..nb)
         .map(|i| lo * 2f64.powf(i as f64 * GRID_OCT))
         .collect();
-    let obs = |c: &[f64], b: f64| lerp(c, 60.0 * fps / b);
+    let level = |b: f64| (-0.5 * ((b / global).log2() / LEVEL_SIGMA_OCT).powi(2)).exp();
+    let obs = |c: &[f64], b: f64| lerp(c, 60.0 * fps / b) * level(b);
     // Transitions only within +-MAX_STEP bins (a 6 % change per column is beyond any
     // musical tempo change; it bounds the cost at O(columns x bins x 2 MAX_STEP)).
     const MAX_STEP: usize = 16;
@@ -235,5 +235,61 @@ impl Tempo {
                 60.0 * fps / bpm
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Pulses of height `h` every `60 / bpm` s from `t0`, added to `env` at `fps`.
+    fn pulses(env: &mut [f64], fps: f64, bpm: f64, t0: f64, h: f64) {
+        let mut t = t0;
+        while ((t * fps).round() as usize) < env.len() {
+            env[(t * fps).round() as usize] += h;
+            t += 60.0 / bpm;
+        }
+    }
+
+    /// Two pulse trains of equal strength, at 120 and 157 BPM (a 1.31 ratio, near the
+    /// edge of the local span): with the global tempo at 120 the local path stays there
+    /// instead of running to the faster train, whose 4 s autocorrelation is as high.
+    #[test]
+    fn the_local_path_keeps_the_global_level() {
+        let fps = 86.0;
+        let mut env = vec![0.0; (40.0 * fps) as usize];
+        pulses(&mut env, fps, 120.0, 0.1, 1.0);
+        pulses(&mut env, fps, 157.0, 0.3, 1.0);
+        let (_, path) = local_path(&env, fps, 120.0, 40.0, 240.0);
+        for b in &path {
+            assert!(
+                (b / 120.0 - 1.0).abs() < 0.04,
+                "local tempo {b:.1}: {path:?}"
+            );
+        }
+    }
+
+    /// A steady ramp from 90 to 130 BPM is still followed around its global tempo.
+    #[test]
+    fn the_local_path_follows_a_ramp() {
+        let fps = 86.0;
+        let len = 40.0;
+        let mut env = vec![0.0; (len * fps) as usize];
+        let bpm = |t: f64| 90.0 + 40.0 * t / len;
+        let mut t = 0.2;
+        while t < len - 0.1 {
+            env[(t * fps).round() as usize] = 1.0;
+            t += 60.0 / bpm(t);
+        }
+        let (times, path) = local_path(&env, fps, 110.0, 40.0, 240.0);
+        for (time, b) in times.iter().zip(&path) {
+            if *time > 4.0 && *time < len - 4.0 {
+                let want = bpm(*time);
+                assert!(
+                    (b / want - 1.0).abs() < 0.05,
+                    "at {time:.1} s: {b:.1}, want {want:.1}"
+                );
+            }
+        }
     }
 }

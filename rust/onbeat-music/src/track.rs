@@ -22,16 +22,6 @@ const SILENCE_DB: f64 = -90.0;
 pub const MIN_ONSET_DB: f64 = 0.5;
 /// Fewest onsets (envelope peaks of at least [`MIN_ONSET_DB`]) that can carry a tempo.
 pub const MIN_ONSETS: usize = 4;
-/// The off-beat test: when, at the tempogram's level, every other beat is this much
-/// weaker (median accent of the weak phase below this fraction of the strong phase's),
-/// the weak beats are the "and"s between the beats (eighth notes), and the beat is at
-/// half that tempo, on the strong phase. On the development set (8 synthesized clips, 6
-/// renders: `cargo run --release -p onbeat-music --example music_eval`) the ratio of
-/// the music tracked at its beat level is 0.62-0.99 (backbeat pop: kick and snare
-/// alternate with similar strength; noise-110 lowest); the rubato ballad, whose
-/// arpeggio in accented eighths put the tempogram's peak at twice the notated tempo,
-/// alternated 7.5 dB / 3.2 dB on average there, and is now tracked at its beat level.
-pub const OFFBEAT_RATIO: f64 = 0.5;
 
 /// Beats found in a piece of music.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -103,14 +93,13 @@ impl ValidMusicParams {
                 min_onsets: MIN_ONSETS,
             });
         }
-        let mut tempo = tempo::estimate(&env.values, env.fps, self);
-        let (mut local, mut frames) = self.beats_at(&env, &tempo);
-        let half = tempo.bpm / 2.0;
-        if half >= self.tempo_range().0 && offbeats(&env.values, &frames) {
-            let t = tempo::at_level(&env.values, env.fps, half, tempo.candidates, self);
-            (local, frames) = self.beats_at(&env, &t);
-            tempo = t;
-        }
+        // The tempogram's level is the beat level. An earlier rule halved it when every
+        // other beat was much weaker (the "and"s of eighth notes): on real recordings
+        // that alternation is the bar's (kick and snare, a strong 1 and 3), and it
+        // halved 5 of the 5 songs it fired on whose beats librosa and essentia agree on
+        // (`scripts/music-measure-real`), so the level is left to the tempogram.
+        let tempo = tempo::estimate(&env.values, env.fps, self);
+        let (local, frames) = self.beats_at(&env, &tempo);
         if frames.len() < 2 {
             return Err(MusicError::TooFewBeats {
                 source_name: name,
@@ -159,32 +148,6 @@ fn count_onsets(env: &[f64]) -> usize {
     (1..env.len().saturating_sub(1))
         .filter(|&t| env[t] >= MIN_ONSET_DB && env[t] > env[t - 1] && env[t] >= env[t + 1])
         .count()
-}
-
-/// Whether the beats alternate strong, weak ([`OFFBEAT_RATIO`]): the accent of a beat is
-/// the envelope's maximum within +-2 frames, and the phases are compared by their
-/// medians (robust to a few missing or extra notes). Needs 8 beats.
-fn offbeats(env: &[f64], frames: &[usize]) -> bool {
-    if frames.len() < 8 {
-        return false;
-    }
-    let accent = |f: usize| {
-        let a = f.saturating_sub(2);
-        let b = (f + 3).min(env.len());
-        env[a..b].iter().cloned().fold(0.0, f64::max)
-    };
-    let median = |phase: usize| {
-        let mut v: Vec<f64> = frames
-            .iter()
-            .skip(phase)
-            .step_by(2)
-            .map(|&f| accent(f))
-            .collect();
-        v.sort_by(|a, b| a.total_cmp(b));
-        v[v.len() / 2]
-    };
-    let (a, b) = (median(0), median(1));
-    a.min(b) < OFFBEAT_RATIO * a.max(b)
 }
 
 /// librosa's local score: the envelope over its standard deviation, smoothed by a

@@ -153,9 +153,10 @@ fn rendered_music_pop_swing_waltz_and_tempo_changes() {
                 );
                 0.95
             }
-            // The rubato ballad: its accented eighth-note arpeggio puts the tempogram's
-            // peak at twice the notated tempo; the off-beat test brings it back.
-            "ballad" => 0.85,
+            // The rubato ballad (about 69 BPM): its accented eighth-note arpeggio puts
+            // the tempogram's peak at twice the notated tempo, where it is tracked (its
+            // AMLt is asserted below). The rule that halved it halved real songs too.
+            "ballad" => 0.0,
             _ => 0.0,
         };
         let s = check(p.name, &p.beats, &r, min_f);
@@ -168,4 +169,51 @@ fn rendered_music_pop_swing_waltz_and_tempo_changes() {
     let mean = offs.iter().sum::<f64>() / offs.len() as f64;
     eprintln!("mean offset over the renders: {:+.1} ms", 1000.0 * mean);
     assert!(mean.abs() < 0.010, "mean offset {:.1} ms", 1000.0 * mean);
+}
+
+/// A beat whose every other hit is much weaker (a loud broadband hit on 1 and 3, a soft
+/// narrow click on 2 and 4, as a kick and a light snare): the weak hits are beats, not
+/// the "and"s between them, so the tempo is not halved. (The off-beat rule this test
+/// replaced halved it to 62 BPM; with the click at 0.12 instead of 0.3 the tempogram
+/// itself takes the half, which a listener might too.)
+#[test]
+fn alternating_strong_and_weak_beats_keep_their_tempo() {
+    let rate = 22050u32;
+    let bpm = 124.0;
+    let len = 30.0;
+    let beats: Vec<f64> = (0..)
+        .map(|k| 0.25 + k as f64 * 60.0 / bpm)
+        .take_while(|t| *t < len - 0.5)
+        .collect();
+    let n = (len * rate as f64) as usize;
+    // A quiet steady bed, so that the hits rise over a floor as in a mix.
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut noise = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut x: Vec<f32> = (0..n).map(|_| (0.01 * noise()) as f32).collect();
+    for (k, &t) in beats.iter().enumerate() {
+        let start = (t * rate as f64) as usize;
+        let strong = k % 2 == 0;
+        for i in 0..(0.12 * rate as f64) as usize {
+            let Some(v) = x.get_mut(start + i) else { break };
+            let s = i as f64 / rate as f64;
+            *v += if strong {
+                (0.8 * (-s / 0.06).exp() * noise()) as f32
+            } else {
+                let tone = (2.0 * std::f64::consts::PI * 1500.0 * s).sin();
+                (0.3 * (-s / 0.02).exp() * tone) as f32
+            };
+        }
+    }
+    let r = analyze(x, rate);
+    assert!(
+        (r.tempo_bpm / bpm - 1.0).abs() < 0.04,
+        "tempo {:.1} BPM, the beat is {bpm}",
+        r.tempo_bpm
+    );
+    check("alternating", &beats, &r, 0.95);
 }
