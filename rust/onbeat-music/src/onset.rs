@@ -1,5 +1,6 @@
 //! The onset-strength envelope, in the manner of librosa's `onset_strength`: a log-power
-//! mel spectrogram, its positive first difference in time, averaged over the bands.
+//! mel spectrogram, its positive first difference in time, averaged over the bands; and
+//! its broadband twin, the median over the bands (librosa's `beat_track` aggregate).
 //!
 //! # Choices, and why
 //! - **No resampling**: the STFT's hop and window are scaled to the file's rate (about
@@ -11,6 +12,15 @@
 //! - **Window 46 ms** (librosa: 93 ms): a shorter window smears an onset over fewer
 //!   frames, so the envelope's peak moves less with the sound before it (the cause of
 //!   librosa's 20-40 ms lag varying between pieces).
+//! - **Two aggregates**: the mean over the bands carries the tempo, the meter and the
+//!   onset count; the median places the beats. An onset that rises in most bands (a
+//!   drum hit, a full chord) is in both; one that rises in a few (a melody or bass note
+//!   on the off-beat, a hi-hat in a mix) only in the mean. On 79 real recordings
+//!   (`scripts/music-measure-real`) the median's beats agree better with librosa's and
+//!   essentia's (agreed clips F 0.909 -> 0.921; whole songs 0.937 -> 0.948), the phase
+//!   of two songs that slipped to the off-beat among them. The tempo stays on the mean:
+//!   on drums over digital silence a hi-hat rises in every band, and with the median
+//!   the synthesized drift clip's tempo went to its eighth notes.
 //! - **Latency**: frame `t` is centred at `t * hop` (the signal is zero-padded by half a
 //!   window), and the log-power rises as soon as an onset enters the window, i.e. before
 //!   the frame centre reaches it. [`FRONT_END_LATENCY_WINDOWS`] is that measured offset,
@@ -40,8 +50,11 @@ pub const FRONT_END_LATENCY_WINDOWS: f64 = -0.12;
 /// The onset envelope of a piece of audio at the analysis rate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnsetEnvelope {
-    /// Onset strength per frame (>= 0).
+    /// Onset strength per frame (>= 0): the mean rise over the bands.
     pub values: Vec<f64>,
+    /// Broadband onset strength per frame (>= 0): the median rise over the bands, at
+    /// the same frames. The beats are placed on it (see the module's choices).
+    pub broadband: Vec<f64>,
     /// Frames per second of `values`.
     pub fps: f64,
     /// Time (s) of frame 0 after the latency compensation.
@@ -65,16 +78,19 @@ impl OnsetEnvelope {
         let bank = bank(rate, window);
         let logmel = log_mel(&x, hop, window, &bank);
         let mut values = flux(&logmel, bank.len());
+        let mut broadband = flux_median(&logmel, bank.len());
         // Frames whose window runs past the end see the sound cut off by the zero
         // padding: the cut spreads energy over every band, a rise that is no onset (a
         // steady tone got "beats" from it). Their flux is set to 0.
-        for (t, v) in values.iter_mut().enumerate() {
+        for (t, (v, b)) in values.iter_mut().zip(&mut broadband).enumerate() {
             if t * hop + window / 2 > x.len() {
                 *v = 0.0;
+                *b = 0.0;
             }
         }
         Self {
             values,
+            broadband,
             fps: rate / hop as f64,
             offset: -FRONT_END_LATENCY_WINDOWS * window as f64 / rate,
             hop,
@@ -104,6 +120,32 @@ pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
         let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
         let s: f32 = cur.iter().zip(prev).map(|(c, p)| (c - p).max(0.0)).sum();
         values[t] = s as f64 / nb as f64;
+    }
+    values
+}
+
+/// Positive first difference in time of a frames x `nb` log-mel spectrogram, its median
+/// over the bands (the mean of the two middle values for an even `nb`; frame 0: 0).
+pub(crate) fn flux_median(logmel: &[f32], nb: usize) -> Vec<f64> {
+    let frames = logmel.len() / nb.max(1);
+    let mut values = vec![0.0; frames];
+    if nb == 0 {
+        return values;
+    }
+    let mut rise = vec![0.0f32; nb];
+    for t in 1..frames {
+        let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
+        for ((r, c), p) in rise.iter_mut().zip(cur).zip(prev) {
+            *r = (c - p).max(0.0);
+        }
+        let (below, upper, _) = rise.select_nth_unstable_by(nb / 2, |a, b| a.total_cmp(b));
+        let upper = *upper;
+        values[t] = if nb % 2 == 1 {
+            upper as f64
+        } else {
+            let lower = below.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+            0.5 * (lower as f64 + upper as f64)
+        };
     }
     values
 }
@@ -223,6 +265,17 @@ fn log_mel_on(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Four bands, two frames: rises of 6, 2, 0 (a fall) and 1 dB. The mean counts the
+    /// positive rises over all bands, the median is that of the two middle ones.
+    #[test]
+    fn mean_and_median_flux_of_one_frame() {
+        let logmel = [0.0f32, 5.0, 3.0, -2.0, 6.0, 7.0, 1.0, -1.0];
+        assert_eq!(flux(&logmel, 4), vec![0.0, 9.0 / 4.0]);
+        assert_eq!(flux_median(&logmel, 4), vec![0.0, 1.5]);
+        // Three bands (0, 5, 3 then -2, 6, 7: rises 0, 1, 4): the middle one.
+        assert_eq!(flux_median(&logmel[..6], 3), vec![0.0, 1.0]);
+    }
 
     #[test]
     fn one_thread_and_several_give_the_same_bits() {

@@ -23,6 +23,9 @@ pub const MIN_ONSET_DB: f64 = 0.5;
 /// Fewest onsets (envelope peaks of at least [`MIN_ONSET_DB`]) that can carry a tempo.
 pub const MIN_ONSETS: usize = 4;
 
+/// Onsets per beat the broadband envelope needs to place the beats.
+pub const MIN_BROADBAND_SHARE: f64 = 0.5;
+
 /// Beats found in a piece of music.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct MusicBeats {
@@ -131,15 +134,32 @@ impl ValidMusicParams {
 }
 
 impl ValidMusicParams {
-    /// The DP's local score and the (trimmed) beat frames under `tempo`.
+    /// The DP's local score (on the broadband envelope, which places the beats: see
+    /// `crate::onset`) and the (trimmed) beat frames under `tempo`.
     fn beats_at(&self, env: &OnsetEnvelope, tempo: &tempo::Tempo) -> (Vec<f64>, Vec<usize>) {
         let periods = tempo.periods(env.values.len(), env.fps);
-        let local = local_score(&env.values, &periods);
+        let local = local_score(placing_envelope(env, tempo.bpm), &periods);
         let mut frames = onbeat_rhythm::beats::track_local(&local, &periods, self.tightness());
         if self.trim() {
             frames = trim(&local, frames);
         }
         (local, frames)
+    }
+}
+
+/// The envelope the beats are placed on: the broadband one, unless its onsets are too
+/// few to carry a beat at `bpm` (music whose notes each rise in a few bands only, a solo
+/// melody: fewer than [`MIN_BROADBAND_SHARE`] of the beats the clip has at that tempo,
+/// or than [`MIN_ONSETS`]), where the mean envelope places them. On the 79 real
+/// recordings it has 0.9-6.6 onsets per beat at their tempo, on the synthesized set
+/// 0.9-2.5.
+fn placing_envelope(env: &OnsetEnvelope, bpm: f64) -> &[f64] {
+    let beats = env.broadband.len() as f64 / env.fps * bpm / 60.0;
+    let onsets = count_onsets(&env.broadband);
+    if onsets >= MIN_ONSETS && onsets as f64 >= MIN_BROADBAND_SHARE * beats {
+        &env.broadband
+    } else {
+        &env.values
     }
 }
 
@@ -221,5 +241,50 @@ fn refine(f: &[f64], t: usize) -> f64 {
         (0.5 * (a - c) / den).clamp(-0.5, 0.5)
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An envelope of 20 s at 86 fps with a pulse of 4 dB on every beat at 120 BPM in
+    /// the mean, and `broadband_height` in the broadband envelope.
+    fn envelope(broadband_height: f64) -> OnsetEnvelope {
+        let fps = 86.0;
+        let n = (20.0 * fps) as usize;
+        let mut values = vec![0.0; n];
+        let mut broadband = vec![0.0; n];
+        for k in 0..40 {
+            let t = (0.2 + 0.5 * k as f64) * fps;
+            values[t.round() as usize] = 4.0;
+            broadband[t.round() as usize] = broadband_height;
+        }
+        OnsetEnvelope {
+            values,
+            broadband,
+            fps,
+            offset: 0.0,
+            hop: 256,
+            window: 1024,
+            rate: 22050.0,
+        }
+    }
+
+    #[test]
+    fn beats_are_placed_on_the_broadband_envelope_where_it_has_onsets() {
+        let env = envelope(2.0);
+        assert!(std::ptr::eq(
+            placing_envelope(&env, 120.0),
+            &env.broadband[..]
+        ));
+    }
+
+    /// A solo melody: each note rises in a few bands, the median over the bands stays
+    /// below an onset, and the mean envelope places the beats.
+    #[test]
+    fn without_broadband_onsets_the_mean_envelope_places_the_beats() {
+        let env = envelope(0.1);
+        assert!(std::ptr::eq(placing_envelope(&env, 120.0), &env.values[..]));
     }
 }
