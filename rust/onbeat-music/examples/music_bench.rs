@@ -94,16 +94,18 @@ fn main() {
     row("STFT + mel + log", t_mel, SECONDS);
     let (t_flux, env) = best(|| stages::flux(&logmel, nb));
     row("flux (onset envelope)", t_flux, SECONDS);
+    let (t_broad, broadband) = best(|| stages::broadband_flux(&logmel, nb));
+    row("broadband flux (median)", t_broad, SECONDS);
     let fps = onbeat_music::OnsetEnvelope::of(&audio).fps;
     let (t_glob, (bpm, _)) = best(|| stages::global_tempo(&env, fps, &p));
     row("global tempo (8 s tempogram)", t_glob, SECONDS);
     let (t_loc, periods) = best(|| stages::local_periods(&env, fps, bpm, &p));
     row("local tempo (4 s + Viterbi)", t_loc, SECONDS);
-    let (t_score, local) = best(|| stages::local_score(&env, &periods));
+    let (t_score, local) = best(|| stages::local_score(&broadband, &periods));
     row("DP local score", t_score, SECONDS);
     let (t_dp, frames) = best(|| stages::beats(&local, &periods, &p));
     row("beat DP + trim", t_dp, SECONDS);
-    let sum = [t_mel, t_flux, t_glob, t_loc, t_score, t_dp]
+    let sum = [t_mel, t_flux, t_broad, t_glob, t_loc, t_score, t_dp]
         .into_iter()
         .fold(t_dec, add);
     row("sum of the stages", sum, SECONDS);

@@ -23,6 +23,12 @@ pub fn flux(logmel: &[f32], bands: usize) -> Vec<f64> {
     onset::flux(logmel, bands)
 }
 
+/// Broadband spectral flux (the median over the bands): the envelope the beats are
+/// placed on.
+pub fn broadband_flux(logmel: &[f32], bands: usize) -> Vec<f64> {
+    onset::flux_median(logmel, bands)
+}
+
 /// Global tempo from the 8 s tempogram: (BPM, candidates).
 pub fn global_tempo(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
     tempo::global(env, fps, params)
@@ -41,7 +47,7 @@ pub fn local_periods(env: &[f64], fps: f64, bpm: f64, params: &ValidMusicParams)
     .periods(env.len(), fps)
 }
 
-/// The DP's local score (the envelope smoothed per local period).
+/// The DP's local score (the broadband envelope smoothed per local period).
 pub fn local_score(env: &[f64], periods: &[f64]) -> Vec<f64> {
     crate::track::local_score(env, periods)
 }
