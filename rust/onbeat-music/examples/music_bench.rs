@@ -15,7 +15,10 @@
 //! wall (502 CPU); decode + analysis 406 ms wall against librosa's 1324 ms: 0.306 (the
 //! issue asks at most 1/3). Before (session 6, same song): analysis 263 ms on one thread
 //! (decimation 100 ms with two integer divisions per tap, the spectrogram 76 ms), MP3
-//! decode 487 ms, decode + analysis 765 ms wall.
+//! decode 487 ms, decode + analysis 765 ms wall. Session 18 (a quieter machine, the
+//! broadband flux added: 5 ms): whole analysis 58 ms wall (83 CPU), decode + analysis
+//! 200 ms wall against librosa's 719 ms: 0.28. The figures move by up to half between
+//! runs here.
 //!
 //! Each stage is timed alone, `REPS` times; the figures are the fastest run's CPU time
 //! of the process, all threads (`getrusage`: on a shared machine wall time mostly
