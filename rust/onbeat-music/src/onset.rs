@@ -111,43 +111,46 @@ pub(crate) fn bank(rate: f64, window: usize) -> Vec<mel::Band> {
     mel::filterbank(rate, window, N_MELS)
 }
 
-/// Positive first difference in time of a frames x `nb` log-mel spectrogram, averaged
-/// over the bands (frame 0 has no predecessor: 0).
-pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
+/// Positive first difference in time of a frames x `nb` log-mel spectrogram, each
+/// frame's rises (one per band) reduced to one value by `aggregate` (frame 0 has no
+/// predecessor: 0). The mean and the median envelopes differ only in `aggregate`.
+fn flux_by(logmel: &[f32], nb: usize, mut aggregate: impl FnMut(&mut [f32]) -> f64) -> Vec<f64> {
     let frames = logmel.len() / nb.max(1);
     let mut values = vec![0.0; frames];
-    for t in 1..frames {
-        let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
-        let s: f32 = cur.iter().zip(prev).map(|(c, p)| (c - p).max(0.0)).sum();
-        values[t] = s as f64 / nb as f64;
-    }
-    values
-}
-
-/// Positive first difference in time of a frames x `nb` log-mel spectrogram, its median
-/// over the bands (the mean of the two middle values for an even `nb`; frame 0: 0).
-pub(crate) fn flux_median(logmel: &[f32], nb: usize) -> Vec<f64> {
-    let frames = logmel.len() / nb.max(1);
-    let mut values = vec![0.0; frames];
-    if nb == 0 {
-        return values;
-    }
     let mut rise = vec![0.0f32; nb];
     for t in 1..frames {
         let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
         for ((r, c), p) in rise.iter_mut().zip(cur).zip(prev) {
             *r = (c - p).max(0.0);
         }
+        values[t] = aggregate(&mut rise);
+    }
+    values
+}
+
+/// The rises averaged over the bands: the onset envelope.
+pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
+    flux_by(logmel, nb, |rise| {
+        rise.iter().sum::<f32>() as f64 / nb as f64
+    })
+}
+
+/// The rises' median over the bands (the mean of the two middle values for an even
+/// `nb`): the broadband envelope.
+pub(crate) fn flux_median(logmel: &[f32], nb: usize) -> Vec<f64> {
+    flux_by(logmel, nb, |rise| {
+        if rise.is_empty() {
+            return 0.0;
+        }
         let (below, upper, _) = rise.select_nth_unstable_by(nb / 2, |a, b| a.total_cmp(b));
         let upper = *upper;
-        values[t] = if nb % 2 == 1 {
+        if nb % 2 == 1 {
             upper as f64
         } else {
             let lower = below.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
             0.5 * (lower as f64 + upper as f64)
-        };
-    }
-    values
+        }
+    })
 }
 
 /// Dot product in eight independent lanes (vectorisable; a plain iterator sum of f32 is
