@@ -4,17 +4,22 @@ markers, and where source time 0 sits on the scene's timeline; decoding, beat tr
 thinning and shifting all happen in the native core (``onbeat_native.transfer``'s
 ``source_*`` arguments).
 
-The bpy module from PyPI has no audio (no ``aud``, no sound strips can be made), so the
-sound is always decoded by the core from its path: ``bpy.path.abspath`` of the sound's
-file, or a temporary copy of a packed sound.
+The sound is decoded by the core from its path: ``bpy.path.abspath`` of the sound's
+file, or a temporary copy of a packed sound. A sound the core does not read (AAC/M4A,
+Opus, ...: ``onbeat_native.names()["music_extensions"]`` lists what it reads) is first
+decoded by Blender's own audio library, ``aud``, into a temporary WAV, so that any sound
+Blender plays gives beats. The bpy module from PyPI has no ``aud`` (no audio at all):
+there such a sound is refused with a message that says so.
 """
 
 import os
+import struct
 import tempfile
 
 import bpy
 
 from . import compat, results
+from .core_defaults import NAMES
 
 
 class BeatSourceError(Exception):
@@ -70,8 +75,10 @@ def missing(scene, s):
                 why = compat.strip_retimed(strip)
                 if why:
                     return f"the sound strip '{strip.name}' cannot give beats: {why}"
+                if strip.sound is not None:
+                    return _unconvertible(strip.sound.filepath)
             else:
-                _file(s.music_file, "sound file")
+                return _unconvertible(_file(s.music_file, "sound file"))
         elif s.beats_from == "beats_file":
             _file(s.beats_file, "beats file")
         elif s.beats_from == "markers":
@@ -117,6 +124,76 @@ def _sound_file(sound):
     return path, None
 
 
+def _write_float_wav(path, samples, rate):
+    """``samples`` (a float32 array, frames x channels, as ``aud.Sound.data()`` gives it)
+    as a 32-bit float WAV: the samples exactly as Blender decoded them."""
+    channels = samples.shape[1]
+    data = samples.astype("<f4", copy=False).tobytes()
+    fmt = struct.pack("<HHIIHH", 3, channels, rate, rate * channels * 4, channels * 4, 32)
+    with open(path, "wb") as f:
+        f.write(b"RIFF" + struct.pack("<I", 4 + 8 + len(fmt) + 8 + len(data)) + b"WAVE")
+        f.write(b"fmt " + struct.pack("<I", len(fmt)) + fmt)
+        f.write(b"data" + struct.pack("<I", len(data)))
+        f.write(data)
+
+
+def _extension(path):
+    return os.path.splitext(path)[1].lower().lstrip(".")
+
+
+def _core_reads(path):
+    readable = NAMES.get("music_extensions")
+    return not readable or _extension(path) in readable
+
+
+def _aud():
+    """Blender's audio module, or None where Blender has no audio (bpy from PyPI 4.2)."""
+    try:
+        import aud
+    except ImportError:
+        return None
+    return aud
+
+
+def _unconvertible(path):
+    """Why the sound at ``path`` can give no beats here, or None: the core does not read
+    its format and this Blender cannot convert it."""
+    if _core_reads(path) or _aud() is not None:
+        return None
+    return (
+        f"the sound '{path}' is a .{_extension(path)} file, which onbeat does not read "
+        f"({', '.join(NAMES['music_extensions'])}), and this Blender has no audio support "
+        "to convert it: convert it to WAV, FLAC, OGG or MP3"
+    )
+
+
+def _decodable(path, temp):
+    """``path`` when the core reads it, else a temporary WAV of it decoded by Blender's
+    ``aud``. Returns (path, TemporaryDirectory or None)."""
+    if _core_reads(path):
+        return path, temp
+    why = _unconvertible(path)
+    if why:
+        raise BeatSourceError(why)
+    aud = _aud()
+    try:
+        sound = aud.Sound(path)
+        rate = int(sound.specs[0])
+        samples = sound.data()
+    except Exception as exc:  # aud raises its own error types
+        raise BeatSourceError(f"Blender cannot decode the sound '{path}': {exc}") from exc
+    if samples.ndim != 2 or samples.shape[0] == 0:
+        raise BeatSourceError(f"Blender decoded no audio from the sound '{path}'")
+    if temp is None:
+        temp = tempfile.TemporaryDirectory(prefix="onbeat-sound-")
+    wav = os.path.join(temp.name, "converted.wav")
+    try:
+        _write_float_wav(wav, samples, rate)
+    except OSError as exc:
+        raise BeatSourceError(f"cannot write the sound '{path}' converted to WAV: {exc}") from exc
+    return wav, temp
+
+
 def _music(scene, s):
     """The chosen music: (path the core decodes, scene frame of its time 0, report info,
     temporary directory or None)."""
@@ -130,9 +207,17 @@ def _music(scene, s):
         path, temp = _sound_file(strip.sound)
         # Audio time t plays at frame_start + t * fps - (frames trimmed off its start).
         origin = strip.frame_start - compat.strip_content_start(strip)
-        return path, origin, {"kind": "music", "strip": strip.name, "path": path}, temp
+        info = {"kind": "music", "strip": strip.name, "path": path}
+        try:
+            decodable, temp = _decodable(path, temp)
+        except BeatSourceError:
+            if temp is not None:
+                temp.cleanup()
+            raise
+        return decodable, origin, info, temp
     path = _file(s.music_file, "sound file")
-    return path, scene.frame_start, {"kind": "music", "path": path}, None
+    decodable, temp = _decodable(path, None)
+    return decodable, scene.frame_start, {"kind": "music", "path": path}, temp
 
 
 def dance_music(scene, s, fps, dance_origin):

@@ -89,7 +89,11 @@ BEATS_FROM = [
 
 MUSIC_FROM = [
     ("STRIP", "Sound Strip", "A sound strip of the scene's sequencer"),
-    ("FILE", "File", "A sound file on disk (WAV, FLAC, OGG)"),
+    (
+        "FILE",
+        "File",
+        "A sound file on disk: any format Blender plays (WAV, MP3, FLAC, OGG, AAC...)",
+    ),
 ]
 
 LENGTHS = [

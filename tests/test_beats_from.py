@@ -273,6 +273,118 @@ def test_operator_with_a_sound_strip(addon, files):
     assert not os.path.exists(packed["source"]["path"])
 
 
+def _aud():
+    """Blender's audio module: in bpy 4.5 and 5.0 from PyPI, not in 4.2."""
+    try:
+        import aud
+    except ImportError:
+        return None
+    return aud
+
+
+def _temp_sounds():
+    import glob
+    import tempfile
+
+    return set(glob.glob(os.path.join(tempfile.gettempdir(), "onbeat-sound-*")))
+
+
+def test_the_core_reads_mp3_aiff_and_the_addons_float_wav(files, tmp_path):
+    """MP3 is decoded by the core in the wheel the add-on loads (the crate's feature is on
+    there), and the 32-bit float WAV the add-on writes for the sounds it converts is read
+    back sample for sample: the song's beats either way."""
+    nat = native_or_skip()
+    from onbeat_addon import beat_source
+
+    readable = nat.names()["music_extensions"]
+    assert {"wav", "flac", "ogg", "aiff", "mp3"} <= set(readable)
+    assert "m4a" not in readable
+    import wave
+
+    with wave.open(str(files["song"])) as w:
+        rate, channels = w.getframerate(), w.getnchannels()
+        pcm = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2")
+    samples = (pcm.reshape(-1, channels) / 32768.0).astype(np.float32)
+    converted = tmp_path / "converted.wav"
+    beat_source._write_float_wav(str(converted), samples, rate)
+    m = nat.music_beats(str(converted))
+    assert m["sample_rate"] == rate and m["duration"] == pytest.approx(16.0, abs=1e-3)
+    assert np.array_equal(m["beat_times"], nat.music_beats(str(files["song"]))["beat_times"])
+    aud = _aud()
+    mp3 = tmp_path / "song.mp3"
+    if aud is not None:
+        aud.Sound(str(files["song"])).write(
+            str(mp3),
+            rate,
+            aud.CHANNELS_MONO,
+            aud.FORMAT_S16,
+            aud.CONTAINER_MP3,
+            aud.CODEC_MP3,
+            128000,
+            0,
+        )
+    else:
+        import shutil
+        import subprocess
+
+        if shutil.which("lame") is None:
+            pytest.skip("no MP3 encoder here (neither Blender's aud nor lame)")
+        subprocess.run(["lame", "--quiet", str(files["song"]), str(mp3)], check=True)
+    # The core reads it as it is: no conversion, no temporary file.
+    assert beat_source._decodable(str(mp3), None) == (str(mp3), None)
+    beats = np.asarray(nat.music_beats(str(mp3))["beat_times"])
+    assert _fmeasure(beats, files["truth"]) >= 0.95, beats
+
+
+@pytest.mark.parametrize("ext", ["mka", "opus"])
+def test_operator_with_a_sound_the_core_does_not_read(addon, files, tmp_path, ext):
+    """AAC (in Matroska) and Opus: Blender's own decoder (aud) makes a temporary WAV of
+    the sound, removed after the run, and the song's beats come out. Where Blender has no
+    audio (bpy 4.2 from PyPI) the choice is refused before a run, naming the file."""
+    nat = native_or_skip()
+    assert ext not in nat.names()["music_extensions"]
+    tgt = _scene_with_walker(files)
+    scene = bpy.context.scene
+    p = scene.onbeat
+    p.beats_from, p.music_from = "MUSIC", "FILE"
+    song = tmp_path / f"song.{ext}"
+    aud = _aud()
+    if aud is None:
+        song.write_bytes(b"never decoded here")
+        p.music_file = str(song)
+        why = addon.job.missing(addon.job.Settings.from_props(p), scene)
+        assert f"song.{ext}" in why and "no audio support" in why, why
+        assert not bpy.ops.anim.onbeat_transfer.poll()
+        return
+    container, codec = {
+        "mka": (aud.CONTAINER_MATROSKA, aud.CODEC_AAC),
+        "opus": (aud.CONTAINER_OGG, aud.CODEC_OPUS),
+    }[ext]
+    aud.Sound(str(files["song"])).write(
+        str(song), 48000, aud.CHANNELS_STEREO, aud.FORMAT_FLOAT32, container, codec, 128000, 0
+    )
+    p.music_file = str(song)
+    assert addon.job.missing(addon.job.Settings.from_props(p), scene) is None
+    before = _temp_sounds()
+    _, action, report, _ = transfer_checked(addon, tgt)
+    assert report["kind"] == "music" and report["source"]["path"] == str(song)
+    found = np.asarray(report["beat_times"])
+    assert _fmeasure(found, files["truth"]) >= 0.95, found
+    d = _hits(nat, tgt, action, report)
+    assert np.mean(np.asarray(d) <= 1) >= 0.9, d
+    assert _temp_sounds() == before
+    # A file Blender cannot decode either: the run fails naming it, nothing is made.
+    bad = tmp_path / f"bad.{ext}"
+    bad.write_bytes(b"no sound at all")
+    p.music_file = str(bad)
+    tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
+    actions = set(bpy.data.actions)
+    with pytest.raises(RuntimeError, match=f"bad.{ext}"):
+        bpy.ops.anim.onbeat_transfer()
+    assert set(bpy.data.actions) == actions
+    assert _temp_sounds() == before
+
+
 def _batch(*args):
     import subprocess
     import sys

@@ -252,6 +252,21 @@ fn bad_music_and_beats_inputs_are_named() {
     assert!(err.contains("noise.wav"), "{err}");
     let err = fails(&["beats", p(&dir.join("missing.flac"))]);
     assert!(err.contains("missing.flac"), "{err}");
+    // A sound in a format the binary does not decode is named as a sound, with the
+    // formats it reads (MP3 among them: the CLI turns the decoder on), as the source and
+    // as a dance's music; never taken for a motion or a beats file.
+    let m4a = dir.join("song.m4a");
+    std::fs::write(&m4a, b"....ftypM4A ").unwrap();
+    for args in [
+        vec!["beats", p(&m4a)],
+        vec!["beats", p(&w), "--music", p(&m4a)],
+    ] {
+        let err = fails(&args);
+        assert!(
+            err.contains("song.m4a") && err.contains("flac, ogg, oga, mp3"),
+            "{err}"
+        );
+    }
     let empty = dir.join("empty.txt");
     std::fs::write(&empty, "# nothing here\n").unwrap();
     let err = fails(&["transfer", p(&empty), p(&w), "-o", p(&out)]);

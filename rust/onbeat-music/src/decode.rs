@@ -1,9 +1,14 @@
 //! Decoding a sound file with symphonia into mono [`Audio`].
 //!
-//! WAV, FLAC and OGG/Vorbis are always compiled in; MP3 only with the crate's `mp3`
-//! feature (so that the default build carries no MPEG decoder). Any sample rate and any
-//! channel count are accepted: channels are mixed down by their mean, the rate is kept
-//! (the onset front end scales its window to it instead of resampling).
+//! WAV, AIFF, FLAC and OGG/Vorbis are always compiled in; MP3 only with the crate's `mp3`
+//! feature (so that the default build of the crate carries no MPEG decoder; the CLI and
+//! the Python binding turn it on). Any sample rate and any channel count are accepted:
+//! channels are mixed down by their mean, the rate is kept (the onset front end scales
+//! its window to it instead of resampling).
+//!
+//! Other common audio files (AAC/M4A, Opus, WMA, ...) are recognised by their extension
+//! and refused with the list of formats this build reads, rather than being taken for a
+//! motion or a beats file: the add-on converts them with Blender's own decoder first.
 
 use std::fs::File;
 use std::path::Path;
@@ -21,32 +26,61 @@ use symphonia::core::packet::Packet;
 use crate::audio::Audio;
 use crate::error::MusicError;
 
-/// Extensions read as music (lower case). `mp3` is listed even without the feature, so
-/// that an MP3 gets "compiled without MP3 support" rather than "not a music file".
-pub const MUSIC_EXTENSIONS: &[&str] = &["wav", "wave", "flac", "ogg", "oga", "mp3"];
+/// Extensions this build decodes (lower case).
+const DECODED: &[&str] = &["wav", "wave", "aif", "aiff", "flac", "ogg", "oga"];
 
-/// Whether `path`'s extension is one of [`MUSIC_EXTENSIONS`].
-pub fn is_music_path(path: &Path) -> bool {
+/// Extensions of audio files this build does not decode (lower case). `mp3` is one of
+/// them without the `mp3` feature, so that an MP3 gets "this build has no MP3 decoder"
+/// rather than "not a music file".
+const NOT_DECODED: &[&str] = &[
+    "m4a", "aac", "mp4", "m4b", "alac", "caf", "opus", "weba", "webm", "mka", "wma", "ac3", "mp2",
+    "amr", "aifc",
+];
+
+/// Extensions read as music (lower case): those this build decodes, MP3 among them with
+/// the `mp3` feature.
+pub fn music_extensions() -> Vec<&'static str> {
+    let mut out = DECODED.to_vec();
+    if cfg!(feature = "mp3") {
+        out.push("mp3");
+    }
+    out
+}
+
+fn extension(path: &Path) -> Option<String> {
     path.extension()
         .and_then(|e| e.to_str())
-        .map(|e| MUSIC_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
-        .unwrap_or(false)
+        .map(|e| e.to_ascii_lowercase())
+}
+
+/// Whether `path`'s extension names a sound file: one this build decodes
+/// ([`music_extensions`]) or another common audio format, which [`read_audio`] refuses
+/// with a clear message.
+pub fn is_music_path(path: &Path) -> bool {
+    extension(path).is_some_and(|e| {
+        DECODED.contains(&e.as_str()) || e == "mp3" || NOT_DECODED.contains(&e.as_str())
+    })
 }
 
 /// Decode `path` into mono audio.
 pub fn read_audio(path: &Path) -> Result<Audio, MusicError> {
     let name = path.display().to_string();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase());
-    if ext.as_deref() == Some("mp3") && !cfg!(feature = "mp3") {
-        return Err(MusicError::Unsupported {
-            path: name,
-            reason: "this build has no MP3 decoder (enable onbeat-music's `mp3` feature), \
-                     or convert the file to FLAC, OGG or WAV"
-                .into(),
-        });
+    let ext = extension(path);
+    if let Some(e) = ext.as_deref() {
+        if !music_extensions().contains(&e) && (e == "mp3" || NOT_DECODED.contains(&e)) {
+            let what = if e == "mp3" {
+                "this build has no MP3 decoder (enable onbeat-music's `mp3` feature)".to_string()
+            } else {
+                format!("`.{e}` files are not decoded")
+            };
+            return Err(MusicError::Unsupported {
+                path: name,
+                reason: format!(
+                    "{what}: convert it to one of {}",
+                    music_extensions().join(", ")
+                ),
+            });
+        }
     }
     let file = File::open(path).map_err(|e| MusicError::Unreadable {
         path: name.clone(),

@@ -33,7 +33,7 @@ mod track;
 
 pub use audio::Audio;
 pub use beats_file::{is_beats_path, parse_beats, read_beats_file, BeatsFile};
-pub use decode::{decode_audio_bytes, is_music_path, read_audio};
+pub use decode::{decode_audio_bytes, is_music_path, music_extensions, read_audio};
 pub use error::MusicError;
 pub use grid::BpmGrid;
 pub use onset::OnsetEnvelope;

@@ -179,3 +179,71 @@ fn lossy_streams_decode_to_the_same_bits_on_one_thread_and_several() {
         }
     }
 }
+
+/// `samples` (interleaved, `channels`) as 16-bit big-endian PCM in an AIFF file: the FORM
+/// container, a COMM chunk (the rate as an 80-bit extended float) and an SSND chunk.
+fn write_aiff16(path: &Path, samples: &[f32], rate: u32, channels: u16) {
+    let frames = samples.len() as u32 / channels as u32;
+    // 80-bit IEEE extended: sign and 15-bit exponent (bias 16383), 64-bit mantissa with
+    // its integer bit explicit.
+    let exp = 31 - rate.leading_zeros();
+    let mut rate80 = [0u8; 10];
+    rate80[..2].copy_from_slice(&((16383 + exp) as u16).to_be_bytes());
+    rate80[2..].copy_from_slice(&((rate as u64) << (63 - exp)).to_be_bytes());
+    let mut comm = Vec::new();
+    comm.extend_from_slice(&channels.to_be_bytes());
+    comm.extend_from_slice(&frames.to_be_bytes());
+    comm.extend_from_slice(&16u16.to_be_bytes());
+    comm.extend_from_slice(&rate80);
+    let mut ssnd = vec![0u8; 8]; // offset, block size
+    for s in samples {
+        let v = (s.clamp(-1.0, 1.0) * 32767.0).round() as i16;
+        ssnd.extend_from_slice(&v.to_be_bytes());
+    }
+    let mut body = b"AIFF".to_vec();
+    for (id, chunk) in [(b"COMM", &comm), (b"SSND", &ssnd)] {
+        body.extend_from_slice(id);
+        body.extend_from_slice(&(chunk.len() as u32).to_be_bytes());
+        body.extend_from_slice(chunk);
+    }
+    let mut file = b"FORM".to_vec();
+    file.extend_from_slice(&(body.len() as u32).to_be_bytes());
+    file.extend_from_slice(&body);
+    std::fs::write(path, file).unwrap();
+}
+
+/// AIFF (the studio's other PCM container) gives the WAV's samples.
+#[test]
+fn aiff_gives_the_samples_of_the_same_wav() {
+    let dir = common::scratch("aiff");
+    let rate = 48000;
+    let s = stereo(rate);
+    let (wav, aiff) = (dir.join("a.wav"), dir.join("a.aiff"));
+    common::wav::write_pcm16(&wav, &s, rate, 2);
+    write_aiff16(&aiff, &s, rate, 2);
+    let (a, w) = (read_audio(&aiff).unwrap(), read_audio(&wav).unwrap());
+    assert_eq!((a.rate, a.channels), (48000, 2));
+    assert_eq!(a.samples.len(), 72000);
+    assert_eq!(a.samples, w.samples);
+}
+
+/// Audio this build does not decode (AAC in M4A, Opus, ...) is still music: refused by
+/// name with the formats that are read, not taken for a motion or a beats file.
+#[test]
+fn other_audio_formats_are_refused_with_the_formats_that_are_read() {
+    let dir = common::scratch("m4a");
+    for ext in ["m4a", "opus", "WMA"] {
+        let path = dir.join(format!("song.{ext}"));
+        std::fs::write(&path, b"not decoded").unwrap();
+        assert!(onbeat_music::is_music_path(&path), "{ext} is a sound file");
+        let e = read_audio(&path).unwrap_err().to_string();
+        assert!(e.contains(&format!("song.{ext}")), "{e}");
+        assert!(e.contains("wav, wave, aif, aiff, flac, ogg"), "{e}");
+    }
+    assert!(!onbeat_music::is_music_path(Path::new("walk.bvh")));
+    assert!(onbeat_music::music_extensions().contains(&"aiff"));
+    assert_eq!(
+        onbeat_music::music_extensions().contains(&"mp3"),
+        cfg!(feature = "mp3")
+    );
+}

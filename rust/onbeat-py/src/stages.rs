@@ -30,7 +30,8 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// The names every user-facing choice accepts, each list owned by its Rust enum (the
 /// default first where there is one): `method`, `interpolation`, `preset`, `axis`. The
-/// add-on builds its enum items from these.
+/// add-on builds its enum items from these. `music_extensions` lists the sound files this
+/// build decodes (lower case, no dot): the add-on converts any other sound first.
 #[pyfunction]
 fn names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
@@ -42,6 +43,7 @@ fn names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     d.set_item("length", Length::NAMES.to_vec())?;
     d.set_item("match_cost", MatchCost::NAMES.to_vec())?;
     d.set_item("continue_with", onbeat::ContinueWith::NAMES.to_vec())?;
+    d.set_item("music_extensions", onbeat_music::music_extensions())?;
     Ok(d)
 }
 
