@@ -385,6 +385,47 @@ def test_operator_with_a_sound_the_core_does_not_read(addon, files, tmp_path, ex
     assert _temp_sounds() == before
 
 
+def test_operator_with_a_sound_strip_the_core_does_not_read(addon, files, tmp_path):
+    """A sound strip of an Opus file, from disk and packed into the .blend: Blender's
+    decoder converts it (the packed copy and the WAV share one temporary directory,
+    removed after the run) and the strip's start still places the beats."""
+    nat = native_or_skip()
+    from onbeat_addon import compat
+
+    aud = _aud()
+    if aud is None:
+        pytest.skip("this Blender has no audio (aud)")
+    song = tmp_path / "song.opus"
+    aud.Sound(str(files["song"])).write(
+        str(song),
+        48000,
+        aud.CHANNELS_STEREO,
+        aud.FORMAT_FLOAT32,
+        aud.CONTAINER_OGG,
+        aud.CODEC_OPUS,
+        128000,
+        0,
+    )
+    tgt = _scene_with_walker(files)
+    scene = bpy.context.scene
+    strip = compat.new_sound_strip(scene, "opus song", str(song), 10)
+    p = scene.onbeat
+    p.beats_from, p.music_from = "MUSIC", "STRIP"
+    before = _temp_sounds()
+    _, action, report, _ = transfer_checked(addon, tgt)
+    assert report["source"]["strip"] == strip.name and report["output_range"][0] == 10
+    for t, frame in zip(report["beat_times"], report["beat_frames"], strict=True):
+        assert abs(frame - (10 + t * SCENE_FPS)) <= 1
+    assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
+    d = _hits(nat, tgt, action, report)
+    assert np.mean(np.asarray(d) <= 1) >= 0.9, d
+    strip.sound.pack()
+    tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
+    _, _, packed, _ = transfer_checked(addon, tgt)
+    assert packed["beat_times"] == report["beat_times"]
+    assert _temp_sounds() == before
+
+
 def _batch(*args):
     import subprocess
     import sys
