@@ -211,8 +211,9 @@ def music_summary(report):
 
 
 def _runner_up(report):
-    """The best other metrical level of the report's source (a dict of `level_evidence`'s
-    `alternatives`), or None (music, given beats, a range that leaves no other level)."""
+    """The best other metrical level of the report's source, a dance's or a song's (a dict
+    of `level_evidence`'s `alternatives`), or None (given beats, a range that leaves no
+    other level)."""
     others = (report.get("level_evidence") or {}).get("alternatives") or []
     return others[0] if others else None
 
@@ -239,9 +240,9 @@ def level_summary(report, with_score=False):
 
 
 def next_level(report):
-    """('3/2 at 137 BPM', (130.2, 143.9)): the runner-up beat level of a motion source and
-    the Tempo Range the native core says takes it; ('', (0, 0)) when there is none (music,
-    given beats, or a range that leaves no other level)."""
+    """('3/2 at 137 BPM', (130.2, 143.9)): the runner-up beat level of a dance or a song
+    and the Tempo Range the native core says takes it; ('', (0, 0)) when there is none
+    (given beats, or a range that leaves no other level)."""
     best = _runner_up(report)
     if not best:
         return "", (0.0, 0.0)

@@ -273,6 +273,34 @@ def test_operator_with_a_sound_strip(addon, files):
     assert not os.path.exists(packed["source"]["path"])
 
 
+def test_music_offers_its_other_beat_levels(addon, files):
+    """Music's tempo level is the tracker's least certain choice: Last Run names the
+    runner-up level of the song (its half or double...) with the button a dance gets, and
+    the Tempo Range the button sets makes the next run track the song at that level."""
+    native_or_skip()
+    tgt = _scene_with_walker(files)
+    p = bpy.context.scene.onbeat
+    p.beats_from, p.music_from = "MUSIC", "FILE"
+    p.music_file = str(files["song"])
+    _, _, report, _ = transfer_checked(addon, tgt)
+    evidence = report["level_evidence"]
+    best = evidence["alternatives"][0]
+    assert {a["relation"] for a in evidence["alternatives"]} >= {"half", "double"}
+    assert p.result_level == (
+        f"{evidence['decided_by']} (next: {best['relation']} at {best['bpm']:.0f} BPM)"
+    )
+    assert p.result_next_level == f"{best['relation']} at {best['bpm']:.0f} BPM"
+    assert bpy.ops.anim.onbeat_use_level() == {"FINISHED"}
+    tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
+    _, _, taken, _ = transfer_checked(addon, tgt)
+    assert taken["tempo_bpm"] == pytest.approx(best["bpm"], rel=0.04)
+    beats = np.asarray(taken["beat_times"])
+    on_grid = np.mean([np.min(np.abs(files["truth"] - t)) <= 0.07 for t in beats])
+    if best["bpm"] < report["tempo_bpm"]:
+        assert on_grid >= 0.9, beats  # a slower level keeps beats of the song
+    assert not taken["level_evidence"]["alternatives"]
+
+
 def _aud():
     """Blender's audio module: in bpy 4.5 and 5.0 from PyPI, not in 4.2."""
     try:

@@ -475,13 +475,17 @@ fn beats(a: BeatsArgs) -> Result<(), Error> {
             "period {:.2} frames ({:.1} BPM), AFPR {:.2} frames",
             rhythm.period, rhythm.tempo_bpm, rhythm.afpr
         );
-        if music_check.is_none() && kind == SourceKind::Motion {
+        if music_check.is_none() && matches!(kind, SourceKind::Motion | SourceKind::Music) {
             for line in level_lines(&rhythm.level_evidence) {
                 println!("{line}");
             }
         }
         if let Some(check) = &music_check {
             println!("beats decided by {}", rhythm.level_evidence.decided_by);
+            // The music's other levels, and the range that takes the best of them.
+            for line in level_lines(&rhythm.level_evidence).into_iter().skip(1) {
+                println!("{line}");
+            }
             println!("{}", check.summary());
             let ms: Vec<String> = check
                 .offsets

@@ -41,6 +41,7 @@ pub fn local_periods(env: &[f64], fps: f64, bpm: f64, params: &ValidMusicParams)
     tempo::Tempo {
         bpm,
         candidates: Vec::new(),
+        alternatives: Vec::new(),
         column_times,
         local_bpm,
     }

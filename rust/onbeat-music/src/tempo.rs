@@ -21,6 +21,8 @@
 
 use realfft::RealFftPlanner;
 
+use onbeat_rhythm::level::{alternatives, LevelAlternative};
+
 use crate::params::ValidMusicParams;
 
 /// Length of a tempogram window, seconds (librosa: 384 hops of 23 ms = 8.9 s).
@@ -52,6 +54,11 @@ pub struct Tempo {
     pub bpm: f64,
     /// Local maxima of the global score (bpm, score), best first, at most 8.
     pub candidates: Vec<(f64, f64)>,
+    /// The other metrical levels (double, half, 3/2...) inside the tempo range, best
+    /// first, each with its score over the chosen tempo's: the tempogram's level is the
+    /// tracker's least certain decision, and a user who hears the song at another level
+    /// takes it with the alternative's `tempo_range`.
+    pub alternatives: Vec<LevelAlternative>,
     /// Times (s, from the envelope's frame 0) of the local tempo columns.
     pub column_times: Vec<f64>,
     /// Local tempo at each column, BPM.
@@ -109,7 +116,8 @@ fn lerp(f: &[f64], x: f64) -> f64 {
 /// Tempo analysis of `env` (at `fps`) under `params`: the global tempo, then the local
 /// path around it.
 pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
-    let (bpm, candidates) = global(env, fps, params);
+    let (bpm, candidates, scored) = global_scored(env, fps, params);
+    let alternatives = level_alternatives(&scored, bpm);
     let (min_bpm, max_bpm) = params.tempo_range();
     let (column_times, local_bpm) = if params.follow_tempo() {
         local_path(env, fps, bpm, min_bpm, max_bpm)
@@ -119,13 +127,42 @@ pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
     Tempo {
         bpm,
         candidates,
+        alternatives,
         column_times,
         local_bpm,
     }
 }
 
+/// The metrical alternatives to `bpm` on the global score grid `(bpm, score, peak)`:
+/// onbeat-rhythm's rule for a motion's levels (the best peak within 4 % of each relation,
+/// else the nearest grid point), on periods in seconds. The scores are logarithms (of the
+/// tempogram's autocorrelation and the prior), so each is compared as `exp(score - best)`:
+/// its autocorrelation times prior over the chosen tempo's.
+fn level_alternatives(scored: &[(f64, f64, bool)], bpm: f64) -> Vec<LevelAlternative> {
+    let Some(best) = scored.iter().map(|g| g.1).max_by(f64::total_cmp) else {
+        return Vec::new();
+    };
+    let grid: Vec<(f64, f64, bool)> = scored
+        .iter()
+        .rev()
+        .map(|&(b, score, peak)| (60.0 / b, (score - best).exp(), peak))
+        .collect();
+    alternatives(&grid, 60.0 / bpm, 1.0, 1.0)
+}
+
 /// The global tempo (BPM) and the local maxima of its score (bpm, score), best first.
 pub(crate) fn global(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
+    let (bpm, candidates, _) = global_scored(env, fps, params);
+    (bpm, candidates)
+}
+
+/// [`global`] and its whole score grid `(bpm, score, local maximum)`, by rising tempo.
+#[allow(clippy::type_complexity)]
+fn global_scored(
+    env: &[f64],
+    fps: f64,
+    params: &ValidMusicParams,
+) -> (f64, Vec<(f64, f64)>, Vec<(f64, f64, bool)>) {
     let (min_bpm, max_bpm) = params.tempo_range();
     let (center, sigma) = params.prior();
     let max_lag = (60.0 * fps / min_bpm).ceil() as usize + 2;
@@ -149,14 +186,20 @@ pub(crate) fn global(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, 
             (1e6 * acf).ln_1p() + onbeat_rhythm::tempo::prior(b, center, sigma).ln()
         })
         .collect();
+    let peak: Vec<bool> = (0..grid.len())
+        .map(|i| onbeat_rhythm::tempogram::is_local_max(grid.len(), i, |j| score[j]))
+        .collect();
     let mut candidates: Vec<(f64, f64)> = (0..grid.len())
-        .filter(|&i| onbeat_rhythm::tempogram::is_local_max(grid.len(), i, |j| score[j]))
+        .filter(|&i| peak[i])
         .map(|i| (grid[i], score[i]))
         .collect();
     candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
     candidates.truncate(8);
     let bpm = candidates.first().map(|c| c.0).unwrap_or(center);
-    (bpm, candidates)
+    let scored = (0..grid.len())
+        .map(|i| (grid[i], score[i], peak[i]))
+        .collect();
+    (bpm, candidates, scored)
 }
 
 /// The Viterbi local tempo path around `global` BPM.

@@ -37,6 +37,9 @@ pub struct MusicBeats {
     pub tempo_bpm: f64,
     /// Tempo candidates of the global tempogram (BPM, score), best first.
     pub tempo_candidates: Vec<(f64, f64)>,
+    /// The other metrical levels of the global tempo inside the tempo range, best first,
+    /// with the tempo range that takes each (see [`crate::tempo::Tempo::alternatives`]).
+    pub level_alternatives: Vec<onbeat_rhythm::level::LevelAlternative>,
     /// Local tempo curve: times (s) and BPM.
     pub local_tempo_times: Vec<f64>,
     pub local_tempo_bpm: Vec<f64>,
@@ -119,6 +122,7 @@ impl ValidMusicParams {
             beat_frames: frames,
             tempo_bpm: tempo.bpm,
             tempo_candidates: tempo.candidates,
+            level_alternatives: tempo.alternatives,
             local_tempo_times: tempo.column_times.iter().map(|t| t + env.offset).collect(),
             local_tempo_bpm: tempo.local_bpm,
             meter,

@@ -217,3 +217,77 @@ fn alternating_strong_and_weak_beats_keep_their_tempo() {
     );
     check("alternating", &beats, &r, 0.95);
 }
+
+/// The tempogram's other levels are reported like a motion's: on pop at 100 BPM the
+/// half and the double are there with their share of the score, and the tempo range of
+/// each takes that level (beats every other one, or twice as many), with none of the
+/// others left inside it.
+#[test]
+fn each_other_level_is_reported_with_the_range_that_takes_it() {
+    let c = synth_clip("pop-100");
+    let audio = Audio::from_mono(c.samples, c.rate).unwrap();
+    let r = MusicParams::new().check().unwrap().analyze(&audio).unwrap();
+    assert!((r.tempo_bpm / 100.0 - 1.0).abs() < 0.02, "{}", r.tempo_bpm);
+    let alts = &r.level_alternatives;
+    for w in alts.windows(2) {
+        assert!(
+            w[0].relative_score >= w[1].relative_score,
+            "best first: {alts:?}"
+        );
+    }
+    for (relation, ratio) in [("half", 0.5), ("double", 2.0)] {
+        let a = alts
+            .iter()
+            .find(|a| a.relation == relation)
+            .unwrap_or_else(|| panic!("{relation} in {alts:?}"));
+        assert!((a.bpm / (ratio * r.tempo_bpm) - 1.0).abs() < 0.04, "{a:?}");
+        assert!(a.relative_score > 0.0 && a.relative_score < 1.0, "{a:?}");
+        let (lo, hi) = a.tempo_range;
+        let taken = MusicParams::new()
+            .tempo_range(lo, hi)
+            .check()
+            .unwrap()
+            .analyze(&audio)
+            .unwrap();
+        let bpm = 60.0 * (taken.beat_times.len() - 1) as f64
+            / (taken.beat_times[taken.beat_times.len() - 1] - taken.beat_times[0]);
+        assert!(
+            (bpm / a.bpm - 1.0).abs() < 0.04,
+            "{relation}: {bpm:.1} BPM, {a:?}"
+        );
+        assert!(
+            taken.level_alternatives.is_empty(),
+            "{:?}",
+            taken.level_alternatives
+        );
+        // The level's beats are the song's beats (every other one) or lie between them.
+        let truth: Vec<f64> = if ratio < 1.0 {
+            c.beats.clone()
+        } else {
+            let mut all = c.beats.clone();
+            all.extend(c.beats.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+            all.sort_by(f64::total_cmp);
+            all
+        };
+        // Half: each beat found is one of the song's (precision); double: the grid of
+        // beats and off-beats is found whole (F).
+        let s = evaluate::score(&taken.beat_times, &truth);
+        let on = taken
+            .beat_times
+            .iter()
+            .filter(|t| truth.iter().any(|b| (*b - **t).abs() <= 0.07))
+            .count() as f64
+            / taken.beat_times.len() as f64;
+        eprintln!(
+            "{relation}: {bpm:.1} BPM, F {:.3}, on the grid {on:.3}",
+            s.f
+        );
+        assert!(
+            on >= 0.9,
+            "{relation}: {on:.3} of the beats on the song's grid"
+        );
+        if ratio > 1.0 {
+            assert!(s.f >= 0.9, "{relation}: F {:.3}", s.f);
+        }
+    }
+}

@@ -118,8 +118,9 @@ impl LevelEvidence {
 /// relation, the best-scoring candidate within [`RELATION_TOLERANCE`] of it (or, without
 /// one there, the grid point nearest to it: the best point of the window would be the
 /// flank of a neighbouring peak), relative to the chosen score; relations outside the
-/// grid are left out. Best first.
-pub(crate) fn alternatives(
+/// grid are left out. Best first. The period's unit is free (`fps` converts it to BPM):
+/// onbeat-music passes its tempogram's grid in seconds with `fps` 1.
+pub fn alternatives(
     grid: &[(f64, f64, bool)],
     period: f64,
     chosen_score: f64,

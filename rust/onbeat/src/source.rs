@@ -12,6 +12,7 @@ use std::path::Path;
 
 use onbeat_motion::ValidPositions;
 use onbeat_music::{BpmGrid, MusicBeats, MusicParams};
+use onbeat_rhythm::level::LevelAlternative;
 use onbeat_rhythm::{LevelEvidence, Rhythm, TempoCandidate};
 use serde::Serialize;
 
@@ -67,6 +68,9 @@ pub struct SourceBeats {
     pub tempo_bpm: Option<f64>,
     /// The tracker's tempo candidates (BPM, score), best first (music only).
     pub tempo_candidates: Vec<(f64, f64)>,
+    /// The other metrical levels of the tracker's tempo, best first (music only): the
+    /// report's `level_evidence.alternatives`, as for a motion.
+    pub level_alternatives: Vec<LevelAlternative>,
     /// The onset envelope (music only).
     pub onset: Option<Onset>,
     /// Bar starts, seconds (a subset of the beats; empty when not known).
@@ -82,6 +86,7 @@ impl SourceBeats {
             duration: m.duration,
             tempo_bpm: Some(m.tempo_bpm),
             tempo_candidates: m.tempo_candidates,
+            level_alternatives: m.level_alternatives,
             onset: Some(Onset {
                 values: m.onset,
                 fps: m.fps,
@@ -161,6 +166,7 @@ impl SourceBeats {
             duration,
             tempo_bpm: None,
             tempo_candidates: Vec::new(),
+            level_alternatives: Vec::new(),
             onset: None,
             downbeat_times: Vec::new(),
         })
@@ -412,6 +418,11 @@ fn from_beats(
     let tempo = beats.tempo_bpm.filter(|_| edit.every() == 1);
     set_tempo(&mut rhythm, &times, tempo);
     rhythm.level_evidence = LevelEvidence::given(decided_by, rhythm.tempo_bpm);
+    // The tracker's other levels relate to its tempo: beats thinned by the user's
+    // `beat_every` are at none of them.
+    if edit.every() == 1 {
+        rhythm.level_evidence.alternatives = beats.level_alternatives.clone();
+    }
     let downbeat_times = edit_downbeats(&beats.downbeat_times, &beats.beat_times, edit, beats);
     Ok(SourceRhythm {
         rhythm,
@@ -467,9 +478,10 @@ fn dance_with_music(
     rhythm.tempo_bpm = by_music.rhythm.tempo_bpm;
     rhythm.tempo_candidates = by_music.rhythm.tempo_candidates;
     rhythm.level_evidence.decided_by = format!("music ({})", music.name);
-    // The motion's other levels relate to its own tempo, not to the music's beats used
-    // (the music check reports the motion's level against the music).
-    rhythm.level_evidence.alternatives.clear();
+    // The music decides the level, so its other levels are the alternatives (a Tempo
+    // Range around one bounds the music's tracker); the motion's own levels relate to
+    // its tempo, which the music check reports against the music's.
+    rhythm.level_evidence.alternatives = by_music.rhythm.level_evidence.alternatives;
     Ok(SourceRhythm {
         rhythm,
         kind: SourceKind::Motion,
