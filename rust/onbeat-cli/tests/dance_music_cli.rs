@@ -181,3 +181,51 @@ fn music_for_a_source_that_is_not_a_dance_fails_by_name() {
     ]);
     assert!(err.contains("music-offset"), "{err}");
 }
+
+/// With its music, the level offered instead is the music's: the other levels of the
+/// song's tempo (90 BPM), not of the dance's (120), and the range of each takes it.
+#[test]
+fn the_other_levels_offered_are_the_musics() {
+    let dir = scratch("levels");
+    let dance = dancer(&dir, "120", "12");
+    let song = dir.join("song90.wav");
+    succeeds(&[
+        "sample",
+        "song",
+        "--bpm",
+        "90",
+        "--seconds",
+        "16",
+        "-o",
+        p(&song),
+    ]);
+    let r = beats_json(&[p(&dance), "--music", p(&song)]);
+    let music = r["tempo_bpm"].as_f64().unwrap();
+    assert!((music - 90.0).abs() < 2.0, "{music}");
+    let alts = r["level_evidence"]["alternatives"].as_array().unwrap();
+    assert!(!alts.is_empty(), "{r:?}");
+    for a in alts {
+        let bpm = a["bpm"].as_f64().unwrap();
+        let ratio = bpm / music;
+        let relation = a["relation"].as_str().unwrap();
+        let want = match relation {
+            "double" => 2.0,
+            "half" => 0.5,
+            "triple" => 3.0,
+            "third" => 1.0 / 3.0,
+            "3/2" => 1.5,
+            "2/3" => 2.0 / 3.0,
+            other => panic!("relation {other}"),
+        };
+        assert!(
+            (ratio / want - 1.0).abs() < 0.05,
+            "{relation}: {bpm} against {music}"
+        );
+    }
+    let half = alts.iter().find(|a| a["relation"] == "half").expect("half");
+    let range = floats(&half["tempo_range"]);
+    let arg = format!("{:.1}:{:.1}", range[0], range[1]);
+    let taken = beats_json(&[p(&dance), "--music", p(&song), "--tempo-range", &arg]);
+    let bpm = taken["tempo_bpm"].as_f64().unwrap();
+    assert!((bpm / 45.0 - 1.0).abs() < 0.04, "{bpm}");
+}
