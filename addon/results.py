@@ -232,6 +232,10 @@ def level_summary(report, with_score=False):
     if not evidence:
         return ""
     text = evidence["decided_by"]
+    if text.startswith("music"):
+        # "music: onset tempogram", "music (song.wav)": the sidebar has room for the
+        # kind of evidence and the next level, not for the file's name.
+        text = "music"
     best = _runner_up(report)
     if best:
         score = f", {best['relative_score']:.2f} of the score" if with_score else ""

@@ -286,9 +286,8 @@ def test_music_offers_its_other_beat_levels(addon, files):
     evidence = report["level_evidence"]
     best = evidence["alternatives"][0]
     assert {a["relation"] for a in evidence["alternatives"]} >= {"half", "double"}
-    assert p.result_level == (
-        f"{evidence['decided_by']} (next: {best['relation']} at {best['bpm']:.0f} BPM)"
-    )
+    assert evidence["decided_by"].startswith("music")
+    assert p.result_level == f"music (next: {best['relation']} at {best['bpm']:.0f} BPM)"
     assert p.result_next_level == f"{best['relation']} at {best['bpm']:.0f} BPM"
     assert bpy.ops.anim.onbeat_use_level() == {"FINISHED"}
     tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
