@@ -254,23 +254,29 @@ def test_operator_with_a_sound_strip(addon, files):
     p = scene.onbeat
     p.beats_from, p.music_from = "MUSIC", "STRIP"
     assert compat.sound_strips(scene) == [strip]
+    _, packed = _run_on_strip(addon, nat, tgt, strip, files)
+    # A packed sound is decoded from a temporary copy, removed after the run.
+    assert "onbeat-sound-" in packed["source"]["path"]
+    assert not os.path.exists(packed["source"]["path"])
+
+
+def _run_on_strip(addon, nat, tgt, strip, files):
+    """Retime onto the song's sound strip (at frame 10), then again with its sound packed
+    into the .blend: (report, packed run's report). Audio time 0 is the strip's first
+    frame: the output starts there and every beat marker sits at 10 + t * fps."""
     _, action, report, _ = transfer_checked(addon, tgt)
     assert report["kind"] == "music" and report["source"]["strip"] == strip.name
-    # Audio time 0 is the strip's first frame: the output starts there and every beat
-    # marker sits at 10 + t * fps.
     assert report["output_range"][0] == 10
     for t, frame in zip(report["beat_times"], report["beat_frames"], strict=True):
         assert abs(frame - (10 + t * SCENE_FPS)) <= 1
     assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
     d = _hits(nat, tgt, action, report)
     assert np.mean(np.asarray(d) <= 1) >= 0.9, d
-    # A packed sound is decoded from a temporary copy, removed after the run.
     strip.sound.pack()
     tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
     _, _, packed, _ = transfer_checked(addon, tgt)
     assert packed["beat_times"] == report["beat_times"]
-    assert "onbeat-sound-" in packed["source"]["path"]
-    assert not os.path.exists(packed["source"]["path"])
+    return report, packed
 
 
 def test_music_offers_its_other_beat_levels(addon, files):
@@ -439,17 +445,7 @@ def test_operator_with_a_sound_strip_the_core_does_not_read(addon, files, tmp_pa
     p = scene.onbeat
     p.beats_from, p.music_from = "MUSIC", "STRIP"
     before = _temp_sounds()
-    _, action, report, _ = transfer_checked(addon, tgt)
-    assert report["source"]["strip"] == strip.name and report["output_range"][0] == 10
-    for t, frame in zip(report["beat_times"], report["beat_frames"], strict=True):
-        assert abs(frame - (10 + t * SCENE_FPS)) <= 1
-    assert _fmeasure(np.asarray(report["beat_times"]), files["truth"]) >= 0.95
-    d = _hits(nat, tgt, action, report)
-    assert np.mean(np.asarray(d) <= 1) >= 0.9, d
-    strip.sound.pack()
-    tgt.animation_data.action = bpy.data.actions[report["target"]["action"]]
-    _, _, packed, _ = transfer_checked(addon, tgt)
-    assert packed["beat_times"] == report["beat_times"]
+    _run_on_strip(addon, nat, tgt, strip, files)
     assert _temp_sounds() == before
 
 
