@@ -215,6 +215,8 @@ fn the_other_levels_offered_are_the_musics() {
             "third" => 1.0 / 3.0,
             "3/2" => 1.5,
             "2/3" => 2.0 / 3.0,
+            "4/3" => 4.0 / 3.0,
+            "3/4" => 0.75,
             other => panic!("relation {other}"),
         };
         assert!(

@@ -11,15 +11,20 @@
 use serde::Serialize;
 
 /// The metrical relations reported, as (name, tempo of the alternative over the chosen
-/// tempo): half and double (the octave errors), a bar of three and its beat (waltz), and
-/// 3/2 and 2/3 (a two-beat foot cycle against a three-beat bar).
-pub const RELATIONS: [(&str, f64); 6] = [
+/// tempo): half and double (the octave errors), a bar of three and its beat (waltz),
+/// 3/2 and 2/3 (a two-beat foot cycle against a three-beat bar), and 4/3 and 3/4 (a
+/// period of three eighths or sixteenths: the waltz's two-bar phrase of eight beats at
+/// 4/3 of its beat, the syncopated 3+3+2 of pop, the level onbeat-music takes on 3 of
+/// the 14 real songs it tracks at another level than librosa and essentia).
+pub const RELATIONS: [(&str, f64); 8] = [
     ("double", 2.0),
     ("half", 0.5),
     ("triple", 3.0),
     ("third", 1.0 / 3.0),
     ("3/2", 1.5),
     ("2/3", 2.0 / 3.0),
+    ("4/3", 4.0 / 3.0),
+    ("3/4", 0.75),
 ];
 
 /// A level is "at" a relation when its tempo is within this fraction of it (the 4 % the
@@ -27,15 +32,16 @@ pub const RELATIONS: [(&str, f64); 6] = [
 const RELATION_TOLERANCE: f64 = 0.04;
 
 /// The tempo range that takes an alternative spans this fraction either side of its tempo:
-/// wider than [`RELATION_TOLERANCE`], so the level's support peak is inside it, and far
-/// narrower than the nearest other relation (3/2 and double are a third apart).
+/// wider than [`RELATION_TOLERANCE`], so the level's support peak is inside it, and
+/// narrower than half the gap to the nearest other relation (4/3 and 3/2, 3/4 and 2/3
+/// are 12.5 % apart), so that no range holds two levels.
 const TAKE_RANGE: f64 = 0.05;
 
 /// Another metrical level than the chosen one, with its score.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct LevelAlternative {
-    /// Its relation to the chosen tempo: "double", "half", "triple", "third", "3/2" or
-    /// "2/3" (see [`RELATIONS`]).
+    /// Its relation to the chosen tempo: "double", "half", "triple", "third", "3/2",
+    /// "2/3", "4/3" or "3/4" (see [`RELATIONS`]).
     pub relation: &'static str,
     /// Its tempo, BPM: the best-scoring candidate level (a peak of the metrical support)
     /// within 4 % of the relation, or the tempo nearest to the relation when no candidate
@@ -202,10 +208,20 @@ mod tests {
         assert!(alts
             .iter()
             .all(|a| a.relation != "half" && a.relation != "third"));
-        assert!(alts.iter().any(|a| a.relation == "2/3"), "{alts:?}");
+        for relation in ["2/3", "4/3", "3/4"] {
+            assert!(alts.iter().any(|a| a.relation == relation), "{alts:?}");
+        }
         assert!(alts
             .windows(2)
             .all(|w| w[0].relative_score >= w[1].relative_score));
+        // No range holds the chosen tempo or another alternative's.
+        for a in &alts {
+            let (lo, hi) = a.tempo_range;
+            assert!(!(lo..=hi).contains(&90.0), "{a:?}");
+            for b in alts.iter().filter(|b| b.relation != a.relation) {
+                assert!(!(lo..=hi).contains(&b.bpm), "{a:?} holds {b:?}");
+            }
+        }
         assert!(alternatives(&grid, 20.0, 0.0, 30.0).is_empty());
     }
 
