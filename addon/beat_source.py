@@ -160,8 +160,10 @@ def _unconvertible(path):
     its format and this Blender cannot convert it."""
     if _core_reads(path) or _aud() is not None:
         return None
+    ext = _extension(path)
+    what = f"is a .{ext} file" if ext else "has no file extension"
     return (
-        f"the sound '{path}' is a .{_extension(path)} file, which onbeat does not read "
+        f"the sound '{path}' {what}, which onbeat does not read "
         f"({', '.join(NAMES['music_extensions'])}), and this Blender has no audio support "
         "to convert it: convert it to WAV, FLAC, OGG or MP3"
     )

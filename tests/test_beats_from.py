@@ -388,6 +388,11 @@ def test_operator_with_a_sound_the_core_does_not_read(addon, files, tmp_path, ex
         why = addon.job.missing(addon.job.Settings.from_props(p), scene)
         assert f"song.{ext}" in why and "no audio support" in why, why
         assert not bpy.ops.anim.onbeat_transfer.poll()
+        bare = tmp_path / "song"
+        bare.write_bytes(b"never decoded here")
+        p.music_file = str(bare)
+        why = addon.job.missing(addon.job.Settings.from_props(p), scene)
+        assert "has no file extension" in why, why
         return
     container, codec = {
         "mka": (aud.CONTAINER_MATROSKA, aud.CODEC_AAC),
