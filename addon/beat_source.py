@@ -171,28 +171,34 @@ def _unconvertible(path):
 
 def _decodable(path, temp):
     """``path`` when the core reads it, else a temporary WAV of it decoded by Blender's
-    ``aud``. Returns (path, TemporaryDirectory or None)."""
+    ``aud``, in ``temp`` (made when None). Returns (path, TemporaryDirectory or None);
+    on failure ``temp`` is removed, whoever made it."""
     if _core_reads(path):
         return path, temp
-    why = _unconvertible(path)
-    if why:
-        raise BeatSourceError(why)
-    aud = _aud()
     try:
-        sound = aud.Sound(path)
-        rate = int(sound.specs[0])
-        samples = sound.data()
-    except Exception as exc:  # aud raises its own error types
-        raise BeatSourceError(f"Blender cannot decode the sound '{path}': {exc}") from exc
-    if samples.ndim != 2 or samples.shape[0] == 0:
-        raise BeatSourceError(f"Blender decoded no audio from the sound '{path}'")
-    if temp is None:
-        temp = tempfile.TemporaryDirectory(prefix="onbeat-sound-")
-    wav = os.path.join(temp.name, "converted.wav")
-    try:
-        _write_float_wav(wav, samples, rate)
-    except OSError as exc:
-        raise BeatSourceError(f"cannot write the sound '{path}' converted to WAV: {exc}") from exc
+        aud = _aud()
+        if aud is None:
+            raise BeatSourceError(_unconvertible(path))
+        try:
+            sound = aud.Sound(path)
+            rate = int(sound.specs[0])
+            samples = sound.data()
+        except Exception as exc:  # aud raises its own error types
+            raise BeatSourceError(f"Blender cannot decode the sound '{path}': {exc}") from exc
+        if samples.ndim != 2 or samples.shape[0] == 0:
+            raise BeatSourceError(f"Blender decoded no audio from the sound '{path}'")
+        if temp is None:
+            temp = tempfile.TemporaryDirectory(prefix="onbeat-sound-")
+        wav = os.path.join(temp.name, "converted.wav")
+        try:
+            _write_float_wav(wav, samples, rate)
+        except OSError as exc:
+            msg = f"cannot write the sound '{path}' converted to WAV: {exc}"
+            raise BeatSourceError(msg) from exc
+    except BeatSourceError:
+        if temp is not None:
+            temp.cleanup()
+        raise
     return wav, temp
 
 
@@ -210,12 +216,7 @@ def _music(scene, s):
         # Audio time t plays at frame_start + t * fps - (frames trimmed off its start).
         origin = strip.frame_start - compat.strip_content_start(strip)
         info = {"kind": "music", "strip": strip.name, "path": path}
-        try:
-            decodable, temp = _decodable(path, temp)
-        except BeatSourceError:
-            if temp is not None:
-                temp.cleanup()
-            raise
+        decodable, temp = _decodable(path, temp)
         return decodable, origin, info, temp
     path = _file(s.music_file, "sound file")
     decodable, temp = _decodable(path, None)

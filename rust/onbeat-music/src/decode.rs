@@ -53,13 +53,16 @@ fn extension(path: &Path) -> Option<String> {
         .map(|e| e.to_ascii_lowercase())
 }
 
+/// Whether `ext` (lower case) names a sound file, decoded by this build or not.
+fn is_sound_extension(ext: &str) -> bool {
+    DECODED.contains(&ext) || ext == "mp3" || NOT_DECODED.contains(&ext)
+}
+
 /// Whether `path`'s extension names a sound file: one this build decodes
 /// ([`music_extensions`]) or another common audio format, which [`read_audio`] refuses
 /// with a clear message.
 pub fn is_music_path(path: &Path) -> bool {
-    extension(path).is_some_and(|e| {
-        DECODED.contains(&e.as_str()) || e == "mp3" || NOT_DECODED.contains(&e.as_str())
-    })
+    extension(path).is_some_and(|e| is_sound_extension(&e))
 }
 
 /// Decode `path` into mono audio.
@@ -67,7 +70,7 @@ pub fn read_audio(path: &Path) -> Result<Audio, MusicError> {
     let name = path.display().to_string();
     let ext = extension(path);
     if let Some(e) = ext.as_deref() {
-        if !music_extensions().contains(&e) && (e == "mp3" || NOT_DECODED.contains(&e)) {
+        if is_sound_extension(e) && !music_extensions().contains(&e) {
             let what = if e == "mp3" {
                 "this build has no MP3 decoder (enable onbeat-music's `mp3` feature)".to_string()
             } else {
