@@ -245,3 +245,28 @@ pub(crate) fn seams(joins: &[usize], target: &Motion, output: &Motion, speed: &[
         })
         .collect()
 }
+
+/// The target's own time (seconds) that time `t` of the continued target shows: itself
+/// inside the target, the loop frame it copies after the loop's end, the last second once
+/// held or continued by the dynamics.
+pub fn original_time(c: &Continued, t: f64) -> f64 {
+    let fps = c.motion.fps;
+    let end = c.original_frames.saturating_sub(1) as f64 / fps;
+    match &c.continuation {
+        Continuation::None => t,
+        // The dynamics' frames past the end are no frame of the target: its end.
+        Continuation::Hold { .. } | Continuation::Dynamics(_) => t.min(end),
+        Continuation::Loop(cycle) => {
+            let (a, b) = (cycle.start as f64, cycle.end as f64);
+            let f = t * fps;
+            if f <= b {
+                return t;
+            }
+            // Copy k (from 1) shows frames a + 1 ..= b as continued frames
+            // b + 1 + (k - 1) L ..= b + k L, L = b - a.
+            let len = b - a;
+            let k = ((f - b) / len).ceil().max(1.0);
+            (a + (f - b) - (k - 1.0) * len) / fps
+        }
+    }
+}

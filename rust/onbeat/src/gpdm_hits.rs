@@ -12,12 +12,13 @@
 
 use onbeat_motion::Motion;
 
+use crate::beat_hits::beat_hits;
 use crate::continuation::seams;
 use crate::error::Result;
 use crate::options::TransferOptions;
+use crate::retiming::Retimed;
 use crate::speed::playback_speed;
 use crate::stages::analysis_positions;
-use crate::transfer::{beat_hits, Retimed};
 
 /// `gpdm` (re-timed through `pairs`) with the segments around each pair that it shows
 /// more than 1 analysis frame off its beat while `warp` (the same pairs, warped) shows it

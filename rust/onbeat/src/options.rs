@@ -200,7 +200,7 @@ pub fn parse_tempo_range(s: &str) -> Result<(f64, f64)> {
     Ok((num(a)?, num(b)?))
 }
 
-/// Options of [`crate::transfer`] and of every stage, checked: the facade holds the
+/// Options of [`crate::transfer()`] and of every stage, checked: the facade holds the
 /// stages' validated parameters ([`ValidRhythmParams`], [`ValidFeatureParams`]) and the
 /// checked rates, so no stage checks them again. Made by [`TransferParams::check`] (start
 /// from [`TransferOptions::builder`]); the CLI and the binding fill in a

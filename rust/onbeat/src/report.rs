@@ -14,7 +14,8 @@ use crate::music_check::MusicCheck;
 use crate::options::Method;
 use crate::source::SourceKind;
 use crate::speed::SpeedSummary;
-use crate::transfer::{Timings, Transfer};
+use crate::timings::Timings;
+use crate::transfer::Transfer;
 
 /// `{fps, frames, candidates, beats, period, afpr, tempo_bpm, level_evidence, curve}`.
 pub fn rhythm_json(r: &Rhythm) -> Value {

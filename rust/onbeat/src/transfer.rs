@@ -1,69 +1,23 @@
-//! The whole transfer on in-memory data: rhythm of the source, features of the target,
-//! matching, time map, re-timing.
-
-use std::time::Instant;
+//! The whole transfer on in-memory data: the stages in order (rhythm of the source,
+//! continuation, features of the target, matching, re-timing) and what they give.
 
 use onbeat_features::Features;
-use onbeat_matching::{extend_beats, match_points, match_points_paced, PaceParams};
 use onbeat_motion::{Motion, ValidPositions};
-use onbeat_retime::{
-    retime_gpdm, warp_motion, Continuation, Continued, GpdmRetimeParams, GpdmSummary, TimeMap,
-    ValidMotion, WarpParams,
-};
+use onbeat_retime::{Continuation, GpdmSummary, TimeMap, ValidMotion};
 use onbeat_rhythm::Rhythm;
-use serde::ser::{Serialize, SerializeMap, Serializer};
 
-use crate::continuation::{continue_target, output_seconds, ContinuationReport};
+use crate::continuation::{continue_target, original_time, output_seconds, ContinuationReport};
 use crate::error::{Error, Result};
 use crate::gpdm_hits::{frames_changed, keep_warp_hits, keep_warp_seams};
+use crate::matching::{match_until, MatchEnd};
 use crate::music_check::MusicCheck;
 use crate::options::{Length, MatchCost, Method, TransferOptions};
+use crate::refine::{positions_are_the_motions, refine_matches};
+use crate::retiming::{retime_as, Retimed};
 use crate::source::{analyse_source, Source, SourceKind, ValidBeatEdit};
 use crate::speed::{held_frames, playback_speed, summarise, waiting_frames, SpeedSummary};
 use crate::stages::{analyse_features, analysis_positions, name_or};
-
-/// Seconds spent per stage, in the order they ran (`load_source`, `rhythm`, ...).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Timings(pub Vec<(String, f64)>);
-
-impl Timings {
-    /// Runs `f` and records its wall time under `stage`.
-    pub fn time<T>(&mut self, stage: &str, f: impl FnOnce() -> T) -> T {
-        let start = Instant::now();
-        let out = f();
-        self.0
-            .push((stage.to_string(), start.elapsed().as_secs_f64()));
-        out
-    }
-
-    /// Seconds of `stage`, if it ran.
-    pub fn get(&self, stage: &str) -> Option<f64> {
-        self.0.iter().find(|(s, _)| s == stage).map(|(_, t)| *t)
-    }
-
-    /// Sum over every stage.
-    pub fn total(&self) -> f64 {
-        self.0.iter().map(|(_, t)| t).sum()
-    }
-
-    /// These stages, then `later`'s (a caller's loading before the pipeline's stages).
-    pub fn then(mut self, later: Timings) -> Timings {
-        self.0.extend(later.0);
-        self
-    }
-}
-
-impl Serialize for Timings {
-    /// `{stage: seconds, ..., total}`, stages in the order they ran.
-    fn serialize<S: Serializer>(&self, serializer: S) -> std::result::Result<S::Ok, S::Error> {
-        let mut map = serializer.serialize_map(Some(self.0.len() + 1))?;
-        for (stage, seconds) in &self.0 {
-            map.serialize_entry(stage, seconds)?;
-        }
-        map.serialize_entry("total", &self.total())?;
-        map.end()
-    }
-}
+use crate::timings::Timings;
 
 /// The result of [`transfer`].
 #[derive(Debug, Clone)]
@@ -390,58 +344,18 @@ fn run(
                 && (looped
                     || positions_of == PositionsOf::TheMotion
                     || positions_are_the_motions(target_positions, target, options.fps()));
-            if !refinable {
-                let retimed = retime_as(
-                    valid,
-                    &matched.matches,
-                    options,
-                    options.method(),
-                    out_seconds,
-                    tname,
-                )?;
-                return Ok((matched.matches.clone(), retimed));
-            }
-            // The refinement's trial re-timings are warps: the GPDM's output is the warp's
-            // pose plus a change that fades to zero, with zero velocity, at every key
-            // (onbeat-retime's `gpdm_residual`), so its key moments are where the warp
-            // shows them, and the model is learned once, on the refined pairs (a second
-            // GPDM run would double the time of the slowest stage).
-            let warped = retime_as(
+            retime_stage(
                 valid,
                 &matched.matches,
-                options,
-                Method::Warp,
-                out_seconds,
-                tname,
-            )?;
-            let refined = refine_matches(
-                valid,
-                &matched.matches,
-                &warped,
+                Refinement {
+                    refinable,
+                    join_seconds: &join_seconds,
+                },
+                target,
                 options,
                 out_seconds,
                 tname,
-            )?;
-            match (options.method(), refined) {
-                (Method::Warp, Some(refined)) => Ok::<_, Error>(refined),
-                (Method::Warp, None) => Ok((matched.matches.clone(), warped)),
-                (Method::Gpdm, refined) => {
-                    let (pairs, warp) =
-                        refined.unwrap_or_else(|| (matched.matches.clone(), warped));
-                    let retimed =
-                        retime_as(valid, &pairs, options, Method::Gpdm, out_seconds, tname)?;
-                    let model_only = retimed.motion.clone();
-                    let retimed = keep_warp_hits(retimed, &warp, &pairs, options)?;
-                    let mut retimed =
-                        keep_warp_seams(retimed, &warp, &pairs, &join_seconds, target, options);
-                    // The report says how much of the output is the warp's.
-                    let swapped = frames_changed(&model_only, &retimed.motion);
-                    if let Some(summary) = retimed.gpdm.as_mut() {
-                        summary.warp_frames = swapped;
-                    }
-                    Ok((pairs, retimed))
-                }
-            }
+            )
         })
     })?;
     if onbeat_progress::cancelled() {
@@ -510,54 +424,70 @@ fn run(
     })
 }
 
-/// The target's own time (seconds) that time `t` of the continued target shows: itself
-/// inside the target, the loop frame it copies after the loop's end, the last second once
-/// held or continued by the dynamics.
-pub fn original_time(c: &Continued, t: f64) -> f64 {
-    let fps = c.motion.fps;
-    let end = c.original_frames.saturating_sub(1) as f64 / fps;
-    match &c.continuation {
-        Continuation::None => t,
-        // The dynamics' frames past the end are no frame of the target: its end.
-        Continuation::Hold { .. } | Continuation::Dynamics(_) => t.min(end),
-        Continuation::Loop(cycle) => {
-            let (a, b) = (cycle.start as f64, cycle.end as f64);
-            let f = t * fps;
-            if f <= b {
-                return t;
+/// What the re-timing stage may do beyond re-timing through the matches.
+#[derive(Debug, Clone, Copy)]
+struct Refinement<'a> {
+    /// Whether the matches may be moved to where the output shows their key moments
+    /// ([`refine_matches`]).
+    refinable: bool,
+    /// Output seconds where a loop's copies join, for the GPDM's seams.
+    join_seconds: &'a [f64],
+}
+
+/// The re-timing stage: through the matches, refined where allowed; for the GPDM, the
+/// model's output with the warp's frames kept where the model misses a beat or a seam.
+/// Returns the pairs used and the output.
+fn retime_stage(
+    valid: ValidMotion<'_>,
+    matches: &[(usize, usize)],
+    refinement: Refinement<'_>,
+    target: &Motion,
+    options: &TransferOptions,
+    out_seconds: Option<f64>,
+    tname: &str,
+) -> Result<(Vec<(usize, usize)>, Retimed)> {
+    if !refinement.refinable {
+        let retimed = retime_as(
+            valid,
+            matches,
+            options,
+            options.method(),
+            out_seconds,
+            tname,
+        )?;
+        return Ok((matches.to_vec(), retimed));
+    }
+    // The refinement's trial re-timings are warps: the GPDM's output is the warp's pose
+    // plus a change that fades to zero, with zero velocity, at every key (onbeat-retime's
+    // `gpdm_residual`), so its key moments are where the warp shows them, and the model
+    // is learned once, on the refined pairs (a second GPDM run would double the time of
+    // the slowest stage).
+    let warped = retime_as(valid, matches, options, Method::Warp, out_seconds, tname)?;
+    let refined = refine_matches(valid, matches, &warped, options, out_seconds, tname)?;
+    match (options.method(), refined) {
+        (Method::Warp, Some(refined)) => Ok(refined),
+        (Method::Warp, None) => Ok((matches.to_vec(), warped)),
+        (Method::Gpdm, refined) => {
+            let (pairs, warp) = refined.unwrap_or_else(|| (matches.to_vec(), warped));
+            let retimed = retime_as(valid, &pairs, options, Method::Gpdm, out_seconds, tname)?;
+            let model_only = retimed.motion.clone();
+            let retimed = keep_warp_hits(retimed, &warp, &pairs, options)?;
+            let mut retimed = keep_warp_seams(
+                retimed,
+                &warp,
+                &pairs,
+                refinement.join_seconds,
+                target,
+                options,
+            );
+            // The report says how much of the output is the warp's.
+            let swapped = frames_changed(&model_only, &retimed.motion);
+            if let Some(summary) = retimed.gpdm.as_mut() {
+                summary.warp_frames = swapped;
             }
-            // Copy k (from 1) shows frames a + 1 ..= b as continued frames
-            // b + 1 + (k - 1) L ..= b + k L, L = b - a.
-            let len = b - a;
-            let k = ((f - b) / len).ceil().max(1.0);
-            (a + (f - b) - (k - 1.0) * len) / fps
+            Ok((pairs, retimed))
         }
     }
-}
-
-/// Feature points matched to beats.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Matched {
-    /// The beats matched against (the source's, extended when allowed and needed).
-    pub beats: Vec<usize>,
-    /// Pairs `(target feature frame, beat frame)`, analysis frames.
-    pub matches: Vec<(usize, usize)>,
-    /// The speed bounds the paced matching used and whether it had to widen them
-    /// (`None` for the distance cost).
-    pub speed_bounds: Option<(f64, f64, bool)>,
-}
-
-/// The re-timed target and how it was re-timed.
-#[derive(Debug, Clone)]
-pub struct Retimed {
-    pub motion: Motion,
-    pub time_map: TimeMap,
-    /// Target time (seconds) shown at every output frame.
-    pub target_times: Vec<f64>,
-    /// Per-frame predictive variance, for methods that have one (GPDM).
-    pub variance: Option<Vec<f64>>,
-    /// The learned model's summary (GPDM only).
-    pub gpdm: Option<GpdmSummary>,
 }
 
 /// The feature points are found on `positions` and applied to `motion`: both must cover
@@ -591,463 +521,4 @@ fn check_same_span(positions: &ValidPositions, motion: &Motion, name: &str) -> R
         });
     }
     Ok(())
-}
-
-/// The beats to match against (extended when allowed and needed) and the matches
-/// `(feature point, beat)` with the options' cost, every feature point matched (the
-/// output ends with the target, as in the paper).
-pub fn match_to_beats(
-    rhythm: &Rhythm,
-    features: &Features,
-    options: &TransferOptions,
-    source_name: &str,
-    target_name: &str,
-) -> Result<Matched> {
-    match_until(
-        rhythm,
-        features,
-        options,
-        MatchEnd::default(),
-        options.extend_beats(),
-        (source_name, target_name),
-    )
-}
-
-/// Where the output ends and what that allows the matching at its start.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct MatchEnd {
-    /// The output's last frame (analysis frames), `None` when the output ends with the
-    /// target (the paper's).
-    pub end: Option<usize>,
-    /// Whether the first feature points may be left to the lead-in (the paced cost's
-    /// `lead_skips`): for a target that goes on past the output's end, so that a late
-    /// first beat is met by the step the target reaches at its own pace instead of
-    /// slowing its first step over the intro.
-    pub lead_skips: bool,
-}
-
-/// The matching of [`transfer`]: with an output end (`end`, analysis frames) only the
-/// beats up to it are matched against and the feature points after what the output can
-/// show may stay unmatched (the paced cost leaves out trailing points; the paper's
-/// distance cost takes the points up to `end`, each of which needs a beat); without one
-/// every point is matched. `extend` lengthens the beats by the source's period: to one
-/// per point without an end, up to the end with one. With `lead_skips` the paced cost
-/// may leave the first points to the lead-in.
-pub fn match_until(
-    rhythm: &Rhythm,
-    features: &Features,
-    options: &TransferOptions,
-    MatchEnd { end, lead_skips }: MatchEnd,
-    extend: bool,
-    (source_name, target_name): (&str, &str),
-) -> Result<Matched> {
-    let wrap = |source| Error::Matching {
-        source_name: source_name.to_string(),
-        target: target_name.to_string(),
-        source,
-    };
-    let all = &features.points;
-    let points: Vec<usize> = match (options.match_cost(), end) {
-        (MatchCost::Distance, Some(e)) => {
-            let kept: Vec<usize> = all.iter().copied().filter(|&v| v <= e).collect();
-            if kept.is_empty() {
-                all.iter().copied().take(1).collect()
-            } else {
-                kept
-            }
-        }
-        (MatchCost::Pace, _) => thinned(all, rhythm.period),
-        (MatchCost::Distance, None) => all.clone(),
-    };
-    let beats = match end {
-        None => beats_to_match(&rhythm.beats, rhythm.period, points.len(), extend),
-        Some(e) => {
-            let mut beats = rhythm.beats.clone();
-            if extend && rhythm.period >= 1.0 {
-                let last = beats.last().copied().unwrap_or(0);
-                let more = ((e as f64 - last as f64) / rhythm.period).floor().max(0.0) as usize;
-                // The distance cost needs a beat per point: extended past the end if need
-                // be (the pairs after it are not shown).
-                let needed = (beats.len() + more).max(match options.match_cost() {
-                    MatchCost::Distance => points.len(),
-                    MatchCost::Pace => 0,
-                });
-                beats = extend_beats(&beats, rhythm.period, needed);
-            }
-            match options.match_cost() {
-                MatchCost::Pace => beats.retain(|&b| b <= e),
-                MatchCost::Distance => {}
-            }
-            beats
-        }
-    };
-    match options.match_cost() {
-        MatchCost::Distance => {
-            let mut matches = match_points(&beats, &points).map_err(wrap)?;
-            if let Some(e) = end {
-                let first = matches[0];
-                matches.retain(|&(_, u)| u <= e);
-                if matches.is_empty() {
-                    matches.push(first);
-                }
-            }
-            Ok(Matched {
-                beats,
-                matches,
-                speed_bounds: None,
-            })
-        }
-        MatchCost::Pace => {
-            let params = PaceParams {
-                min_speed: options.min_speed(),
-                max_speed: options.max_speed(),
-                output_end: end,
-                lead_skips,
-                ..PaceParams::default()
-            }
-            .check()
-            .map_err(wrap)?;
-            let paced = match_points_paced(&beats, &points, &params).map_err(wrap)?;
-            Ok(Matched {
-                beats,
-                matches: paced.pairs,
-                speed_bounds: Some((paced.min_speed, paced.max_speed, paced.widened)),
-            })
-        }
-    }
-}
-
-/// Every `k`th feature point, `k` the beat period over the points' median spacing
-/// (rounded; 1 when the points are not denser than the beats): the paced matching skips
-/// beats freely but an interior point only at a cost and at most two in a row, so a
-/// target stepping twice per beat would otherwise pay for every other point or play at
-/// half speed (below the bounds).
-fn thinned(points: &[usize], period: f64) -> Vec<usize> {
-    let mut gaps: Vec<usize> = points.windows(2).map(|w| w[1] - w[0]).collect();
-    if gaps.is_empty() || !(period.is_finite() && period > 0.0) {
-        return points.to_vec();
-    }
-    gaps.sort_unstable();
-    let spacing = gaps[gaps.len() / 2].max(1) as f64;
-    let k = (period / spacing).round().max(1.0) as usize;
-    points.iter().copied().step_by(k).collect()
-}
-
-/// The beats to match `points` feature points against: `beats`, extended by `period` when
-/// `extend` is on and there are fewer beats than points (the one place of that rule:
-/// the pipeline and the binding's `match_points` use it).
-pub fn beats_to_match(beats: &[usize], period: f64, points: usize, extend: bool) -> Vec<usize> {
-    if extend && beats.len() < points {
-        extend_beats(beats, period, points)
-    } else {
-        beats.to_vec()
-    }
-}
-
-/// The time map through `matches` (analysis frames) and the re-timed target, with the
-/// target time of each output frame and, for methods that have one, a per-frame variance
-/// and the learned model's summary. The output ends with the target (the paper's).
-pub fn retime(
-    target: &Motion,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    target_name: &str,
-) -> Result<Retimed> {
-    retime_to(target, matches, options, None, target_name)
-}
-
-/// [`retime`] to an output of `duration` seconds (`None`: until the map reaches the
-/// target's end). After the last matched pair the target plays on at its own speed; when
-/// it ends before the output does, its last pose is held.
-pub fn retime_to(
-    target: &Motion,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    duration: Option<f64>,
-    target_name: &str,
-) -> Result<Retimed> {
-    let target = ValidMotion::check(target).map_err(|source| Error::Retime {
-        input: target_name.to_string(),
-        source,
-    })?;
-    retime_checked(target, matches, options, duration, target_name)
-}
-
-/// [`retime_to`] of a target checked by the caller.
-fn retime_checked(
-    target: ValidMotion<'_>,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    duration: Option<f64>,
-    target_name: &str,
-) -> Result<Retimed> {
-    retime_as(
-        target,
-        matches,
-        options,
-        options.method(),
-        duration,
-        target_name,
-    )
-}
-
-/// [`retime_checked`] by `method` instead of the options' (the refinement's trial
-/// re-timings are warps whatever the method).
-fn retime_as(
-    target: ValidMotion<'_>,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-    method: Method,
-    duration: Option<f64>,
-    target_name: &str,
-) -> Result<Retimed> {
-    let r = options.fps();
-    let wrap = |source| Error::Retime {
-        input: target_name.to_string(),
-        source,
-    };
-    let pairs: Vec<(f64, f64)> = matches
-        .iter()
-        .map(|&(v, u)| (v as f64 / r, u as f64 / r))
-        .collect();
-    // The lead-in waits on the first pose rather than creeping through an intro.
-    let map = TimeMap::new(&pairs, options.interpolation(), target.duration())
-        .and_then(|m| m.with_slowest_lead_in(options.min_speed()))
-        .map_err(wrap)?;
-    if let Some(d) = duration {
-        let frames = d * options.output_fps().max(r);
-        if frames.is_nan() || frames > onbeat_motion::MAX_FRAMES as f64 {
-            return Err(Error::option(
-                "length",
-                format!(
-                    "{d} s at {} fps would be more than {} frames",
-                    options.output_fps().max(r),
-                    onbeat_motion::MAX_FRAMES
-                ),
-            ));
-        }
-    }
-    match method {
-        Method::Warp => {
-            let params = WarpParams::new(options.output_fps(), target.up.unit())
-                .duration(duration)
-                .check()
-                .map_err(wrap)?;
-            let motion = warp_motion(target, &map, &params).map_err(wrap)?;
-            let target_times = map.sample(params.fps(), motion.frames());
-            Ok(Retimed {
-                motion,
-                time_map: map,
-                target_times,
-                variance: None,
-                gpdm: None,
-            })
-        }
-        Method::Gpdm => {
-            let gpdm_error = |source| Error::Gpdm {
-                input: target_name.to_string(),
-                source,
-            };
-            let params = GpdmRetimeParams::new(
-                r,
-                options.output_fps(),
-                options.interpolation(),
-                options.seed(),
-            )
-            .slowest_lead_in(options.min_speed())
-            .check()
-            .map_err(gpdm_error)?;
-            // The model learns what the output shows (and half a second more): a looped
-            // target's copies beyond it would only slow its training down.
-            let keep = duration.map(|d| {
-                let shown = map.target_time(d) + 0.5;
-                (shown * target.fps).ceil() as usize + 1
-            });
-            let out = match keep {
-                Some(keep) if keep < target.frames() && keep >= 2 => {
-                    target.with_first_frames(keep, |m| retime_gpdm(m, matches, &params))
-                }
-                _ => retime_gpdm(target, matches, &params),
-            }
-            .map_err(gpdm_error)?;
-            let gpdm = Some(out.summary());
-            let (mut motion, mut variance) = (out.motion, out.variance);
-            let mut target_times = out.target_times;
-            if let Some(d) = duration {
-                // As long as asked: cut, or the last pose held (the model's map clamps at
-                // its clip's end).
-                let frames = onbeat_retime::output_frames(d, motion.fps).map_err(|source| {
-                    Error::Retime {
-                        input: target_name.to_string(),
-                        source,
-                    }
-                })?;
-                if frames <= motion.frames() {
-                    motion.poses.truncate(frames);
-                    variance.truncate(frames);
-                } else {
-                    let last = motion.poses[motion.frames() - 1].clone();
-                    let v = variance.last().copied().unwrap_or(0.0);
-                    motion.poses.resize(frames, last);
-                    variance.resize(frames, v);
-                }
-                target_times = out.time_map.sample(motion.fps, frames);
-            }
-            Ok(Retimed {
-                motion,
-                time_map: out.time_map,
-                target_times,
-                variance: Some(variance),
-                gpdm,
-            })
-        }
-    }
-}
-
-/// Moved matches and the output re-timed through them.
-type Refined = (Vec<(usize, usize)>, Retimed);
-
-/// The matches moved to where the output shows their key moments, and the output
-/// re-timed through them, when that puts more matched points within 1 analysis frame of
-/// their beats (`None` otherwise, or when every point is already there).
-///
-/// Why: the feature points are found on the target at its own speed, but the output's
-/// feature curve is the target's with weight effort and motion density scaled by the
-/// local playback speed (motion span is not), normalised over the whole output. In a
-/// stretch played slower than the output's fastest, span weighs relatively more and a
-/// shallow or lopsided valley's lowest frame moves: on CMU 002_01 looped onto the salsa
-/// 60_10 at 0.8x one point of every loop copy showed 2 frames before its beat (7 of 30).
-/// One correction step: a pair whose output point is found `d` frames off (2 or more,
-/// and less than half the gap to the neighbouring beats, so that it is the same valley)
-/// takes as its target frame the one the output shows there, which puts that frame on
-/// the beat; the local speed changes little with such a shift, so the valley then sits
-/// on the beat. Kept only when it does better, so it never makes the hits worse; an
-/// output whose feature points cannot be found again (a still or monotonic stretch) keeps
-/// its first re-timing: the refinement never makes a transfer fail.
-fn refine_matches(
-    motion: ValidMotion<'_>,
-    matches: &[(usize, usize)],
-    retimed: &Retimed,
-    options: &TransferOptions,
-    duration: Option<f64>,
-    target_name: &str,
-) -> Result<Option<Refined>> {
-    let r = options.fps();
-    let within = |h: &BeatHits| h.offsets.iter().filter(|d| d.abs() <= 1).count();
-    let hits_of = |m: &Motion, pairs: &[(usize, usize)]| -> Result<BeatHits> {
-        beat_hits(&analysis_positions(m, r)?, pairs, options)
-    };
-    let Ok(before) = hits_of(&retimed.motion, matches) else {
-        return Ok(None);
-    };
-    if within(&before) == matches.len() {
-        return Ok(None);
-    }
-    let times = &retimed.target_times;
-    let out_fps = retimed.motion.fps;
-    // Continued-target seconds shown at analysis frame `f` of the output.
-    let shown = |f: i64| -> f64 {
-        let k = ((f.max(0) as f64 / r * out_fps).round() as usize).min(times.len() - 1);
-        times[k]
-    };
-    let mut moved = matches.to_vec();
-    for (i, (&(v, u), &d)) in matches.iter().zip(&before.offsets).enumerate() {
-        let prev_u = i.checked_sub(1).map(|p| matches[p].1);
-        let next_u = matches.get(i + 1).map(|n| n.1);
-        let gap = prev_u
-            .map(|p| u - p)
-            .into_iter()
-            .chain(next_u.map(|n| n - u))
-            .min()
-            .unwrap_or(usize::MAX);
-        if d.abs() <= 1 || 2 * d.unsigned_abs() as usize >= gap {
-            continue;
-        }
-        let dv = (shown(u as i64 + d) - shown(u as i64)) * r;
-        let w = v as f64 + dv;
-        let lo = if i == 0 {
-            0.0
-        } else {
-            moved[i - 1].0 as f64 + 1.0
-        };
-        let hi = matches
-            .get(i + 1)
-            .map_or(f64::INFINITY, |n| n.0 as f64 - 1.0);
-        if w.is_finite() && (lo..=hi).contains(&w.round()) {
-            moved[i].0 = w.round() as usize;
-        }
-    }
-    if moved == matches {
-        return Ok(None);
-    }
-    let Ok(again) = retime_as(motion, &moved, options, Method::Warp, duration, target_name) else {
-        return Ok(None);
-    };
-    let Ok(after) = hits_of(&again.motion, &moved) else {
-        return Ok(None);
-    };
-    Ok((within(&after) > within(&before)).then_some((moved, again)))
-}
-
-/// Whether `positions` (the analysis positions the caller gave) are `motion`'s own joint
-/// positions at the analysis rate: the same frames and joints, within 1e-6 of the body's
-/// extent.
-fn positions_are_the_motions(positions: &ValidPositions, motion: &Motion, fps: f64) -> bool {
-    let Ok(own) = analysis_positions(motion, fps) else {
-        return false;
-    };
-    if own.frames() != positions.frames() || own.joints() != positions.joints() {
-        return false;
-    }
-    let extent = own.data.iter().fold(0.0f64, |m, v| m.max(v.amax()));
-    own.data
-        .iter()
-        .zip(&positions.data)
-        .all(|(a, b)| (a - b).amax() <= 1e-6 * extent.max(1e-12))
-}
-
-/// How close the re-timed feature points land on their beats.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BeatHits {
-    /// The feature points found again on the output (analysis frames).
-    pub points: Vec<usize>,
-    /// Per match: output feature point nearest to the matched beat minus that beat.
-    pub offsets: Vec<i64>,
-    /// Mean |offset| in frames.
-    pub mean: f64,
-    /// Max |offset| in frames.
-    pub max: i64,
-}
-
-/// Finds the feature points again on `output` (same weights, same analysis rate) and
-/// measures, for every matched beat, the offset of the nearest one.
-pub fn beat_hits(
-    output: &ValidPositions,
-    matches: &[(usize, usize)],
-    options: &TransferOptions,
-) -> Result<BeatHits> {
-    let features = analyse_features(output, options, "output")?;
-    let points = features.points;
-    let offsets: Vec<i64> = matches
-        .iter()
-        .map(|&(_, u)| {
-            points
-                .iter()
-                .map(|&p| p as i64 - u as i64)
-                .min_by_key(|d| d.abs())
-                .unwrap_or(i64::MAX)
-        })
-        .collect();
-    let mean = if offsets.is_empty() {
-        0.0
-    } else {
-        offsets.iter().map(|d| d.abs() as f64).sum::<f64>() / offsets.len() as f64
-    };
-    let max = offsets.iter().map(|d| d.abs()).max().unwrap_or(0);
-    Ok(BeatHits {
-        points,
-        offsets,
-        mean,
-        max,
-    })
 }
