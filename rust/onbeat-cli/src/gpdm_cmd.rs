@@ -51,7 +51,7 @@ pub struct GpdmArgs {
     #[arg(long, value_name = "PATH")]
     asf: Option<PathBuf>,
     /// World up axis of the file (default: detected for BVH, Y for AMC).
-    #[arg(long, ignore_case = true, value_parser = crate::names::<Axis>(&Axis::NAMES))]
+    #[arg(long, ignore_case = true, value_parser = crate::common::names::<Axis>(&Axis::NAMES))]
     up: Option<Axis>,
     /// Where to write the JSON model.
     #[arg(short = 'o', long = "output", value_name = "MODEL.json")]
