@@ -47,7 +47,9 @@ pub struct MusicBeats {
     pub meter: Option<usize>,
     /// Bar starts (seconds), a subset of `beat_times`; empty without a meter.
     pub downbeat_times: Vec<f64>,
-    /// Onset envelope (the `curve` of the CLI) and its rate; `onset[i]` is at time
+    /// The onset envelope the beats were placed on (the `curve` of the CLI, so that its
+    /// peaks are where the beats are: the broadband envelope, or the mean where the
+    /// broadband one has too few onsets) and its rate; `onset[i]` is at time
     /// `onset_offset + i / fps`.
     pub onset: Vec<f64>,
     pub fps: f64,
@@ -117,6 +119,7 @@ impl ValidMusicParams {
             .map(|&f| env.time(f as f64 + refine(&local, f)))
             .collect();
         let (meter, downbeat_times) = downbeat::find(&env.values, &frames, &beat_times);
+        let onset = placing_envelope(&env, tempo.bpm).to_vec();
         Ok(MusicBeats {
             beat_times,
             beat_frames: frames,
@@ -129,7 +132,7 @@ impl ValidMusicParams {
             downbeat_times,
             fps: env.fps,
             onset_offset: env.offset,
-            onset: env.values,
+            onset,
             duration: seconds,
             sample_rate: audio.rate,
             channels: audio.channels,

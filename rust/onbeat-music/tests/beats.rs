@@ -291,3 +291,30 @@ fn each_other_level_is_reported_with_the_range_that_takes_it() {
         }
     }
 }
+
+/// The envelope a report carries (the CLI's `curve`) is the one the beats were placed on:
+/// on pop every beat is within a frame of one of its peaks, and it is the broadband
+/// envelope, not the mean the tempo is read from.
+#[test]
+fn the_reported_envelope_is_the_one_the_beats_sit_on() {
+    let c = synth_clip("pop-100");
+    let audio = Audio::from_mono(c.samples.clone(), c.rate).unwrap();
+    let env = onbeat_music::OnsetEnvelope::of(&audio);
+    let r = analyze(c.samples, c.rate);
+    assert_eq!(r.onset, env.broadband);
+    assert_ne!(r.onset, env.values);
+    let peak_near = |f: usize| {
+        (f.saturating_sub(1)..=(f + 1).min(r.onset.len() - 2)).any(|t| {
+            t > 0
+                && r.onset[t] > 0.0
+                && r.onset[t] >= r.onset[t - 1]
+                && r.onset[t] >= r.onset[t + 1]
+        })
+    };
+    let on_peaks = r.beat_frames.iter().filter(|&&f| peak_near(f)).count();
+    assert_eq!(
+        on_peaks,
+        r.beat_frames.len(),
+        "beats off the envelope's peaks"
+    );
+}
