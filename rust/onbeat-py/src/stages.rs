@@ -435,8 +435,9 @@ fn transfer<'py>(
 /// searched in `tempo_range` (min, max BPM) when given. Returns a dict: `beat_times`
 /// (seconds, numpy), `beat_frames` (onset-envelope frames), `tempo_bpm`,
 /// `tempo_candidates` [(bpm, score)], `local_tempo_times`/`local_tempo_bpm` (numpy),
-/// `meter` (3, 4 or None), `downbeat_times` (numpy), `onset` (numpy: the envelope the beats were placed on) with its `fps` and
-/// `onset_offset` (seconds of `onset[0]`), `duration` (s), `sample_rate`, `channels`.
+/// `meter` (3, 4 or None), `downbeat_times` (numpy), `onset` (numpy: the envelope the
+/// beats were placed on) with its `fps` and `onset_offset` (seconds of `onset[0]`),
+/// `duration` (s), `sample_rate`, `channels`.
 /// An unreadable, unsupported, silent or too short file raises `OnbeatError` naming the
 /// file and the reason.
 #[pyfunction]
