@@ -8,7 +8,6 @@ the native core has succeeded, and a failure while writing removes what was writ
 a failed run leaves no new data behind.
 """
 
-import threading
 import time
 
 import bpy
@@ -17,8 +16,10 @@ from mathutils import Vector
 
 from . import beat_source, blender_io, compat, results
 from .core_defaults import DEFAULTS
+from .native_call import NativeCall
 from .results import ORIGINAL_KEY
 from .rig import RigTree
+from .run_report import run_report
 
 #: The report of the operator's last successful run (scripts and tests read it; it is
 #: not saved in the .blend).
@@ -233,40 +234,6 @@ def _up_in_armature(obj):
     return "xyz"[int(np.argmax(np.abs(np.asarray(up))))]
 
 
-class NativeCall:
-    """The native transfer on a worker thread: the call releases the GIL for its whole
-    work, so Blender's modal timer keeps running, polls :attr:`fraction` and cancels
-    through the native ``Progress``. The thread touches no Blender data (only the arrays
-    read before it started)."""
-
-    def __init__(self, nat, kwargs):
-        self.progress = nat.Progress()
-        self.result = None
-        self.error = None
-        self._thread = threading.Thread(
-            target=self._work, args=(nat, kwargs), name="onbeat-transfer", daemon=True
-        )
-        self._thread.start()
-
-    def _work(self, nat, kwargs):
-        try:
-            self.result = nat.transfer(**kwargs, progress=self.progress)
-        except BaseException as exc:  # handed to the main thread in wait()
-            self.error = exc
-
-    @property
-    def running(self):
-        return self._thread.is_alive()
-
-    def wait(self, timeout=None):
-        self._thread.join(timeout)
-
-    def cancel(self):
-        """Stops the work at its next check and waits for the thread to end."""
-        self.progress.cancel()
-        self._thread.join()
-
-
 class TransferJob:
     """A retiming run on a scene. After :meth:`run` (or exhausting :meth:`steps`):
     ``action`` (the new action), ``report`` (a JSON-ready dict) and ``timings``
@@ -354,6 +321,35 @@ class TransferJob:
             self.action = None
 
     def steps(self):
+        """The run as a generator of progress fractions: read (0-0.32), compute (to 0.9),
+        write (to 1)."""
+        tree, inputs = yield from self._read()
+        nat = native()
+        t0 = time.perf_counter()
+        self._call = NativeCall(nat, {**inputs, **self._settings_kwargs()})
+        while self._call.running:
+            self._call.wait(None if self.blocking else 0.0)
+            self.stage = self._call.progress.stage or "analysing"
+            yield 0.32 + 0.58 * self._call.progress.fraction
+        out = self._result(nat)
+        self.timings["rust"] = time.perf_counter() - t0
+        self.stage = "writing"
+        yield 0.9
+
+        t0 = time.perf_counter()
+        frames = self._write(nat, out, tree)
+        self.timings["write"] = time.perf_counter() - t0
+        self.report = run_report(self, out, frames)
+        results.record(
+            self.scene, self.report, self.action, self.target_action, self.s.target_object
+        )
+        self.stage = "done"
+        yield 1.0
+
+    def _read(self):
+        """Reads the armatures' poses from Blender (yielding progress up to 0.32) and the
+        target's channels in the rig's basis. Returns the target's rig tree and the
+        native call's arguments for what was read."""
         s = self.s
         tgt_obj = s.target_object
         tgt_bones, tgt_root = blender_io.analysis_bones(tgt_obj)
@@ -404,44 +400,45 @@ class TransferJob:
             raise OnbeatUserError(f"{tgt_obj.name}: {exc}") from exc
         self.timings["read"] += time.perf_counter() - t0
         yield 0.32
-
-        t0 = time.perf_counter()
-        self._call = NativeCall(
-            nat,
-            dict(
-                **source_kwargs,
-                target_positions=tgt.positions,
-                target_rotations=rotations,
-                target_translations=translations,
-                target_fps=self.fps,
-                target_root=tgt_root,
-                target_names=[tgt_obj.pose.bones[i].name for i in tgt_bones],
-                up="z",
-                joint_names=tree.names,
-                parents=tree.parents,
-                offsets=tree.offsets,
-                motion_up=_up_in_armature(tgt_obj),
-                method=s.method,
-                interpolation=s.interpolation,
-                preset=s.preset,
-                weights=s.weights,
-                window=s.window,
-                fps=s.fps,
-                output_fps=self.fps,
-                tempo_range=s.tempo_range,
-                extend_beats=s.extend_beats,
-                seed=s.seed,
-                length=self.output_length(),
-                match_cost=s.match_cost,
-                min_speed=s.min_speed,
-                max_speed=s.max_speed,
-                continue_with=s.continue_with,
-            ),
+        return tree, dict(
+            **source_kwargs,
+            target_positions=tgt.positions,
+            target_rotations=rotations,
+            target_translations=translations,
+            target_fps=self.fps,
+            target_root=tgt_root,
+            target_names=[tgt_obj.pose.bones[i].name for i in tgt_bones],
+            up="z",
+            joint_names=tree.names,
+            parents=tree.parents,
+            offsets=tree.offsets,
+            motion_up=_up_in_armature(tgt_obj),
         )
-        while self._call.running:
-            self._call.wait(None if self.blocking else 0.0)
-            self.stage = self._call.progress.stage or "analysing"
-            yield 0.32 + 0.58 * self._call.progress.fraction
+
+    def _settings_kwargs(self):
+        """The native ``transfer``'s arguments from the settings, as they are (the core
+        validates them)."""
+        s = self.s
+        return dict(
+            method=s.method,
+            interpolation=s.interpolation,
+            preset=s.preset,
+            weights=s.weights,
+            window=s.window,
+            fps=s.fps,
+            output_fps=self.fps,
+            tempo_range=s.tempo_range,
+            extend_beats=s.extend_beats,
+            seed=s.seed,
+            length=self.output_length(),
+            match_cost=s.match_cost,
+            min_speed=s.min_speed,
+            max_speed=s.max_speed,
+            continue_with=s.continue_with,
+        )
+
+    def _result(self, nat):
+        """The finished native call's result, or its error as the user's or Cancelled."""
         call, self._call = self._call, None
         if self.beats is not None:
             self.beats.close()
@@ -451,12 +448,13 @@ class TransferJob:
             if isinstance(call.error, nat.OnbeatError):
                 raise OnbeatUserError(str(call.error)) from call.error
             raise call.error
-        out = call.result
-        self.timings["rust"] = time.perf_counter() - t0
-        self.stage = "writing"
-        yield 0.9
+        return call.result
 
-        t0 = time.perf_counter()
+    def _write(self, nat, out, tree):
+        """Writes the result on a new action (keys re-timed, or baked) and its markers;
+        on any failure removes what it wrote. Returns the output's scene frames."""
+        s = self.s
+        tgt_obj = s.target_object
         out_start = self.origin
         frames = out_start + np.arange(out["output_frames"])
         self._writer = results.ResultWriter(self.scene, tgt_obj, self.target_action, s)
@@ -489,7 +487,7 @@ class TransferJob:
             self.keys["dense_original"] = dense
             self.keys["continued"] = continued
             self.markers = self._writer.markers(
-                out["beats"], out["matches"], self._scene_frame, int(frames[-1])
+                out["beats"], out["matches"], self.scene_frame, int(frames[-1])
             )
             # Nothing can fail past this point (it replaces the previous result).
             self.action = self._writer.finish()
@@ -497,11 +495,7 @@ class TransferJob:
             self.cancel()
             raise
         self._writer = None
-        self.timings["write"] = time.perf_counter() - t0
-        self.report = self._report(out, frames)
-        results.record(self.scene, self.report, self.action, self.target_action, tgt_obj)
-        self.stage = "done"
-        yield 1.0
+        return frames
 
     def _resample_others(self, out, keyed):
         """Other F-curves of the target (scale, custom properties...) follow the same time
@@ -520,70 +514,8 @@ class TransferJob:
             others.append((fc, np.array([fc.evaluate(f) for f in tgt_frames])))
         return others
 
-    def _scene_frame(self, analysis_frame):
+    def scene_frame(self, analysis_frame):
         return int(round(self.origin + analysis_frame * self.fps / self.s.fps))
-
-    def _report(self, out, frames):
-        return {
-            "source": {
-                "kind": "motion",
-                "object": self.s.source_object.name,
-                "action": self.source_action.name,
-                "frames": [self.source_frames[0], self.source_frames[-1]],
-                "music": self.beats.info if self.beats is not None else None,
-            }
-            if self.dance
-            else {**self.beats.info, "origin_frame": self.origin},
-            "kind": out.get("kind"),
-            "beat_times": list(out.get("beat_times", [])),
-            # A dance with its music: the dance's own beats against the music's.
-            "music_check": out.get("music_check"),
-            "target": {
-                "object": self.s.target_object.name,
-                "action": self.target_action.name,
-                "frames": [self.target_frames[0], self.target_frames[-1]],
-            },
-            "action": self.action.name,
-            "result": self.s.result,
-            "keys": self.keys,
-            "markers": self.markers,
-            "scene_fps": self.fps,
-            "fps": out["fps"],
-            "method": self.s.method,
-            "interpolation": self.s.interpolation,
-            "tempo_bpm": out.get("tempo_bpm"),
-            # Which evidence chose the beat level, and the other levels' scores.
-            "level_evidence": out.get("level_evidence"),
-            "beats": list(out["beats"]),
-            "beat_frames": [self._scene_frame(b) for b in out["beats"]],
-            "period": out["period"],
-            "afpr": out["afpr"],
-            "feature_points": list(out["feature_points"]),
-            "matches": [list(m) for m in out["matches"]],
-            "output_frames": int(out["output_frames"]),
-            "output_fps": out["output_fps"],
-            "output_range": [int(frames[0]), int(frames[-1])],
-            "timings": {
-                **{f"{k}_s": v for k, v in self.timings.items()},
-                "rust_stages": out.get("seconds", {}),
-            },
-            "rhythm_curve": np.asarray(out["rhythm_curve"]).tolist(),
-            "candidates": list(out.get("candidates", [])),
-            "feature_curve": np.asarray(out["feature_curve"]).tolist(),
-            "variance": None
-            if out.get("variance") is None
-            else np.asarray(out["variance"]).tolist(),
-            "target_times": np.asarray(out["target_times"]).tolist(),
-            # How long the result is, how the target reached that length, at what pace.
-            "length": out.get("length"),
-            "output_seconds": out.get("output_seconds"),
-            "source_seconds": out.get("source_seconds"),
-            "target_seconds": out.get("target_seconds"),
-            "continuation": out.get("continuation"),
-            "match_cost": out.get("match_cost"),
-            "speed": out.get("speed"),
-            "playback_speed": np.asarray(out.get("playback_speed", [])).tolist(),
-        }
 
 
 class Cancelled(Exception):
