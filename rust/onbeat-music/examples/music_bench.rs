@@ -57,7 +57,7 @@ fn best<T>(mut f: impl FnMut() -> T) -> ((f64, f64), T) {
 
 fn row(name: &str, (cpu, wall): (f64, f64), audio_s: f64) {
     println!(
-        "{name:<28} CPU {:>8.2} ms {:>8.0}x | wall {:>8.2} ms {:>8.0}x",
+        "{name:<32} CPU {:>8.2} ms {:>8.0}x | wall {:>8.2} ms {:>8.0}x",
         1000.0 * cpu,
         audio_s / cpu,
         1000.0 * wall,
@@ -95,22 +95,33 @@ fn main() {
     row("decimation", t_dec, SECONDS);
     let (t_mel, (logmel, nb)) = best(|| stages::log_mel(&x, r));
     row("STFT + mel + log", t_mel, SECONDS);
-    let (t_flux, env) = best(|| stages::flux(&logmel, nb));
-    row("flux (onset envelope)", t_flux, SECONDS);
+    let (t_flux, _mean) = best(|| stages::flux(&logmel, nb));
+    row("flux (mean: onset count, meter)", t_flux, SECONDS);
     let (t_broad, broadband) = best(|| stages::broadband_flux(&logmel, nb));
     row("broadband flux (median)", t_broad, SECONDS);
+    let (t_tempo_env, tempo_env) = best(|| stages::tempo_flux(&x, r));
+    row("tempo envelope (93 ms window)", t_tempo_env, SECONDS);
     let fps = onbeat_music::OnsetEnvelope::of(&audio).fps;
-    let (t_glob, (bpm, _)) = best(|| stages::global_tempo(&env, fps, &p));
+    let (t_glob, (bpm, _)) = best(|| stages::global_tempo(&tempo_env, fps, &p));
     row("global tempo (8 s tempogram)", t_glob, SECONDS);
-    let (t_loc, periods) = best(|| stages::local_periods(&env, fps, bpm, &p));
+    let (t_loc, periods) = best(|| stages::local_periods(&tempo_env, fps, bpm, &p));
     row("local tempo (4 s + Viterbi)", t_loc, SECONDS);
     let (t_score, local) = best(|| stages::local_score(&broadband, &periods));
     row("DP local score", t_score, SECONDS);
     let (t_dp, frames) = best(|| stages::beats(&local, &periods, &p));
     row("beat DP + trim", t_dp, SECONDS);
-    let sum = [t_mel, t_flux, t_broad, t_glob, t_loc, t_score, t_dp]
-        .into_iter()
-        .fold(t_dec, add);
+    let sum = [
+        t_mel,
+        t_flux,
+        t_broad,
+        t_tempo_env,
+        t_glob,
+        t_loc,
+        t_score,
+        t_dp,
+    ]
+    .into_iter()
+    .fold(t_dec, add);
     row("sum of the stages", sum, SECONDS);
     let (t_all, res) = best(|| p.analyze(&audio).unwrap());
     row("whole analysis", t_all, SECONDS);

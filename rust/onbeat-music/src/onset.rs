@@ -12,8 +12,8 @@
 //! - **Window 46 ms** (librosa: 93 ms): a shorter window smears an onset over fewer
 //!   frames, so the envelope's peak moves less with the sound before it (the cause of
 //!   librosa's 20-40 ms lag varying between pieces).
-//! - **Two aggregates**: the mean over the bands carries the tempo, the meter and the
-//!   onset count; the median places the beats. An onset that rises in most bands (a
+//! - **Two aggregates**: the mean over the bands carries the meter and the onset count
+//!   (and, from its own spectrogram, the tempo: below); the median places the beats. An onset that rises in most bands (a
 //!   drum hit, a full chord) is in both; one that rises in a few (a melody or bass note
 //!   on the off-beat, a hi-hat in a mix) only in the mean. On 79 real recordings
 //!   (`scripts/music-measure-real`) the median's beats agree better with librosa's and
@@ -21,6 +21,18 @@
 //!   of two songs that slipped to the off-beat among them. The tempo stays on the mean:
 //!   on drums over digital silence a hi-hat rises in every band, and with the median
 //!   the synthesized drift clip's tempo went to its eighth notes.
+//! - **The tempo from a 93 ms window** (librosa's 2048 samples at 22.05 kHz), a second
+//!   spectrogram at the same hop: the beats' times need the short window, the tempo's
+//!   level does not. On the 79 real recordings the level errors of the short window
+//!   (4/3, 3/2 and 2/3 of the references' tempo, from runs of sixteenths and dotted
+//!   figures) go: agreed clips F 0.921 -> 0.953, 36 -> 38 of 41 at F >= 0.8; all 79
+//!   clips 0.851 -> 0.872. Any window of 6 to 16 hops gives 0.953-0.962 (24 hops: 0.943,
+//!   32: 0.904), so the figure is the window's length, not one value's. Smoothing the
+//!   short window's envelope in time instead gives 0.941 over 4 hops and 0.916 over 8,
+//!   so what the long window adds is more than a smoother envelope. Placing the beats
+//!   on the long window's envelope too mended one song's phase and lost another's
+//!   (0.917), so they stay on the short one. Cost: 63 of the analysis's 144 ms of CPU
+//!   for 210 s of audio (`examples/music_bench.rs`).
 //! - **Latency**: frame `t` is centred at `t * hop` (the signal is zero-padded by half a
 //!   window), and the log-power rises as soon as an onset enters the window, i.e. before
 //!   the frame centre reaches it. [`FRONT_END_LATENCY_WINDOWS`] is that measured offset,
@@ -35,6 +47,9 @@ use crate::mel;
 pub const TARGET_FPS: f64 = 22050.0 / 256.0;
 /// STFT window length in hops.
 const WINDOW_HOPS: usize = 4;
+/// STFT window length in hops of the envelope the tempo is read from (93 ms, librosa's
+/// 2048 samples at 22.05 kHz): see the module's choices.
+const TEMPO_WINDOW_HOPS: usize = 8;
 /// Mel bands.
 const N_MELS: usize = 64;
 /// Dynamic range kept by the log (librosa's `top_db`).
@@ -55,6 +70,9 @@ pub struct OnsetEnvelope {
     /// Broadband onset strength per frame (>= 0): the median rise over the bands, at
     /// the same frames. The beats are placed on it (see the module's choices).
     pub broadband: Vec<f64>,
+    /// The mean rise over the bands of a spectrogram with a 93 ms window, at the same
+    /// frames: the tempo is read from it (see the module's choices).
+    pub tempo: Vec<f64>,
     /// Frames per second of `values`.
     pub fps: f64,
     /// Time (s) of frame 0 after the latency compensation.
@@ -79,6 +97,7 @@ impl OnsetEnvelope {
         let logmel = log_mel(&x, hop, window, &bank);
         let mut values = flux(&logmel, bank.len());
         let mut broadband = flux_median(&logmel, bank.len());
+        let mut tempo = tempo_flux(&x, rate);
         // Frames whose window runs past the end see the sound cut off by the zero
         // padding: the cut spreads energy over every band, a rise that is no onset (a
         // steady tone got "beats" from it). Their flux is set to 0.
@@ -88,9 +107,16 @@ impl OnsetEnvelope {
                 *b = 0.0;
             }
         }
+        let long = TEMPO_WINDOW_HOPS * hop;
+        for (t, v) in tempo.iter_mut().enumerate() {
+            if t * hop + long / 2 > x.len() {
+                *v = 0.0;
+            }
+        }
         Self {
             values,
             broadband,
+            tempo,
             fps: rate / hop as f64,
             offset: -FRONT_END_LATENCY_WINDOWS * window as f64 / rate,
             hop,
@@ -98,6 +124,16 @@ impl OnsetEnvelope {
             rate,
         }
     }
+}
+
+/// The envelope the tempo is read from: the mean flux of decimated audio `x` at `rate`
+/// under a window of [`TEMPO_WINDOW_HOPS`] hops, at the hop of [`framing`] (the same
+/// frames as the other envelopes).
+pub(crate) fn tempo_flux(x: &[f32], rate: f64) -> Vec<f64> {
+    let (hop, _) = framing(rate);
+    let window = TEMPO_WINDOW_HOPS * hop;
+    let bank = bank(rate, window);
+    flux(&log_mel(x, hop, window, &bank), bank.len())
 }
 
 /// Hop and window (samples) at `rate` (after the decimation).

@@ -29,6 +29,11 @@ pub fn broadband_flux(logmel: &[f32], bands: usize) -> Vec<f64> {
     onset::flux_median(logmel, bands)
 }
 
+/// The envelope the tempo is read from (its own STFT, with a 93 ms window).
+pub fn tempo_flux(x: &[f32], rate: f64) -> Vec<f64> {
+    onset::tempo_flux(x, rate)
+}
+
 /// Global tempo from the 8 s tempogram: (BPM, candidates).
 pub fn global_tempo(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
     tempo::global(env, fps, params)

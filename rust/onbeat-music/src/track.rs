@@ -106,7 +106,7 @@ impl ValidMusicParams {
         // that alternation is the bar's (kick and snare, a strong 1 and 3), and it
         // halved 5 of the 5 songs it fired on whose beats librosa and essentia agree on
         // (`scripts/music-measure-real`), so the level is left to the tempogram.
-        let tempo = tempo::estimate(&env.values, env.fps, self);
+        let tempo = tempo::estimate(&env.tempo, env.fps, self);
         let (local, frames) = self.beats_at(&env, &tempo);
         if frames.len() < 2 {
             return Err(MusicError::TooFewBeats {
@@ -268,6 +268,7 @@ mod tests {
             broadband[t.round() as usize] = broadband_height;
         }
         OnsetEnvelope {
+            tempo: values.clone(),
             values,
             broadband,
             fps,
