@@ -99,8 +99,8 @@ fn main() {
     row("flux (mean: onset count, meter)", t_flux, SECONDS);
     let (t_broad, broadband) = best(|| stages::broadband_flux(&logmel, nb));
     row("broadband flux (median)", t_broad, SECONDS);
-    let (t_tempo_env, tempo_env) = best(|| stages::tempo_flux(&x, r));
-    row("tempo envelope (93 ms window)", t_tempo_env, SECONDS);
+    let (t_tempo_env, tempo_env) = best(|| stages::tempo_flux(&logmel, nb));
+    row("flux over 23 ms (the tempo's)", t_tempo_env, SECONDS);
     let fps = onbeat_music::OnsetEnvelope::of(&audio).fps;
     let (t_glob, (bpm, _)) = best(|| stages::global_tempo(&tempo_env, fps, &p));
     row("global tempo (8 s tempogram)", t_glob, SECONDS);

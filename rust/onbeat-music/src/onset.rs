@@ -8,31 +8,32 @@
 //!   Beat onsets live below a few kHz; the decimation halves the cost of 44.1/48 kHz files
 //!   and keeps the analysis rate near 86 frames per second for every file.
 //! - **Hop 11.6 ms** (librosa uses 23 ms): beat times are read to a quarter of the
-//!   10 ms the latency test allows before the sub-frame refinement of [`crate::track`].
+//!   10 ms the latency test allows before the sub-frame refinement of `crate::track`.
 //! - **Window 46 ms** (librosa: 93 ms): a shorter window smears an onset over fewer
 //!   frames, so the envelope's peak moves less with the sound before it (the cause of
 //!   librosa's 20-40 ms lag varying between pieces).
-//! - **Two aggregates**: the mean over the bands carries the meter and the onset count
-//!   (and, from its own spectrogram, the tempo: below); the median places the beats. An onset that rises in most bands (a
-//!   drum hit, a full chord) is in both; one that rises in a few (a melody or bass note
+//! - **Two aggregates**: the mean over the bands carries the tempo (over two frames:
+//!   below), the meter and the onset count; the median places the beats. An onset that
+//!   rises in most bands (a drum hit, a full chord) is in both; one that rises in a few (a melody or bass note
 //!   on the off-beat, a hi-hat in a mix) only in the mean. On 79 real recordings
 //!   (`scripts/music-measure-real`) the median's beats agree better with librosa's and
 //!   essentia's (agreed clips F 0.909 -> 0.921; whole songs 0.937 -> 0.948), the phase
 //!   of two songs that slipped to the off-beat among them. The tempo stays on the mean:
 //!   on drums over digital silence a hi-hat rises in every band, and with the median
 //!   the synthesized drift clip's tempo went to its eighth notes.
-//! - **The tempo from a 93 ms window** (librosa's 2048 samples at 22.05 kHz), a second
-//!   spectrogram at the same hop: the beats' times need the short window, the tempo's
-//!   level does not. On the 79 real recordings the level errors of the short window
-//!   (4/3, 3/2 and 2/3 of the references' tempo, from runs of sixteenths and dotted
-//!   figures) go: agreed clips F 0.921 -> 0.953, 36 -> 38 of 41 at F >= 0.8; all 79
-//!   clips 0.851 -> 0.872. Any window of 6 to 16 hops gives 0.953-0.962 (24 hops: 0.943,
-//!   32: 0.904), so the figure is the window's length, not one value's. Smoothing the
-//!   short window's envelope in time instead gives 0.941 over 4 hops and 0.916 over 8,
-//!   so what the long window adds is more than a smoother envelope. Placing the beats
-//!   on the long window's envelope too mended one song's phase and lost another's
-//!   (0.917), so they stay on the short one. Cost: 63 of the analysis's 144 ms of CPU
-//!   for 210 s of audio (`examples/music_bench.rs`).
+//! - **The tempo from rises over 23 ms**: the envelope the tempo is read from takes each
+//!   band's rise across two frames (`TEMPO_LAG`, librosa's hop), the others across one.
+//!   The beats' times need the short step; the tempo's level does not. With the rises
+//!   of one frame the tempogram took 4/3, 3/2 or 2/3 of the references' tempo on three
+//!   of the real recordings they agree on. On the 79 recordings: agreed clips F 0.921 ->
+//!   0.954, 36 -> 38 of 41 at F >= 0.8; all 79 clips 0.851 -> 0.875; whole songs 0.955 ->
+//!   0.963 and 0.892 -> 0.900. Three or four frames give 0.962 and 0.872-0.876; librosa's
+//!   own analysis for the tempo (a second spectrogram, 93 ms window at its 23 ms hop)
+//!   0.963 and 0.880, for half the analysis time more; the 93 ms window at the 11.6 ms
+//!   hop 0.953 and 0.872. Smoothing the one-frame envelope in time instead does less
+//!   (0.941 over 4 frames, 0.916 over 8). Placing the beats on the 93 ms window's
+//!   envelope mended one song's phase and lost another's (0.917), so they stay on the
+//!   one-frame rises. The synthesized clips and the renders score as before.
 //! - **Latency**: frame `t` is centred at `t * hop` (the signal is zero-padded by half a
 //!   window), and the log-power rises as soon as an onset enters the window, i.e. before
 //!   the frame centre reaches it. [`FRONT_END_LATENCY_WINDOWS`] is that measured offset,
@@ -47,9 +48,9 @@ use crate::mel;
 pub const TARGET_FPS: f64 = 22050.0 / 256.0;
 /// STFT window length in hops.
 const WINDOW_HOPS: usize = 4;
-/// STFT window length in hops of the envelope the tempo is read from (93 ms, librosa's
-/// 2048 samples at 22.05 kHz): see the module's choices.
-const TEMPO_WINDOW_HOPS: usize = 8;
+/// Frames over which the envelope the tempo is read from takes its rises: 2 hops, 23 ms,
+/// librosa's hop (see the module's choices).
+pub(crate) const TEMPO_LAG: usize = 2;
 /// Mel bands.
 const N_MELS: usize = 64;
 /// Dynamic range kept by the log (librosa's `top_db`).
@@ -70,8 +71,8 @@ pub struct OnsetEnvelope {
     /// Broadband onset strength per frame (>= 0): the median rise over the bands, at
     /// the same frames. The beats are placed on it (see the module's choices).
     pub broadband: Vec<f64>,
-    /// The mean rise over the bands of a spectrogram with a 93 ms window, at the same
-    /// frames: the tempo is read from it (see the module's choices).
+    /// The mean rise over the bands across two frames (23 ms) instead of one,
+    /// at the same frames: the tempo is read from it (see the module's choices).
     pub tempo: Vec<f64>,
     /// Frames per second of `values`.
     pub fps: f64,
@@ -97,20 +98,20 @@ impl OnsetEnvelope {
         let logmel = log_mel(&x, hop, window, &bank);
         let mut values = flux(&logmel, bank.len());
         let mut broadband = flux_median(&logmel, bank.len());
-        let mut tempo = tempo_flux(&x, rate);
+        let mut tempo = flux_over(&logmel, bank.len(), TEMPO_LAG);
         // Frames whose window runs past the end see the sound cut off by the zero
         // padding: the cut spreads energy over every band, a rise that is no onset (a
         // steady tone got "beats" from it). Their flux is set to 0.
-        for (t, (v, b)) in values.iter_mut().zip(&mut broadband).enumerate() {
+        for (t, ((v, b), m)) in values
+            .iter_mut()
+            .zip(&mut broadband)
+            .zip(&mut tempo)
+            .enumerate()
+        {
             if t * hop + window / 2 > x.len() {
                 *v = 0.0;
                 *b = 0.0;
-            }
-        }
-        let long = TEMPO_WINDOW_HOPS * hop;
-        for (t, v) in tempo.iter_mut().enumerate() {
-            if t * hop + long / 2 > x.len() {
-                *v = 0.0;
+                *m = 0.0;
             }
         }
         Self {
@@ -126,16 +127,6 @@ impl OnsetEnvelope {
     }
 }
 
-/// The envelope the tempo is read from: the mean flux of decimated audio `x` at `rate`
-/// under a window of [`TEMPO_WINDOW_HOPS`] hops, at the hop of [`framing`] (the same
-/// frames as the other envelopes).
-pub(crate) fn tempo_flux(x: &[f32], rate: f64) -> Vec<f64> {
-    let (hop, _) = framing(rate);
-    let window = TEMPO_WINDOW_HOPS * hop;
-    let bank = bank(rate, window);
-    flux(&log_mel(x, hop, window, &bank), bank.len())
-}
-
 /// Hop and window (samples) at `rate` (after the decimation).
 pub(crate) fn framing(rate: f64) -> (usize, usize) {
     let hop = ((rate / TARGET_FPS).round() as usize).max(8);
@@ -147,15 +138,22 @@ pub(crate) fn bank(rate: f64, window: usize) -> Vec<mel::Band> {
     mel::filterbank(rate, window, N_MELS)
 }
 
-/// Positive first difference in time of a frames x `nb` log-mel spectrogram, each
-/// frame's rises (one per band) reduced to one value by `aggregate` (frame 0 has no
-/// predecessor: 0). The mean and the median envelopes differ only in `aggregate`.
-fn flux_by(logmel: &[f32], nb: usize, mut aggregate: impl FnMut(&mut [f32]) -> f64) -> Vec<f64> {
+/// Positive difference in time across `lag` frames of a frames x `nb` log-mel
+/// spectrogram, each frame's rises (one per band) reduced to one value by `aggregate`
+/// (the first `lag` frames have no predecessor: 0). The envelopes differ only in
+/// `aggregate` and `lag`.
+fn flux_by(
+    logmel: &[f32],
+    nb: usize,
+    lag: usize,
+    mut aggregate: impl FnMut(&mut [f32]) -> f64,
+) -> Vec<f64> {
     let frames = logmel.len() / nb.max(1);
     let mut values = vec![0.0; frames];
     let mut rise = vec![0.0f32; nb];
-    for t in 1..frames {
-        let (prev, cur) = (&logmel[(t - 1) * nb..t * nb], &logmel[t * nb..(t + 1) * nb]);
+    for t in lag.max(1)..frames {
+        let s = t - lag.max(1);
+        let (prev, cur) = (&logmel[s * nb..(s + 1) * nb], &logmel[t * nb..(t + 1) * nb]);
         for ((r, c), p) in rise.iter_mut().zip(cur).zip(prev) {
             *r = (c - p).max(0.0);
         }
@@ -166,7 +164,12 @@ fn flux_by(logmel: &[f32], nb: usize, mut aggregate: impl FnMut(&mut [f32]) -> f
 
 /// The rises averaged over the bands: the onset envelope.
 pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
-    flux_by(logmel, nb, |rise| {
+    flux_over(logmel, nb, 1)
+}
+
+/// The rises across `lag` frames averaged over the bands.
+pub(crate) fn flux_over(logmel: &[f32], nb: usize, lag: usize) -> Vec<f64> {
+    flux_by(logmel, nb, lag, |rise| {
         rise.iter().sum::<f32>() as f64 / nb as f64
     })
 }
@@ -174,7 +177,7 @@ pub(crate) fn flux(logmel: &[f32], nb: usize) -> Vec<f64> {
 /// The rises' median over the bands (the mean of the two middle values for an even
 /// `nb`): the broadband envelope.
 pub(crate) fn flux_median(logmel: &[f32], nb: usize) -> Vec<f64> {
-    flux_by(logmel, nb, |rise| {
+    flux_by(logmel, nb, 1, |rise| {
         if rise.is_empty() {
             return 0.0;
         }

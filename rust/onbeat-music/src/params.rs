@@ -23,7 +23,7 @@ pub const DEFAULT_TIGHTNESS: f64 = 100.0;
 /// needed, but fewer than ~4 beats at 40 BPM cannot define a tempo.
 pub const DEFAULT_MIN_SECONDS: f64 = 3.0;
 
-/// Checked parameters: the only way to run an analysis (see [`crate::analyze`]).
+/// Checked parameters: the only way to run an analysis (see [`ValidMusicParams::analyze`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValidMusicParams {
     tempo: TempoSettings,

@@ -29,9 +29,9 @@ pub fn broadband_flux(logmel: &[f32], bands: usize) -> Vec<f64> {
     onset::flux_median(logmel, bands)
 }
 
-/// The envelope the tempo is read from (its own STFT, with a 93 ms window).
-pub fn tempo_flux(x: &[f32], rate: f64) -> Vec<f64> {
-    onset::tempo_flux(x, rate)
+/// Spectral flux across two frames (23 ms): the envelope the tempo is read from.
+pub fn tempo_flux(logmel: &[f32], bands: usize) -> Vec<f64> {
+    onset::flux_over(logmel, bands, onset::TEMPO_LAG)
 }
 
 /// Global tempo from the 8 s tempogram: (BPM, candidates).
