@@ -11,7 +11,7 @@ use onbeat::{
 };
 
 use crate::common::{
-    analysis, beat_edit, load_options, load_source, print_json, rhythm_opts, Analysis, Loaded,
+    analysis, beat_edit, load_source, print_json, rhythm_opts, Analysis, FileArgs, Loaded,
     RhythmArgs,
 };
 
@@ -24,12 +24,8 @@ pub(crate) struct BeatsArgs {
     /// Length of a --bpm grid, seconds.
     #[arg(long, value_name = "SECONDS", default_value_t = 60.0, requires = "bpm")]
     seconds: f64,
-    /// The file's real frame rate, overriding its header.
-    #[arg(long, value_name = "F")]
-    input_fps: Option<f64>,
-    /// ASF skeleton of an AMC file (default: the subject's .asf beside it).
-    #[arg(long, value_name = "PATH")]
-    asf: Option<PathBuf>,
+    #[command(flatten)]
+    file: FileArgs,
     #[command(flatten)]
     analysis: Analysis,
     #[command(flatten)]
@@ -45,7 +41,7 @@ pub(crate) fn beats(a: BeatsArgs) -> Result<(), Error> {
     let options = b.check()?;
     let edit = beat_edit(&a.rhythm)?;
     let mut timings = Timings::default();
-    let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
+    let loading = a.file.loading(&a.analysis);
     let (loaded, name) = load_source(
         &mut timings,
         "load",

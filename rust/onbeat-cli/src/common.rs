@@ -81,6 +81,25 @@ pub(crate) fn analysis(b: TransferParams, a: &Analysis) -> TransferParams {
     }
 }
 
+/// What one motion file cannot say of itself (`beats` and `features`; `transfer` has a
+/// pair of these per input, named after it).
+#[derive(Args)]
+pub(crate) struct FileArgs {
+    /// The file's real frame rate, overriding its header.
+    #[arg(long, value_name = "F")]
+    pub(crate) input_fps: Option<f64>,
+    /// ASF skeleton of an AMC file (default: the subject's .asf beside it).
+    #[arg(long, value_name = "PATH")]
+    pub(crate) asf: Option<PathBuf>,
+}
+
+impl FileArgs {
+    /// The loader's options for this file under the analysis options `a`.
+    pub(crate) fn loading(&self, a: &Analysis) -> LoadOptions {
+        load_options(self.input_fps, self.asf.as_ref(), a)
+    }
+}
+
 /// What the loader needs to know of one input file that the file cannot say.
 pub(crate) fn load_options(
     input_fps: Option<f64>,

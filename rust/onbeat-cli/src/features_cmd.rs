@@ -7,7 +7,7 @@ use onbeat::report::{features_json, timings_json};
 use onbeat::{analyse_features, analysis_positions, file_name, Error, Timings, TransferOptions};
 
 use crate::common::{
-    analysis, load_options, load_timed, print_json, weight_opts, Analysis, WeightsArgs,
+    analysis, load_timed, print_json, weight_opts, Analysis, FileArgs, WeightsArgs,
 };
 
 #[derive(Args)]
@@ -16,12 +16,8 @@ pub(crate) struct FeaturesArgs {
     target: PathBuf,
     #[command(flatten)]
     weights: WeightsArgs,
-    /// The file's real frame rate, overriding its header.
-    #[arg(long, value_name = "F")]
-    input_fps: Option<f64>,
-    /// ASF skeleton of an AMC file (default: the subject's .asf beside it).
-    #[arg(long, value_name = "PATH")]
-    asf: Option<PathBuf>,
+    #[command(flatten)]
+    file: FileArgs,
     #[command(flatten)]
     analysis: Analysis,
     /// Print one JSON object to stdout.
@@ -34,7 +30,7 @@ pub(crate) fn features(a: FeaturesArgs) -> Result<(), Error> {
     b = weight_opts(b, &a.weights)?;
     let options = b.check()?;
     let mut timings = Timings::default();
-    let loading = load_options(a.input_fps, a.asf.as_ref(), &a.analysis);
+    let loading = a.file.loading(&a.analysis);
     let motion = load_timed(&mut timings, "load", &a.target, &loading)?;
     let positions = timings.time("positions", || analysis_positions(&motion, options.fps()))?;
     let features = timings.time("features", || {
