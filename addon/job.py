@@ -26,6 +26,24 @@ from .run_report import run_report
 LAST_REPORT = {}
 
 
+#: Settings passed to the native ``transfer`` as they are, under the same names.
+NATIVE_SETTINGS = (
+    "method",
+    "interpolation",
+    "preset",
+    "weights",
+    "window",
+    "fps",
+    "tempo_range",
+    "extend_beats",
+    "seed",
+    "match_cost",
+    "min_speed",
+    "max_speed",
+    "continue_with",
+)
+
+
 class OnbeatUserError(Exception):
     """A problem the user can fix; its message is shown as is."""
 
@@ -417,25 +435,13 @@ class TransferJob:
 
     def _settings_kwargs(self):
         """The native ``transfer``'s arguments from the settings, as they are (the core
-        validates them)."""
-        s = self.s
-        return dict(
-            method=s.method,
-            interpolation=s.interpolation,
-            preset=s.preset,
-            weights=s.weights,
-            window=s.window,
-            fps=s.fps,
-            output_fps=self.fps,
-            tempo_range=s.tempo_range,
-            extend_beats=s.extend_beats,
-            seed=s.seed,
-            length=self.output_length(),
-            match_cost=s.match_cost,
-            min_speed=s.min_speed,
-            max_speed=s.max_speed,
-            continue_with=s.continue_with,
-        )
+        validates them): the settings of :data:`NATIVE_SETTINGS` under their own names,
+        the scene's rate as the output's and the output's length."""
+        return {
+            **{name: getattr(self.s, name) for name in NATIVE_SETTINGS},
+            "output_fps": self.fps,
+            "length": self.output_length(),
+        }
 
     def _result(self, nat):
         """The finished native call's result, or its error as the user's or Cancelled."""
