@@ -14,8 +14,8 @@
 //!   librosa's 20-40 ms lag varying between pieces).
 //! - **Two aggregates**: the mean over the bands carries the tempo (over two frames:
 //!   below), the meter and the onset count; the median places the beats. An onset that
-//!   rises in most bands (a drum hit, a full chord) is in both; one that rises in a few (a melody or bass note
-//!   on the off-beat, a hi-hat in a mix) only in the mean. On 79 real recordings
+//!   rises in most bands (a drum hit, a full chord) is in both; one that rises in a few
+//!   (a melody or bass note on the off-beat, a hi-hat in a mix) only in the mean. On 79 real recordings
 //!   (`scripts/music-measure-real`) the median's beats agree better with librosa's and
 //!   essentia's (agreed clips F 0.909 -> 0.921; whole songs 0.937 -> 0.948), the phase
 //!   of two songs that slipped to the off-beat among them. The tempo stays on the mean:
@@ -151,8 +151,9 @@ fn flux_by(
     let frames = logmel.len() / nb.max(1);
     let mut values = vec![0.0; frames];
     let mut rise = vec![0.0f32; nb];
-    for t in lag.max(1)..frames {
-        let s = t - lag.max(1);
+    let lag = lag.max(1);
+    for t in lag..frames {
+        let s = t - lag;
         let (prev, cur) = (&logmel[s * nb..(s + 1) * nb], &logmel[t * nb..(t + 1) * nb]);
         for ((r, c), p) in rise.iter_mut().zip(cur).zip(prev) {
             *r = (c - p).max(0.0);

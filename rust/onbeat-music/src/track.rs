@@ -107,7 +107,8 @@ impl ValidMusicParams {
         // halved 5 of the 5 songs it fired on whose beats librosa and essentia agree on
         // (`scripts/music-measure-real`), so the level is left to the tempogram.
         let tempo = tempo::estimate(&env.tempo, env.fps, self);
-        let (local, frames) = self.beats_at(&env, &tempo);
+        let placing = placing_envelope(&env, tempo.bpm);
+        let (local, frames) = self.beats_at(placing, &tempo, env.fps);
         if frames.len() < 2 {
             return Err(MusicError::TooFewBeats {
                 source_name: name,
@@ -119,7 +120,7 @@ impl ValidMusicParams {
             .map(|&f| env.time(f as f64 + refine(&local, f)))
             .collect();
         let (meter, downbeat_times) = downbeat::find(&env.values, &frames, &beat_times);
-        let onset = placing_envelope(&env, tempo.bpm).to_vec();
+        let onset = placing.to_vec();
         Ok(MusicBeats {
             beat_times,
             beat_frames: frames,
@@ -141,11 +142,11 @@ impl ValidMusicParams {
 }
 
 impl ValidMusicParams {
-    /// The DP's local score (on the broadband envelope, which places the beats: see
-    /// `crate::onset`) and the (trimmed) beat frames under `tempo`.
-    fn beats_at(&self, env: &OnsetEnvelope, tempo: &tempo::Tempo) -> (Vec<f64>, Vec<usize>) {
-        let periods = tempo.periods(env.values.len(), env.fps);
-        let local = local_score(placing_envelope(env, tempo.bpm), &periods);
+    /// The DP's local score on `placing` (the envelope that places the beats, at `fps`:
+    /// [`placing_envelope`]) and the (trimmed) beat frames under `tempo`.
+    fn beats_at(&self, placing: &[f64], tempo: &tempo::Tempo, fps: f64) -> (Vec<f64>, Vec<usize>) {
+        let periods = tempo.periods(placing.len(), fps);
+        let local = local_score(placing, &periods);
         let mut frames = onbeat_rhythm::beats::track_local(&local, &periods, self.tightness());
         if self.trim() {
             frames = trim(&local, frames);
