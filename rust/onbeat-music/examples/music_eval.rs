@@ -1,5 +1,6 @@
 //! Beat-tracking scores of onbeat-music on the whole development set: the synthesized
-//! clips and (when fluidsynth is installed) the MIDI renders, with F (+-70 ms), CMLt,
+//! clips and (when fluidsynth is installed) the MIDI renders ("r-") and the dance styles
+//! ("g-", `tests/common/genres.rs`), with F (+-70 ms), CMLt,
 //! AMLt, the mean signed offset of the matched beats, the tempo and the meter.
 //!
 //! `cargo run --release -p onbeat-music --example music_eval [OUT_DIR]`: OUT_DIR (if
@@ -50,14 +51,16 @@ fn main() {
     match common::renders::unavailable() {
         Some(why) => println!("renders skipped: {why}"),
         None => {
-            for p in common::renders::all() {
+            let renders = common::renders::all().into_iter().map(|p| ("r", p));
+            let styles = common::genres::all().into_iter().map(|p| ("g", p));
+            for (group, p) in renders.chain(styles) {
                 let wav = common::renders::render(&p, &dir, 44100).expect("render");
                 let audio = onbeat_music::read_audio(&wav).unwrap();
                 let t0 = Instant::now();
                 let r = params.analyze(&audio).unwrap();
                 analysis_s += t0.elapsed().as_secs_f64();
                 audio_s += audio.seconds();
-                rows.push((format!("r-{}", p.name), p.beats.clone(), r, p.meter));
+                rows.push((format!("{group}-{}", p.name), p.beats.clone(), r, p.meter));
             }
         }
     }
@@ -86,15 +89,14 @@ fn main() {
         sum.3 += s.mean_offset;
         let text: String = truth.iter().map(|t| format!("{t:.6}\n")).collect();
         std::fs::write(
-            dir.join("truth")
-                .join(format!("{}.txt", name.trim_start_matches("r-"))),
+            dir.join("truth").join(format!("{}.txt", truth_name(name))),
             text,
         )
         .unwrap();
         let est: String = r.beat_times.iter().map(|t| format!("{t:.6}\n")).collect();
         std::fs::write(
             dir.join("truth")
-                .join(format!("{}.onbeat.txt", name.trim_start_matches("r-"))),
+                .join(format!("{}.onbeat.txt", truth_name(name))),
             est,
         )
         .unwrap();
@@ -114,4 +116,11 @@ fn main() {
         audio_s,
         audio_s / analysis_s
     );
+}
+
+/// The clip's file name: the group prefix of a render ("r-") or a style ("g-") dropped.
+fn truth_name(name: &str) -> &str {
+    name.strip_prefix("r-")
+        .or_else(|| name.strip_prefix("g-"))
+        .unwrap_or(name)
 }

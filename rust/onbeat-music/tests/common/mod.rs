@@ -1,6 +1,7 @@
 //! Test music with exactly known beats (synthesized and rendered) and helpers.
 #![allow(dead_code)]
 
+pub mod genres;
 pub mod midi;
 pub mod renders;
 pub mod set;
