@@ -20,6 +20,24 @@ def _range(layout, p, role):
     col.prop(p, f"{role}_end", text="End")
 
 
+def _sound_strip(layout, p, scene):
+    """The strip field, and which strip an empty field means (the first sound strip: a
+    bare empty field left the user guessing)."""
+    ed = scene.sequence_editor if scene is not None else None
+    strips = compat.sound_strips(scene) if scene is not None else []
+    if ed is None or not strips:
+        layout.label(text="The sequencer has no sound strip", icon="INFO")
+        return
+    col = layout.column()
+    col.prop_search(p, "sound_strip", ed, compat.all_strips_attr(), icon="SOUND")
+    if not p.sound_strip:
+        # Under the field, as the property split places it.
+        hint = col.split(factor=0.4)
+        hint.active = False
+        hint.label(text="")
+        hint.label(text=f"Uses '{strips[0].name}' (the first)")
+
+
 def draw_beats(layout, p, scene):
     """Where the beats come from (all but the source armature, which only the panel
     can point at), and the edits that apply to every source."""
@@ -30,12 +48,7 @@ def draw_beats(layout, p, scene):
     if kind == "MUSIC" or (kind == "DANCE" and p.dance_music):
         layout.prop(p, "music_from", expand=True)
         if p.music_from == "STRIP":
-            ed = scene.sequence_editor if scene is not None else None
-            if ed is not None:
-                # Empty: the first sound strip.
-                layout.prop_search(p, "sound_strip", ed, compat.all_strips_attr())
-            else:
-                layout.label(text="The sequencer has no strips", icon="INFO")
+            _sound_strip(layout, p, scene)
         else:
             layout.prop(p, "music_file")
     elif kind == "BEATS_FILE":

@@ -12,7 +12,11 @@ the scenario one step per call:
   B. the scene reset, the operator invoked again and a real Esc key event sent with
      ``Window.event_simulate`` while the frames are still being read: the operator
      returns CANCELLED and the scene is as before (same data-blocks, markers, assigned
-     actions, current frame).
+     actions, current frame);
+  C. input held back during a run; E. Esc during the GPDM's native work;
+  F. the beats of a sound strip in the sequencer (the music path, which the PyPI bpy
+     4.2 cannot run: it has no audio), with a screenshot of the panel after it;
+  D. a file loaded mid-run.
 
 The operator's invoke() and modal() and the job's progress generator are wrapped (before
 registering) only to record what happened: every event modal() saw, what it returned,
@@ -328,6 +332,74 @@ def ended(n, index=False):
 # -- the scenario --------------------------------------------------------------------------
 
 
+#: The song of run F: the core's synthesized 4/4 song, its beats at 0.5 + k * 60 / BPM s.
+SONG_BPM, SONG_SECONDS, STRIP_FRAME = 100.0, 16.0, 10
+
+
+def music_run(module, scene, tgt, original):
+    """F: the beats of a sound strip in the sequencer. A real Blender has Audaspace (the
+    bpy module of 4.2 from PyPI cannot make sound strips): the strip's sound is decoded
+    by the core, the beats are placed from the strip's first frame on, and the panel
+    shows the music settings and the music's tempo in Last Run."""
+    import onbeat_native
+
+    song = OUT / "song.wav"
+    onbeat_native.sample("song", str(song), bpm=SONG_BPM, seconds=SONG_SECONDS)
+    truth = [0.5 + k * 60.0 / SONG_BPM for k in range(int((SONG_SECONDS - 0.5) * SONG_BPM / 60))]
+    strip = module.compat.new_sound_strip(scene, "song", str(song), STRIP_FRAME)
+    p = scene.onbeat
+    p.beats_from, p.music_from = "MUSIC", "STRIP"
+    tgt.animation_data.action = original
+    LOG["progress"].clear()
+    result, n = invoke()
+    check("F: invoke returns RUNNING_MODAL", result == {"RUNNING_MODAL"}, sorted(result))
+    t0 = time.monotonic()
+    while ended(n) is None and time.monotonic() - t0 < TIMEOUT_S:
+        yield 0.05
+    end = ended(n)
+    check("F: the music run ended with FINISHED", end and end["result"] == ["FINISHED"], end)
+    report = dict(module.job.LAST_REPORT)
+    source = report.get("source") or {}
+    check(
+        "F: the beats are the strip's music",
+        report.get("kind") == "music" and source.get("strip") == strip.name,
+        (report.get("kind"), source.get("strip")),
+    )
+    check(
+        "F: the output starts at the strip's first frame",
+        (report.get("output_range") or [None])[0] == STRIP_FRAME,
+        report.get("output_range"),
+    )
+    times, frames = report.get("beat_times", []), report.get("beat_frames", [])
+    fps = scene.render.fps / scene.render.fps_base
+    check(
+        "F: each beat marker at the strip's start + beat time",
+        times
+        and len(times) == len(frames)
+        and all(abs(f - (STRIP_FRAME + t * fps)) <= 1 for t, f in zip(times, frames, strict=True)),
+        list(zip(times[:3], frames[:3], strict=False)),
+    )
+    shown = [b for b in truth if b <= times[-1] + 0.07] if times else truth
+    hit = [b for b in shown if any(abs(b - t) <= 0.07 for t in times)]
+    check(
+        "F: the song's beats found (within 70 ms)",
+        len(shown) >= 8 and len(hit) >= 0.95 * len(shown),
+        f"{len(hit)} of {len(shown)}, tempo {report.get('tempo_bpm')}",
+    )
+    RESULT["run_f"] = {"beats": len(times), "tempo_bpm": report.get("tempo_bpm"), "end": end}
+    yield from panel_screenshot("panel_music.png")
+    # Back to the dance's beats, without the strip and the run's action and markers.
+    tgt.animation_data.action = original
+    action = bpy.data.actions.get(report.get("action") or "")
+    if action is not None:
+        bpy.data.actions.remove(action)
+    module.results.clear_markers(scene)
+    p.result_action = None
+    scene.sequence_editor_clear()
+    p.beats_from = "DANCE"
+    yield 0.2
+
+
 def scenario():
     """A generator: each ``yield`` hands control back to Blender's window loop for the
     given seconds (timer events, redraws, the operator's modal steps happen meanwhile)."""
@@ -612,6 +684,8 @@ def scenario():
     )
     p.method = "WARP"
     p.analysis_fps = 30.0
+
+    yield from music_run(module, scene, tgt, original)
 
     # D: a file loaded in the middle of a run: Blender drops the run through cancel().
     LOG["progress"].clear()
