@@ -21,7 +21,9 @@
 //! Whether a motion is cyclic: the best loop's mismatch (pose distance plus velocity
 //! distance, RMS over joints) in units of the clip's median change over 1/30 s. The
 //! threshold was set on the development set (`examples/pace_sweep.rs` prints each
-//! target's figure).
+//! target's figure). A loop must also keep at least half of the clip
+//! ([`CycleParams::min_kept_share`]): a clip that repeats only in a short stretch near its
+//! start is not cyclic.
 
 use nalgebra::{UnitQuaternion, Vector3};
 
@@ -50,6 +52,14 @@ pub struct CycleParams {
     pub lost_second_cost: f64,
     /// Length of the blend over each join, seconds.
     pub blend_seconds: f64,
+    /// Smallest share of the clip a loop keeps (the frames up to its end): a loop that
+    /// leaves out most of the clip is a fragment of it, not its cycle. CMU 05_02, a
+    /// modern dance of 9.35 s with no cycle, had a 0.52 s loop ending at 1.48 s, and an
+    /// output that played its first 1.5 s and then that fragment 116 times over a
+    /// minute, at 0.47-2.49x (41 % of the frames inside the pace's 0.67-1.5x); it now
+    /// holds its last pose, as a clip that does not repeat does. Every other CMU clip's
+    /// loop keeps 58-100 % of it and is unchanged.
+    pub min_kept_share: f64,
 }
 
 impl Default for CycleParams {
@@ -59,6 +69,7 @@ impl Default for CycleParams {
             max_mismatch: 3.0,
             lost_second_cost: 0.5,
             blend_seconds: 0.25,
+            min_kept_share: 0.5,
         }
     }
 }
@@ -166,6 +177,9 @@ pub fn find_cycle(
     let mut best: Option<(f64, Cycle)> = None;
     // b keeps a frame after it for its velocity; a keeps one before.
     for b in (1 + min_len..n - 1).rev() {
+        if ((b + 1) as f64) < params.min_kept_share * n as f64 {
+            break;
+        }
         let lost = params.lost_second_cost * (n - 2 - b) as f64 / motion.fps;
         if best.is_some_and(|(score, _)| lost >= score) {
             break;
@@ -540,6 +554,33 @@ mod tests {
         )
         .unwrap();
         assert_eq!(held.motion.frames(), 1000);
+    }
+
+    #[test]
+    fn a_clip_that_repeats_only_near_its_start_is_not_looped() {
+        // Swings with a 0.6 s period for its first 1.5 s, then rises without returning
+        // for 4.5 s: the only loops are in the first quarter of the clip.
+        let fps = 30.0;
+        let mut m = figure(180, fps, Some(0.6));
+        for (i, pose) in m.poses.iter_mut().enumerate().skip(45) {
+            let t = (i - 45) as f64 / fps;
+            // The root rises steadily (the leg's rotation moves no joint position).
+            pose.translations[0].y = 1.0 + 0.02 * t;
+        }
+        let checked = ValidMotion::check(&m).unwrap();
+        let anywhere = CycleParams {
+            min_kept_share: 0.0,
+            ..CycleParams::default()
+        };
+        let fragment = find_cycle(checked, &anywhere).unwrap().unwrap();
+        assert!(fragment.end < 45, "{fragment:?}");
+        let cont = continue_motion(checked, 600, &CycleParams::default()).unwrap();
+        assert!(
+            matches!(cont.continuation, Continuation::Hold { .. }),
+            "{:?}",
+            cont.continuation
+        );
+        assert_eq!(cont.motion.poses[599], m.poses[179]);
     }
 
     #[test]
