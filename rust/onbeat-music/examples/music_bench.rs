@@ -101,6 +101,8 @@ fn main() {
     row("broadband flux (median)", t_broad, SECONDS);
     let (t_tempo_env, tempo_env) = best(|| stages::tempo_flux(&logmel, nb));
     row("flux over 23 ms (the tempo's)", t_tempo_env, SECONDS);
+    let (t_low_env, low) = best(|| stages::low_flux(&logmel, r));
+    row("low-band flux (below 400 Hz)", t_low_env, SECONDS);
     let fps = onbeat_music::OnsetEnvelope::of(&audio).fps;
     let (t_glob, (bpm, _)) = best(|| stages::global_tempo(&tempo_env, fps, &p));
     row("global tempo (8 s tempogram)", t_glob, SECONDS);
@@ -110,15 +112,19 @@ fn main() {
     row("DP local score", t_score, SECONDS);
     let (t_dp, frames) = best(|| stages::beats(&local, &periods, &p));
     row("beat DP + trim", t_dp, SECONDS);
+    let (t_sync, frames) = best(|| stages::on_the_low_band(frames.clone(), &low, &periods));
+    row("check on the low band", t_sync, SECONDS);
     let sum = [
         t_mel,
         t_flux,
         t_broad,
         t_tempo_env,
+        t_low_env,
         t_glob,
         t_loc,
         t_score,
         t_dp,
+        t_sync,
     ]
     .into_iter()
     .fold(t_dec, add);

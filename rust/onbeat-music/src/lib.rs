@@ -28,6 +28,7 @@ pub mod params;
 mod split;
 #[doc(hidden)]
 pub mod stages;
+mod syncopation;
 pub mod tempo;
 mod track;
 

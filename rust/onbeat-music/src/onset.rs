@@ -34,6 +34,10 @@
 //!   (0.941 over 4 frames, 0.916 over 8). Placing the beats on the 93 ms window's
 //!   envelope mended one song's phase and lost another's (0.917), so they stay on the
 //!   one-frame rises. The synthesized clips and the renders score as before.
+//! - **A low envelope** (the mean rise of the bands below [`LOW_HZ`]) places nothing:
+//!   the tracked beats are checked against it for a sixteenth's slip onto anticipations
+//!   (`crate::syncopation`). Placing the beats on it as well lost real songs to their
+//!   off-beat (the root README, "Dance styles").
 //! - **Latency**: frame `t` is centred at `t * hop` (the signal is zero-padded by half a
 //!   window), and the log-power rises as soon as an onset enters the window, i.e. before
 //!   the frame centre reaches it. [`FRONT_END_LATENCY_WINDOWS`] is that measured offset,
@@ -53,6 +57,9 @@ const WINDOW_HOPS: usize = 4;
 pub(crate) const TEMPO_LAG: usize = 2;
 /// Mel bands.
 const N_MELS: usize = 64;
+/// The bands of the low envelope peak at or below this frequency, Hz: kick drums, bass
+/// and surdo fundamentals (7 of the 64 bands at the 22.05 kHz analysis rate).
+pub const LOW_HZ: f64 = 400.0;
 /// Dynamic range kept by the log (librosa's `top_db`).
 const TOP_DB: f32 = 80.0;
 /// Envelope peak position relative to the true onset, in STFT windows: a negative value
@@ -74,6 +81,10 @@ pub struct OnsetEnvelope {
     /// The mean rise over the bands across two frames (23 ms) instead of one,
     /// at the same frames: the tempo is read from it (see the module's choices).
     pub tempo: Vec<f64>,
+    /// The mean rise over the bands below [`LOW_HZ`] (kick drum, bass), at the same
+    /// frames: it checks that the beats are not a sixteenth off the beat
+    /// (`crate::syncopation`).
+    pub low: Vec<f64>,
     /// Frames per second of `values`.
     pub fps: f64,
     /// Time (s) of frame 0 after the latency compensation.
@@ -99,25 +110,29 @@ impl OnsetEnvelope {
         let mut values = flux(&logmel, bank.len());
         let mut broadband = flux_median(&logmel, bank.len());
         let mut tempo = flux_over(&logmel, bank.len(), TEMPO_LAG);
+        let mut low = flux_low(&logmel, bank.len(), low_bands(&bank, rate, window));
         // Frames whose window runs past the end see the sound cut off by the zero
         // padding: the cut spreads energy over every band, a rise that is no onset (a
         // steady tone got "beats" from it). Their flux is set to 0.
-        for (t, ((v, b), m)) in values
+        for (t, (((v, b), m), l)) in values
             .iter_mut()
             .zip(&mut broadband)
             .zip(&mut tempo)
+            .zip(&mut low)
             .enumerate()
         {
             if t * hop + window / 2 > x.len() {
                 *v = 0.0;
                 *b = 0.0;
                 *m = 0.0;
+                *l = 0.0;
             }
         }
         Self {
             values,
             broadband,
             tempo,
+            low,
             fps: rate / hop as f64,
             offset: -FRONT_END_LATENCY_WINDOWS * window as f64 / rate,
             hop,
@@ -173,6 +188,31 @@ pub(crate) fn flux_over(logmel: &[f32], nb: usize, lag: usize) -> Vec<f64> {
     flux_by(logmel, nb, lag, |rise| {
         rise.iter().sum::<f32>() as f64 / nb as f64
     })
+}
+
+/// The rises averaged over the lowest `nb_low` bands (at least one).
+pub(crate) fn flux_low(logmel: &[f32], nb: usize, nb_low: usize) -> Vec<f64> {
+    let k = nb_low.clamp(1, nb.max(1));
+    flux_by(logmel, nb, 1, |rise| {
+        rise[..k.min(rise.len())].iter().sum::<f32>() as f64 / k as f64
+    })
+}
+
+/// How many of the (ascending) bands peak at or below [`LOW_HZ`], for a `window`-point
+/// FFT at `rate`.
+pub(crate) fn low_bands(bank: &[mel::Band], rate: f64, window: usize) -> usize {
+    let hz_per_bin = rate / window as f64;
+    bank.iter()
+        .take_while(|b| {
+            let peak = b
+                .weights
+                .iter()
+                .enumerate()
+                .max_by(|x, y| x.1.total_cmp(y.1))
+                .map_or(0, |(i, _)| i);
+            (b.start + peak) as f64 * hz_per_bin <= LOW_HZ
+        })
+        .count()
 }
 
 /// The rises' median over the bands (the mean of the two middle values for an even

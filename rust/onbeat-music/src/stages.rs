@@ -34,6 +34,20 @@ pub fn tempo_flux(logmel: &[f32], bands: usize) -> Vec<f64> {
     onset::flux_over(logmel, bands, onset::TEMPO_LAG)
 }
 
+/// Spectral flux of the bands below [`onset::LOW_HZ`]: the low envelope the beats are
+/// checked against (`crate::syncopation`).
+pub fn low_flux(logmel: &[f32], rate: f64) -> Vec<f64> {
+    let (_, window) = onset::framing(rate);
+    let bank = onset::bank(rate, window);
+    onset::flux_low(logmel, bank.len(), onset::low_bands(&bank, rate, window))
+}
+
+/// The check of the beats against the low band: the beat frames, a quarter beat moved
+/// when the low band says they sit a sixteenth off.
+pub fn on_the_low_band(frames: Vec<usize>, low: &[f64], periods: &[f64]) -> Vec<usize> {
+    crate::syncopation::on_the_low_band(frames, low, periods)
+}
+
 /// Global tempo from the 8 s tempogram: (BPM, candidates).
 pub fn global_tempo(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
     tempo::global(env, fps, params)

@@ -109,6 +109,11 @@ impl ValidMusicParams {
         let tempo = tempo::estimate(&env.tempo, env.fps, self);
         let placing = placing_envelope(&env, tempo.bpm);
         let (local, frames) = self.beats_at(placing, &tempo, env.fps);
+        let frames = crate::syncopation::on_the_low_band(
+            frames,
+            &env.low,
+            &tempo.periods(placing.len(), env.fps),
+        );
         if frames.len() < 2 {
             return Err(MusicError::TooFewBeats {
                 source_name: name,
@@ -270,6 +275,7 @@ mod tests {
         }
         OnsetEnvelope {
             tempo: values.clone(),
+            low: vec![0.0; n],
             values,
             broadband,
             fps,

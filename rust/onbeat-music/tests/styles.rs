@@ -4,7 +4,8 @@
 //! tempo prior's centre, must be tracked at its beat; a faster or slower one at its beat
 //! or at its half or double (the tempogram's level is the tracker's least certain
 //! decision there, and librosa takes the same levels: `scripts/music-measure`). At the
-//! level taken the beats must be the music's: F >= 0.9 against the truth at that level.
+//! level taken the beats must be the music's: F >= 0.9 against the truth at that level,
+//! the samba's anticipations included.
 
 mod common;
 
@@ -62,13 +63,10 @@ fn dance_styles_are_tracked_at_their_beat_or_one_level_off() {
             "{}: {:.1} BPM ({level} x {}), F {f:.3} at that level",
             p.name, r.tempo_bpm, p.bpm
         );
-        // The samba's beats fall a sixteenth early, on the "a" where its shaker's accent,
-        // tamborim, chords and bass pickup meet; the surdo's stroke on 2 is low and
-        // narrow-band. librosa's are off the beat too. Its tempo is asserted above;
-        // a low-band envelope that mends it loses real songs to their off-beat
-        // (onbeat-music's README, "Dance styles").
-        if p.name != "samba" {
-            assert!(f >= 0.9, "{}: F {f:.3} at {level} x the tempo", p.name);
-        }
+        // The samba's broadband rises are a sixteenth early, on the "a" where its
+        // shaker's accent, tamborim, chords and bass pickup meet (librosa's beats are
+        // there); the check against the low band moves them onto the surdo's beat
+        // (`src/syncopation.rs`).
+        assert!(f >= 0.9, "{}: F {f:.3} at {level} x the tempo", p.name);
     }
 }
