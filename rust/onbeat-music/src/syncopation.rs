@@ -14,16 +14,18 @@
 //! Placing the beats on the broadband envelope plus the low band's rises mended the
 //! samba and lost two real songs to their off-beat; this check moves no real song.
 //!
-//! Measured (`onbeat beats` on the 79 real recordings of `scripts/music-measure-real`
-//! and the 26 clips of `examples/music_eval`): the ratio of the better quarter-beat
-//! shift to the beats is at most 0.92 on every clip but the samba, 3.48 there (with the
-//! bands below 250-650 Hz: at most 0.91-1.19, and 2.85-4.14). So any margin from 1.2 to
-//! 2.8 gives the same beats on these 105 clips; the samba's F goes from 0.000 to 0.980,
-//! and every other clip's beats are unchanged.
+//! Measured (`onbeat beats` on the 79 real recordings of `scripts/music-measure-real`,
+//! their first 60 s and whole, and the 26 clips of `examples/music_eval`): the ratio of
+//! the better quarter-beat shift to the beats is 3.48 on the samba (2.85-4.14 with the
+//! bands below 250-650 Hz instead of 400), at most 0.92 on every other clip of 60 s or
+//! less, and 1.58 on one whole song (bossattack, whose beats the move took from F 0.66
+//! to 0.00 against the references with a margin of 1.5), at most 1.00 on the other 78.
+//! With the margin at 2 the samba's F goes from 0.000 to 0.980 and no other clip's
+//! beats move.
 
 /// How much stronger the low band's onsets must be a quarter beat away than at the
 /// beats for the beats to move there.
-pub const MARGIN: f64 = 1.5;
+pub const MARGIN: f64 = 2.0;
 
 /// `frames` (beat frames of the envelopes, ascending) moved by a quarter of the local
 /// period (`periods`, frames, per envelope frame) when the low envelope `low` says the
@@ -118,7 +120,7 @@ mod tests {
     fn a_quarter_beat_pulse_under_the_margin_leaves_the_beats() {
         let (frames, mut low, periods) = case(10);
         for &f in &frames {
-            low[f] = 0.7; // the quarter beat's pulses 1.43 times these: under the margin
+            low[f] = 0.55; // the quarter beat's pulses 1.8 times these: under the margin
         }
         assert_eq!(on_the_low_band(frames.clone(), &low, &periods), frames);
     }
