@@ -19,50 +19,46 @@ const DRUMS: u8 = 9;
 /// bar's root), velocity.
 type Hit = (u8, f64, f64, i16, u8);
 
-/// A style: `bars` bars of `meter` beats at `bpm`; bar `b` plays
-/// `patterns[b % patterns.len()]` over `roots[b % roots.len()]`.
-struct Style<'a> {
+/// Seconds of each style (whole bars, rounded).
+const SECONDS: f64 = 30.0;
+
+/// A style as MIDI with its truth: about [`SECONDS`] of `meter`-beat bars at `bpm`,
+/// bar `b` playing `patterns[b % patterns.len()]` over `roots[b % roots.len()]`, with
+/// the `programs` (channel, GM program) set first.
+fn render_style(
     name: &'static str,
-    bpm: f64,
-    meter: u32,
-    bars: u32,
-    programs: &'a [(u8, u8)],
-    roots: &'a [u8],
-    patterns: &'a [&'a [Hit]],
-}
-
-fn ticks(beats: f64) -> u32 {
-    (beats * TPB as f64).round() as u32
-}
-
-fn render_style(st: Style) -> Piece {
-    let n = st.bars * st.meter;
+    (bpm, meter): (f64, u32),
+    programs: &[(u8, u8)],
+    roots: &[u8],
+    patterns: &[&[Hit]],
+) -> Piece {
+    let bars = (SECONDS * bpm / 60.0 / meter as f64).round() as u32;
+    let n = bars * meter;
     let mut s = Song::new();
-    s.tempo(0, st.bpm);
-    for &(ch, program) in st.programs {
+    s.tempo(0, bpm);
+    for &(ch, program) in programs {
         s.program(ch, program);
     }
-    for b in 0..st.bars {
-        let root = st.roots[(b as usize) % st.roots.len()] as i16;
-        let start = (b * st.meter) as f64;
-        for &(ch, at, len, key, vel) in st.patterns[(b as usize) % st.patterns.len()] {
+    for b in 0..bars {
+        let root = roots[(b as usize) % roots.len()] as i16;
+        let start = (b * meter) as f64;
+        for &(ch, at, len, key, vel) in patterns[(b as usize) % patterns.len()] {
             let key = if ch == DRUMS { key } else { root + key };
             s.note(ch, ticks(start + at), ticks(len).max(1), key as u8, vel);
         }
     }
     let beats = s.beat_times(n);
     Piece {
-        name: st.name,
+        name,
         song: s,
         beats,
-        meter: st.meter as usize,
-        bpm: st.bpm,
+        meter: meter as usize,
+        bpm,
     }
 }
 
-/// Bars for about `seconds` at `bpm` in `meter`.
-fn bars_for(seconds: f64, bpm: f64, meter: u32) -> u32 {
-    (seconds * bpm / 60.0 / meter as f64).round() as u32
+fn ticks(beats: f64) -> u32 {
+    (beats * TPB as f64).round() as u32
 }
 
 // GM drum keys.
@@ -118,15 +114,13 @@ fn cha_cha() -> Piece {
     for at in [0.5, 1.5, 2.0, 3.0, 3.5] {
         bar.extend(chord(0, at, 0.4, 70));
     }
-    render_style(Style {
-        name: "cha-cha",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 0), (1, 33)],
-        roots: &[55, 60, 62, 55],
-        patterns: &[&bar],
-    })
+    render_style(
+        "cha-cha",
+        (bpm, 4),
+        &[(0, 0), (1, 33)],
+        &[55, 60, 62, 55],
+        &[&bar],
+    )
 }
 
 /// Rumba at 104 BPM: son clave (3-2) over two bars, maracas in eighths, bongos' martillo,
@@ -150,15 +144,13 @@ fn rumba() -> Piece {
     three.extend([0.0, 1.5, 3.0].map(|at| (DRUMS, at, 0.2, CLAVES, 100)));
     let mut two = common;
     two.extend([1.0, 2.0].map(|at| (DRUMS, at, 0.2, CLAVES, 100)));
-    render_style(Style {
-        name: "rumba",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(1, 32), (2, 48)],
-        roots: &[57, 57, 52, 52],
-        patterns: &[&three, &two],
-    })
+    render_style(
+        "rumba",
+        (bpm, 4),
+        &[(1, 32), (2, 48)],
+        &[57, 57, 52, 52],
+        &[&three, &two],
+    )
 }
 
 /// Samba at 100 BPM (two beats a bar): the surdo's strong stroke on 2 and a muted one on
@@ -184,15 +176,13 @@ fn samba() -> Piece {
     for at in [0.25, 0.75, 1.25, 1.75] {
         bar.extend(chord(0, at, 0.2, 65));
     }
-    render_style(Style {
-        name: "samba",
-        bpm,
-        meter: 2,
-        bars: bars_for(30.0, bpm, 2),
-        programs: &[(0, 25), (1, 33)],
-        roots: &[55, 55, 62, 62],
-        patterns: &[&bar],
-    })
+    render_style(
+        "samba",
+        (bpm, 2),
+        &[(0, 25), (1, 33)],
+        &[55, 55, 62, 62],
+        &[&bar],
+    )
 }
 
 /// Tango at 128 BPM: the bandoneon's staccato chords on every beat (1 and 3 accented),
@@ -210,15 +200,13 @@ fn tango() -> Piece {
     let mut pickup = bar.clone();
     pickup.extend(chord(0, 3.5, 0.25, 85));
     pickup.push((DRUMS, 3.5, 0.2, RIM, 70));
-    render_style(Style {
-        name: "tango",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 23), (1, 32), (2, 40)],
-        roots: &[57, 57, 52, 57],
-        patterns: &[&bar, &pickup],
-    })
+    render_style(
+        "tango",
+        (bpm, 4),
+        &[(0, 23), (1, 32), (2, 40)],
+        &[57, 57, 52, 57],
+        &[&bar, &pickup],
+    )
 }
 
 /// Jive at 172 BPM, swung: the ride on the beat and the swung eighth, a strong back beat,
@@ -239,15 +227,13 @@ fn jive() -> Piece {
             bar.push((DRUMS, at, 0.3, KICK, 90));
         }
     }
-    render_style(Style {
-        name: "jive",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 0), (1, 32)],
-        roots: &[55, 60, 55, 62],
-        patterns: &[&bar],
-    })
+    render_style(
+        "jive",
+        (bpm, 4),
+        &[(0, 0), (1, 32)],
+        &[55, 60, 55, 62],
+        &[&bar],
+    )
 }
 
 /// Quickstep at 200 BPM: a two-beat bass on 1 and 3, the snare on 2 and 4, swung
@@ -268,15 +254,13 @@ fn quickstep() -> Piece {
     bar.extend(chord(2, 3.5, 0.4, 85));
     bar.extend(chord(0, 1.0, 0.4, 65));
     bar.extend(chord(0, 3.0, 0.4, 65));
-    render_style(Style {
-        name: "quickstep",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 0), (1, 32), (2, 61)],
-        roots: &[60, 57, 62, 55],
-        patterns: &[&bar],
-    })
+    render_style(
+        "quickstep",
+        (bpm, 4),
+        &[(0, 0), (1, 32), (2, 61)],
+        &[60, 57, 62, 55],
+        &[&bar],
+    )
 }
 
 /// Viennese waltz at 180 BPM (60 bars a minute): a pizzicato bass on 1, the piano's
@@ -286,15 +270,13 @@ fn viennese_waltz() -> Piece {
     let mut bar: Vec<Hit> = vec![(1, 0.0, 0.9, -24, 105), (2, 0.0, 2.9, 24, 60)];
     bar.extend(chord(0, 1.0, 0.7, 70));
     bar.extend(chord(0, 2.0, 0.7, 65));
-    render_style(Style {
-        name: "viennese",
-        bpm,
-        meter: 3,
-        bars: bars_for(30.0, bpm, 3),
-        programs: &[(0, 0), (1, 45), (2, 40)],
-        roots: &[50, 50, 57, 57, 55, 55, 57, 50],
-        patterns: &[&bar],
-    })
+    render_style(
+        "viennese",
+        (bpm, 3),
+        &[(0, 0), (1, 45), (2, 40)],
+        &[50, 50, 57, 57, 55, 55, 57, 50],
+        &[&bar],
+    )
 }
 
 /// Slow foxtrot at 116 BPM: brushes (a soft snare on 2 and 4, a feathered kick), a light
@@ -315,15 +297,13 @@ fn foxtrot() -> Piece {
     bar.extend(chord(0, 0.0, 1.9, 60));
     bar.extend(chord(0, 2.0, 1.9, 55));
     bar.extend(chord(2, 0.0, 3.9, 40));
-    render_style(Style {
-        name: "foxtrot",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 0), (1, 32), (2, 48)],
-        roots: &[60, 57, 62, 55],
-        patterns: &[&bar],
-    })
+    render_style(
+        "foxtrot",
+        (bpm, 4),
+        &[(0, 0), (1, 32), (2, 48)],
+        &[60, 57, 62, 55],
+        &[&bar],
+    )
 }
 
 /// Disco at 124 BPM: four on the floor, the open hi-hat on every off-beat, claps on 2
@@ -345,15 +325,13 @@ fn disco() -> Piece {
     }
     bar.extend(chord(2, 1.5, 0.4, 75));
     bar.extend(chord(2, 3.5, 0.4, 75));
-    render_style(Style {
-        name: "disco",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(1, 38), (2, 49)],
-        roots: &[57, 57, 55, 55],
-        patterns: &[&bar],
-    })
+    render_style(
+        "disco",
+        (bpm, 4),
+        &[(1, 38), (2, 49)],
+        &[57, 57, 55, 55],
+        &[&bar],
+    )
 }
 
 /// Reggae one-drop at 76 BPM: kick and rim on beat 3 only (nothing on 1), the guitar's
@@ -377,15 +355,13 @@ fn reggae() -> Piece {
             bar.extend(chord(0, at, 0.25, 85));
         }
     }
-    render_style(Style {
-        name: "reggae",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 27), (1, 33), (2, 16)],
-        roots: &[57, 55],
-        patterns: &[&bar],
-    })
+    render_style(
+        "reggae",
+        (bpm, 4),
+        &[(0, 27), (1, 33), (2, 16)],
+        &[57, 55],
+        &[&bar],
+    )
 }
 
 /// Hip-hop (boom-bap) at 90 BPM: kick on 1, 2-and-a-half and 3-and, snare on 2 and 4,
@@ -412,15 +388,7 @@ fn hip_hop() -> Piece {
         ));
     }
     bar.extend(chord(0, 0.0, 3.5, 55));
-    render_style(Style {
-        name: "hip-hop",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(0, 4), (1, 38)],
-        roots: &[50, 53],
-        patterns: &[&bar],
-    })
+    render_style("hip-hop", (bpm, 4), &[(0, 4), (1, 38)], &[50, 53], &[&bar])
 }
 
 /// Drum and bass at 172 BPM: the two-step break (kick on 1 and 3-and, snare on 2 and 4),
@@ -446,15 +414,13 @@ fn drum_and_bass() -> Piece {
         ));
     }
     bar.extend(chord(2, 0.0, 3.9, 40));
-    render_style(Style {
-        name: "drum-and-bass",
-        bpm,
-        meter: 4,
-        bars: bars_for(30.0, bpm, 4),
-        programs: &[(1, 38), (2, 89)],
-        roots: &[50, 50, 48, 53],
-        patterns: &[&bar],
-    })
+    render_style(
+        "drum-and-bass",
+        (bpm, 4),
+        &[(1, 38), (2, 89)],
+        &[50, 50, 48, 53],
+        &[&bar],
+    )
 }
 
 /// Every style, at its usual tempo.
