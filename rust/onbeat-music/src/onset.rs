@@ -445,4 +445,22 @@ mod tests {
             .count();
         assert_eq!(peaks, 10);
     }
+
+    /// The low envelope's bands are the lowest ones up to [`LOW_HZ`]: a few at every
+    /// analysis rate, never none and never most of them.
+    #[test]
+    fn the_low_bands_are_those_below_400_hz() {
+        for rate in [8000.0, 16000.0, 22050.0, 24000.0, 32000.0] {
+            let (_, window) = framing(rate);
+            let bank = bank(rate, window);
+            let k = low_bands(&bank, rate, window);
+            eprintln!("{rate} Hz: {k} of {} bands", bank.len());
+            assert!((3..=16).contains(&k), "{rate} Hz: {k} low bands");
+            let top = &bank[k - 1];
+            let hz = (top.start + top.weights.len() / 2) as f64 * rate / window as f64;
+            assert!(hz < 2.0 * LOW_HZ, "{rate} Hz: band {k} near {hz} Hz");
+        }
+        let (_, window) = framing(22050.0);
+        assert_eq!(low_bands(&bank(22050.0, window), 22050.0, window), 7);
+    }
 }
