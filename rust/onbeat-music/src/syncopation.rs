@@ -35,14 +35,17 @@ pub(crate) fn on_the_low_band(frames: Vec<usize>, low: &[f64], periods: &[f64]) 
     if frames.len() < 2 || n == 0 || frames.iter().any(|&f| f >= n) {
         return frames;
     }
-    // The low band's onset near frame `f` (its largest rise within a frame: the beat
-    // frame is the broadband peak's, the low band may peak a frame apart).
-    let near = |f: i64| -> f64 {
-        (f - 1..=f + 1)
-            .filter(|&g| g >= 0 && (g as usize) < n)
-            .map(|g| low[g as usize])
-            .fold(0.0, f64::max)
+    // The frame of the low band's largest rise within a frame of `g` (the beat frame is
+    // the broadband peak's, the low band may peak a frame apart), `g` itself on a tie;
+    // `None` when no such frame is inside the envelope.
+    let peak_near = |g: i64| -> Option<usize> {
+        [g, g - 1, g + 1]
+            .into_iter()
+            .filter(|&h| h >= 0 && (h as usize) < n)
+            .map(|h| h as usize)
+            .reduce(|best, h| if low[h] > low[best] { h } else { best })
     };
+    let near = |g: i64| peak_near(g).map_or(0.0, |h| low[h]);
     let quarter = |f: usize| (periods[f] / 4.0).round() as i64;
     let sum = |sign: i64| -> f64 {
         frames
@@ -63,15 +66,7 @@ pub(crate) fn on_the_low_band(frames: Vec<usize>, low: &[f64], periods: &[f64]) 
     // Each beat onto the low band's largest rise within a frame of the quarter beat.
     let onto = |f: usize| -> usize {
         let g = f as i64 + sign * quarter(f);
-        (g - 1..=g + 1)
-            .map(|h| h.clamp(0, n as i64 - 1) as usize)
-            .fold(g.clamp(0, n as i64 - 1) as usize, |best, h| {
-                if low[h] > low[best] {
-                    h
-                } else {
-                    best
-                }
-            })
+        peak_near(g).unwrap_or(g.clamp(0, n as i64 - 1) as usize)
     };
     let mut moved: Vec<usize> = frames.iter().map(|&f| onto(f)).collect();
     moved.dedup();

@@ -108,12 +108,9 @@ impl ValidMusicParams {
         // (`scripts/music-measure-real`), so the level is left to the tempogram.
         let tempo = tempo::estimate(&env.tempo, env.fps, self);
         let placing = placing_envelope(&env, tempo.bpm);
-        let (local, frames) = self.beats_at(placing, &tempo, env.fps);
-        let frames = crate::syncopation::on_the_low_band(
-            frames,
-            &env.low,
-            &tempo.periods(placing.len(), env.fps),
-        );
+        let periods = tempo.periods(placing.len(), env.fps);
+        let (local, frames) = self.beats_at(placing, &periods);
+        let frames = crate::syncopation::on_the_low_band(frames, &env.low, &periods);
         if frames.len() < 2 {
             return Err(MusicError::TooFewBeats {
                 source_name: name,
@@ -147,12 +144,12 @@ impl ValidMusicParams {
 }
 
 impl ValidMusicParams {
-    /// The DP's local score on `placing` (the envelope that places the beats, at `fps`:
-    /// [`placing_envelope`]) and the (trimmed) beat frames under `tempo`.
-    fn beats_at(&self, placing: &[f64], tempo: &tempo::Tempo, fps: f64) -> (Vec<f64>, Vec<usize>) {
-        let periods = tempo.periods(placing.len(), fps);
-        let local = local_score(placing, &periods);
-        let mut frames = onbeat_rhythm::beats::track_local(&local, &periods, self.tightness());
+    /// The DP's local score on `placing` (the envelope that places the beats:
+    /// [`placing_envelope`]) and the (trimmed) beat frames under the local `periods`
+    /// (frames, per envelope frame).
+    fn beats_at(&self, placing: &[f64], periods: &[f64]) -> (Vec<f64>, Vec<usize>) {
+        let local = local_score(placing, periods);
+        let mut frames = onbeat_rhythm::beats::track_local(&local, periods, self.tightness());
         if self.trim() {
             frames = trim(&local, frames);
         }
