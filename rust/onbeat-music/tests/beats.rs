@@ -129,11 +129,9 @@ fn same_input_same_beats() {
 
 #[test]
 fn rendered_music_pop_swing_waltz_and_tempo_changes() {
-    if let Some(why) = common::renders::unavailable() {
-        eprintln!("SKIPPED rendered music: {why}");
+    let Some(dir) = common::renders::scratch_or_skip("rendered music", "renders") else {
         return;
-    }
-    let dir = common::scratch("renders");
+    };
     let mut offs = Vec::new();
     for p in common::renders::all() {
         let wav = common::renders::render(&p, &dir, 44100).expect("fluidsynth render");

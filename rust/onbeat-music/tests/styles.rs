@@ -31,11 +31,9 @@ fn at_level(truth: &[f64], level: f64, phase: usize) -> Vec<f64> {
 
 #[test]
 fn dance_styles_are_tracked_at_their_beat_or_one_level_off() {
-    if let Some(why) = common::renders::unavailable() {
-        eprintln!("SKIPPED dance styles: {why}");
+    let Some(dir) = common::renders::scratch_or_skip("dance styles", "styles") else {
         return;
-    }
-    let dir = common::scratch("styles");
+    };
     let params = MusicParams::new().check().unwrap();
     for p in common::genres::all() {
         let wav = common::renders::render(&p, &dir, 44100).expect("fluidsynth render");

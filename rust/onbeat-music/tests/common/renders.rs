@@ -207,6 +207,16 @@ pub fn unavailable() -> Option<String> {
     None
 }
 
+/// A fresh scratch directory `name` for a test's renders, or `None` (the test then
+/// skips, and `SKIPPED what: why` is printed) where renders are impossible here.
+pub fn scratch_or_skip(what: &str, name: &str) -> Option<PathBuf> {
+    if let Some(why) = unavailable() {
+        eprintln!("SKIPPED {what}: {why}");
+        return None;
+    }
+    Some(super::scratch(name))
+}
+
 fn soundfont() -> Option<&'static str> {
     SOUNDFONTS.iter().copied().find(|p| Path::new(p).exists())
 }
