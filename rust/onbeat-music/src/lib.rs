@@ -25,6 +25,7 @@ pub mod grid;
 mod mel;
 pub mod onset;
 pub mod params;
+pub mod regroup;
 mod split;
 #[doc(hidden)]
 pub mod stages;

@@ -61,6 +61,7 @@ pub fn local_periods(env: &[f64], fps: f64, bpm: f64, params: &ValidMusicParams)
         bpm,
         candidates: Vec::new(),
         alternatives: Vec::new(),
+        regrouped_from: None,
         column_times,
         local_bpm,
     }

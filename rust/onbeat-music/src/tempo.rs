@@ -9,7 +9,9 @@
 //!   fine log-tempo grid (librosa takes the argmax over integer lags; interpolating the
 //!   ACF between lags removes the 1-2 % quantisation of a 86 fps lag grid). The prior is
 //!   onbeat-rhythm's log-normal [`onbeat_rhythm::tempo::prior`], centred by default at
-//!   librosa's 120 BPM with one octave of spread.
+//!   librosa's 120 BPM with one octave of spread. Between the best level and the
+//!   levels 3/2 and 4/3 away, which group the same pulses in threes, the one whose half
+//!   beat is in the autocorrelation too wins a near tie ([`crate::regroup`]).
 //! - **Local tempo**: a Viterbi path through the columns over tempi within
 //!   [`LOCAL_SPAN_OCT`] of the global tempo, scoring each column's ACF at the tempo,
 //!   weighted by [`LEVEL_SIGMA_OCT`] around the global tempo, minus a penalty on the
@@ -24,6 +26,7 @@ use realfft::RealFftPlanner;
 use onbeat_rhythm::level::{alternatives, LevelAlternative};
 
 use crate::params::ValidMusicParams;
+use crate::regroup;
 
 /// Length of a tempogram window, seconds (librosa: 384 hops of 23 ms = 8.9 s).
 pub const WINDOW_SECONDS: f64 = 8.0;
@@ -52,13 +55,17 @@ const GRID_OCT: f64 = 0.0036;
 pub struct Tempo {
     /// Global tempo, BPM.
     pub bpm: f64,
-    /// Local maxima of the global score (bpm, score), best first, at most 8.
+    /// Local maxima of the global score (bpm, score), at most 8: the chosen tempo first,
+    /// then by score (the chosen one may be a regrouping of the best: [`crate::regroup`]).
     pub candidates: Vec<(f64, f64)>,
     /// The other metrical levels (double, half, 3/2...) inside the tempo range, best
     /// first, each with its score over the chosen tempo's: the tempogram's level is the
     /// tracker's least certain decision, and a user who hears the song at another level
     /// takes it with the alternative's `tempo_range`.
     pub alternatives: Vec<LevelAlternative>,
+    /// The tempogram's best level (BPM) when the half beat chose a level 3/2 or 4/3 away
+    /// from it instead ([`crate::regroup`]); `None` when the best level is the tempo.
+    pub regrouped_from: Option<f64>,
     /// Times (s, from the envelope's frame 0) of the local tempo columns.
     pub column_times: Vec<f64>,
     /// Local tempo at each column, BPM.
@@ -116,7 +123,12 @@ fn lerp(f: &[f64], x: f64) -> f64 {
 /// Tempo analysis of `env` (at `fps`) under `params`: the global tempo, then the local
 /// path around it.
 pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
-    let (bpm, candidates, scored) = global_scored(env, fps, params);
+    let Global {
+        bpm,
+        candidates,
+        scored,
+        regrouped_from,
+    } = global_scored(env, fps, params);
     let alternatives = level_alternatives(&scored, bpm);
     let (min_bpm, max_bpm) = params.tempo_range();
     let (column_times, local_bpm) = if params.follow_tempo() {
@@ -128,6 +140,7 @@ pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
         bpm,
         candidates,
         alternatives,
+        regrouped_from,
         column_times,
         local_bpm,
     }
@@ -136,33 +149,46 @@ pub fn estimate(env: &[f64], fps: f64, params: &ValidMusicParams) -> Tempo {
 /// The metrical alternatives to `bpm` on the global score grid `(bpm, score, peak)`:
 /// onbeat-rhythm's rule for a motion's levels (the best peak within 4 % of each relation,
 /// else the nearest grid point), on periods in seconds. The scores are logarithms (of the
-/// tempogram's autocorrelation and the prior), so each is compared as `exp(score - best)`:
-/// its autocorrelation times prior over the chosen tempo's.
+/// tempogram's autocorrelation and the prior), so each is compared as `exp(score -
+/// chosen)`: its autocorrelation times prior over the chosen tempo's (at most 1: a
+/// regrouping that scored higher before the half beat chose the beat shows as 1).
 fn level_alternatives(scored: &[(f64, f64, bool)], bpm: f64) -> Vec<LevelAlternative> {
-    let Some(best) = scored.iter().map(|g| g.1).max_by(f64::total_cmp) else {
+    let Some(chosen) = scored
+        .iter()
+        .min_by(|a, b| (a.0 - bpm).abs().total_cmp(&(b.0 - bpm).abs()))
+        .map(|g| g.1)
+    else {
         return Vec::new();
     };
     let grid: Vec<(f64, f64, bool)> = scored
         .iter()
         .rev()
-        .map(|&(b, score, peak)| (60.0 / b, (score - best).exp(), peak))
+        .map(|&(b, score, peak)| (60.0 / b, (score - chosen).exp(), peak))
         .collect();
     alternatives(&grid, 60.0 / bpm, 1.0, 1.0)
 }
 
-/// The global tempo (BPM) and the local maxima of its score (bpm, score), best first.
+/// The global tempo (BPM) and the local maxima of its score (bpm, score), the chosen
+/// tempo first.
 pub(crate) fn global(env: &[f64], fps: f64, params: &ValidMusicParams) -> (f64, Vec<(f64, f64)>) {
-    let (bpm, candidates, _) = global_scored(env, fps, params);
-    (bpm, candidates)
+    let g = global_scored(env, fps, params);
+    (g.bpm, g.candidates)
 }
 
-/// [`global`] and its whole score grid `(bpm, score, local maximum)`, by rising tempo.
-#[allow(clippy::type_complexity)]
-fn global_scored(
-    env: &[f64],
-    fps: f64,
-    params: &ValidMusicParams,
-) -> (f64, Vec<(f64, f64)>, Vec<(f64, f64, bool)>) {
+/// The global tempo's analysis.
+struct Global {
+    /// The chosen tempo, BPM.
+    bpm: f64,
+    /// The score's local maxima (bpm, score), the chosen one first.
+    candidates: Vec<(f64, f64)>,
+    /// The whole score grid `(bpm, score, local maximum)`, by rising tempo.
+    scored: Vec<(f64, f64, bool)>,
+    /// The best-scoring level when the half beat chose a regrouping of it instead.
+    regrouped_from: Option<f64>,
+}
+
+/// [`global`] with its whole score grid.
+fn global_scored(env: &[f64], fps: f64, params: &ValidMusicParams) -> Global {
     let (min_bpm, max_bpm) = params.tempo_range();
     let (center, sigma) = params.prior();
     let max_lag = (60.0 * fps / min_bpm).ceil() as usize + 2;
@@ -179,27 +205,42 @@ fn global_scored(
         .map(|i| min_bpm * 2f64.powf(i as f64 * GRID_OCT))
         .filter(|b| *b <= max_bpm * 1.000001)
         .collect();
+    let acf = |b: f64, beats: f64| lerp(&mean, beats * 60.0 * fps / b).max(0.0);
+    let prior = |b: f64| onbeat_rhythm::tempo::prior(b, center, sigma).ln();
     let score: Vec<f64> = grid
         .iter()
-        .map(|&b| {
-            let acf = lerp(&mean, 60.0 * fps / b).max(0.0);
-            (1e6 * acf).ln_1p() + onbeat_rhythm::tempo::prior(b, center, sigma).ln()
-        })
+        .map(|&b| (1e6 * acf(b, 1.0)).ln_1p() + prior(b))
         .collect();
     let peak: Vec<bool> = (0..grid.len())
         .map(|i| onbeat_rhythm::tempogram::is_local_max(grid.len(), i, |j| score[j]))
         .collect();
-    let mut candidates: Vec<(f64, f64)> = (0..grid.len())
-        .filter(|&i| peak[i])
-        .map(|i| (grid[i], score[i]))
-        .collect();
-    candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut candidates: Vec<usize> = (0..grid.len()).filter(|&i| peak[i]).collect();
+    candidates.sort_by(|&a, &b| score[b].total_cmp(&score[a]));
+    // The beat among the best level and its regroupings, by the half beat.
+    let best = candidates.first().copied();
+    let chosen = best.map(|best| {
+        regroup::choose(best, &grid, &score, &peak, |i| {
+            let b = grid[i];
+            (1e6 * (acf(b, 1.0) + regroup::HALF_BEAT_WEIGHT * acf(b, 0.5))).ln_1p() + prior(b)
+        })
+    });
+    if let Some(c) = chosen {
+        candidates.retain(|&i| i != c);
+        candidates.insert(0, c);
+    }
     candidates.truncate(8);
-    let bpm = candidates.first().map(|c| c.0).unwrap_or(center);
+    let bpm = chosen.map(|c| grid[c]).unwrap_or(center);
+    let regrouped_from = best.filter(|&b| Some(b) != chosen).map(|b| grid[b]);
+    let candidates = candidates.iter().map(|&i| (grid[i], score[i])).collect();
     let scored = (0..grid.len())
         .map(|i| (grid[i], score[i], peak[i]))
         .collect();
-    (bpm, candidates, scored)
+    Global {
+        bpm,
+        candidates,
+        scored,
+        regrouped_from,
+    }
 }
 
 /// The Viterbi local tempo path around `global` BPM.
@@ -334,5 +375,58 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// An envelope of `bars` repeats of `pattern` (heights per `per_beat`-th of a beat)
+    /// at `bpm`, each pulse a 3-frame bump.
+    fn groove(bpm: f64, per_beat: usize, pattern: &[f64], seconds: f64) -> Vec<f64> {
+        let fps = 86.0;
+        let mut env = vec![0.0; (seconds * fps) as usize];
+        let step = 60.0 / bpm / per_beat as f64;
+        let mut k = 0;
+        loop {
+            let at = 0.2 + k as f64 * step;
+            let i = (at * fps).round() as usize;
+            if i + 1 >= env.len() {
+                break;
+            }
+            let h = pattern[k % pattern.len()];
+            env[i] += h;
+            env[i - 1] += 0.5 * h;
+            env[i + 1] += 0.5 * h;
+            k += 1;
+        }
+        env
+    }
+
+    fn tempo_of(env: &[f64]) -> Tempo {
+        estimate(env, 86.0, &crate::MusicParams::new().check().unwrap())
+    }
+
+    /// Eighth notes at 140 BPM with a tresillo (3 + 3 + 2 eighths) accented over them:
+    /// the score at three eighths (93 BPM) is a hair above the beat's (13.293 against
+    /// 13.289), and the half beat, which the eighths play and the 93 BPM reading does
+    /// not have, decides. (With the tresillo stronger, 93 BPM wins by more than the half
+    /// beat weighs: the rule breaks near ties only.)
+    #[test]
+    fn a_tresillo_over_eighth_notes_keeps_its_beat() {
+        let pattern = [1.0, 0.2, 0.2, 0.6, 0.2, 0.2, 0.6, 0.2];
+        let t = tempo_of(&groove(140.0, 2, &pattern, 40.0));
+        assert!((t.bpm / 140.0 - 1.0).abs() < 0.03, "{:.1} BPM", t.bpm);
+        let from = t.regrouped_from.expect("the half beat chose the level");
+        assert!(
+            (from / 93.3 - 1.0).abs() < 0.04,
+            "regrouped from {from:.1} BPM"
+        );
+    }
+
+    /// A shuffle at 100 BPM (beats in three, the middle triplet silent, as a swung
+    /// eighth has it) stays at its beat: its reading in twos at 150 BPM has the half beat
+    /// on its lattice, but the prior keeps the near tie at 100.
+    #[test]
+    fn a_shuffle_keeps_its_beat() {
+        let pattern = [1.0, 0.0, 0.5];
+        let t = tempo_of(&groove(100.0, 3, &pattern, 40.0));
+        assert!((t.bpm / 100.0 - 1.0).abs() < 0.03, "{:.1} BPM", t.bpm);
     }
 }

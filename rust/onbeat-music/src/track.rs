@@ -40,6 +40,9 @@ pub struct MusicBeats {
     /// The other metrical levels of the global tempo inside the tempo range, best first,
     /// with the tempo range that takes each (see [`crate::tempo::Tempo::alternatives`]).
     pub level_alternatives: Vec<onbeat_rhythm::level::LevelAlternative>,
+    /// The tempogram's best level (BPM) when the half beat chose a level 3/2 or 4/3 away
+    /// from it as the beat instead (see [`crate::tempo::Tempo::regrouped_from`]).
+    pub regrouped_from_bpm: Option<f64>,
     /// Local tempo curve: times (s) and BPM.
     pub local_tempo_times: Vec<f64>,
     pub local_tempo_bpm: Vec<f64>,
@@ -129,6 +132,7 @@ impl ValidMusicParams {
             tempo_bpm: tempo.bpm,
             tempo_candidates: tempo.candidates,
             level_alternatives: tempo.alternatives,
+            regrouped_from_bpm: tempo.regrouped_from,
             local_tempo_times: tempo.column_times.iter().map(|t| t + env.offset).collect(),
             local_tempo_bpm: tempo.local_bpm,
             meter,

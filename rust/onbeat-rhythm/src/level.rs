@@ -29,7 +29,7 @@ pub const RELATIONS: [(&str, f64); 8] = [
 
 /// A level is "at" a relation when its tempo is within this fraction of it (the 4 % the
 /// evaluation uses for a right level).
-const RELATION_TOLERANCE: f64 = 0.04;
+pub const RELATION_TOLERANCE: f64 = 0.04;
 
 /// The tempo range that takes an alternative spans this fraction either side of its tempo:
 /// wider than [`RELATION_TOLERANCE`], so the level's support peak is inside it, and

@@ -71,6 +71,9 @@ pub struct SourceBeats {
     /// The other metrical levels of the tracker's tempo, best first (music only): the
     /// report's `level_evidence.alternatives`, as for a motion.
     pub level_alternatives: Vec<LevelAlternative>,
+    /// The tracker's best-scoring level (BPM) when the half beat chose a regrouping of it
+    /// as the beat (music only; see onbeat-music's `regroup`).
+    pub regrouped_from_bpm: Option<f64>,
     /// The onset envelope (music only).
     pub onset: Option<Onset>,
     /// Bar starts, seconds (a subset of the beats; empty when not known).
@@ -87,6 +90,7 @@ impl SourceBeats {
             tempo_bpm: Some(m.tempo_bpm),
             tempo_candidates: m.tempo_candidates,
             level_alternatives: m.level_alternatives,
+            regrouped_from_bpm: m.regrouped_from_bpm,
             onset: Some(Onset {
                 values: m.onset,
                 fps: m.fps,
@@ -167,6 +171,7 @@ impl SourceBeats {
             tempo_bpm: None,
             tempo_candidates: Vec::new(),
             level_alternatives: Vec::new(),
+            regrouped_from_bpm: None,
             onset: None,
             downbeat_times: Vec::new(),
         })
@@ -383,9 +388,13 @@ fn from_beats(
         Some(onset) => resample_onset(onset, fps, frames),
         None => pulses(&beat_frames, frames),
     };
-    let decided_by = match beats.kind {
-        SourceKind::Music => "music: onset tempogram",
-        _ => "given beats",
+    let decided_by = match (beats.kind, beats.regrouped_from_bpm) {
+        (SourceKind::Music, None) => "music: onset tempogram".to_string(),
+        (SourceKind::Music, Some(from)) => format!(
+            "music: onset tempogram and half beat (a near tie with {from:.0} BPM, which groups \
+             the same pulses differently)"
+        ),
+        _ => "given beats".to_string(),
     };
     let tempo_candidates = beats
         .tempo_candidates
@@ -411,13 +420,13 @@ fn from_beats(
         window: 0,
         tempo_candidates,
         tempo_votes: Vec::new(),
-        level_evidence: LevelEvidence::given(decided_by, 0.0),
+        level_evidence: LevelEvidence::given(&decided_by, 0.0),
         steps: Vec::new(),
     };
     // The tracker's global tempo describes the unedited beats.
     let tempo = beats.tempo_bpm.filter(|_| edit.every() == 1);
     set_tempo(&mut rhythm, &times, tempo);
-    rhythm.level_evidence = LevelEvidence::given(decided_by, rhythm.tempo_bpm);
+    rhythm.level_evidence = LevelEvidence::given(&decided_by, rhythm.tempo_bpm);
     // The tracker's other levels relate to its tempo: beats thinned by the user's
     // `beat_every` are at none of them.
     if edit.every() == 1 {
