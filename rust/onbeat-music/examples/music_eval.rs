@@ -1,6 +1,6 @@
 //! Beat-tracking scores of onbeat-music on the whole development set: the synthesized
 //! clips and (when fluidsynth is installed) the MIDI renders ("r-") and the dance styles
-//! ("g-", `tests/common/genres.rs`), with F (+-70 ms), CMLt,
+//! ("g-", `tests/common/genres.rs`; "x-": its styles known to fail), with F (+-70 ms), CMLt,
 //! AMLt, the mean signed offset of the matched beats, the tempo and the meter.
 //!
 //! `cargo run --release -p onbeat-music --example music_eval [OUT_DIR]`: OUT_DIR (if
@@ -53,7 +53,8 @@ fn main() {
         None => {
             let renders = common::renders::all().into_iter().map(|p| ("r", p));
             let styles = common::genres::all().into_iter().map(|p| ("g", p));
-            for (group, p) in renders.chain(styles) {
+            let limits = common::genres::known_limits().into_iter().map(|p| ("x", p));
+            for (group, p) in renders.chain(styles).chain(limits) {
                 let wav = common::renders::render(&p, &dir, 44100).expect("render");
                 let audio = onbeat_music::read_audio(&wav).unwrap();
                 let t0 = Instant::now();

@@ -423,6 +423,45 @@ fn drum_and_bass() -> Piece {
     )
 }
 
+/// Styles the tracker is known to get wrong: measured (`music_eval`'s "x-" rows), not
+/// asserted. Reggaeton's dembow puts the autocorrelation's highest peak at three
+/// sixteenths (0.52 against 0.33 at the beat), so the tempo comes out at 4/3 (129 BPM,
+/// F 0.28); librosa 0.11 does the same (129 BPM), essentia's multi-feature tracker
+/// finds 96. The low band (its kick on every beat) mixed into the tempo's envelope did
+/// not mend it and lost real songs (session 22).
+#[allow(dead_code)] // used by the music_eval example, not by the tests
+pub fn known_limits() -> Vec<Piece> {
+    vec![reggaeton()]
+}
+
+/// Reggaeton at 96 BPM: the dembow (kick on every beat, snare on the "a" of 1 and the
+/// "and" of 2, a 3 + 3 + 2 of sixteenths per two beats), a bass and a synth stab on the
+/// tresillo of the bar (3 + 3 + 2 eighths), hi-hat eighths.
+fn reggaeton() -> Piece {
+    let bpm = 96.0;
+    let mut bar: Vec<Hit> = Vec::new();
+    for k in 0..4 {
+        bar.push((DRUMS, k as f64, 0.25, KICK, 110));
+        bar.push((DRUMS, k as f64, 0.2, HAT, 55));
+        bar.push((DRUMS, k as f64 + 0.5, 0.2, HAT, 45));
+    }
+    for half in [0.0, 2.0] {
+        bar.push((DRUMS, half + 0.75, 0.2, SNARE, 105));
+        bar.push((DRUMS, half + 1.5, 0.2, SNARE, 110));
+    }
+    for at in [0.0, 1.5, 3.0] {
+        bar.push((1, at, 1.2, -24, 100));
+        bar.extend(chord(0, at, 0.3, 75));
+    }
+    render_style(
+        "reggaeton",
+        (bpm, 4),
+        &[(0, 81), (1, 38)],
+        &[57, 53, 48, 55],
+        &[&bar],
+    )
+}
+
 /// Every style, at its usual tempo.
 pub fn all() -> Vec<Piece> {
     vec![
