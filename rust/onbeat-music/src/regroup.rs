@@ -72,37 +72,29 @@ pub fn choose(
 mod tests {
     use super::*;
 
-    /// A grid of four peaks: 90 (best), 135 (3/2), 180 (double) and 120 (4/3).
-    fn grid() -> (Vec<f64>, Vec<f64>, Vec<bool>) {
-        let bpm = vec![90.0, 100.0, 120.0, 135.0, 180.0];
-        let score = vec![1.0, 0.0, 0.8, 0.95, 0.99];
-        let peak = vec![true, false, true, true, true];
-        (bpm, score, peak)
+    /// The tempo chosen on a grid of four peaks, 90 (best), 120 (4/3), 135 (3/2) and
+    /// 180 (double), when the half beat adds `bonus` to each grid point's score.
+    fn chosen_with(bonus: [f64; 5]) -> f64 {
+        let bpm = [90.0, 100.0, 120.0, 135.0, 180.0];
+        let score = [1.0, 0.0, 0.8, 0.95, 0.99];
+        let peak = [true, false, true, true, true];
+        bpm[choose(0, &bpm, &score, &peak, |i| score[i] + bonus[i])]
     }
 
     #[test]
     fn a_regrouping_whose_half_beat_lifts_it_over_the_best_is_chosen() {
-        let (bpm, score, peak) = grid();
-        let bonus = [0.0, 0.0, 0.0, 0.1, 0.0];
-        let chosen = choose(0, &bpm, &score, &peak, |i| score[i] + bonus[i]);
-        assert_eq!(bpm[chosen], 135.0);
+        assert_eq!(chosen_with([0.0, 0.0, 0.0, 0.1, 0.0]), 135.0);
     }
 
     #[test]
     fn the_best_level_stays_when_no_regrouping_overtakes_it() {
-        let (bpm, score, peak) = grid();
-        let bonus = [0.0, 0.0, 0.1, 0.04, 0.0];
-        let chosen = choose(0, &bpm, &score, &peak, |i| score[i] + bonus[i]);
-        assert_eq!(bpm[chosen], 90.0);
+        assert_eq!(chosen_with([0.0, 0.0, 0.1, 0.04, 0.0]), 90.0);
     }
 
     /// Double tempo is not a regrouping: however high its half beat, it is not taken.
     #[test]
     fn double_and_half_tempo_are_not_regroupings() {
-        let (bpm, score, peak) = grid();
-        let bonus = [0.0, 0.0, 0.0, 0.0, 5.0];
-        let chosen = choose(0, &bpm, &score, &peak, |i| score[i] + bonus[i]);
-        assert_eq!(bpm[chosen], 90.0);
+        assert_eq!(chosen_with([0.0, 0.0, 0.0, 0.0, 5.0]), 90.0);
     }
 
     /// Only peaks count: a grid point at exactly 3/2 on a peak's flank is not a level.
