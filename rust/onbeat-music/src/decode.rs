@@ -1,12 +1,12 @@
 //! Decoding a sound file with symphonia into mono [`Audio`].
 //!
-//! WAV, AIFF, FLAC and OGG/Vorbis are always compiled in; MP3 only with the crate's `mp3`
-//! feature (so that the default build of the crate carries no MPEG decoder; the CLI and
-//! the Python binding turn it on). Any sample rate and any channel count are accepted:
+//! WAV, AIFF, FLAC, OGG/Vorbis and Opus (in Ogg, by `opus.rs`) are always compiled in;
+//! MP3 only with the crate's `mp3` feature (so that the default build of the crate
+//! carries no MPEG decoder; the CLI and the Python binding turn it on). Any sample rate and any channel count are accepted:
 //! channels are mixed down by their mean, the rate is kept (the onset front end scales
 //! its window to it instead of resampling).
 //!
-//! Other common audio files (AAC/M4A, Opus, WMA, ...) are recognised by their extension
+//! Other common audio files (AAC/M4A, WebM, WMA, ...) are recognised by their extension
 //! and refused with the list of formats this build reads, rather than being taken for a
 //! motion or a beats file: the add-on converts them with Blender's own decoder first.
 
@@ -14,7 +14,7 @@ use std::fs::File;
 use std::path::Path;
 
 use symphonia::core::audio::{Audio as _, GenericAudioBufferRef};
-use symphonia::core::codecs::audio::well_known::{CODEC_ID_MP3, CODEC_ID_VORBIS};
+use symphonia::core::codecs::audio::well_known::{CODEC_ID_MP3, CODEC_ID_OPUS, CODEC_ID_VORBIS};
 use symphonia::core::codecs::audio::{AudioCodecParameters, AudioDecoder, AudioDecoderOptions};
 use symphonia::core::errors::Error as SymError;
 use symphonia::core::formats::probe::Hint;
@@ -27,14 +27,14 @@ use crate::audio::Audio;
 use crate::error::MusicError;
 
 /// Extensions this build decodes (lower case).
-const DECODED: &[&str] = &["wav", "wave", "aif", "aiff", "flac", "ogg", "oga"];
+const DECODED: &[&str] = &["wav", "wave", "aif", "aiff", "flac", "ogg", "oga", "opus"];
 
 /// Extensions of audio files this build does not decode (lower case). `mp3` is one of
 /// them without the `mp3` feature, so that an MP3 gets "this build has no MP3 decoder"
 /// rather than "not a music file".
 const NOT_DECODED: &[&str] = &[
-    "m4a", "aac", "mp4", "m4b", "alac", "caf", "opus", "weba", "webm", "mka", "wma", "ac3", "mp2",
-    "amr", "aifc",
+    "m4a", "aac", "mp4", "m4b", "alac", "caf", "weba", "webm", "mka", "wma", "ac3", "mp2", "amr",
+    "aifc",
 ];
 
 /// Extensions read as music (lower case): those this build decodes, MP3 among them with
@@ -165,7 +165,16 @@ fn decode(
         })?
         .clone();
     let parallel = matches!(params.codec, CODEC_ID_MP3 | CODEC_ID_VORBIS);
-    let mixed = if parallel {
+    let mixed = if params.codec == CODEC_ID_OPUS {
+        let packets = read_packets(&mut *format, track_id, &name)?;
+        let (mono, channels) = crate::opus::decode(params.extra_data.as_deref(), &packets, &name)?;
+        Mixer {
+            mono,
+            rate: Some(crate::opus::RATE),
+            channels,
+            ..Mixer::default()
+        }
+    } else if parallel {
         let packets = read_packets(&mut *format, track_id, &name)?;
         decode_in_pieces(&params, &packets, &name, threads)?
     } else {

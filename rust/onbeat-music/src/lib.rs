@@ -24,6 +24,7 @@ pub mod error;
 pub mod grid;
 mod mel;
 pub mod onset;
+mod opus;
 pub mod params;
 pub mod regroup;
 mod split;

@@ -1,6 +1,7 @@
 //! Decoding of each format against known frame counts. WAV files are written here byte
-//! by byte; FLAC, OGG/Vorbis and MP3 are encoded from them with Debian's `flac`,
-//! `oggenc` (vorbis-tools) and `lame` when installed (scripts/install-music-tools), and
+//! by byte; FLAC, OGG/Vorbis, Opus and MP3 are encoded from them with Debian's `flac`,
+//! `oggenc` (vorbis-tools), `opusenc` (opus-tools, libopus's reference encoder) and
+//! `lame` when installed (scripts/install-music-tools), and
 //! skipped with a message where they are not.
 
 mod common;
@@ -121,6 +122,65 @@ fn ogg_vorbis_has_the_frames_of_its_source() {
     assert_eq!(a.samples.len(), 66150);
 }
 
+/// Opus decodes at 48 kHz whatever the source's rate, with the encoder's pre-skip
+/// dropped: the same length as the source, and the same signal (lossy, so compared by
+/// correlation) in either container extension.
+#[test]
+fn ogg_opus_has_the_frames_and_the_signal_of_its_source() {
+    let args = ["--quiet", "--bitrate", "96", "WAV", "OUT"];
+    let Some((wav, f)) = encoded("opus", 48000, "opusenc", "opus", &args) else {
+        return;
+    };
+    let w = read_audio(&wav).unwrap();
+    let as_ogg = f.with_extension("ogg");
+    std::fs::copy(&f, &as_ogg).unwrap();
+    for path in [&f, &as_ogg] {
+        let a = read_audio(path).unwrap();
+        assert_eq!((a.rate, a.channels), (48000, 2));
+        assert_eq!(a.samples.len(), 72000, "{}", path.display());
+        let dot = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(a, b)| (a * b) as f64).sum::<f64>();
+        let corr = dot(&a.samples, &w.samples)
+            / (dot(&a.samples, &a.samples) * dot(&w.samples, &w.samples)).sqrt();
+        assert!(corr > 0.99, "{}: correlation {corr:.4}", path.display());
+    }
+}
+
+/// A damaged Opus file (bytes overwritten after its headers, or cut short) decodes what
+/// it can or fails naming the file: never a panic.
+#[test]
+fn a_damaged_opus_file_fails_by_name_or_decodes_what_it_can() {
+    let args = ["--quiet", "WAV", "OUT"];
+    let Some((_, f)) = encoded("opus-bad", 48000, "opusenc", "opus", &args) else {
+        return;
+    };
+    let good = std::fs::read(&f).unwrap();
+    for (k, step) in [7usize, 31, 97, 401].into_iter().enumerate() {
+        let mut bad = good.clone();
+        for i in (300..bad.len()).step_by(step) {
+            bad[i] ^= 0x5a;
+        }
+        let cut = good[..good.len() * (k + 1) / 5].to_vec();
+        for (what, bytes) in [("overwritten", bad), ("cut", cut)] {
+            match onbeat_music::decode_audio_bytes(bytes, Some("opus"), "bad.opus") {
+                Ok(a) => assert!(a.samples.iter().all(|v| v.is_finite()), "{what} {step}"),
+                Err(e) => assert!(e.to_string().contains("bad.opus"), "{what} {step}: {e}"),
+            }
+        }
+    }
+}
+
+/// A 44.1 kHz source comes back at 48 kHz, Opus's only rate here, as long as it was.
+#[test]
+fn ogg_opus_from_another_rate_keeps_its_duration() {
+    let args = ["--quiet", "WAV", "OUT"];
+    let Some((_, f)) = encoded("opus44", 44100, "opusenc", "opus", &args) else {
+        return;
+    };
+    let a = read_audio(&f).unwrap();
+    assert_eq!(a.rate, 48000);
+    assert!((a.seconds() - 1.5).abs() < 0.002, "{} s", a.seconds());
+}
+
 #[test]
 fn mp3_decodes_with_the_feature_and_is_refused_clearly_without() {
     let args = ["--quiet", "-b", "128", "WAV", "OUT"];
@@ -227,12 +287,12 @@ fn aiff_gives_the_samples_of_the_same_wav() {
     assert_eq!(a.samples, w.samples);
 }
 
-/// Audio this build does not decode (AAC in M4A, Opus, ...) is still music: refused by
+/// Audio this build does not decode (AAC in M4A, WebM, WMA, ...) is still music: refused by
 /// name with the formats that are read, not taken for a motion or a beats file.
 #[test]
 fn other_audio_formats_are_refused_with_the_formats_that_are_read() {
     let dir = common::scratch("m4a");
-    for ext in ["m4a", "opus", "WMA"] {
+    for ext in ["m4a", "webm", "WMA"] {
         let path = dir.join(format!("song.{ext}"));
         std::fs::write(&path, b"not decoded").unwrap();
         assert!(onbeat_music::is_music_path(&path), "{ext} is a sound file");
@@ -242,6 +302,7 @@ fn other_audio_formats_are_refused_with_the_formats_that_are_read() {
     }
     assert!(!onbeat_music::is_music_path(Path::new("walk.bvh")));
     assert!(onbeat_music::music_extensions().contains(&"aiff"));
+    assert!(onbeat_music::music_extensions().contains(&"opus"));
     assert_eq!(
         onbeat_music::music_extensions().contains(&"mp3"),
         cfg!(feature = "mp3")
