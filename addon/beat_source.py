@@ -6,7 +6,7 @@ thinning and shifting all happen in the native core (``onbeat_native.transfer``'
 
 The sound is decoded by the core from its path: ``bpy.path.abspath`` of the sound's
 file, or a temporary copy of a packed sound. A sound the core does not read (AAC/M4A,
-Opus, ...: ``onbeat_native.names()["music_extensions"]`` lists what it reads) is first
+AC-3, ...: ``onbeat_native.names()["music_extensions"]`` lists what it reads) is first
 decoded by Blender's own audio library, ``aud``, into a temporary WAV, so that any sound
 Blender plays gives beats. The bpy module from PyPI has no ``aud`` (no audio at all):
 there such a sound is refused with a message that says so.
@@ -181,8 +181,17 @@ def _decodable(path, temp):
             raise BeatSourceError(_unconvertible(path))
         try:
             sound = aud.Sound(path)
-            rate = int(sound.specs[0])
+            rate, channels = int(sound.specs[0]), int(sound.specs[1])
+            # A file aud opens without a rate (garbage named .ac3 does) would crash
+            # Blender in ``data()`` (a division by zero): refused before it is read.
+            if rate <= 0 or channels <= 0:
+                raise BeatSourceError(
+                    f"Blender decoded no audio from '{os.path.basename(path)}' (it states "
+                    f"{rate} Hz, {channels} channels): {path}"
+                )
             samples = sound.data()
+        except BeatSourceError:
+            raise
         except Exception as exc:  # aud raises its own error types
             raise BeatSourceError(f"Blender cannot decode the sound '{path}': {exc}") from exc
         if samples.ndim != 2 or samples.shape[0] == 0:

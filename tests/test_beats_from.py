@@ -369,9 +369,46 @@ def test_the_core_reads_mp3_aiff_and_the_addons_float_wav(files, tmp_path):
     assert _fmeasure(beats, files["truth"]) >= 0.95, beats
 
 
-@pytest.mark.parametrize("ext", ["mka", "opus"])
+def test_the_core_reads_opus_without_blender(files, tmp_path):
+    """Opus (as `.opus` and as `.ogg`) is decoded by the core itself: no conversion by
+    Blender, no temporary file, and the song's beats come out as from its WAV."""
+    nat = native_or_skip()
+    from onbeat_addon import beat_source
+
+    assert "opus" in nat.names()["music_extensions"]
+    song = tmp_path / "song.opus"
+    aud = _aud()
+    if aud is not None:
+        aud.Sound(str(files["song"])).write(
+            str(song),
+            48000,
+            aud.CHANNELS_STEREO,
+            aud.FORMAT_FLOAT32,
+            aud.CONTAINER_OGG,
+            aud.CODEC_OPUS,
+            128000,
+            0,
+        )
+    else:
+        import shutil
+        import subprocess
+
+        if shutil.which("opusenc") is None:
+            pytest.skip("no Opus encoder here (neither Blender's aud nor opusenc)")
+        subprocess.run(["opusenc", "--quiet", str(files["song"]), str(song)], check=True)
+    as_ogg = tmp_path / "song.ogg"
+    as_ogg.write_bytes(song.read_bytes())
+    for path in (song, as_ogg):
+        assert beat_source._decodable(str(path), None) == (str(path), None)
+        m = nat.music_beats(str(path))
+        assert m["sample_rate"] == 48000
+        assert m["duration"] == pytest.approx(16.0, abs=0.01)
+        assert _fmeasure(np.asarray(m["beat_times"]), files["truth"]) >= 0.95
+
+
+@pytest.mark.parametrize("ext", ["mka", "ac3"])
 def test_operator_with_a_sound_the_core_does_not_read(addon, files, tmp_path, ext):
-    """AAC (in Matroska) and Opus: Blender's own decoder (aud) makes a temporary WAV of
+    """AAC (in Matroska) and AC-3: Blender's own decoder (aud) makes a temporary WAV of
     the sound, removed after the run, and the song's beats come out. Where Blender has no
     audio (bpy 4.2 from PyPI) the choice is refused before a run, naming the file."""
     nat = native_or_skip()
@@ -396,7 +433,7 @@ def test_operator_with_a_sound_the_core_does_not_read(addon, files, tmp_path, ex
         return
     container, codec = {
         "mka": (aud.CONTAINER_MATROSKA, aud.CODEC_AAC),
-        "opus": (aud.CONTAINER_OGG, aud.CODEC_OPUS),
+        "ac3": (aud.CONTAINER_AC3, aud.CODEC_AC3),
     }[ext]
     aud.Sound(str(files["song"])).write(
         str(song), 48000, aud.CHANNELS_STEREO, aud.FORMAT_FLOAT32, container, codec, 128000, 0
@@ -424,29 +461,29 @@ def test_operator_with_a_sound_the_core_does_not_read(addon, files, tmp_path, ex
 
 
 def test_operator_with_a_sound_strip_the_core_does_not_read(addon, files, tmp_path):
-    """A sound strip of an Opus file, from disk and packed into the .blend: Blender's
-    decoder converts it (the packed copy and the WAV share one temporary directory,
-    removed after the run) and the strip's start still places the beats."""
+    """A sound strip of an AAC file (in Matroska), from disk and packed into the .blend:
+    Blender's decoder converts it (the packed copy and the WAV share one temporary
+    directory, removed after the run) and the strip's start still places the beats."""
     nat = native_or_skip()
     from onbeat_addon import compat
 
     aud = _aud()
     if aud is None:
         pytest.skip("this Blender has no audio (aud)")
-    song = tmp_path / "song.opus"
+    song = tmp_path / "song.mka"
     aud.Sound(str(files["song"])).write(
         str(song),
         48000,
         aud.CHANNELS_STEREO,
         aud.FORMAT_FLOAT32,
-        aud.CONTAINER_OGG,
-        aud.CODEC_OPUS,
+        aud.CONTAINER_MATROSKA,
+        aud.CODEC_AAC,
         128000,
         0,
     )
     tgt = _scene_with_walker(files)
     scene = bpy.context.scene
-    strip = compat.new_sound_strip(scene, "opus song", str(song), 10)
+    strip = compat.new_sound_strip(scene, "aac song", str(song), 10)
     p = scene.onbeat
     p.beats_from, p.music_from = "MUSIC", "STRIP"
     before = _temp_sounds()
