@@ -2,9 +2,9 @@
 //!
 //! WAV, AIFF, FLAC, OGG/Vorbis and Opus (in Ogg, by `opus.rs`) are always compiled in;
 //! MP3 only with the crate's `mp3` feature (so that the default build of the crate
-//! carries no MPEG decoder; the CLI and the Python binding turn it on). Any sample rate and any channel count are accepted:
-//! channels are mixed down by their mean, the rate is kept (the onset front end scales
-//! its window to it instead of resampling).
+//! carries no MPEG decoder; the CLI and the Python binding turn it on). Any sample rate
+//! and any channel count are accepted: channels are mixed down by their mean, the rate
+//! is kept (the onset front end scales its window to it instead of resampling).
 //!
 //! Other common audio files (AAC/M4A, WebM, WMA, ...) are recognised by their extension
 //! and refused with the list of formats this build reads, rather than being taken for a
