@@ -13,9 +13,8 @@
 //! pre-skip) is dropped, as players do, and so is any padding the demuxer marks at the
 //! end (`trim_end`). The samples match libopus's (through libsndfile) to a correlation
 //! of 0.9999996 on a 3-minute stereo soundtrack (warzone2100's menu.opus), with the same
-//! length; decoding it takes about 1 s. Mono and stereo streams (channel
-//! mapping family 0, nearly every music file) are decoded; multichannel ones are
-//! refused by name.
+//! length. Mono and stereo streams (channel mapping family 0, nearly every music file)
+//! are decoded; multichannel ones are refused by name.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
