@@ -253,7 +253,7 @@ fn bad_music_and_beats_inputs_are_named() {
     let err = fails(&["beats", p(&dir.join("missing.flac"))]);
     assert!(err.contains("missing.flac"), "{err}");
     // A sound in a format the binary does not decode is named as a sound, with the
-    // formats it reads (MP3 among them: the CLI turns the decoder on), as the source and
+    // formats it reads (Opus, and MP3: the CLI turns its decoder on), as the source and
     // as a dance's music; never taken for a motion or a beats file.
     let m4a = dir.join("song.m4a");
     std::fs::write(&m4a, b"....ftypM4A ").unwrap();
@@ -263,7 +263,7 @@ fn bad_music_and_beats_inputs_are_named() {
     ] {
         let err = fails(&args);
         assert!(
-            err.contains("song.m4a") && err.contains("flac, ogg, oga, mp3"),
+            err.contains("song.m4a") && err.contains("flac, ogg, oga, opus, mp3"),
             "{err}"
         );
     }
