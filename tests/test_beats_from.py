@@ -315,6 +315,24 @@ def _aud():
     return aud
 
 
+def _encode_song(files, out, rate, layout, tool):
+    """The test song written to `out` by Blender's aud where this bpy has it (`layout`:
+    the names of its channels, sample format, container and codec), else by `tool` (a
+    command to which the song's WAV and `out` are appended); skips when neither is here."""
+    aud = _aud()
+    if aud is not None:
+        channels, sample_format, container, codec = (getattr(aud, n) for n in layout)
+        sound = aud.Sound(str(files["song"]))
+        sound.write(str(out), rate, channels, sample_format, container, codec, 128000, 0)
+        return
+    import shutil
+    import subprocess
+
+    if shutil.which(tool[0]) is None:
+        pytest.skip(f"no encoder for {out.suffix} here (neither Blender's aud nor {tool[0]})")
+    subprocess.run([*tool, str(files["song"]), str(out)], check=True)
+
+
 def _temp_sounds():
     import glob
     import tempfile
@@ -343,26 +361,9 @@ def test_the_core_reads_mp3_aiff_and_the_addons_float_wav(files, tmp_path):
     m = nat.music_beats(str(converted))
     assert m["sample_rate"] == rate and m["duration"] == pytest.approx(16.0, abs=1e-3)
     assert np.array_equal(m["beat_times"], nat.music_beats(str(files["song"]))["beat_times"])
-    aud = _aud()
     mp3 = tmp_path / "song.mp3"
-    if aud is not None:
-        aud.Sound(str(files["song"])).write(
-            str(mp3),
-            rate,
-            aud.CHANNELS_MONO,
-            aud.FORMAT_S16,
-            aud.CONTAINER_MP3,
-            aud.CODEC_MP3,
-            128000,
-            0,
-        )
-    else:
-        import shutil
-        import subprocess
-
-        if shutil.which("lame") is None:
-            pytest.skip("no MP3 encoder here (neither Blender's aud nor lame)")
-        subprocess.run(["lame", "--quiet", str(files["song"]), str(mp3)], check=True)
+    layout = ("CHANNELS_MONO", "FORMAT_S16", "CONTAINER_MP3", "CODEC_MP3")
+    _encode_song(files, mp3, rate, layout, ["lame", "--quiet"])
     # The core reads it as it is: no conversion, no temporary file.
     assert beat_source._decodable(str(mp3), None) == (str(mp3), None)
     beats = np.asarray(nat.music_beats(str(mp3))["beat_times"])
@@ -377,25 +378,8 @@ def test_the_core_reads_opus_without_blender(files, tmp_path):
 
     assert "opus" in nat.names()["music_extensions"]
     song = tmp_path / "song.opus"
-    aud = _aud()
-    if aud is not None:
-        aud.Sound(str(files["song"])).write(
-            str(song),
-            48000,
-            aud.CHANNELS_STEREO,
-            aud.FORMAT_FLOAT32,
-            aud.CONTAINER_OGG,
-            aud.CODEC_OPUS,
-            128000,
-            0,
-        )
-    else:
-        import shutil
-        import subprocess
-
-        if shutil.which("opusenc") is None:
-            pytest.skip("no Opus encoder here (neither Blender's aud nor opusenc)")
-        subprocess.run(["opusenc", "--quiet", str(files["song"]), str(song)], check=True)
+    layout = ("CHANNELS_STEREO", "FORMAT_FLOAT32", "CONTAINER_OGG", "CODEC_OPUS")
+    _encode_song(files, song, 48000, layout, ["opusenc", "--quiet"])
     as_ogg = tmp_path / "song.ogg"
     as_ogg.write_bytes(song.read_bytes())
     for path in (song, as_ogg):
